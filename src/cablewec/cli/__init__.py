@@ -1,0 +1,75 @@
+"""The ``cablewec`` command line. Thin: it parses, calls the library, prints."""
+
+from __future__ import annotations
+
+import os
+import sys
+
+import typer
+
+from . import (  # noqa: F401  (each module registers its command)
+    compare_cmd,
+    map_cmd,
+    paper_cmd,
+    plot_cmd,
+    sweep_cmd,
+    wec_cmd,
+    workspace_cmd,
+)
+from .app import app
+
+try:  # typer >= 0.20 ships its own copy of click
+    from typer._click import exceptions as _cx
+except ImportError:  # pragma: no cover
+    from click import exceptions as _cx
+
+__all__ = ["app", "main"]
+
+
+def _quiet_stdout() -> None:
+    """After a broken pipe (``cablewec ... | head``), drop further output silently."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except OSError:  # pragma: no cover
+        pass
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the CLI; bad input is one line on stderr and exit status 2, never a traceback."""
+    from ..errors import CablewecError
+
+    try:
+        rv = app(args=argv, prog_name="cablewec", standalone_mode=False)
+    except CablewecError as e:
+        print(f"cablewec: error: {e}", file=sys.stderr)
+        return 2
+    except _cx.NoArgsIsHelpError as e:
+        print(e.ctx.get_help() if e.ctx is not None else str(e))
+        return 0
+    except _cx.UsageError as e:
+        msg = e.format_message().replace("\n", " ")
+        cmd = e.ctx.command_path if e.ctx is not None else "cablewec"
+        print(f"cablewec: error: {msg} (see '{cmd} --help')", file=sys.stderr)
+        return 2
+    except _cx.ClickException as e:
+        print(f"cablewec: error: {e.format_message()}", file=sys.stderr)
+        return 2
+    except (typer.Abort, KeyboardInterrupt):
+        print("cablewec: interrupted", file=sys.stderr)
+        return 130
+    except typer.Exit as e:
+        return e.exit_code
+    except BrokenPipeError:
+        _quiet_stdout()
+        return 0
+    except SystemExit as e:  # rich exits 1 on a broken pipe
+        if isinstance(e.__context__, BrokenPipeError):
+            _quiet_stdout()
+            return 0
+        raise
+    return rv if isinstance(rv, int) else 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,25 @@
+"""The Typer application that every command module registers on."""
+
+from __future__ import annotations
+
+import typer
+
+app = typer.Typer(
+    name="cablewec",
+    help=(
+        "Wrench Exertion Capability of cable-driven parallel robots (Boschetti & Trevisani, "
+        "Robotics 2018): the largest force or torque the cables can exert on the platform "
+        "along a direction, with the other wrench components fixed, bounded or free.\n\n"
+        "Example:\n\n"
+        "  cablewec wec examples/planar_crossed.toml --pose -0.2,0.2 --direction +x"
+    ),
+    add_completion=False,
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    rich_markup_mode=None,
+)
+
+
+@app.callback()
+def _root() -> None:
+    """Wrench Exertion Capability of cable-driven parallel robots."""

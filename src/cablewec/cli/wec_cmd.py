@@ -1,0 +1,98 @@
+"""``cablewec wec``: the WEC at one pose."""
+
+from __future__ import annotations
+
+import numpy as np
+from rich.console import Console
+from rich.table import Table
+
+from ..evaluate import wec
+from ..pose import parse_pose
+from .app import app
+from .common import (
+    BoundOpt,
+    DirectionOpt,
+    ExtWrenchOpt,
+    FixOpt,
+    FreeOpt,
+    JsonOpt,
+    PoseOpt,
+    RobotArg,
+    SolverOpt,
+    TensionOpt,
+    TorqueOpt,
+    print_json,
+    query_from,
+    robot_from,
+)
+
+
+def _fmt(v: float) -> str:
+    return f"{v:.6g}"
+
+
+@app.command("wec")
+def wec_command(
+    robot_file: RobotArg,
+    pose: PoseOpt,
+    direction: DirectionOpt = None,
+    torque: TorqueOpt = False,
+    fix: FixOpt = None,
+    bound: BoundOpt = None,
+    free: FreeOpt = None,
+    tension: TensionOpt = None,
+    external_wrench: ExtWrenchOpt = None,
+    solver: SolverOpt = "auto",
+    json_out: JsonOpt = False,
+) -> None:
+    """The WEC at one pose, with the cable tensions that achieve it (Eq. 7).
+
+    Every component but the objective is fixed at 0 unless --fix, --bound or --free say otherwise.
+    Components: planar f_d f_o t; spatial f_d f_o1 f_o2 t_d t_o1 t_o2.
+
+    Examples:
+
+      cablewec wec examples/planar_crossed.toml --pose -0.2,0.2 --direction +x
+
+      cablewec wec examples/suspended_4.toml --pose -0.2,0.2 --bound f_o=0:5 --json
+
+      cablewec wec examples/spatial_8.toml --pose 0.2,0.4,0 --direction rz:-90 --torque
+    """
+    robot = robot_from(robot_file)
+    p = parse_pose(robot, pose)
+    q = query_from(robot, direction=direction, torque=torque, fix=fix, bound=bound, free=free,
+                   tension=tension, external_wrench=external_wrench)
+    res = wec(robot, p[0], q, solver=solver)
+    if json_out:
+        print_json(res.to_dict())
+        return
+    con = Console(highlight=False, soft_wrap=True)
+    poses = ", ".join(f"{n}={v:g}" for n, v in zip(robot.pose_names, res.pose, strict=True))
+    d = np.round(q.frame[: robot.dim, 0], 6) + 0.0
+    what = ("force along d" if q.objective == "force"
+            else "torque about d" if not robot.planar else "torque about the plane normal")
+    con.print(f"{robot.name}  [{robot.model}{', plane ' + robot.plane if robot.planar else ''}]")
+    con.print(f"pose: {poses} (deg)   d = ({', '.join(f'{x:g}' for x in d)})")
+    if res.value is None:
+        con.print(f"WEC ({what}): none -- status {res.status.value}: no cable tensions within "
+                  f"bounds satisfy the query")
+    else:
+        con.print(f"WEC ({what}): {_fmt(res.value)} {res.unit}   status {res.status.value}, "
+                  f"solver {res.solver}")
+    if res.singular:
+        con.print(f"note: singular pose: the structure matrix has rank {res.rank} < "
+                  f"{min(robot.n, robot.m)}")
+    elif res.underactuated:
+        con.print(f"note: underactuated robot ({robot.m} cables for {robot.n} dofs)")
+    if res.tensions is not None:
+        t = Table(show_header=True, header_style="bold", box=None)
+        for col in ("cable", "anchor", "attachment", "tension (N)", "bounds (N)"):
+            t.add_column(col, justify="right")
+        for i in range(robot.m):
+            t.add_row(str(i + 1), "(" + ", ".join(f"{x:g}" for x in robot.anchors[i]) + ")",
+                      "(" + ", ".join(f"{x:g}" for x in robot.attachments[i]) + ")",
+                      _fmt(res.tensions[i]), f"{q.t_min[i]:g}..{q.t_max[i]:g}")
+        con.print(t)
+        comps = "  ".join(f"{n}={_fmt(v + 0.0)}" for n, v in
+                          zip(q.names, np.round(res.components, 12), strict=True))
+        con.print(f"wrench in the direction frame: {comps}")

@@ -1,0 +1,175 @@
+"""Public entry points: the WEC at one pose (:func:`wec`) and over poses x directions
+(:func:`evaluate`), with the solver chosen by name.
+
+``solver="highs"`` runs the reference (:mod:`cablewec.solvers.reference`), one HiGHS LP per pose
+and direction. ``solver="auto"`` runs the exact engine (:mod:`cablewec.solvers.engine`), which
+hands any case it cannot answer exactly to HiGHS and marks it (``WecBatch.solver``).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from .direction import frames_from_directions
+from .errors import CablewecError
+from .pose import as_poses, pose_to_degrees
+from .query import Query, frame_rows
+from .result import (
+    BY_HIGHS,
+    INVALID_POSE,
+    OPTIMAL,
+    SOLVERS,
+    STATUSES,
+    WecBatch,
+    WecResult,
+)
+from .robot import Robot
+from .solvers.reference import solve_frame_lp
+from .wrench_matrix import structure_rank, wrench_matrix
+
+SOLVER_NAMES = ("auto", "highs")
+#: Poses per chunk in :func:`evaluate`: bounds memory whatever the number of poses.
+DEFAULT_CHUNK = 65536
+
+
+def _check_solver(solver: str) -> None:
+    if solver not in SOLVER_NAMES:
+        raise CablewecError(f"solver must be one of {', '.join(SOLVER_NAMES)}, got {solver!r}",
+                            field="--solver")
+
+
+def reference_batch(W: np.ndarray, frames: np.ndarray, query: Query, *,
+                    want_tensions: bool = False):
+    """Per-LP HiGHS loop over wrench matrices ``(P, n, m+1)`` and frames ``(D, n, n)``.
+
+    Returns values ``(P, D)``, status codes ``(P, D)`` and tensions ``(P, D, m)`` or None. Poses
+    whose W holds NaN (zero-length cable) get status ``invalid_pose``.
+    """
+    P, D, m = W.shape[0], frames.shape[0], W.shape[2] - 1
+    values = np.full((P, D), np.nan)
+    status = np.full((P, D), INVALID_POSE, dtype=np.int8)
+    tens = np.full((P, D, m), np.nan) if want_tensions else None
+    valid = np.all(np.isfinite(W.reshape(P, -1)), axis=1)
+    for d in range(D):
+        M = frame_rows(W, query.with_frame(frames[d]))
+        for p in np.flatnonzero(valid):
+            st, val, tau = solve_frame_lp(M[p], query.kind, query.lo, query.hi, query.t_min,
+                                          query.t_max)
+            status[p, d] = st
+            values[p, d] = val
+            if want_tensions and tau is not None:
+                tens[p, d] = tau
+    return values, status, tens
+
+
+def evaluate(robot: Robot, poses, query: Query, *, directions=None, solver: str = "auto",
+             tensions: bool = False, chunk_size: int = DEFAULT_CHUNK,
+             progress: Callable[[int, int], None] | None = None) -> WecBatch:
+    """The WEC of ``query`` at every pose and along every direction.
+
+    Parameters
+    ----------
+    robot : Robot
+    poses : array_like, shape (P, pose_dim)
+        Poses, angles in radians. A single pose is a batch of one.
+    query : Query
+        The query (Eq. 7). Its own direction is used unless ``directions`` is given.
+    directions : array_like, optional
+        Directions ``(D, dim)`` (planar: or angles in radians ``(D,)``), or frames ``(D, n, n)``.
+        Each direction's frame is completed by the rule of :mod:`cablewec.direction`.
+    solver : {"auto", "highs"}
+    tensions : bool
+        Also return the optimal tensions ``(P, D, m)``.
+    chunk_size : int
+        Poses per chunk; memory stays bounded by it.
+    progress : callable(done, total), optional
+        Called after each chunk with the number of poses done.
+
+    Returns
+    -------
+    WecBatch
+        values ``(P, D)``, status ``(P, D)``, solver ``(P, D)``.
+    """
+    _check_solver(solver)
+    t0 = time.perf_counter()
+    poses = as_poses(robot, poses)
+    if directions is None:
+        frames = query.frame[None]
+    else:
+        arr = np.asarray(directions, float)
+        frames = arr if arr.ndim == 3 else frames_from_directions(robot, arr)
+    P, D, m = poses.shape[0], frames.shape[0], robot.m
+    values = np.empty((P, D))
+    status = np.empty((P, D), dtype=np.int8)
+    who = np.empty((P, D), dtype=np.int8)
+    tens = np.empty((P, D, m)) if tensions else None
+    chunk_size = max(1, int(chunk_size))
+    if solver == "auto":
+        from .solvers.engine import solve_batch
+    for start in range(0, P, chunk_size):
+        stop = min(P, start + chunk_size)
+        W = wrench_matrix(robot, poses[start:stop], extra_wrench=query.extra_wrench,
+                          strict=False)
+        if solver == "highs":
+            v, s, t = reference_batch(W, frames, query, want_tensions=tensions)
+            w = np.full(s.shape, BY_HIGHS, dtype=np.int8)
+        else:
+            v, s, w, t = solve_batch(W, frames, query, want_tensions=tensions)
+        values[start:stop], status[start:stop], who[start:stop] = v, s, w
+        if tensions:
+            tens[start:stop] = t
+        if progress is not None:
+            progress(stop, P)
+    values[status != OPTIMAL] = np.nan
+    return WecBatch(values=values, status=status, solver=who, poses=poses, frames=frames,
+                    unit=query.unit, tensions=tens, seconds=time.perf_counter() - t0)
+
+
+def wec(robot: Robot, pose, query: Query, *, solver: str = "auto") -> WecResult:
+    """The WEC (Eq. 7) at one pose, with the tensions that achieve it.
+
+    Parameters
+    ----------
+    robot : Robot
+    pose : array_like, shape (pose_dim,) or (1, pose_dim)
+        Angles in radians (use :func:`cablewec.pose.parse_pose` for degrees).
+    query : Query
+    solver : {"auto", "highs"}
+
+    Raises
+    ------
+    InvalidPoseError
+        If a cable has zero length at the pose.
+
+    Examples
+    --------
+    >>> from cablewec.robot import Robot
+    >>> from cablewec.query import make_query
+    >>> r = Robot(model="planar", plane="xy", anchors=[[-1, 0], [1, 0], [0, 1], [0, -1]],
+    ...           attachments=[[0, 0]] * 4, t_min=0, t_max=10)
+    >>> q = make_query(r, direction="+x", free=["t"])
+    >>> round(wec(r, [0, 0, 0], q, solver="highs").value, 9)
+    10.0
+    """
+    _check_solver(solver)
+    poses = as_poses(robot, pose)
+    if poses.shape[0] != 1:
+        raise CablewecError("wec() takes one pose; use evaluate() for a batch", field="pose")
+    W = wrench_matrix(robot, poses, extra_wrench=query.extra_wrench, strict=True)
+    batch = evaluate(robot, poses, query, solver=solver, tensions=True)
+    st = STATUSES[int(batch.status[0, 0])]
+    tau = batch.tensions[0, 0] if st == STATUSES[OPTIMAL] else None
+    wrench = comps = None
+    value = None
+    if tau is not None:
+        wrench = W[0] @ np.append(tau, 1.0)
+        comps = query.frame.T @ wrench
+        value = float(batch.values[0, 0])
+    return WecResult(status=st, value=value, tensions=tau, wrench=wrench, components=comps,
+                     objective=query.objective, unit=query.unit, names=query.names,
+                     pose=pose_to_degrees(robot, poses)[0],
+                     rank=int(structure_rank(W[:, :, :-1])[0]), n=robot.n, m=robot.m,
+                     solver=SOLVERS[int(batch.solver[0, 0])], query=query.to_dict())

@@ -1,0 +1,1 @@
+"""Reading robot files and writing results."""

@@ -1,0 +1,230 @@
+"""Robot files (TOML): schema, validation with one-line messages, loading into a :class:`Robot`.
+
+Format (see ``examples/``)::
+
+    name = "planar 4 cables, crossed"     # free text (default: the file name)
+    model = "planar"                      # "planar" (3 dof) or "spatial" (6 dof)
+    plane = "xy"                          # planar only: "xy" or "xz"
+    gravity = 9.81                        # optional, m/s^2, along world -z
+
+    [platform]
+    mass = 0.0                            # kg, centre of mass at the platform frame origin
+    external_wrench = [0, 0, 0]           # optional, at the centre of mass, world axes
+
+    [tension]                             # N, default bounds of every cable
+    min = 5.0
+    max = 100.0
+
+    [[cable]]
+    anchor = [-1.0, -1.0]                 # on the frame, world coordinates
+    attachment = [0.2, -0.1]              # on the platform, platform frame
+    tension = [5.0, 100.0]                # optional per-cable override
+
+Planar files give 2-vectors in the plane's coordinates, spatial files 3-vectors.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import tomllib
+from pathlib import Path
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, ValidationError
+
+from ..errors import CablewecError
+from ..robot import Robot
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True)
+
+
+class _Platform(_Strict):
+    mass: float = 0.0
+    external_wrench: list[float] | None = None
+
+
+class _Tension(_Strict):
+    min: float
+    max: float
+
+
+class _Cable(_Strict):
+    anchor: list[float]
+    attachment: list[float]
+    tension: list[float] | None = None
+
+
+class _RobotFile(_Strict):
+    name: str | None = None
+    model: Literal["planar", "spatial"]
+    plane: Literal["xy", "xz"] | None = None
+    gravity: float = 9.81
+    platform: _Platform = _Platform()
+    tension: _Tension | None = None
+    cable: list[_Cable]
+
+
+_KEYS = {
+    (): list(_RobotFile.model_fields),
+    ("platform",): list(_Platform.model_fields),
+    ("tension",): list(_Tension.model_fields),
+    ("cable",): list(_Cable.model_fields),
+}
+
+
+def _field(loc: tuple) -> str:
+    out = ""
+    for part in loc:
+        if isinstance(part, int):
+            out += f"[{part + 1}]"
+        else:
+            out += ("." if out else "") + str(part)
+    return out
+
+
+def _message(err: dict) -> tuple[str, str]:
+    loc = tuple(err["loc"])
+    typ = err["type"]
+    if typ == "extra_forbidden":
+        parent = tuple(p for p in loc[:-1] if not isinstance(p, int))
+        valid = _KEYS.get(parent, [])
+        close = difflib.get_close_matches(str(loc[-1]), valid, n=1)
+        hint = f"; did you mean '{close[0]}'?" if close else f" (valid keys: {', '.join(valid)})"
+        where = f" in [{_field(loc[:-1])}]" if len(loc) > 1 else ""
+        return _field(loc), f"unknown key '{loc[-1]}'{where}{hint}"
+    if typ == "missing":
+        return _field(loc), "required key is missing"
+    if typ in ("float_type", "float_parsing", "finite_number"):
+        return _field(loc), f"expected a number, got {err.get('input')!r}"
+    if typ == "list_type":
+        return _field(loc), f"expected a list of numbers, got {err.get('input')!r}"
+    if typ == "literal_error":
+        return _field(loc), f"{err['msg'].lower()}, got {err.get('input')!r}"
+    if typ in ("string_type",):
+        return _field(loc), f"expected text, got {err.get('input')!r}"
+    if typ in ("model_type", "dict_type"):
+        return _field(loc), "expected a table"
+    return _field(loc), err["msg"]
+
+
+def _vec(vals, k: int, src: str, field: str, what: str) -> list[float]:
+    if len(vals) != k:
+        raise CablewecError(f"expected {k} numbers for {what}, got {len(vals)}", source=src,
+                            field=field)
+    if not all(math.isfinite(v) for v in vals):
+        raise CablewecError(f"values must be finite numbers, got {vals}", source=src,
+                            field=field)
+    return list(vals)
+
+
+def _finite(val: float, src: str, field: str) -> float:
+    if not math.isfinite(val):
+        raise CablewecError(f"must be a finite number, got {val}", source=src, field=field)
+    return val
+
+
+def robot_from_dict(data: dict, *, source: str = "<robot>") -> Robot:
+    """Validate a parsed robot file (a dict as ``tomllib`` returns it) into a :class:`Robot`."""
+    try:
+        f = _RobotFile.model_validate(data)
+    except ValidationError as e:
+        field, msg = _message(e.errors()[0])
+        raise CablewecError(msg, source=source, field=field or None) from None
+    planar = f.model == "planar"
+    if planar and f.plane is None:
+        raise CablewecError("a planar robot needs plane = \"xy\" or \"xz\"", source=source,
+                            field="plane")
+    if not planar and f.plane is not None:
+        raise CablewecError("only planar robots have a plane; remove it or set "
+                            "model = \"planar\"", source=source, field="plane")
+    k = 2 if planar else 3
+    what = (f"a planar robot (coordinates in plane {f.plane})" if planar
+            else "a spatial robot (x, y, z)")
+    if len(f.cable) < 2:
+        raise CablewecError(f"a robot needs at least 2 cables, got {len(f.cable)}",
+                            source=source, field="cable")
+    _finite(f.gravity, source, "gravity")
+    if f.gravity < 0:
+        raise CablewecError("gravity must be >= 0 (it acts along world -z)", source=source,
+                            field="gravity")
+    mass = _finite(f.platform.mass, source, "platform.mass")
+    if mass < 0:
+        raise CablewecError(f"mass must be >= 0, got {mass}", source=source,
+                            field="platform.mass")
+    n = 3 if planar else 6
+    ext = None
+    if f.platform.external_wrench is not None:
+        ext = _vec(f.platform.external_wrench, n, source, "platform.external_wrench",
+                   f"the external wrench of a {f.model} robot")
+    anchors, attachments, t_min, t_max = [], [], [], []
+    if f.tension is not None:
+        _finite(f.tension.min, source, "tension.min")
+        _finite(f.tension.max, source, "tension.max")
+        if f.tension.min < 0:
+            raise CablewecError(f"tension min must be >= 0 (cables only pull), got "
+                                f"{f.tension.min}", source=source, field="tension.min")
+        if f.tension.min > f.tension.max:
+            raise CablewecError(f"tension min {f.tension.min} > max {f.tension.max}",
+                                source=source, field="tension")
+    for i, c in enumerate(f.cable):
+        tag = f"cable[{i + 1}]"
+        anchors.append(_vec(c.anchor, k, source, f"{tag}.anchor", what))
+        attachments.append(_vec(c.attachment, k, source, f"{tag}.attachment", what))
+        if c.tension is not None:
+            lo, hi = _vec(c.tension, 2, source, f"{tag}.tension", "a tension range [min, max]")
+            if lo < 0:
+                raise CablewecError(f"tension min must be >= 0, got {lo}", source=source,
+                                    field=f"{tag}.tension")
+            if lo > hi:
+                raise CablewecError(f"tension min {lo} > max {hi}", source=source,
+                                    field=f"{tag}.tension")
+        elif f.tension is not None:
+            lo, hi = f.tension.min, f.tension.max
+        else:
+            raise CablewecError("no tension bounds: give a [tension] table with min and max, "
+                                "or a tension = [min, max] for every cable", source=source,
+                                field=f"{tag}.tension")
+        t_min.append(lo)
+        t_max.append(hi)
+    name = f.name if f.name is not None else Path(source).stem
+    return Robot(model=f.model, plane=f.plane, anchors=anchors, attachments=attachments,
+                 t_min=t_min, t_max=t_max, mass=mass, gravity=f.gravity, external_wrench=ext,
+                 name=name, source=source)
+
+
+def load_robot(path) -> Robot:
+    """Read and validate a robot file.
+
+    Raises
+    ------
+    CablewecError
+        One line naming the file, the field and the problem.
+
+    Examples
+    --------
+    >>> r = load_robot("examples/planar_crossed.toml")  # doctest: +SKIP
+    >>> r.m, r.plane
+    (4, 'xy')
+    """
+    p = Path(path)
+    src = str(path)
+    try:
+        raw = p.read_bytes()
+    except FileNotFoundError:
+        raise CablewecError("no such file", source=src) from None
+    except IsADirectoryError:
+        raise CablewecError("is a directory, not a robot file", source=src) from None
+    except OSError as e:
+        raise CablewecError(f"cannot read: {e.strerror}", source=src) from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise CablewecError(f"not UTF-8 text (byte {e.start})", source=src) from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise CablewecError(f"not valid TOML: {e}", source=src) from None
+    return robot_from_dict(data, source=src)

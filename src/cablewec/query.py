@@ -1,0 +1,270 @@
+"""The WEC query of Eq. 4-7: objective, fixed / bounded / free components, tension bounds.
+
+In the direction frame ``T`` (Eq. 3) the total wrench has components ``c = T.T @ W @ [tau; 1]``.
+One component is the objective ``Gamma`` (``f_d`` for a force, ``t_d`` -- planar ``t`` -- for a
+torque); each other component is
+
+* **fixed** -- a row of ``A``: ``c_j = w~_R,j`` (default: every other component fixed at 0);
+* **bounded** -- a row of ``B``: ``lo_j <= c_j <= hi_j`` (either side may be infinite);
+* **free** -- unconstrained.
+
+The LP solved is Eq. 7::
+
+    WEC = max  c_Gamma(tau)
+          s.t. A [tau; 1] = w~_R,   lo <= B [tau; 1] <= hi,   tau_min <= tau <= tau_max
+
+The number k of fixed components must satisfy ``k <= min(n - 1, m - 1)`` (paper, after Eq. 7).
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from enum import IntEnum
+
+import numpy as np
+
+from .direction import component_names, frame_direction, parse_direction
+from .errors import CablewecError
+from .robot import Robot
+
+
+class Kind(IntEnum):
+    """Role of a direction-frame component in the query."""
+
+    OBJECTIVE = 0
+    FIXED = 1
+    BOUNDED = 2
+    FREE = 3
+
+
+OBJECTIVES = ("force", "torque")
+
+
+@dataclass(frozen=True, eq=False)
+class Query:
+    """A validated WEC query for one robot (use :func:`make_query`).
+
+    Attributes
+    ----------
+    objective : {"force", "torque"}
+    frame : ndarray, shape (n, n)
+        Direction frame T (columns: frame axes in world components).
+    kind : ndarray of int, shape (n,)
+        :class:`Kind` of each frame component.
+    lo, hi : ndarray, shape (n,)
+        Fixed value (``lo == hi``) or bounds of each component; NaN for objective and free.
+    t_min, t_max : ndarray, shape (m,)
+        Tension bounds for this query (N).
+    extra_wrench : ndarray, shape (n,)
+        Wrench added to the robot's external wrench (world axes, at the centre of mass).
+    names : tuple of str
+        Component names.
+    """
+
+    objective: str
+    frame: np.ndarray
+    kind: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    t_min: np.ndarray
+    t_max: np.ndarray
+    extra_wrench: np.ndarray
+    names: tuple[str, ...]
+
+    @property
+    def objective_index(self) -> int:
+        return int(np.flatnonzero(self.kind == Kind.OBJECTIVE)[0])
+
+    @property
+    def k(self) -> int:
+        """Number of fixed components (rows of A)."""
+        return int(np.sum(self.kind == Kind.FIXED))
+
+    @property
+    def unit(self) -> str:
+        return "N" if self.objective == "force" else "N·m"
+
+    @property
+    def all_fixed(self) -> bool:
+        """True when every component but the objective is fixed (the paper's default form)."""
+        return self.k == len(self.kind) - 1
+
+    def with_frame(self, frame: np.ndarray) -> Query:
+        """The same query in another direction frame ``(n, n)``."""
+        return Query(self.objective, np.asarray(frame, float), self.kind, self.lo, self.hi,
+                     self.t_min, self.t_max, self.extra_wrench, self.names)
+
+    def to_dict(self) -> dict:
+        comps = {}
+        for j, name in enumerate(self.names):
+            kd = Kind(int(self.kind[j]))
+            if kd == Kind.FIXED:
+                comps[name] = {"fixed": float(self.lo[j])}
+            elif kd == Kind.BOUNDED:
+                comps[name] = {"bounded": [_num(self.lo[j]), _num(self.hi[j])]}
+            elif kd == Kind.FREE:
+                comps[name] = "free"
+            else:
+                comps[name] = "objective"
+        dim = 2 if len(self.names) == 3 else 3
+        return {
+            "objective": self.objective,
+            "direction": self.frame[:dim, 0].tolist(),
+            "frame": self.frame.tolist(),
+            "components": comps,
+            "tension_min": self.t_min.tolist(),
+            "tension_max": self.t_max.tolist(),
+            "extra_wrench": self.extra_wrench.tolist(),
+        }
+
+
+def _num(x: float):
+    return None if not math.isfinite(x) else float(x)
+
+
+def _check_name(robot: Robot, name: str, label: str) -> int:
+    names = component_names(robot)
+    if name in names:
+        return names.index(name)
+    close = difflib.get_close_matches(name, names, n=1)
+    hint = f"; did you mean '{close[0]}'?" if close else ""
+    raise CablewecError(f"unknown component '{name}' for a {robot.model} robot (components: "
+                        f"{' '.join(names)}){hint}", field=label)
+
+
+def make_query(robot: Robot, *, objective: str = "force", direction=None,
+               fix: Mapping[str, float] | None = None,
+               bound: Mapping[str, tuple[float, float]] | None = None,
+               free: Iterable[str] = (), tension: tuple | None = None,
+               extra_wrench=None) -> Query:
+    """Build and validate a WEC query (Eq. 7).
+
+    Parameters
+    ----------
+    robot : Robot
+    objective : {"force", "torque"}
+        Maximise the force along d (``f_d``) or the torque about d (``t_d``; planar ``t``).
+    direction : str, ndarray or None
+        A direction as :func:`cablewec.direction.parse_direction` reads it, a direction vector
+        ``(dim,)``, or a frame ``(n, n)``. Default ``+x`` (planar torque: positive normal).
+    fix : mapping name -> value
+        Components held at a value (default: every component not bounded or free, at 0).
+    bound : mapping name -> (lo, hi)
+        Components kept within ``[lo, hi]``; use ``-inf`` / ``inf`` for a one-sided bound.
+    free : iterable of names
+        Components left unconstrained.
+    tension : (t_min, t_max) or None
+        Tension bounds for this query (scalars or shape (m,)); default the robot's.
+    extra_wrench : array_like, shape (n,), optional
+        Wrench added to the robot's external wrench, world axes.
+
+    Examples
+    --------
+    The paper's Eq. 9 (suspended planar robot): maximise f_x, torque fixed at 0, 0 <= f_z <= 5.
+
+    >>> from cablewec.robot import Robot
+    >>> r = Robot(model="planar", plane="xz", anchors=[[-1, 1], [1, 1]],
+    ...           attachments=[[-0.2, 0.1], [0.2, 0.1]], t_min=5, t_max=100, mass=5)
+    >>> q = make_query(r, direction="+x", bound={"f_o": (0, 5)})
+    >>> q.k, q.names
+    (1, ('f_d', 'f_o', 't'))
+    """
+    if objective not in OBJECTIVES:
+        raise CablewecError(f"objective must be 'force' or 'torque', got {objective!r}",
+                            field="objective")
+    names = component_names(robot)
+    n = robot.n
+    if direction is None or isinstance(direction, str):
+        T = parse_direction(robot, direction, torque=objective == "torque")
+    else:
+        arr = np.asarray(direction, float)
+        if arr.shape == (n, n):
+            T = arr
+        else:
+            from .direction import frames_from_directions
+            T = frames_from_directions(robot, arr.reshape(1, -1))[0]
+    obj = 0 if objective == "force" else (2 if robot.planar else 3)
+    kind = np.full(n, Kind.FIXED, dtype=np.int8)
+    kind[obj] = Kind.OBJECTIVE
+    lo = np.zeros(n)
+    hi = np.zeros(n)
+    lo[obj] = hi[obj] = np.nan
+    seen: dict[int, str] = {}
+
+    def claim(name: str, how: str) -> int:
+        j = _check_name(robot, name, f"--{how}")
+        if j == obj:
+            raise CablewecError(f"'{name}' is the objective of this query; it cannot also be "
+                                f"{'fixed' if how == 'fix' else how + 'ed'}", field=f"--{how}")
+        if j in seen:
+            raise CablewecError(f"component '{name}' is given twice (--{seen[j]} and --{how})",
+                                field=f"--{how}")
+        seen[j] = how
+        return j
+
+    for name, val in (fix or {}).items():
+        j = claim(name, "fix")
+        v = float(val)
+        if not math.isfinite(v):
+            raise CablewecError(f"fixed value of '{name}' must be finite, got {val}",
+                                field="--fix")
+        lo[j] = hi[j] = v
+    for name, (a, b) in (bound or {}).items():
+        j = claim(name, "bound")
+        a, b = float(a), float(b)
+        if math.isnan(a) or math.isnan(b):
+            raise CablewecError(f"bounds of '{name}' must be numbers", field="--bound")
+        if a > b:
+            raise CablewecError(f"bounds of '{name}': lower {a} > upper {b}", field="--bound")
+        if a == b and math.isfinite(a):
+            raise CablewecError(f"bounds of '{name}' are equal ({a}); use --fix {name}={a}",
+                                field="--bound")
+        kind[j] = Kind.BOUNDED if (math.isfinite(a) or math.isfinite(b)) else Kind.FREE
+        lo[j], hi[j] = (a, b) if kind[j] == Kind.BOUNDED else (np.nan, np.nan)
+    for name in free:
+        j = claim(name, "free")
+        kind[j] = Kind.FREE
+        lo[j] = hi[j] = np.nan
+
+    k = int(np.sum(kind == Kind.FIXED))
+    kmax = min(n - 1, robot.m - 1)
+    if k > kmax:
+        fixed = [names[j] for j in range(n) if kind[j] == Kind.FIXED]
+        raise CablewecError(
+            f"{k} fixed components ({' '.join(fixed)}) but at most min(n-1, m-1) = {kmax} can "
+            f"be fixed for n={n} dofs and m={robot.m} cables (paper, Eq. 7): bound some of them "
+            f"instead, e.g. --bound {fixed[-1]}=-1:1, or leave them --free", field="query")
+
+    if tension is None:
+        t_min, t_max = robot.t_min, robot.t_max
+    else:
+        t_min = np.broadcast_to(np.asarray(tension[0], float), (robot.m,)).copy()
+        t_max = np.broadcast_to(np.asarray(tension[1], float), (robot.m,)).copy()
+        if not (np.all(np.isfinite(t_min)) and np.all(np.isfinite(t_max))):
+            raise CablewecError("tension bounds must be finite numbers", field="--tension")
+        if np.any(t_min < 0):
+            raise CablewecError("tension min must be >= 0", field="--tension")
+        if np.any(t_min > t_max):
+            raise CablewecError("tension min > max", field="--tension")
+    ext = np.zeros(n) if extra_wrench is None else np.asarray(extra_wrench, float).ravel()
+    if ext.shape != (n,):
+        raise CablewecError(f"the extra external wrench has {n} components for a {robot.model} "
+                            f"robot, got {ext.size}", field="--external-wrench")
+    if not np.all(np.isfinite(ext)):
+        raise CablewecError("external wrench values must be finite", field="--external-wrench")
+    for a in (T, kind, lo, hi, t_min, t_max, ext):
+        a.setflags(write=False)
+    return Query(objective, T, kind, lo, hi, t_min, t_max, ext, names)
+
+
+def frame_rows(W: np.ndarray, query: Query) -> np.ndarray:
+    """Rows of Eq. 3, ``T.T @ W``: the wrench matrix in the direction frame, ``(P, n, m + 1)``."""
+    return np.einsum("ji,pjk->pik", query.frame, W)
+
+
+def query_direction(robot: Robot, query: Query) -> np.ndarray:
+    """The direction of interest d in world coordinates, shape ``(dim,)``."""
+    return frame_direction(robot, query.frame)

@@ -1,0 +1,162 @@
+"""Results: a frozen dataclass per pose (:class:`WecResult`) and per batch (:class:`WecBatch`)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from enum import Enum
+
+import numpy as np
+
+
+class Status(str, Enum):
+    """Outcome of one WEC evaluation.
+
+    ``optimal``: the LP has a solution and ``value`` is its maximum. ``infeasible``: no tensions
+    within bounds meet the query's constraints (an answer, not an error). ``invalid_pose``: a cable
+    has zero length at this pose. ``solver_error``: the solver could not answer; no number is given.
+    """
+
+    OPTIMAL = "optimal"
+    INFEASIBLE = "infeasible"
+    INVALID_POSE = "invalid_pose"
+    SOLVER_ERROR = "solver_error"
+
+
+#: Integer codes of statuses in batch arrays: ``STATUSES[code]``.
+STATUSES = (Status.OPTIMAL, Status.INFEASIBLE, Status.INVALID_POSE, Status.SOLVER_ERROR)
+OPTIMAL, INFEASIBLE, INVALID_POSE, SOLVER_ERROR = range(4)
+
+#: Integer codes of who answered, in batch arrays: ``SOLVERS[code]``.
+SOLVERS = ("engine", "highs")
+BY_ENGINE, BY_HIGHS = range(2)
+
+
+def _list(a):
+    return None if a is None else np.asarray(a, float).tolist()
+
+
+@dataclass(frozen=True)
+class WecResult:
+    """The WEC at one pose for one query.
+
+    Attributes
+    ----------
+    status : Status
+    value : float or None
+        The WEC (N for a force, N·m for a torque); None unless ``status`` is optimal.
+    tensions : ndarray (m,) or None
+        Cable tensions that achieve it (one optimal solution; several may exist).
+    wrench : ndarray (n,) or None
+        Total wrench ``W [tau; 1]`` on the platform at those tensions, world axes.
+    components : ndarray (n,) or None
+        The same wrench in the direction frame (``names`` order).
+    pose : ndarray (pose_dim,)
+        The pose, angles in degrees.
+    rank : int
+        Numerical rank of the structure matrix S at the pose. ``singular`` is
+        ``rank < min(n, m)``: the pose loses rank that the cable count could give (a robot with
+        fewer cables than dofs, ``m < n``, is underactuated, not singular).
+    solver : str
+        ``"highs"`` (reference) or ``"engine"``.
+    query : dict
+        The query echoed back (:meth:`Query.to_dict`).
+    """
+
+    status: Status
+    value: float | None
+    tensions: np.ndarray | None
+    wrench: np.ndarray | None
+    components: np.ndarray | None
+    objective: str
+    unit: str
+    names: tuple[str, ...]
+    pose: np.ndarray
+    rank: int
+    n: int
+    m: int
+    solver: str
+    query: dict = field(repr=False)
+
+    @property
+    def singular(self) -> bool:
+        return self.rank < min(self.n, self.m)
+
+    @property
+    def underactuated(self) -> bool:
+        return self.m < self.n
+
+    def to_dict(self) -> dict:
+        return {
+            "status": self.status.value,
+            "value": None if self.value is None else float(self.value),
+            "unit": self.unit,
+            "objective": self.objective,
+            "tensions": _list(self.tensions),
+            "wrench": _list(self.wrench),
+            "components": (None if self.components is None
+                           else dict(zip(self.names, _list(self.components), strict=True))),
+            "pose": _list(self.pose),
+            "rank": int(self.rank),
+            "singular": bool(self.singular),
+            "underactuated": bool(self.underactuated),
+            "solver": self.solver,
+            "query": self.query,
+        }
+
+
+@dataclass(frozen=True)
+class WecBatch:
+    """The WEC of one query over poses ``(P,)`` and directions ``(D,)``.
+
+    Attributes
+    ----------
+    values : ndarray, shape (P, D)
+        WEC values; NaN where the status is not optimal.
+    status : ndarray of int8, shape (P, D)
+        Status codes, ``STATUSES[code]``.
+    solver : ndarray of int8, shape (P, D)
+        Who answered, ``SOLVERS[code]`` (the engine, or HiGHS where the engine handed over).
+    poses : ndarray, shape (P, pose_dim)
+        Poses, angles in radians.
+    frames : ndarray, shape (D, n, n)
+        Direction frames.
+    tensions : ndarray, shape (P, D, m), optional
+        Optimal tensions (NaN where not optimal), when requested.
+    seconds : float
+        Wall time of the evaluation.
+    """
+
+    values: np.ndarray
+    status: np.ndarray
+    solver: np.ndarray
+    poses: np.ndarray
+    frames: np.ndarray
+    unit: str
+    tensions: np.ndarray | None = None
+    seconds: float = 0.0
+
+    @property
+    def feasible(self) -> np.ndarray:
+        return self.status == OPTIMAL
+
+    def to_dict(self) -> dict:
+        v = self.values[self.feasible]
+        counts = {s.value: int(np.sum(self.status == i)) for i, s in enumerate(STATUSES)}
+        return {
+            "count": int(self.values.size),
+            "poses": int(self.values.shape[0]),
+            "directions": int(self.values.shape[1]),
+            "feasible": int(v.size),
+            "status_counts": counts,
+            "min": float(v.min()) if v.size else None,
+            "max": float(v.max()) if v.size else None,
+            "mean": float(v.mean()) if v.size else None,
+            "unit": self.unit,
+            "by_highs": int(np.sum(self.solver == BY_HIGHS)),
+            "seconds": float(self.seconds),
+        }
+
+
+def finite_or_none(x) -> float | None:
+    return None if x is None or not math.isfinite(x) else float(x)

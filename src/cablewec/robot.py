@@ -1,0 +1,189 @@
+"""The robot model: frame anchors, platform attachment points, tension bounds, mass, gravity.
+
+A :class:`Robot` is immutable and already validated. Planar robots (``model="planar"``) move in the
+plane ``"xy"`` (horizontal: gravity is normal to the plane and has no effect) or ``"xz"``
+(vertical: gravity acts in the plane); their coordinates are ``(p, q)`` = ``(x, y)`` or ``(x, z)``
+and their wrench is ``[f_p, f_q, t]`` with ``t`` the torque about the world axis normal to the
+plane, ``+z`` for ``"xy"`` and ``+y`` for ``"xz"``. Seen with x to the right and z up, ``+y`` points
+into the page: in plane ``"xz"`` a positive angle or torque turns clockwise on the page.
+
+Spatial robots have 6 dofs and the wrench ``[f_x, f_y, f_z, t_x, t_y, t_z]`` at the centre of mass.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import CablewecError
+
+PLANES = ("xy", "xz")
+MODELS = ("planar", "spatial")
+
+
+@dataclass(frozen=True, eq=False)
+class Robot:
+    """A cable-driven parallel robot.
+
+    Parameters
+    ----------
+    model : {"planar", "spatial"}
+    anchors : array_like, shape (m, k)
+        Cable output points on the frame, world coordinates (k = 2 planar, 3 spatial).
+    attachments : array_like, shape (m, k)
+        Cable attachment points on the platform, platform frame, relative to the centre of mass.
+    t_min, t_max : array_like, shape (m,)
+        Cable tension bounds in N, ``0 <= t_min <= t_max``.
+    plane : {"xy", "xz"} or None
+        Plane of motion of a planar robot.
+    mass : float
+        Platform mass in kg; its weight acts along world -z.
+    gravity : float
+        Gravitational acceleration in m/s^2.
+    external_wrench : array_like, shape (n,)
+        Extra constant wrench at the centre of mass, world axes (planar: ``[f_p, f_q, t]``).
+    name : str
+
+    Examples
+    --------
+    >>> r = Robot(model="planar", plane="xy", anchors=[[-1, 0], [1, 0], [0, 1]],
+    ...           attachments=[[0, 0]] * 3, t_min=[0] * 3, t_max=[10] * 3)
+    >>> r.n, r.m
+    (3, 3)
+    """
+
+    model: str
+    anchors: np.ndarray
+    attachments: np.ndarray
+    t_min: np.ndarray
+    t_max: np.ndarray
+    plane: str | None = None
+    mass: float = 0.0
+    gravity: float = 9.81
+    external_wrench: np.ndarray | None = None
+    name: str = ""
+    source: str | None = field(default=None, compare=False)
+
+    def __post_init__(self) -> None:
+        src = self.source
+        if self.model not in MODELS:
+            raise CablewecError(f"model must be 'planar' or 'spatial', got {self.model!r}",
+                                source=src, field="model")
+        k = 2 if self.model == "planar" else 3
+        if self.model == "planar":
+            if self.plane not in PLANES:
+                raise CablewecError(f"plane must be 'xy' or 'xz', got {self.plane!r}",
+                                    source=src, field="plane")
+        elif self.plane is not None:
+            raise CablewecError("only planar robots have a plane", source=src, field="plane")
+        anchors = np.array(self.anchors, dtype=float)
+        attach = np.array(self.attachments, dtype=float)
+        if anchors.ndim != 2 or anchors.shape[1] != k:
+            raise CablewecError(f"anchors must have shape (m, {k}), got {anchors.shape}",
+                                source=src, field="cable.anchor")
+        if attach.shape != anchors.shape:
+            raise CablewecError(f"attachments must have shape {anchors.shape}, got {attach.shape}",
+                                source=src, field="cable.attachment")
+        m = anchors.shape[0]
+        if m < 2:
+            raise CablewecError(f"a robot needs at least 2 cables, got {m}", source=src,
+                                field="cable")
+        t_min = np.broadcast_to(np.asarray(self.t_min, dtype=float), (m,)).copy()
+        t_max = np.broadcast_to(np.asarray(self.t_max, dtype=float), (m,)).copy()
+        n = 3 if self.model == "planar" else 6
+        ext = (np.zeros(n) if self.external_wrench is None
+               else np.asarray(self.external_wrench, dtype=float))
+        if ext.shape != (n,):
+            raise CablewecError(f"external_wrench must have {n} components, got {ext.size}",
+                                source=src, field="platform.external_wrench")
+        for name, arr in (("cable.anchor", anchors), ("cable.attachment", attach),
+                          ("tension", t_min), ("tension", t_max),
+                          ("platform.external_wrench", ext)):
+            if not np.all(np.isfinite(arr)):
+                raise CablewecError("values must be finite numbers", source=src, field=name)
+        for label, val in (("platform.mass", self.mass), ("gravity", self.gravity)):
+            if not np.isfinite(val):
+                raise CablewecError("must be a finite number", source=src, field=label)
+        if self.mass < 0:
+            raise CablewecError(f"mass must be >= 0, got {self.mass}", source=src,
+                                field="platform.mass")
+        bad = np.flatnonzero(t_min < 0)
+        if bad.size:
+            raise CablewecError(f"cable {bad[0] + 1}: tension min must be >= 0, got "
+                                f"{t_min[bad[0]]}", source=src, field="tension.min")
+        bad = np.flatnonzero(t_min > t_max)
+        if bad.size:
+            i = bad[0]
+            raise CablewecError(f"cable {i + 1}: tension min {t_min[i]} > max {t_max[i]}",
+                                source=src, field="tension")
+        for attr, val in (("anchors", anchors), ("attachments", attach), ("t_min", t_min),
+                          ("t_max", t_max), ("external_wrench", ext)):
+            val.setflags(write=False)
+            object.__setattr__(self, attr, val)
+        object.__setattr__(self, "mass", float(self.mass))
+        object.__setattr__(self, "gravity", float(self.gravity))
+
+    # -- sizes -------------------------------------------------------------------------------
+    @property
+    def planar(self) -> bool:
+        return self.model == "planar"
+
+    @property
+    def n(self) -> int:
+        """Platform degrees of freedom (wrench components): 3 planar, 6 spatial."""
+        return 3 if self.planar else 6
+
+    @property
+    def m(self) -> int:
+        """Number of cables."""
+        return int(self.anchors.shape[0])
+
+    @property
+    def dim(self) -> int:
+        """Coordinates of a point: 2 planar, 3 spatial."""
+        return 2 if self.planar else 3
+
+    @property
+    def pose_dim(self) -> int:
+        """Numbers of a full pose: planar ``(p, q, angle)``, spatial ``(x, y, z, rx, ry, rz)``."""
+        return 3 if self.planar else 6
+
+    @property
+    def axis_names(self) -> tuple[str, ...]:
+        """World coordinate names of a position: ``('x','y')``, ``('x','z')`` or ``('x','y','z')``."""
+        if self.planar:
+            return ("x", self.plane[1])
+        return ("x", "y", "z")
+
+    @property
+    def pose_names(self) -> tuple[str, ...]:
+        """Names of the pose coordinates, in the order ``--pose`` takes them."""
+        if self.planar:
+            return (*self.axis_names, "angle")
+        return ("x", "y", "z", "rx", "ry", "rz")
+
+    @property
+    def length_scale(self) -> float:
+        """A characteristic length (m): the largest anchor coordinate, at least 1e-300."""
+        return float(max(np.abs(self.anchors).max(), np.abs(self.attachments).max(), 1e-300))
+
+    def with_tension(self, t_min=None, t_max=None) -> Robot:
+        """A copy with other tension bounds (scalars or shape (m,))."""
+        return Robot(model=self.model, anchors=self.anchors, attachments=self.attachments,
+                     t_min=self.t_min if t_min is None else t_min,
+                     t_max=self.t_max if t_max is None else t_max, plane=self.plane,
+                     mass=self.mass, gravity=self.gravity, external_wrench=self.external_wrench,
+                     name=self.name, source=self.source)
+
+    def to_dict(self) -> dict:
+        d = {"name": self.name, "model": self.model}
+        if self.planar:
+            d["plane"] = self.plane
+        d.update(gravity=self.gravity, mass=self.mass,
+                 external_wrench=self.external_wrench.tolist(),
+                 cables=[{"anchor": a.tolist(), "attachment": b.tolist(), "tension": [lo, hi]}
+                         for a, b, lo, hi in zip(self.anchors, self.attachments,
+                                                 self.t_min.tolist(), self.t_max.tolist(),
+                                                 strict=True)])
+        return d

@@ -1,0 +1,69 @@
+"""The reference solver: one HiGHS LP (``scipy.optimize.linprog``) per query, Eq. 7 as written.
+
+This is the arbiter every engine is checked against; it is deliberately plain. In the direction
+frame the rows of the wrench matrix are ``M = T.T @ W`` (Eq. 3), shape ``(n, m + 1)``, and with
+``M_j = [a_j, b_j]`` (cable part, external part) the LP in the tensions is::
+
+    max  a_G . tau + b_G                          (objective component G)
+    s.t. a_j . tau = v_j - b_j                     (fixed components, rows of A)
+         lo_j - b_j <= a_j . tau <= hi_j - b_j     (bounded components, rows of B and -B)
+         t_min <= tau <= t_max
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.optimize import linprog
+
+from .. import tolerances as tol
+from ..query import Kind
+from ..result import INFEASIBLE, OPTIMAL, SOLVER_ERROR
+
+
+def solve_frame_lp(M: np.ndarray, kind: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+                   t_min: np.ndarray, t_max: np.ndarray) -> tuple[int, float, np.ndarray | None]:
+    """Solve Eq. 7 for one pose and frame with HiGHS.
+
+    Parameters
+    ----------
+    M : ndarray, shape (n, m + 1)
+        Wrench matrix in the direction frame.
+    kind, lo, hi : ndarray, shape (n,)
+        Component roles and values (see :class:`cablewec.query.Query`).
+    t_min, t_max : ndarray, shape (m,)
+
+    Returns
+    -------
+    status : int
+        ``OPTIMAL``, ``INFEASIBLE`` or ``SOLVER_ERROR`` (codes of :mod:`cablewec.result`).
+    value : float
+        The maximum of the objective component (NaN unless optimal).
+    tau : ndarray (m,) or None
+    """
+    A, b = M[:, :-1], M[:, -1]
+    g = int(np.flatnonzero(kind == Kind.OBJECTIVE)[0])
+    fixed = np.flatnonzero(kind == Kind.FIXED)
+    a_ub, b_ub = [], []
+    for j in np.flatnonzero(kind == Kind.BOUNDED):
+        if np.isfinite(hi[j]):
+            a_ub.append(A[j])
+            b_ub.append(hi[j] - b[j])
+        if np.isfinite(lo[j]):
+            a_ub.append(-A[j])
+            b_ub.append(b[j] - lo[j])
+    res = linprog(
+        -A[g],
+        A_ub=np.array(a_ub) if a_ub else None,
+        b_ub=np.array(b_ub) if b_ub else None,
+        A_eq=A[fixed] if fixed.size else None,
+        b_eq=(lo[fixed] - b[fixed]) if fixed.size else None,
+        bounds=np.column_stack([t_min, t_max]),
+        method="highs",
+        options=dict(tol.HIGHS_OPTIONS),
+    )
+    if res.status == 0:
+        tau = np.asarray(res.x, float)
+        return OPTIMAL, float(A[g] @ tau + b[g]), tau
+    if res.status == 2:
+        return INFEASIBLE, float("nan"), None
+    return SOLVER_ERROR, float("nan"), None

@@ -1,0 +1,35 @@
+"""Every numerical tolerance of cablewec, in one place.
+
+The engine and the analyses import their thresholds from here; nothing else hard-codes a tolerance.
+"""
+
+from __future__ import annotations
+
+#: Agreement required between any engine and the HiGHS reference: relative ...
+AGREEMENT_RTOL = 1e-9
+#: ... and absolute, for values near zero (in N or N·m).
+AGREEMENT_ATOL = 1e-9
+
+#: A cable shorter than this (relative to the robot's length scale) has its attachment point on
+#: its anchor: its direction u_i is undefined and the pose is invalid.
+ZERO_CABLE_LENGTH_RTOL = 1e-12
+
+#: Singular values of the structure matrix below this fraction of the largest one count as zero
+#: when the rank of S is reported (rank S < n is a singular pose).
+RANK_RTOL = 1e-10
+
+#: Options handed to HiGHS for the reference solver: its tightest feasibility tolerances, so that
+#: the reference value is a vertex value correct to far better than AGREEMENT_RTOL.
+HIGHS_OPTIONS = {
+    "primal_feasibility_tolerance": 1e-10,
+    "dual_feasibility_tolerance": 1e-10,
+    "presolve": True,
+}
+
+#: A tension vector is accepted as satisfying an equality/bound in checks of solver output when
+#: the residual is below this, relative to the tension scale (max |tau_max|).
+FEASIBILITY_RTOL = 1e-7
+
+#: Direction-frame rule (direction.py): a spatial direction d with |d_z| above this (within about
+#: 2.6 degrees of the vertical) takes world +x, not +z, as the reference axis for o1, o2.
+DIRECTION_VERTICAL_COS = 0.999
