@@ -1,0 +1,408 @@
+"""Writing result tables (CSV, NPZ, NetCDF, MATLAB) atomically and deterministically.
+
+Every file goes through :func:`atomic_path`: it is written to a temporary file in the target's
+directory, flushed to disk (``fsync``) and moved over the target with ``os.replace``. An
+interrupted write therefore never leaves a truncated target, and an existing target stays untouched
+until the new file is complete. The same input gives byte-identical files: no format here records a
+timestamp (the MATLAB header's date is replaced by fixed text, zip entries of ``.npz`` carry a
+fixed date).
+
+A table is a mapping of column name to a 1-D array, all of one length (one row per entry).
+Columns may hold floats, integers, booleans or text (e.g. a status). How each format stores them:
+
+* ``.csv`` -- a header row, then one row per entry; floats in the shortest text that reads back
+  to the same double (``repr``), NaN as an empty field. ``meta`` is not written.
+* ``.npz`` -- one array per column (text as a fixed-width unicode array), ``meta`` as JSON in the
+  entry ``cablewec_meta``; read with ``numpy.load`` (no pickles).
+* ``.nc`` -- NetCDF classic (64-bit offsets), one variable per column over the dimension ``row``;
+  text columns as integer codes with the CF attributes ``flag_values`` / ``flag_meanings``;
+  ``meta`` as global attributes (non-scalar values as JSON text).
+* ``.mat`` -- MATLAB 5 file (``scipy.io.savemat``), one variable per column (text as a char
+  matrix), ``meta`` as JSON text in ``cablewec_meta``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import math
+import os
+import re
+import tempfile
+import zipfile
+from collections.abc import Iterator, Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import CablewecError
+
+SUFFIXES = (".csv", ".npz", ".nc", ".mat")
+#: Name of the metadata entry in ``.npz`` and ``.mat`` files.
+META_NAME = "cablewec_meta"
+#: Fixed text of the 116-byte MATLAB 5 file header (the default carries the current date).
+MAT_HEADER = b"MATLAB 5.0 MAT-file, written by cablewec"
+_NAME_RE = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
+_ZIP_DATE = (1980, 1, 1, 0, 0, 0)
+_CSV_CHUNK = 65536
+
+
+# -- atomic writes ---------------------------------------------------------------------------------
+def _fsync_dir(directory: Path) -> None:
+    try:
+        fd = os.open(directory, os.O_RDONLY)
+    except OSError:  # pragma: no cover (platforms without directory fds)
+        return
+    try:
+        os.fsync(fd)
+    except OSError:  # pragma: no cover
+        pass
+    finally:
+        os.close(fd)
+
+
+def _new_file_mode(target: Path) -> int:
+    try:
+        return os.stat(target).st_mode & 0o7777
+    except FileNotFoundError:
+        umask = os.umask(0)
+        os.umask(umask)
+        return 0o666 & ~umask
+
+
+def _check_directory(target: Path) -> Path:
+    directory = target.parent
+    if not directory.is_dir():
+        raise CablewecError(f"directory {str(directory)!r} does not exist", source=str(target))
+    if target.is_dir():
+        raise CablewecError("is a directory, not a file", source=str(target))
+    return directory
+
+
+@contextlib.contextmanager
+def atomic_path(path) -> Iterator[Path]:
+    """A temporary path to write in place of ``path``; it replaces ``path`` only on success.
+
+    The temporary file lives in the same directory and keeps the target's suffix (so writers that
+    pick a format from the name, like ``matplotlib.figure.Figure.savefig``, work). When the block
+    ends normally the file is fsynced and moved over ``path`` with ``os.replace``; when it raises
+    (including ``KeyboardInterrupt``) the temporary file is removed and ``path`` is untouched.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> with atomic_path(d / "a.txt") as tmp:
+    ...     _ = tmp.write_text("hello")
+    >>> (d / "a.txt").read_text()
+    'hello'
+    """
+    target = Path(path)
+    directory = _check_directory(target)
+    mode = _new_file_mode(target)
+    fd, name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=f".tmp{target.suffix}",
+                                dir=directory)
+    os.close(fd)
+    tmp = Path(name)
+    try:
+        yield tmp
+        with open(tmp, "rb+") as f:
+            os.fsync(f.fileno())
+        os.chmod(tmp, mode)
+        os.replace(tmp, target)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+    _fsync_dir(directory)
+
+
+@contextlib.contextmanager
+def atomic_open(path, mode: str = "wb", **kwargs) -> Iterator[io.IOBase]:
+    """Open a file for writing that replaces ``path`` atomically when the block ends normally.
+
+    ``mode`` is ``"wb"`` or ``"w"`` (``kwargs`` go to :func:`open`, e.g. ``encoding``). Use it to
+    hand a file object to a writer, e.g. ``fig.savefig(f, format="png")``.
+    """
+    if mode not in ("w", "wb"):
+        raise ValueError(f"atomic_open writes new files: mode must be 'w' or 'wb', got {mode!r}")
+    with atomic_path(path) as tmp, open(tmp, mode, **kwargs) as f:
+        yield f
+        f.flush()
+
+
+def atomic_write_bytes(path, data: bytes) -> Path:
+    """Write ``data`` to ``path`` atomically (see :func:`atomic_path`); returns the path."""
+    with atomic_open(path, "wb") as f:
+        f.write(data)
+    return Path(path)
+
+
+# -- tables ----------------------------------------------------------------------------------------
+def _columns(columns: Mapping[str, np.ndarray], target: Path) -> dict[str, np.ndarray]:
+    if not columns:
+        raise CablewecError("a table needs at least one column", source=str(target))
+    out: dict[str, np.ndarray] = {}
+    length = None
+    for name, col in columns.items():
+        if not isinstance(name, str) or not _NAME_RE.match(name) or name == META_NAME:
+            raise CablewecError(f"column name {name!r} must be a letter followed by letters, "
+                                f"digits or '_' (and not {META_NAME!r})", source=str(target))
+        arr = np.asarray(col)
+        if arr.ndim != 1:
+            raise CablewecError(f"column {name!r} must be 1-D, got shape {arr.shape}",
+                                source=str(target))
+        if arr.dtype.kind == "O":
+            arr = arr.astype(str)
+        if arr.dtype.kind not in "fiubU":
+            raise CablewecError(f"column {name!r} has unsupported type {arr.dtype}",
+                                source=str(target))
+        if length is None:
+            length = arr.shape[0]
+        elif arr.shape[0] != length:
+            raise CablewecError(f"column {name!r} has {arr.shape[0]} rows, expected {length}",
+                                source=str(target))
+        out[name] = arr
+    return out
+
+
+def _categories(arr: np.ndarray, given: Sequence[str] | None, name: str, target: Path) -> list:
+    found = sorted(set(arr.tolist()))
+    if given is None:
+        return found
+    cats = [str(c) for c in given]
+    missing = [c for c in found if c not in cats]
+    if missing:
+        raise CablewecError(f"column {name!r} holds {missing[0]!r}, not among its categories",
+                            source=str(target))
+    return cats
+
+
+def _encode(arr: np.ndarray, cats: list) -> np.ndarray:
+    lookup = {c: i for i, c in enumerate(cats)}
+    dtype = np.int8 if len(cats) <= 127 else np.int32
+    return np.array([lookup[v] for v in arr.tolist()], dtype=dtype)
+
+
+def _jsonable(meta: Mapping) -> dict:
+    try:
+        return json.loads(json.dumps(dict(meta), allow_nan=False, sort_keys=False))
+    except (TypeError, ValueError) as e:
+        raise CablewecError(f"metadata is not JSON-serialisable: {e}") from None
+
+
+def _csv_cells(arr: np.ndarray) -> list[str]:
+    kind = arr.dtype.kind
+    if kind == "f":
+        return ["" if v != v else repr(v) for v in arr.astype(float).tolist()]
+    if kind == "b":
+        return ["true" if v else "false" for v in arr.tolist()]
+    if kind in "iu":
+        return [str(v) for v in arr.tolist()]
+    out = []
+    for v in arr.tolist():
+        if any(c in v for c in ',"\n\r'):
+            v = '"' + v.replace('"', '""') + '"'
+        out.append(v)
+    return out
+
+
+def _write_csv(target: Path, cols: dict[str, np.ndarray]) -> None:
+    names = list(cols)
+    rows = next(iter(cols.values())).shape[0]
+    with atomic_open(target, "w", encoding="utf-8", newline="") as f:
+        f.write(",".join(names) + "\n")
+        for start in range(0, rows, _CSV_CHUNK):
+            stop = min(rows, start + _CSV_CHUNK)
+            cells = [_csv_cells(cols[n][start:stop]) for n in names]
+            f.write("".join(",".join(r) + "\n" for r in zip(*cells, strict=True)))
+
+
+def _npy_bytes(arr: np.ndarray) -> bytes:
+    buf = io.BytesIO()
+    np.lib.format.write_array(buf, np.ascontiguousarray(arr), allow_pickle=False)
+    return buf.getvalue()
+
+
+def _write_npz(target: Path, cols: dict[str, np.ndarray], meta: dict | None) -> None:
+    buf = io.BytesIO()
+    entries = dict(cols)
+    if meta is not None:
+        entries[META_NAME] = np.array(json.dumps(meta, allow_nan=False))
+    with zipfile.ZipFile(buf, "w", compression=zipfile.ZIP_DEFLATED) as z:
+        for name, arr in entries.items():
+            info = zipfile.ZipInfo(name + ".npy", date_time=_ZIP_DATE)
+            info.compress_type = zipfile.ZIP_DEFLATED
+            info.external_attr = 0o644 << 16
+            z.writestr(info, _npy_bytes(arr))
+    atomic_write_bytes(target, buf.getvalue())
+
+
+def _nc_attr(v):
+    if isinstance(v, str):
+        return v
+    if isinstance(v, bool):
+        return int(v)
+    if isinstance(v, int | float):
+        return v
+    return json.dumps(v, allow_nan=False)
+
+
+def _write_nc(target: Path, cols: dict[str, np.ndarray], meta: dict | None,
+              categories: Mapping[str, Sequence[str]]) -> None:
+    from scipy.io import netcdf_file
+
+    rows = next(iter(cols.values())).shape[0]
+    if rows == 0:
+        raise CablewecError("a NetCDF table needs at least one row", source=str(target))
+    with atomic_path(target) as tmp:
+        nc = netcdf_file(tmp, "w", version=2, mmap=False)
+        try:
+            for k, v in (meta or {}).items():
+                setattr(nc, k, _nc_attr(v))
+            nc.createDimension("row", rows)
+            for name, arr in cols.items():
+                kind = arr.dtype.kind
+                attrs = {}
+                if kind == "U":
+                    cats = _categories(arr, categories.get(name), name, target)
+                    data = _encode(arr, cats)
+                    attrs = {"flag_values": np.arange(len(cats), dtype=data.dtype),
+                             "flag_meanings": " ".join(c.replace(" ", "_") for c in cats)}
+                elif kind == "b":
+                    data = arr.astype(np.int8)
+                elif kind in "iu":
+                    if arr.size and (arr.min() < -(2**31) or arr.max() >= 2**31):
+                        raise CablewecError(f"column {name!r} does not fit NetCDF int32",
+                                            source=str(target))
+                    data = arr.astype(np.int8 if arr.dtype.itemsize == 1 else np.int32)
+                else:
+                    data = arr.astype(np.float64)
+                var = nc.createVariable(name, data.dtype, ("row",))
+                var[:] = data
+                for k, v in attrs.items():
+                    setattr(var, k, v)
+        finally:
+            nc.close()
+
+
+def _write_mat(target: Path, cols: dict[str, np.ndarray], meta: dict | None) -> None:
+    from scipy.io import savemat
+
+    mdict: dict = {name: arr for name, arr in cols.items()}
+    if meta is not None:
+        mdict[META_NAME] = json.dumps(meta, allow_nan=False)
+    buf = io.BytesIO()
+    savemat(buf, mdict, do_compression=True, oned_as="column")
+    data = bytearray(buf.getvalue())
+    data[:116] = MAT_HEADER.ljust(116, b" ")
+    atomic_write_bytes(target, bytes(data))
+
+
+def write_table(path, columns: Mapping[str, np.ndarray], *, meta: Mapping | None = None,
+                categories: Mapping[str, Sequence[str]] | None = None) -> Path:
+    """Write a table of columns to ``path``, the format chosen by its suffix, atomically.
+
+    Parameters
+    ----------
+    path : str or Path
+        Target file; its suffix is one of ``.csv``, ``.npz``, ``.nc``, ``.mat``.
+    columns : mapping of str to ndarray, each shape (R,)
+        Column name (a letter, then letters, digits or ``_``) to values: float (NaN for "no
+        value"), integer, boolean or text.
+    meta : mapping, optional
+        JSON-serialisable metadata (robot, query, grid ...); stored by ``.npz``, ``.nc`` and
+        ``.mat``, not by ``.csv``.
+    categories : mapping of str to sequence of str, optional
+        For text columns in ``.nc``: the list of possible values, whose index is the stored code
+        (default: the sorted distinct values).
+
+    Returns
+    -------
+    Path
+        The path written.
+
+    Raises
+    ------
+    CablewecError
+        Unknown suffix, missing directory, or malformed columns; nothing is written then.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "t.csv"
+    >>> _ = write_table(p, {"x": np.array([0.1, 2.0]), "wec": np.array([np.nan, 3.5])})
+    >>> p.read_text()
+    'x,wec\\n0.1,\\n2.0,3.5\\n'
+    """
+    target = Path(path)
+    suffix = target.suffix.lower()
+    if suffix not in SUFFIXES:
+        raise CablewecError(f"unknown output format {target.suffix or '(no suffix)'!r}; use one "
+                            f"of {', '.join(SUFFIXES)}", source=str(target))
+    cols = _columns(columns, target)
+    meta_d = None if meta is None else _jsonable(meta)
+    _check_directory(target)
+    if suffix == ".csv":
+        _write_csv(target, cols)
+    elif suffix == ".npz":
+        _write_npz(target, cols, meta_d)
+    elif suffix == ".nc":
+        _write_nc(target, cols, meta_d, categories or {})
+    else:
+        _write_mat(target, cols, meta_d)
+    return target
+
+
+def read_table(path) -> dict[str, np.ndarray]:
+    """Read back a table written by :func:`write_table` (columns only), for tests and scripts.
+
+    CSV columns come back as float where every field parses as a number (empty -> NaN), else
+    as text. NetCDF text columns are decoded through their ``flag_meanings``.
+    """
+    target = Path(path)
+    suffix = target.suffix.lower()
+    if suffix == ".csv":
+        import csv
+
+        with open(target, newline="", encoding="utf-8") as f:
+            rows = list(csv.reader(f))
+        names, body = rows[0], rows[1:]
+        out = {}
+        for j, name in enumerate(names):
+            cells = [r[j] for r in body]
+            try:
+                out[name] = np.array([math.nan if c == "" else float(c) for c in cells])
+            except ValueError:
+                out[name] = np.array(cells, dtype=str)
+        return out
+    if suffix == ".npz":
+        with np.load(target, allow_pickle=False) as z:
+            return {k: z[k] for k in z.files if k != META_NAME}
+    if suffix == ".nc":
+        from scipy.io import netcdf_file
+
+        out = {}
+        with netcdf_file(target, "r", mmap=False) as nc:
+            for name, var in nc.variables.items():
+                data = np.array(var[:])
+                meanings = getattr(var, "flag_meanings", None)
+                if meanings is not None:
+                    labels = np.array(meanings.decode().split(" "), dtype=str)
+                    data = labels[data.astype(int)]
+                out[name] = data
+        return out
+    if suffix == ".mat":
+        from scipy.io import loadmat
+
+        raw = loadmat(target, squeeze_me=True, chars_as_strings=True)
+        out = {}
+        for k, v in raw.items():
+            if k.startswith("__") or k == META_NAME:
+                continue
+            v = np.atleast_1d(v)
+            out[k] = np.char.rstrip(v) if v.dtype.kind == "U" else v
+        return out
+    raise CablewecError(f"unknown output format {target.suffix!r}; use one of "
+                        f"{', '.join(SUFFIXES)}", source=str(target))
