@@ -33,3 +33,7 @@ FEASIBILITY_RTOL = 1e-7
 #: Direction-frame rule (direction.py): a spatial direction d with |d_z| above this (within about
 #: 2.6 degrees of the vertical) takes world +x, not +z, as the reference axis for o1, o2.
 DIRECTION_VERTICAL_COS = 0.999
+
+#: Planar sweeps (analyses/directions.py): a step in degrees divides 360 when 360/step is within
+#: this relative distance of an integer (so 0.1 is accepted although 360/0.1 is not exactly 3600).
+ANGLE_STEP_RTOL = 1e-9

@@ -1,0 +1,233 @@
+"""Regular grids of poses for WEC maps (paper section 3: Fig. 3, 5 and 7 are WEC maps over x, y).
+
+A grid is given as one spec per gridded pose coordinate, ``AXIS=START:STOP:COUNT``: ``COUNT``
+evenly spaced values from ``START`` to ``STOP``, both ends included (``numpy.linspace``). ``AXIS``
+is one of the robot's pose coordinates (:attr:`cablewec.robot.Robot.pose_names`): a position axis
+(``x``, ``y`` / ``x``, ``z`` for a planar robot in plane ``"xy"`` / ``"xz"``; ``x``, ``y``, ``z``
+spatial), in m, or an angle (planar ``angle``; spatial ``rx``, ``ry``, ``rz``) in degrees. The
+coordinates not gridded keep the value of a base pose.
+
+Poses are enumerated in C order over the specs as given: the first spec varies slowest, so that
+``values.reshape(grid.shape)[i, j]`` belongs to the first axis' ``i``-th and the second axis'
+``j``-th value.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import CablewecError
+from ..pose import as_poses, parse_pose
+from ..robot import Robot
+
+#: Largest number of poses a grid may hold.
+MAX_GRID_POINTS = 10**9
+
+
+@dataclass(frozen=True, eq=False)
+class Grid:
+    """A regular grid of poses.
+
+    Attributes
+    ----------
+    names : tuple of str
+        The gridded pose coordinates, in spec order (e.g. ``("x", "y")``).
+    axes : tuple of ndarray
+        Each gridded coordinate's values as people give them (m; angles in degrees), shape
+        ``(COUNT,)`` each.
+    index : tuple of int
+        Position of each gridded coordinate in the pose vector.
+    base : ndarray, shape (pose_dim,)
+        The pose supplying the coordinates not gridded, angles in radians.
+    pose_names : tuple of str
+        The robot's pose coordinate names.
+    dim : int
+        Position coordinates of a pose (2 planar, 3 spatial); later ones are angles.
+    """
+
+    names: tuple[str, ...]
+    axes: tuple[np.ndarray, ...]
+    index: tuple[int, ...]
+    base: np.ndarray
+    pose_names: tuple[str, ...]
+    dim: int
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """Grid shape, one entry per gridded coordinate."""
+        return tuple(int(a.size) for a in self.axes)
+
+    @property
+    def size(self) -> int:
+        """Number of poses P."""
+        return math.prod(self.shape)
+
+    @property
+    def pose_dim(self) -> int:
+        return len(self.pose_names)
+
+    def is_angle(self, name: str) -> bool:
+        return self.pose_names.index(name) >= self.dim
+
+    def coordinates(self, start: int = 0, stop: int | None = None) -> dict[str, np.ndarray]:
+        """The gridded coordinates of poses ``start:stop`` as people read them (m, degrees).
+
+        Returns a mapping name -> array ``(stop - start,)``.
+        """
+        start, stop = self._range(start, stop)
+        idx = np.unravel_index(np.arange(start, stop), self.shape)
+        return {n: a[i] for n, a, i in zip(self.names, self.axes, idx, strict=True)}
+
+    def pose_chunk(self, start: int, stop: int) -> np.ndarray:
+        """Poses ``start:stop`` (C order), shape ``(stop - start, pose_dim)``, radians."""
+        start, stop = self._range(start, stop)
+        out = np.empty((stop - start, self.pose_dim))
+        out[:] = self.base
+        coords = self.coordinates(start, stop)
+        for name, j in zip(self.names, self.index, strict=True):
+            v = coords[name]
+            out[:, j] = np.radians(v) if j >= self.dim else v
+        return out
+
+    def poses(self) -> np.ndarray:
+        """All poses, shape ``(P, pose_dim)``, radians, C order over the specs."""
+        return self.pose_chunk(0, self.size)
+
+    def _range(self, start: int, stop: int | None) -> tuple[int, int]:
+        stop = self.size if stop is None else int(stop)
+        start = int(start)
+        if not 0 <= start <= stop <= self.size:
+            raise IndexError(f"pose range {start}:{stop} outside 0:{self.size}")
+        return start, stop
+
+    def to_dict(self) -> dict:
+        base = self.base.copy()
+        base[self.dim:] = np.degrees(base[self.dim:])
+        return {
+            "axes": {n: {"start": float(a[0]), "stop": float(a[-1]), "count": int(a.size),
+                         "unit": "deg" if self.is_angle(n) else "m"}
+                     for n, a in zip(self.names, self.axes, strict=True)},
+            "shape": list(self.shape),
+            "points": self.size,
+            "base_pose": dict(zip(self.pose_names, base.tolist(), strict=True)),
+            "order": "C (first axis slowest)",
+        }
+
+
+def _unknown_axis(robot: Robot, name: str, spec: str) -> CablewecError:
+    names = robot.pose_names
+    close = difflib.get_close_matches(name, names, n=1)
+    hint = f"; did you mean '{close[0]}'?" if close else ""
+    where = f"planar robot in plane {robot.plane}" if robot.planar else "spatial robot"
+    return CablewecError(f"unknown axis {name!r} in {spec!r} for a {where} (axes: "
+                         f"{', '.join(names)}){hint}", field="--grid")
+
+
+def _parse_spec(robot: Robot, spec: str) -> tuple[str, np.ndarray]:
+    form = "expected AXIS=START:STOP:COUNT (e.g. x=-1:1:41)"
+    name, eq, rng = spec.partition("=")
+    name = name.strip().lower()
+    if not eq or not name:
+        raise CablewecError(f"{form}, got {spec!r}", field="--grid")
+    if name not in robot.pose_names:
+        raise _unknown_axis(robot, name, spec)
+    parts = rng.split(":")
+    if len(parts) != 3:
+        raise CablewecError(f"{form}, got {spec!r}", field="--grid")
+    ends = []
+    for label, text in zip(("START", "STOP"), parts[:2], strict=True):
+        try:
+            v = float(text)
+        except ValueError:
+            raise CablewecError(f"{label} of {spec!r} is not a number: {text!r}",
+                                field="--grid") from None
+        if not math.isfinite(v):
+            raise CablewecError(f"{label} of {spec!r} must be finite, got {text!r}",
+                                field="--grid")
+        ends.append(v)
+    try:
+        count = int(parts[2].strip())
+    except ValueError:
+        raise CablewecError(f"COUNT of {spec!r} must be a positive integer, got "
+                            f"{parts[2]!r}", field="--grid") from None
+    if count <= 0:
+        raise CablewecError(f"COUNT of {spec!r} must be a positive integer, got {count}",
+                            field="--grid")
+    if count > MAX_GRID_POINTS:
+        raise CablewecError(f"COUNT of {spec!r} is {count}, more than {MAX_GRID_POINTS} points",
+                            field="--grid")
+    if count == 1 and ends[0] != ends[1]:
+        raise CablewecError(f"{spec!r} has COUNT 1 but START != STOP; give START == STOP for a "
+                            f"single value", field="--grid")
+    return name, np.linspace(ends[0], ends[1], count)
+
+
+def _base(robot: Robot, base_pose) -> np.ndarray:
+    if base_pose is None:
+        return np.zeros(robot.pose_dim)
+    if isinstance(base_pose, str):
+        return parse_pose(robot, base_pose)[0].copy()
+    arr = as_poses(robot, base_pose)
+    if arr.shape[0] != 1:
+        raise CablewecError(f"the base pose is one pose, got {arr.shape[0]}", field="--pose")
+    return np.array(arr[0], float, copy=True)
+
+
+def parse_grid(robot: Robot, specs: list[str], base_pose=None) -> Grid:
+    """Build a :class:`Grid` from specs ``AXIS=START:STOP:COUNT`` (ends inclusive).
+
+    Parameters
+    ----------
+    robot : Robot
+    specs : list of str
+        One spec per gridded pose coordinate, each axis at most once; angles in degrees.
+    base_pose : str, array_like or None
+        Values of the coordinates not gridded: a ``--pose`` text (:func:`cablewec.pose.parse_pose`,
+        degrees), a pose array ``(pose_dim,)`` in radians, or None (all zero).
+
+    Returns
+    -------
+    Grid
+
+    Raises
+    ------
+    CablewecError
+        On a malformed spec, unknown or repeated axis, non-finite ends, COUNT not a positive
+        integer, or more than :data:`MAX_GRID_POINTS` poses.
+
+    Examples
+    --------
+    >>> from cablewec.robot import Robot
+    >>> r = Robot(model="planar", plane="xz", anchors=[[-1, 1], [1, 1]],
+    ...           attachments=[[0, 0], [0, 0]], t_min=0, t_max=1)
+    >>> g = parse_grid(r, ["x=-1:1:3", "z=0:1:2"], "0,0,90")
+    >>> g.shape, g.poses()[1].round(4).tolist()
+    ((3, 2), [-1.0, 1.0, 1.5708])
+    """
+    if isinstance(specs, str):
+        specs = [specs]
+    if not specs:
+        raise CablewecError("give at least one --grid AXIS=START:STOP:COUNT", field="--grid")
+    base = _base(robot, base_pose)
+    names: list[str] = []
+    axes: list[np.ndarray] = []
+    for spec in specs:
+        name, values = _parse_spec(robot, spec)
+        if name in names:
+            raise CablewecError(f"axis {name!r} is gridded twice", field="--grid")
+        names.append(name)
+        axes.append(values)
+    total = math.prod(a.size for a in axes)
+    if total > MAX_GRID_POINTS:
+        raise CablewecError(f"the grid has {total} points, more than {MAX_GRID_POINTS}",
+                            field="--grid")
+    for a in axes:
+        a.setflags(write=False)
+    base.setflags(write=False)
+    return Grid(names=tuple(names), axes=tuple(axes),
+                index=tuple(robot.pose_names.index(n) for n in names), base=base,
+                pose_names=tuple(robot.pose_names), dim=robot.dim)
