@@ -37,3 +37,12 @@ DIRECTION_VERTICAL_COS = 0.999
 #: Planar sweeps (analyses/directions.py): a step in degrees divides 360 when 360/step is within
 #: this relative distance of an integer (so 0.1 is accepted although 360/0.1 is not exactly 3600).
 ANGLE_STEP_RTOL = 1e-9
+
+#: Static Equilibrium Workspace (analyses/workspace.py): a pose is in the SEW (wrench closure) when
+#: S has full rank and the largest tension factor of a self-stress S z = 0, 0 <= z <= 1, exceeds
+#: this (dimensionless; 0 on the SEW's boundary).
+SEW_TF_MIN = 1e-9
+#: Statically Feasible Workspace (analyses/workspace.py), engine route: a pose is in the SFW when
+#: the all-fixed WEC along +d and along -d are both >= -SFW_ATOL_RTOL * (largest tension bound),
+#: i.e. 0 lies in the interval of achievable values (0 on the SFW's boundary).
+SFW_ATOL_RTOL = 1e-9
