@@ -96,10 +96,15 @@ def _message(err: dict) -> tuple[str, str]:
         where = f" in [{_field(loc[:-1])}]" if len(loc) > 1 else ""
         return _field(loc), f"unknown key '{loc[-1]}'{where}{hint}"
     if typ == "missing":
+        if loc == ("cable",):
+            return "cable", "no cables: add one [[cable]] table (anchor, attachment) per cable"
         return _field(loc), "required key is missing"
     if typ in ("float_type", "float_parsing", "finite_number"):
         return _field(loc), f"expected a number, got {err.get('input')!r}"
     if typ == "list_type":
+        if loc == ("cable",):
+            return "cable", ("expected an array of tables: one [[cable]] (double brackets) per "
+                             "cable")
         return _field(loc), f"expected a list of numbers, got {err.get('input')!r}"
     if typ == "literal_error":
         return _field(loc), f"{err['msg'].lower()}, got {err.get('input')!r}"
@@ -131,7 +136,11 @@ def robot_from_dict(data: dict, *, source: str = "<robot>") -> Robot:
     try:
         f = _RobotFile.model_validate(data)
     except ValidationError as e:
-        field, msg = _message(e.errors()[0])
+        errs = e.errors()
+        # an unknown key usually is a misspelt valid one: report it (with its suggestion) before
+        # the "missing" error for the key it was meant to be
+        errs = sorted(errs, key=lambda err: err["type"] != "extra_forbidden")
+        field, msg = _message(errs[0])
         raise CablewecError(msg, source=source, field=field or None) from None
     planar = f.model == "planar"
     if planar and f.plane is None:
