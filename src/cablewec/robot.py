@@ -22,6 +22,31 @@ PLANES = ("xy", "xz")
 MODELS = ("planar", "spatial")
 
 
+def _floats(val, src, field) -> np.ndarray:
+    try:
+        return np.array(val, dtype=float)
+    except (TypeError, ValueError):
+        raise CablewecError(f"expected numbers, got {val!r}", source=src, field=field) from None
+
+
+def _per_cable(val, m: int, src, field) -> np.ndarray:
+    arr = _floats(val, src, field)
+    if arr.shape not in ((), (m,)):
+        raise CablewecError(f"expected one number or one per cable ({m}), got shape {arr.shape}",
+                            source=src, field=field)
+    return np.broadcast_to(arr, (m,)).copy()
+
+
+def _scalar(val, src, field) -> float:
+    try:
+        v = float(val)
+    except (TypeError, ValueError):
+        raise CablewecError(f"expected a number, got {val!r}", source=src, field=field) from None
+    if not np.isfinite(v):
+        raise CablewecError(f"must be a finite number, got {v}", source=src, field=field)
+    return v
+
+
 @dataclass(frozen=True, eq=False)
 class Robot:
     """A cable-driven parallel robot.
@@ -77,8 +102,8 @@ class Robot:
                                     source=src, field="plane")
         elif self.plane is not None:
             raise CablewecError("only planar robots have a plane", source=src, field="plane")
-        anchors = np.array(self.anchors, dtype=float)
-        attach = np.array(self.attachments, dtype=float)
+        anchors = _floats(self.anchors, src, "cable.anchor")
+        attach = _floats(self.attachments, src, "cable.attachment")
         if anchors.ndim != 2 or anchors.shape[1] != k:
             raise CablewecError(f"anchors must have shape (m, {k}), got {anchors.shape}",
                                 source=src, field="cable.anchor")
@@ -89,11 +114,11 @@ class Robot:
         if m < 2:
             raise CablewecError(f"a robot needs at least 2 cables, got {m}", source=src,
                                 field="cable")
-        t_min = np.broadcast_to(np.asarray(self.t_min, dtype=float), (m,)).copy()
-        t_max = np.broadcast_to(np.asarray(self.t_max, dtype=float), (m,)).copy()
+        t_min = _per_cable(self.t_min, m, src, "tension.min")
+        t_max = _per_cable(self.t_max, m, src, "tension.max")
         n = 3 if self.model == "planar" else 6
         ext = (np.zeros(n) if self.external_wrench is None
-               else np.asarray(self.external_wrench, dtype=float))
+               else _floats(self.external_wrench, src, "platform.external_wrench"))
         if ext.shape != (n,):
             raise CablewecError(f"external_wrench must have {n} components, got {ext.size}",
                                 source=src, field="platform.external_wrench")
@@ -102,12 +127,14 @@ class Robot:
                           ("platform.external_wrench", ext)):
             if not np.all(np.isfinite(arr)):
                 raise CablewecError("values must be finite numbers", source=src, field=name)
-        for label, val in (("platform.mass", self.mass), ("gravity", self.gravity)):
-            if not np.isfinite(val):
-                raise CablewecError("must be a finite number", source=src, field=label)
-        if self.mass < 0:
-            raise CablewecError(f"mass must be >= 0, got {self.mass}", source=src,
+        mass = _scalar(self.mass, src, "platform.mass")
+        gravity = _scalar(self.gravity, src, "gravity")
+        if mass < 0:
+            raise CablewecError(f"mass must be >= 0, got {mass}", source=src,
                                 field="platform.mass")
+        if gravity < 0:
+            raise CablewecError("gravity must be >= 0 (it acts along world -z)", source=src,
+                                field="gravity")
         bad = np.flatnonzero(t_min < 0)
         if bad.size:
             raise CablewecError(f"cable {bad[0] + 1}: tension min must be >= 0, got "
@@ -121,8 +148,8 @@ class Robot:
                           ("t_max", t_max), ("external_wrench", ext)):
             val.setflags(write=False)
             object.__setattr__(self, attr, val)
-        object.__setattr__(self, "mass", float(self.mass))
-        object.__setattr__(self, "gravity", float(self.gravity))
+        object.__setattr__(self, "mass", mass)
+        object.__setattr__(self, "gravity", gravity)
 
     # -- sizes -------------------------------------------------------------------------------
     @property
@@ -151,7 +178,7 @@ class Robot:
 
     @property
     def axis_names(self) -> tuple[str, ...]:
-        """World coordinate names of a position: ``('x','y')``, ``('x','z')`` or ``('x','y','z')``."""
+        """World coordinate names of a position: ``('x','y')``, ``('x','z')``, ``('x','y','z')``."""
         if self.planar:
             return ("x", self.plane[1])
         return ("x", "y", "z")
