@@ -56,7 +56,7 @@ def rot_z(a):
 
 
 def orientation(robot: Robot, poses: np.ndarray) -> np.ndarray:
-    """Platform rotation matrices in world axes, shape ``(P, 3, 3)``, for poses ``(P, pose_dim)``."""
+    """Platform rotation matrices in world axes ``(P, 3, 3)`` for poses ``(P, pose_dim)``."""
     poses = np.asarray(poses, float)
     if robot.planar:
         ang = poses[:, 2]
@@ -105,14 +105,17 @@ def as_poses(robot: Robot, poses) -> np.ndarray:
 
 
 def parse_pose(robot: Robot, text: str) -> np.ndarray:
-    """Parse a comma-separated pose as people write it (angles in degrees) into shape ``(1, pose_dim)``.
+    """Parse a comma-separated pose as people write it (angles in degrees) into ``(1, pose_dim)``.
 
     Examples
     --------
     Planar ``"p,q[,angle_deg]"``; spatial ``"x,y,z[,rx,ry,rz]"`` (degrees).
     """
+    parts = text.replace(" ", "").split(",")
+    if parts and parts[-1] == "":  # one trailing comma is harmless
+        parts = parts[:-1]
     try:
-        vals = [float(v) for v in text.replace(" ", "").split(",") if v != ""]
+        vals = [float(v) for v in parts]
     except ValueError:
         raise CablewecError(f"expected comma-separated numbers, got {text!r}",
                             field="--pose") from None
