@@ -1,5 +1,148 @@
-"""`cablewec map` (not yet implemented)."""
+"""``cablewec map``: the WEC over a grid of poses (paper Fig. 3, 5, 7)."""
 
 from __future__ import annotations
 
-from .app import app  # noqa: F401
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from ..analyses.grid import parse_grid
+from ..analyses.wec_map import DEFAULT_MAP_CHUNK, STATUS_NAMES, wec_map
+from ..errors import CablewecError
+from ..io.output import check_output_path, write_table
+from ..io.runs import Checkpoint, file_digest, sidecar_path
+from ..result import SOLVERS
+from .app import app
+from .common import (
+    BoundOpt,
+    DirectionOpt,
+    ExtWrenchOpt,
+    FixOpt,
+    FreeOpt,
+    JsonOpt,
+    RobotArg,
+    SolverOpt,
+    TensionOpt,
+    TorqueOpt,
+    print_json,
+    query_from,
+    robot_from,
+)
+from .progress import ProgressOpt, progress_bar, sigterm_as_interrupt
+
+GridOpt = Annotated[list[str], typer.Option(
+    "--grid", "-g", help="A gridded pose coordinate AXIS=START:STOP:COUNT (ends included; "
+    "angles angle/rx/ry/rz in degrees). Repeat for each axis; the first varies slowest.",
+    show_default=False)]
+BasePoseOpt = Annotated[str | None, typer.Option(
+    "--pose", help="Base pose for the coordinates not gridded: planar p,q[,angle]; spatial "
+    "x,y,z[,rx,ry,rz] (m, degrees). Default all 0.", allow_dash=True)]
+OutOpt = Annotated[Path | None, typer.Option(
+    "--out", "-o", help="Write one row per pose to FILE (.csv, .npz, .nc or .mat), atomically.",
+    show_default=False)]
+ResumeOpt = Annotated[bool, typer.Option(
+    "--resume", help="Checkpoint finished chunks in FILE.partial/ and resume from it if present "
+    "(same robot file, query, grid and solver); needs --out.")]
+ChunkOpt = Annotated[int | None, typer.Option(
+    "--chunk", min=1, help=f"Poses per chunk (default {DEFAULT_MAP_CHUNK}).", show_default=False)]
+
+
+def _fmt(v) -> str:
+    return "none" if v is None else f"{v:.6g}"
+
+
+def summary_text(d: dict, robot_name: str) -> str:
+    """Human-readable summary of a map's :meth:`WecMap.to_dict` (plus ``out``)."""
+    g = d["grid"]
+    axes = ", ".join(f"{n} {a['start']:g}..{a['stop']:g} ({a['count']})"
+                     for n, a in g["axes"].items())
+    counts = ", ".join(f"{k} {v}" for k, v in d["status_counts"].items() if v)
+    lines = [
+        f"{robot_name}: WEC map over {g['points']} poses ({axes})",
+        f"feasible {d['feasible']} of {d['count']} ({counts})",
+        f"WEC min {_fmt(d['min'])}, max {_fmt(d['max'])}, mean {_fmt(d['mean'])} {d['unit']}",
+        f"{d['seconds']:.3g} s, {d['by_highs']} answered by HiGHS"
+        + (f", {d['resumed_chunks']} chunks resumed" if d.get("resumed_chunks") else ""),
+    ]
+    if d.get("out"):
+        lines.append(f"written: {d['out']}")
+    return "\n".join(lines) + "\n"
+
+
+@app.command("map")
+def map_command(
+    robot_file: RobotArg,
+    grid: GridOpt,
+    pose: BasePoseOpt = None,
+    direction: DirectionOpt = None,
+    torque: TorqueOpt = False,
+    fix: FixOpt = None,
+    bound: BoundOpt = None,
+    free: FreeOpt = None,
+    tension: TensionOpt = None,
+    external_wrench: ExtWrenchOpt = None,
+    solver: SolverOpt = "auto",
+    out: OutOpt = None,
+    json_out: JsonOpt = False,
+    resume: ResumeOpt = False,
+    chunk: ChunkOpt = None,
+    progress: ProgressOpt = None,
+) -> None:
+    """The WEC of one query at every pose of a grid (a WEC map, paper Fig. 3, 5, 7).
+
+    The query is that of 'cablewec wec'; --out writes columns: the position coordinates, any
+    gridded angle, wec (empty where not optimal), status and solver. Without --out a summary is
+    printed (--json: as JSON). Ctrl-C or SIGTERM leaves no partial file; with --resume the
+    finished chunks are kept in FILE.partial/ and a rerun with --resume continues from them.
+
+    Examples:
+
+      cablewec map examples/planar_crossed.toml --grid x=-0.8:0.8:81 --grid y=-0.8:0.8:81
+      --out crossed_map.csv
+
+      cablewec map examples/suspended_4.toml -g x=-0.9:0.9:91 -g z=-0.9:0.9:91
+      --bound f_o=0:5 --json
+
+      cablewec map examples/spatial_8.toml -g x=-0.5:0.5:21 -g y=-0.5:0.5:21 --pose 0,0,0
+      --direction -y --out spatial_map.nc --resume
+    """
+    robot = robot_from(robot_file)
+    q = query_from(robot, direction=direction, torque=torque, fix=fix, bound=bound, free=free,
+                   tension=tension, external_wrench=external_wrench)
+    g = parse_grid(robot, grid, pose)
+    if out is not None:
+        check_output_path(out)
+    if resume and out is None:
+        raise CablewecError("--resume needs --out FILE (the checkpoint lives next to it)",
+                            field="--resume")
+    with sigterm_as_interrupt():
+        checkpoint = None
+        if resume:
+            inputs = {"analysis": "map", "robot_file_sha256": file_digest(robot_file),
+                      "query": q.to_dict(), "grid": g.to_dict(),
+                      "grid_base": g.base.tolist(),
+                      "grid_axes": {n: a.tolist() for n, a in zip(g.names, g.axes, strict=True)},
+                      "solver": solver}
+            checkpoint = Checkpoint.open(out, inputs=inputs, total=g.size, chunk_size=chunk,
+                                         default_chunk=DEFAULT_MAP_CHUNK)
+        elif out is not None and sidecar_path(out).exists():
+            print(f"cablewec: note: {sidecar_path(out)} is left from an interrupted run; use "
+                  f"--resume to continue it", file=sys.stderr)
+        with progress_bar("map", progress) as cb:
+            m = wec_map(robot, g, q, solver=solver, progress=cb,
+                        chunk_size=DEFAULT_MAP_CHUNK if chunk is None else chunk,
+                        checkpoint=checkpoint)
+        if out is not None:
+            write_table(out, m.columns(), meta=m.meta(),
+                        categories={"status": STATUS_NAMES, "solver": SOLVERS})
+        if checkpoint is not None:
+            checkpoint.remove()
+    d = m.to_dict()
+    d["out"] = None if out is None else str(out)
+    d["robot"] = robot.name
+    if json_out:
+        print_json(d)
+    else:
+        sys.stdout.write(summary_text(d, robot.name))

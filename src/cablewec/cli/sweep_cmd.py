@@ -1,5 +1,124 @@
-"""`cablewec sweep` (not yet implemented)."""
+"""``cablewec sweep``: the WEC along every direction at one pose (paper Fig. 4)."""
 
 from __future__ import annotations
 
-from .app import app  # noqa: F401
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from ..analyses.sweep import STATUS_NAMES, wec_sweep
+from ..io.output import check_output_path, write_table
+from ..pose import parse_pose
+from .app import app
+from .common import (
+    BoundOpt,
+    ExtWrenchOpt,
+    FixOpt,
+    FreeOpt,
+    JsonOpt,
+    PoseOpt,
+    RobotArg,
+    SolverOpt,
+    TensionOpt,
+    TorqueOpt,
+    print_json,
+    query_from,
+    robot_from,
+)
+from .progress import ProgressOpt, progress_bar, sigterm_as_interrupt
+
+StepOpt = Annotated[float | None, typer.Option(
+    "--step", help="Planar: angle step in degrees, dividing 360 (default 1).", show_default=False)]
+CountOpt = Annotated[int | None, typer.Option(
+    "--directions", "-n", help="Spatial: number of directions spread evenly over the sphere "
+    "(default 1000).", show_default=False)]
+OutOpt = Annotated[Path | None, typer.Option(
+    "--out", "-o", help="Write one row per direction to FILE (.csv, .npz, .nc or .mat), "
+    "atomically.", show_default=False)]
+
+
+def _fmt(v) -> str:
+    return "none" if v is None else f"{v:.6g}"
+
+
+def _where(e: dict | None) -> str:
+    if e is None or e.get("direction") is None:
+        return ""
+    if "angle_deg" in e:
+        return f" at {e['angle_deg']:g} deg"
+    return " along (" + ", ".join(f"{x:.4g}" for x in e["direction"]) + ")"
+
+
+def summary_text(d: dict, robot_name: str) -> str:
+    """Human-readable summary of a sweep's :meth:`WecSweep.to_dict` (plus ``out``)."""
+    u = d["unit"]
+    lo, hi, ex = d["sampled_min"], d["sampled_max"], d["exact_min"]
+    lines = [
+        f"{robot_name}: WEC sweep over {d['directions']} directions at pose "
+        f"({', '.join(f'{v:g}' for v in d['pose'])})",
+        f"feasible {d['feasible']} of {d['count']}",
+        f"sampled min {_fmt(lo and lo['value'])} {u}{_where(lo)}, "
+        f"max {_fmt(hi and hi['value'])} {u}{_where(hi)}",
+    ]
+    if ex is not None:
+        lines.append(f"exact min over all directions {_fmt(ex['value'])} {u}{_where(ex)} "
+                     f"({ex['status']})")
+    else:
+        lines.append(f"exact min: none ({d['exact_min_note']})")
+    lines.append(f"{d['seconds']:.3g} s, {d['by_highs']} answered by HiGHS")
+    if d.get("out"):
+        lines.append(f"written: {d['out']}")
+    return "\n".join(lines) + "\n"
+
+
+@app.command("sweep")
+def sweep_command(
+    robot_file: RobotArg,
+    pose: PoseOpt,
+    step: StepOpt = None,
+    count: CountOpt = None,
+    torque: TorqueOpt = False,
+    fix: FixOpt = None,
+    bound: BoundOpt = None,
+    free: FreeOpt = None,
+    tension: TensionOpt = None,
+    external_wrench: ExtWrenchOpt = None,
+    solver: SolverOpt = "auto",
+    out: OutOpt = None,
+    json_out: JsonOpt = False,
+    progress: ProgressOpt = None,
+) -> None:
+    """The WEC of one query along every direction at one pose (paper Fig. 4).
+
+    Planar robots: every --step degrees from +p toward +q; --out columns angle_deg, wec, status.
+    Spatial robots: --directions N directions spread evenly over the sphere; columns dx, dy, dz,
+    wec, status. The summary gives the sampled min and max and, for the paper's default query
+    (every other component fixed at 0), the exact minimum over all directions.
+
+    Examples:
+
+      cablewec sweep examples/planar_crossed.toml --pose -0.2,0.2 --step 1 --out polar.csv
+
+      cablewec sweep examples/spatial_8.toml --pose 0.2,0.4,0 --directions 2000 --json
+    """
+    robot = robot_from(robot_file)
+    p = parse_pose(robot, pose)
+    q = query_from(robot, direction=None, torque=torque, fix=fix, bound=bound, free=free,
+                   tension=tension, external_wrench=external_wrench)
+    if out is not None:
+        check_output_path(out)
+    with sigterm_as_interrupt():
+        with progress_bar("sweep", progress) as cb:
+            s = wec_sweep(robot, p[0], q, step_deg=step, count=count, solver=solver,
+                          progress=cb)
+        if out is not None:
+            write_table(out, s.columns(), meta=s.meta(), categories={"status": STATUS_NAMES})
+    d = s.to_dict()
+    d["out"] = None if out is None else str(out)
+    d["robot"] = robot.name
+    if json_out:
+        print_json(d)
+    else:
+        sys.stdout.write(summary_text(d, robot.name))

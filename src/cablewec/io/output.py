@@ -300,6 +300,22 @@ def _write_mat(target: Path, cols: dict[str, np.ndarray], meta: dict | None) -> 
     atomic_write_bytes(target, bytes(data))
 
 
+def check_output_path(path) -> Path:
+    """Validate an output path before long work: known suffix, existing directory.
+
+    Raises
+    ------
+    CablewecError
+        Naming the file and the accepted suffixes, or the missing directory.
+    """
+    target = Path(path)
+    if target.suffix.lower() not in SUFFIXES:
+        raise CablewecError(f"unknown output format {target.suffix or '(no suffix)'!r}; use one "
+                            f"of {', '.join(SUFFIXES)}", source=str(target))
+    _check_directory(target)
+    return target
+
+
 def write_table(path, columns: Mapping[str, np.ndarray], *, meta: Mapping | None = None,
                 categories: Mapping[str, Sequence[str]] | None = None) -> Path:
     """Write a table of columns to ``path``, the format chosen by its suffix, atomically.
@@ -336,14 +352,10 @@ def write_table(path, columns: Mapping[str, np.ndarray], *, meta: Mapping | None
     >>> p.read_text()
     'x,wec\\n0.1,\\n2.0,3.5\\n'
     """
-    target = Path(path)
+    target = check_output_path(path)
     suffix = target.suffix.lower()
-    if suffix not in SUFFIXES:
-        raise CablewecError(f"unknown output format {target.suffix or '(no suffix)'!r}; use one "
-                            f"of {', '.join(SUFFIXES)}", source=str(target))
     cols = _columns(columns, target)
     meta_d = None if meta is None else _jsonable(meta)
-    _check_directory(target)
     if suffix == ".csv":
         _write_csv(target, cols)
     elif suffix == ".npz":

@@ -1,0 +1,233 @@
+"""WEC sweeps: the WEC of one query along every direction at one pose (paper Fig. 4, polar plots).
+
+For each direction d of a set (:mod:`cablewec.analyses.directions`) the direction frame ``T(d)``
+is completed by the rule of :mod:`cablewec.direction` (Eq. 3) and the LP of Eq. 7 is solved::
+
+    WEC(d) = max  c_Gamma(tau)
+             s.t. A [tau; 1] = w~_R,   lo <= B [tau; 1] <= hi,   tau_min <= tau <= tau_max
+
+with the rows of ``T(d).T @ W(pose)``. The sampled minimum over the directions is an upper bound of
+the true minimum over all directions; for the paper's default query (every component but the
+objective fixed at 0) the exact minimum comes from :func:`cablewec.extremes.min_wec` when that
+module is available (paper Fig. 4b: the minimum guaranteed force).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import CablewecError
+from ..evaluate import evaluate
+from ..io.runs import run_chunks
+from ..pose import as_poses, pose_to_degrees
+from ..query import Kind, Query
+from ..result import OPTIMAL, STATUSES, WecBatch
+from ..robot import Robot
+from .directions import sphere_directions, step_directions
+
+#: Directions per chunk of a sweep (progress and interruption act per chunk).
+DEFAULT_SWEEP_CHUNK = 256
+DEFAULT_STEP_DEG = 1.0
+DEFAULT_SPHERE_COUNT = 1000
+STATUS_NAMES = tuple(s.value for s in STATUSES)
+
+
+def is_paper_default(query: Query) -> bool:
+    """True when every component but the objective is fixed at 0 (the paper's form of Eq. 7)."""
+    fixed = query.kind == Kind.FIXED
+    return bool(query.all_fixed and np.all(query.lo[fixed] == 0) and np.all(query.hi[fixed] == 0))
+
+
+def _query_summary(query: Query) -> dict:
+    d = query.to_dict()
+    d.pop("direction", None)
+    d.pop("frame", None)
+    return d
+
+
+def _status_text(s) -> str:
+    if hasattr(s, "value") and isinstance(s.value, str):
+        return s.value
+    if isinstance(s, int | np.integer):
+        return STATUS_NAMES[int(s)]
+    return str(s)
+
+
+@dataclass(frozen=True)
+class WecSweep:
+    """The WEC of one query along a set of directions at one pose.
+
+    Attributes
+    ----------
+    robot : Robot
+    pose : ndarray, shape (pose_dim,)
+        Angles in radians.
+    query : Query
+    directions : ndarray
+        Planar: angles in degrees ``(D,)``; spatial: unit vectors ``(D, 3)``.
+    batch : WecBatch
+        values, status, solver ``(1, D)``.
+    exact_min : dict or None
+        ``{"value", "direction", "status"}`` (planar also ``"angle_deg"``) of the exact minimum
+        over all directions, or None (see ``exact_note``).
+    exact_note : str or None
+        Why ``exact_min`` is None.
+    """
+
+    robot: Robot
+    pose: np.ndarray
+    query: Query
+    directions: np.ndarray
+    batch: WecBatch
+    exact_min: dict | None = None
+    exact_note: str | None = None
+
+    @property
+    def values(self) -> np.ndarray:
+        """WEC along each direction ``(D,)``; NaN where not optimal."""
+        return self.batch.values[0]
+
+    @property
+    def status(self) -> np.ndarray:
+        """Status codes ``(D,)``."""
+        return self.batch.status[0]
+
+    def _direction(self, j: int) -> dict:
+        if self.robot.planar:
+            a = float(self.directions[j])
+            r = math.radians(a)
+            return {"angle_deg": a, "direction": [math.cos(r), math.sin(r)]}
+        return {"direction": self.directions[j].tolist()}
+
+    def _extreme(self, which: str) -> dict | None:
+        ok = np.flatnonzero(self.status == OPTIMAL)
+        if ok.size == 0:
+            return None
+        v = self.values[ok]
+        j = int(ok[np.argmin(v) if which == "min" else np.argmax(v)])
+        return {"value": float(self.values[j]), **self._direction(j)}
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """Table columns: planar ``angle_deg, wec, status``; spatial ``dx, dy, dz, wec, status``."""
+        cols: dict[str, np.ndarray] = {}
+        if self.robot.planar:
+            cols["angle_deg"] = np.asarray(self.directions, float)
+        else:
+            for k, name in enumerate(("dx", "dy", "dz")):
+                cols[name] = self.directions[:, k]
+        cols["wec"] = self.values
+        cols["status"] = np.array(STATUS_NAMES, dtype=str)[self.status]
+        return cols
+
+    def meta(self) -> dict:
+        """Deterministic metadata for output files (no timings)."""
+        return {"analysis": "wec_sweep", "robot": self.robot.to_dict(),
+                "pose": pose_to_degrees(self.robot, self.pose[None])[0].tolist(),
+                "query": _query_summary(self.query), "unit": self.batch.unit}
+
+    def to_dict(self) -> dict:
+        """Summary: :meth:`WecBatch.to_dict`, the sampled min and max with their directions, and
+        the exact minimum over all directions (or None, with ``exact_min_note``)."""
+        d = self.batch.to_dict()
+        d["pose"] = pose_to_degrees(self.robot, self.pose[None])[0].tolist()
+        d["query"] = _query_summary(self.query)
+        d["sampled_min"] = self._extreme("min")
+        d["sampled_max"] = self._extreme("max")
+        d["exact_min"] = self.exact_min
+        d["exact_min_note"] = self.exact_note
+        return d
+
+
+def _exact_min(robot: Robot, pose: np.ndarray, query: Query) -> tuple[dict | None, str | None]:
+    if not is_paper_default(query):
+        return None, ("the exact minimum applies only to the paper-default query (every "
+                      "component but the objective fixed at 0)")
+    try:
+        from ..extremes import min_wec
+    except ImportError:
+        return None, "cablewec.extremes.min_wec is not available in this version"
+    same_t = (np.array_equal(query.t_min, robot.t_min)
+              and np.array_equal(query.t_max, robot.t_max))
+    tension = None if same_t else (query.t_min, query.t_max)
+    extra = None if not np.any(query.extra_wrench) else query.extra_wrench
+    res = min_wec(robot, pose[None], objective=query.objective, tension=tension,
+                  extra_wrench=extra)
+    status = _status_text(np.asarray(res.status, dtype=object).ravel()[0])
+    value = float(np.asarray(res.value, float).ravel()[0])
+    direction = np.asarray(res.direction, float).reshape(1, -1)[0]
+    out = {"value": value if math.isfinite(value) else None, "status": status}
+    if not np.all(np.isfinite(direction)):
+        out["direction"] = None
+    else:
+        out["direction"] = direction.tolist()
+        if robot.planar:
+            out["angle_deg"] = math.degrees(math.atan2(direction[1], direction[0])) % 360.0
+    return out, None
+
+
+def wec_sweep(robot: Robot, pose, query: Query, *, step_deg: float | None = None,
+              count: int | None = None, solver: str = "auto",
+              progress: Callable[[int, int], None] | None = None,
+              chunk_size: int = DEFAULT_SWEEP_CHUNK, exact: bool = True) -> WecSweep:
+    """The WEC of ``query`` along every direction of a set at one pose.
+
+    Parameters
+    ----------
+    robot : Robot
+    pose : array_like, shape (pose_dim,)
+        Angles in radians.
+    query : Query
+        Its component roles (fixed / bounded / free) hold in every direction's frame; its own
+        direction is not used.
+    step_deg : float, optional
+        Planar robots: angle step in degrees (default 1), directions ``0, step, ... < 360``.
+    count : int, optional
+        Spatial robots: number of directions spread over the sphere (default 1000).
+    solver : {"auto", "highs"}
+    progress : callable(done, total), optional
+        Called after each chunk of directions.
+    chunk_size : int
+        Directions per chunk.
+    exact : bool
+        Also compute the exact minimum over all directions (paper-default query only).
+
+    Returns
+    -------
+    WecSweep
+    """
+    p = as_poses(robot, pose)
+    if p.shape[0] != 1:
+        raise CablewecError("a sweep is at one pose", field="--pose")
+    if robot.planar:
+        if count is not None:
+            raise CablewecError("a planar sweep takes an angle step (--step), not a number of "
+                                "directions", field="--directions")
+        dirs = step_directions(DEFAULT_STEP_DEG if step_deg is None else step_deg)
+        lp_dirs = np.radians(dirs)
+    else:
+        if step_deg is not None:
+            raise CablewecError("a spatial sweep takes a number of directions (--directions), "
+                                "not an angle step", field="--step")
+        dirs = sphere_directions(DEFAULT_SPHERE_COUNT if count is None else count)
+        lp_dirs = dirs
+    t0 = time.perf_counter()
+
+    def compute(start: int, stop: int) -> dict[str, np.ndarray]:
+        b = evaluate(robot, p, query, directions=lp_dirs[start:stop], solver=solver)
+        return {"values": b.values[0], "status": b.status[0], "solver": b.solver[0],
+                "frames": b.frames}
+
+    run = run_chunks(len(dirs), compute, chunk_size=chunk_size, progress=progress)
+    a = run.arrays
+    batch = WecBatch(values=a["values"][None], status=a["status"][None].astype(np.int8),
+                     solver=a["solver"][None].astype(np.int8), poses=p, frames=a["frames"],
+                     unit=query.unit, seconds=time.perf_counter() - t0)
+    ex, note = (_exact_min(robot, p[0], query) if exact
+                else (None, "not requested"))
+    return WecSweep(robot=robot, pose=p[0], query=query, directions=dirs, batch=batch,
+                    exact_min=ex, exact_note=note)

@@ -1,0 +1,215 @@
+"""Long runs in chunks, with checkpoints so that an interrupted run can be resumed.
+
+A run over ``total`` items (poses of a map) is cut into chunks of ``chunk_size`` items; chunk
+``i`` covers items ``i*chunk_size : min(total, (i+1)*chunk_size)``. With a :class:`Checkpoint`,
+every finished chunk is saved (atomically) in a sidecar directory next to the output file,
+``FILE.partial/``::
+
+    FILE.partial/manifest.json     format, fingerprint of the inputs, chunk size, total
+    FILE.partial/chunk_000000.npz  the arrays of each finished chunk
+
+A resumed run loads the finished chunks and computes only the others. The manifest holds a hash
+(SHA-256) of everything the result depends on -- the robot file's bytes, the query, the grid, the
+solver -- so resuming with different inputs is refused. Results are assembled in chunk order, so a
+resumed run yields exactly the arrays of an uninterrupted one; the caller removes the sidecar once
+the output is written (:meth:`Checkpoint.remove`).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+import shutil
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import CablewecError
+from .output import atomic_write_bytes
+
+FORMAT = "cablewec-run-1"
+MANIFEST = "manifest.json"
+
+
+def sidecar_path(out) -> Path:
+    """The checkpoint directory of output file ``out``: ``out`` + ``.partial``."""
+    out = Path(out)
+    return out.with_name(out.name + ".partial")
+
+
+def fingerprint(inputs: Mapping) -> str:
+    """SHA-256 (hex) of a JSON-serialisable mapping, keys sorted, floats written exactly."""
+    text = json.dumps(dict(inputs), sort_keys=True, allow_nan=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def file_digest(path) -> str:
+    """SHA-256 (hex) of a file's bytes."""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def chunk_bounds(total: int, chunk_size: int) -> list[tuple[int, int]]:
+    """``[(start, stop), ...]`` of the chunks of a run over ``total`` items."""
+    return [(s, min(total, s + chunk_size)) for s in range(0, total, chunk_size)]
+
+
+@dataclass(frozen=True)
+class Checkpoint:
+    """The sidecar directory of a resumable run (use :meth:`open`)."""
+
+    directory: Path
+    digest: str
+    chunk_size: int
+    total: int
+    resumed: frozenset = field(default_factory=frozenset)
+
+    @classmethod
+    def open(cls, out, *, inputs: Mapping, total: int, chunk_size: int | None,
+             default_chunk: int) -> Checkpoint:
+        """Open (resume) or create the checkpoint of output file ``out``.
+
+        Parameters
+        ----------
+        out : path
+            The output file; the sidecar is :func:`sidecar_path` of it.
+        inputs : mapping
+            Everything the result depends on (JSON-serialisable); hashed into the manifest.
+        total : int
+            Number of items of the run.
+        chunk_size : int or None
+            Items per chunk; None takes the existing checkpoint's, else ``default_chunk``.
+
+        Raises
+        ------
+        CablewecError
+            If an existing checkpoint was made with other inputs, another total or another
+            chunk size, or cannot be read.
+        """
+        directory = sidecar_path(out)
+        digest = fingerprint(inputs)
+        manifest = directory / MANIFEST
+        if manifest.is_file():
+            try:
+                old = json.loads(manifest.read_text())
+                ok = old.get("format") == FORMAT
+                old_digest, old_chunk = old["fingerprint"], int(old["chunk_size"])
+                old_total = int(old["total"])
+            except (OSError, ValueError, KeyError, TypeError):
+                ok = False
+            if not ok:
+                raise CablewecError("is not a cablewec checkpoint that can be resumed; remove "
+                                    "it or run without --resume", source=str(directory))
+            if old_digest != digest or old_total != total:
+                what = _differences(old.get("inputs", {}), dict(inputs))
+                raise CablewecError(f"was made with different inputs ({what}); cannot resume. "
+                                    f"Remove it or run without --resume", source=str(directory))
+            if chunk_size is not None and int(chunk_size) != old_chunk:
+                raise CablewecError(f"was made with --chunk {old_chunk}, not {chunk_size}; "
+                                    f"resume with --chunk {old_chunk} or omit --chunk",
+                                    source=str(directory))
+            done = frozenset(i for i in range(len(chunk_bounds(total, old_chunk)))
+                             if (directory / _chunk_name(i)).is_file())
+            return cls(directory, digest, old_chunk, total, done)
+        if directory.exists() and not directory.is_dir():
+            raise CablewecError("exists and is not a checkpoint directory", source=str(directory))
+        size = default_chunk if chunk_size is None else int(chunk_size)
+        if size <= 0:
+            raise CablewecError(f"chunk size must be a positive integer, got {size}",
+                                field="--chunk")
+        directory.mkdir(exist_ok=True)
+        body = {"format": FORMAT, "fingerprint": digest, "chunk_size": size, "total": total,
+                "inputs": json.loads(json.dumps(dict(inputs), allow_nan=True))}
+        atomic_write_bytes(manifest, json.dumps(body, indent=1, sort_keys=True).encode())
+        return cls(directory, digest, size, total, frozenset())
+
+    def load(self, i: int, expected: int) -> dict[str, np.ndarray] | None:
+        """The saved arrays of chunk ``i`` (each ``expected`` rows long), or None if absent."""
+        path = self.directory / _chunk_name(i)
+        if not path.is_file():
+            return None
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                arrays = {k: z[k] for k in z.files}
+        except (OSError, ValueError, EOFError):
+            return None  # unreadable: recompute it
+        if any(a.shape[:1] != (expected,) for a in arrays.values()):
+            return None
+        return arrays
+
+    def save(self, i: int, arrays: Mapping[str, np.ndarray]) -> None:
+        """Save chunk ``i`` atomically."""
+        buf = io.BytesIO()
+        np.savez(buf, **dict(arrays))
+        atomic_write_bytes(self.directory / _chunk_name(i), buf.getvalue())
+
+    def remove(self) -> None:
+        """Delete the sidecar directory (after the output is written)."""
+        shutil.rmtree(self.directory, ignore_errors=True)
+
+
+def _chunk_name(i: int) -> str:
+    return f"chunk_{i:06d}.npz"
+
+
+def _differences(old: Mapping, new: Mapping) -> str:
+    keys = sorted(set(old) | set(new))
+    diff = [k for k in keys if json.dumps(old.get(k), sort_keys=True, allow_nan=True)
+            != json.dumps(new.get(k), sort_keys=True, allow_nan=True)]
+    return ", ".join(diff) + " differ" if diff else "the inputs differ"
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """Arrays of a chunked run, concatenated in chunk order, with bookkeeping."""
+
+    arrays: dict[str, np.ndarray]
+    chunks: int
+    resumed_chunks: int
+    seconds: float
+
+
+def run_chunks(total: int, compute: Callable[[int, int], Mapping[str, np.ndarray]], *,
+               chunk_size: int, checkpoint: Checkpoint | None = None,
+               progress: Callable[[int, int], None] | None = None) -> RunResult:
+    """Run ``compute(start, stop)`` over the chunks of ``total`` items and concatenate.
+
+    Parameters
+    ----------
+    total : int
+    compute : callable(start, stop) -> mapping of str to ndarray (stop - start, ...)
+    chunk_size : int
+        Items per chunk (a checkpoint's own chunk size takes precedence).
+    checkpoint : Checkpoint, optional
+        Finished chunks are loaded from it, new ones saved to it.
+    progress : callable(done, total), optional
+        Called with the number of items done after each chunk (also resumed ones).
+
+    Returns
+    -------
+    RunResult
+        Arrays concatenated along axis 0, in chunk order.
+    """
+    t0 = time.perf_counter()
+    size = checkpoint.chunk_size if checkpoint is not None else max(1, int(chunk_size))
+    parts: list[Mapping[str, np.ndarray]] = []
+    resumed = 0
+    bounds = chunk_bounds(total, size)
+    for i, (start, stop) in enumerate(bounds):
+        got = checkpoint.load(i, stop - start) if checkpoint is not None else None
+        if got is None:
+            got = {k: np.asarray(v) for k, v in compute(start, stop).items()}
+            if checkpoint is not None:
+                checkpoint.save(i, got)
+        else:
+            resumed += 1
+        parts.append(got)
+        if progress is not None:
+            progress(stop, total)
+    if not parts:
+        raise CablewecError("nothing to compute: the run has no items")
+    arrays = {k: np.concatenate([p[k] for p in parts], axis=0) for k in parts[0]}
+    return RunResult(arrays, len(bounds), resumed, time.perf_counter() - t0)
