@@ -82,8 +82,9 @@ def structure_matrix(robot: Robot, poses, *, strict: bool = True) -> np.ndarray:
     bad = np.isnan(u[..., 0])
     if strict and bad.any():
         p, i = np.argwhere(bad)[0]
+        where = "this pose" if bad.shape[0] == 1 else f"pose index {p}"
         raise InvalidPoseError(
-            f"at pose {p} the attachment point of cable {i + 1} lies on its anchor "
+            f"the attachment point of cable {i + 1} lies on its anchor at {where} "
             f"(zero-length cable): its direction is undefined", field="pose")
     S6 = np.concatenate([u, np.cross(r, u)], axis=-1).transpose(0, 2, 1)  # (P,6,m)
     if robot.planar:
