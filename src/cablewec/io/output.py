@@ -221,7 +221,7 @@ def _write_csv(target: Path, cols: dict[str, np.ndarray]) -> None:
 
 def _npy_bytes(arr: np.ndarray) -> bytes:
     buf = io.BytesIO()
-    np.lib.format.write_array(buf, np.ascontiguousarray(arr), allow_pickle=False)
+    np.lib.format.write_array(buf, np.asarray(arr), allow_pickle=False)
     return buf.getvalue()
 
 

@@ -1,0 +1,234 @@
+"""io.output: every format round-trips (read back with the format's own reader), writes are atomic,
+bytes are deterministic, bad input is one clear error and writes nothing."""
+
+import csv
+import json
+import os
+import time
+import zipfile
+
+import numpy as np
+import pytest
+from scipy.io import loadmat, netcdf_file
+
+from cablewec.errors import CablewecError
+from cablewec.io import output
+from cablewec.io.output import (
+    atomic_open,
+    atomic_path,
+    atomic_write_bytes,
+    read_table,
+    write_table,
+)
+
+STATUS = ["optimal", "infeasible", "invalid_pose", "solver_error"]
+
+
+def _table(seed=0, rows=50):
+    rng = np.random.default_rng(seed)
+    x = rng.normal(size=rows) * 10.0 ** rng.integers(-300, 300, size=rows)
+    x[:4] = [0.1, -0.0, 1 / 3, 2.0**-1074]
+    wec = rng.uniform(0, 200, size=rows)
+    wec[rng.random(rows) < 0.3] = np.nan
+    status = np.array(STATUS, dtype=str)[rng.integers(0, 4, size=rows)]
+    return {"x": x, "wec": wec, "count": rng.integers(-5, 5, size=rows),
+            "inside": rng.random(rows) < 0.5, "status": status}
+
+
+def _no_temp_files(directory):
+    return [p.name for p in directory.iterdir() if ".tmp" in p.name]
+
+
+def test_csv_text_is_exact_and_nan_is_empty(tmp_path):
+    p = write_table(tmp_path / "t.csv", {"x": np.array([0.1, -0.0, 1e-300]),
+                                         "wec": np.array([np.nan, 3.5, 1 / 3]),
+                                         "status": np.array(["infeasible", "optimal", "a,b"])})
+    assert p.read_text() == ('x,wec,status\n0.1,,infeasible\n-0.0,3.5,optimal\n'
+                             '1e-300,0.3333333333333333,"a,b"\n')
+
+
+def test_csv_round_trip_bit_exact(tmp_path):
+    cols = _table()
+    p = write_table(tmp_path / "t.csv", cols)
+    with open(p, newline="") as f:
+        rows = list(csv.reader(f))
+    assert rows[0] == list(cols)
+    body = rows[1:]
+    assert len(body) == 50
+    x = np.array([float(r[0]) for r in body])
+    assert np.array_equal(x.view(np.int64), cols["x"].view(np.int64))  # -0.0 and subnormals too
+    wec = np.array([np.nan if r[1] == "" else float(r[1]) for r in body])
+    assert np.array_equal(wec, cols["wec"], equal_nan=True)
+    assert [int(r[2]) for r in body] == cols["count"].tolist()
+    assert [r[3] == "true" for r in body] == cols["inside"].tolist()
+    assert [r[4] for r in body] == cols["status"].tolist()
+
+
+def test_npz_round_trip_and_meta(tmp_path):
+    cols = _table(1)
+    p = write_table(tmp_path / "t.npz", cols, meta={"robot": "r", "grid": {"shape": [5, 10]}})
+    with np.load(p, allow_pickle=False) as z:
+        for k, v in cols.items():
+            assert z[k].dtype.kind == v.dtype.kind
+            assert np.array_equal(z[k], v, equal_nan=v.dtype.kind == "f")
+        assert json.loads(str(z["cablewec_meta"])) == {"robot": "r", "grid": {"shape": [5, 10]}}
+    with zipfile.ZipFile(p) as zf:
+        assert {i.date_time for i in zf.infolist()} == {(1980, 1, 1, 0, 0, 0)}
+
+
+def test_netcdf_round_trip_codes_and_attributes(tmp_path):
+    cols = _table(2)
+    p = write_table(tmp_path / "t.nc", cols, meta={"robot": "r", "points": 50, "d": [1, 2]},
+                    categories={"status": STATUS})
+    with netcdf_file(p, "r", mmap=False) as nc:
+        assert nc.dimensions["row"] == 50
+        assert nc.robot == b"r" and nc.points == 50 and json.loads(nc.d) == [1, 2]
+        assert np.array_equal(nc.variables["x"][:], cols["x"])
+        assert np.array_equal(nc.variables["wec"][:], cols["wec"], equal_nan=True)
+        assert np.array_equal(nc.variables["count"][:], cols["count"])
+        assert np.array_equal(nc.variables["inside"][:], cols["inside"].astype(int))
+        st = nc.variables["status"]
+        assert st.flag_meanings.decode().split() == STATUS
+        assert list(st.flag_values) == [0, 1, 2, 3]
+        codes = np.array(st[:]).astype(int)
+    assert np.array(STATUS)[codes].tolist() == cols["status"].tolist()
+    back = read_table(p)
+    assert back["status"].tolist() == cols["status"].tolist()
+
+
+def test_netcdf_refuses_value_outside_categories(tmp_path):
+    with pytest.raises(CablewecError, match="not among its categories"):
+        write_table(tmp_path / "t.nc", {"status": np.array(["weird"])},
+                    categories={"status": STATUS})
+    assert not (tmp_path / "t.nc").exists()
+    assert _no_temp_files(tmp_path) == []
+
+
+def test_mat_round_trip_and_header(tmp_path):
+    cols = _table(3)
+    p = write_table(tmp_path / "t.mat", cols, meta={"k": 1})
+    raw = loadmat(p, squeeze_me=True)
+    assert np.array_equal(raw["x"], cols["x"])
+    assert np.array_equal(raw["wec"], cols["wec"], equal_nan=True)
+    assert np.array_equal(raw["count"], cols["count"])
+    assert [s.rstrip() for s in raw["status"]] == cols["status"].tolist()
+    assert json.loads(str(raw["cablewec_meta"])) == {"k": 1}
+    head = p.read_bytes()[:116]
+    assert head.startswith(b"MATLAB 5.0 MAT-file") and b"Created on" not in head
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".npz", ".nc", ".mat"])
+def test_read_table_round_trip(tmp_path, suffix):
+    cols = {"x": np.array([0.25, -1.5, 1e10]), "wec": np.array([1.0, np.nan, 2.0]),
+            "status": np.array(["optimal", "infeasible", "optimal"])}
+    back = read_table(write_table(tmp_path / f"t{suffix}", cols,
+                                  categories={"status": STATUS}))
+    assert np.array_equal(back["x"], cols["x"])
+    assert np.array_equal(back["wec"], cols["wec"], equal_nan=True)
+    assert back["status"].tolist() == cols["status"].tolist()
+
+
+def test_bytes_are_deterministic(tmp_path):
+    cols = _table(4)
+    meta = {"robot": {"name": "r"}, "n": 3}
+    first = {s: write_table(tmp_path / f"a{s}", cols, meta=meta).read_bytes()
+             for s in (".csv", ".npz", ".nc", ".mat")}
+    time.sleep(1.1)  # any timestamp in a header would now differ
+    for s, data in first.items():
+        assert write_table(tmp_path / f"b{s}", cols, meta=meta).read_bytes() == data, s
+
+
+def test_bad_suffix_names_file_and_formats(tmp_path):
+    target = tmp_path / "t.xlsx"
+    with pytest.raises(CablewecError) as e:
+        write_table(target, {"x": np.zeros(2)})
+    msg = str(e.value)
+    assert "t.xlsx" in msg and ".csv" in msg and ".nc" in msg and "\n" not in msg
+    assert not target.exists()
+    with pytest.raises(CablewecError, match="no suffix"):
+        write_table(tmp_path / "t", {"x": np.zeros(2)})
+
+
+@pytest.mark.parametrize("cols, match", [
+    ({}, "at least one column"),
+    ({"x": np.zeros(2), "y": np.zeros(3)}, "has 3 rows"),
+    ({"1x": np.zeros(2)}, "column name"),
+    ({"a b": np.zeros(2)}, "column name"),
+    ({"x": np.zeros((2, 2))}, "1-D"),
+    ({"x": np.zeros(2, complex)}, "unsupported type"),
+])
+def test_bad_columns(tmp_path, cols, match):
+    with pytest.raises(CablewecError, match=match):
+        write_table(tmp_path / "t.csv", cols)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_missing_directory(tmp_path):
+    with pytest.raises(CablewecError, match="does not exist"):
+        write_table(tmp_path / "nope" / "t.csv", {"x": np.zeros(1)})
+
+
+def test_interrupted_write_keeps_old_file(tmp_path, monkeypatch):
+    target = tmp_path / "t.csv"
+    target.write_text("old contents\n")
+    calls = []
+
+    def boom(arr):
+        calls.append(1)
+        if len(calls) > 3:  # after the first chunk has been written to the temporary file
+            raise KeyboardInterrupt
+        return real(arr)
+
+    real = output._csv_cells
+    monkeypatch.setattr(output, "_CSV_CHUNK", 2)
+    monkeypatch.setattr(output, "_csv_cells", boom)
+    with pytest.raises(KeyboardInterrupt):
+        write_table(target, {"x": np.arange(10.0), "y": np.arange(10.0)})
+    assert target.read_text() == "old contents\n"
+    assert _no_temp_files(tmp_path) == []
+
+
+def test_atomic_path_replaces_only_on_success(tmp_path):
+    target = tmp_path / "fig.png"
+    target.write_bytes(b"old")
+    with pytest.raises(RuntimeError), atomic_path(target) as tmp:
+        assert tmp.parent == tmp_path and tmp.suffix == ".png"
+        tmp.write_bytes(b"half")
+        raise RuntimeError("writer failed")
+    assert target.read_bytes() == b"old"
+    assert _no_temp_files(tmp_path) == []
+    with atomic_path(target) as tmp:
+        tmp.write_bytes(b"new")
+        assert target.read_bytes() == b"old"
+    assert target.read_bytes() == b"new"
+    assert _no_temp_files(tmp_path) == []
+
+
+def test_atomic_writers_and_file_mode(tmp_path):
+    umask = os.umask(0o022)
+    try:
+        p = atomic_write_bytes(tmp_path / "a.bin", b"\x00\x01")
+        assert p.read_bytes() == b"\x00\x01"
+        assert os.stat(p).st_mode & 0o777 == 0o644
+        os.chmod(p, 0o600)
+        atomic_write_bytes(p, b"again")
+        assert os.stat(p).st_mode & 0o777 == 0o600  # an existing file keeps its mode
+    finally:
+        os.umask(umask)
+    with atomic_open(tmp_path / "b.txt", "w", encoding="utf-8") as f:
+        f.write("text")
+    assert (tmp_path / "b.txt").read_text() == "text"
+    with pytest.raises(ValueError):
+        with atomic_open(tmp_path / "c.txt", "a"):
+            pass
+
+
+def test_matplotlib_figure_through_atomic_path(tmp_path):
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots()
+    ax.plot([0, 1], [0, 1])
+    with atomic_path(tmp_path / "f.svg") as tmp:
+        fig.savefig(tmp)
+    plt.close(fig)
+    assert (tmp_path / "f.svg").read_text().lstrip().startswith("<?xml")
