@@ -46,3 +46,36 @@ SEW_TF_MIN = 1e-9
 #: the all-fixed WEC along +d and along -d are both >= -SFW_ATOL_RTOL * (largest tension bound),
 #: i.e. 0 lies in the interval of achievable values (0 on the SFW's boundary).
 SFW_ATOL_RTOL = 1e-9
+
+# -- tiny-LP simplex kernel (_kernels/tiny_lp.py). It works on a copy of Eq. 7 scaled by powers
+# of two (tensions by max t_max, each row and the objective by its largest coefficient), so the
+# values below are relative to O(1) data.
+
+#: Smallest tableau entry accepted as a pivot in the ratio test.
+TINY_LP_PIVOT_TOL = 1e-9
+#: A reduced cost must exceed this (scaled objective) for its column to enter the basis.
+TINY_LP_PRICE_TOL = 1e-14
+#: Harris ratio-test tolerance: bound violation a pivot may leave behind before certification.
+TINY_LP_HARRIS_TOL = 1e-13
+#: Phase 1 stops as feasible when the sum of the artificial variables is below this.
+TINY_LP_PHASE1_TOL = 1e-13
+#: Certificate of an optimum: basic values recomputed by LU must meet their bounds to this,
+#: relative to max(1, |bound|).
+TINY_LP_PRIMAL_RTOL = 1e-12
+#: Certificate of an optimum: the dual bound may exceed the value found by at most this, relative
+#: to max(1, |scaled value|); it bounds how far the value can be from the true maximum.
+TINY_LP_GAP_RTOL = 1e-12
+#: Certificate of an optimum: largest accepted 1-norm condition number of the (scaled) basis.
+TINY_LP_COND_MAX = 1e8
+#: Certificate of infeasibility: the Farkas combination must stay away from zero by this,
+#: relative to its scale -- infeasible even if every bound were relaxed by this fraction. Between
+#: this and TINY_LP_PHASE1_TOL a case is borderline and handed to HiGHS.
+TINY_LP_INFEAS_RTOL = 1e-7
+#: Pivot limit per LP, per column of the tableau (a numerical failure if reached).
+TINY_LP_MAX_PIVOTS_PER_COLUMN = 10
+#: Consecutive degenerate pivots after which the simplex switches to Bland's rule.
+TINY_LP_DEGENERATE_PIVOTS_BEFORE_BLAND = 20
+
+#: A rotation matrix or direction frame given by a user (direction.py, query.py) is accepted when
+#: ``R.T @ R`` equals the identity to this (absolute), and refused otherwise.
+ROTATION_ATOL = 1e-9
