@@ -1,0 +1,416 @@
+"""Workspaces at a fixed orientation (paper section 3): the Static Equilibrium Workspace (SEW)
+and the Statically Feasible Workspace (SFW) -- a membership mask over a grid, its area or volume,
+and its outline.
+
+Definitions (decided; see ``docs/analyses.md``)
+------------------------------------------------
+
+* **SEW** -- *wrench closure*: the poses at which the platform can be held in equilibrium with
+  every cable tension strictly positive and no external wrench, i.e. ``S`` has rank n and
+  ``S tau = 0`` has a solution with all ``tau_i > 0`` (a positive self-stress). Tension *bounds*
+  and the external wrench play no part: with a positive self-stress the cables balance any
+  external wrench, gravity included, given enough tension. This is the paper's wording for
+  section 3.1 ("static equilibrium ... while maintaining positive tensions in all the cables") and
+  it is what makes Fig. 3's "the crossed robot has the wider SEW" hold; the bounded alternative
+  (equilibrium with ``5 <= tau <= 100`` N and ``w_e = 0``) is this module's SFW of those robots
+  and makes it hold too (numbers in ``docs/analyses.md``). A robot with ``m <= n`` cables has an
+  empty SEW. Computed as the tension factor of the best self-stress
+  (:mod:`cablewec.analyses.tension_factor`, ``bounded=False``, ``w_e = 0``):
+  in the SEW iff rank S = n and that factor exceeds ``tolerances.SEW_TF_MIN``.
+* **SFW** -- the poses at which static equilibrium against the external wrench (gravity, the
+  file's external wrench and the query's extra wrench) can be obtained with tensions inside their
+  bounds: ``exists tau_min <= tau <= tau_max`` with ``S tau + w_e = 0`` (an LP feasibility).
+  With ``solver="auto"`` and ``m >= n`` it is answered by the WEC engine: the all-fixed WEC along
+  ``+p`` and along ``-p`` (every other component fixed at 0) bound the interval of values that
+  force can take with the rest of the wrench at 0, and the pose is in the SFW iff 0 lies in it (both
+  values ``>= -SFW_ATOL_RTOL * max(tau_max)``). With ``m < n`` (underactuated: the equilibrium
+  equations are over-determined) or ``solver="highs"``, HiGHS answers the feasibility LP directly.
+
+Membership is exact (it is an LP answer); the *size* (area / volume) and the *outline* are grid
+estimates: the size is the number of member grid points times the grid cell, the outline is the
+0.5 contour of the mask (marching squares), within half a cell of the true boundary.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import linprog
+
+from .. import tolerances as tol
+from ..errors import CablewecError
+from ..evaluate import evaluate
+from ..pose import as_poses
+from ..query import make_query
+from ..result import BY_ENGINE, BY_HIGHS, OPTIMAL, SOLVERS
+from ..robot import Robot
+from ..wrench_matrix import external_wrench, structure_matrix, structure_rank
+from .grid import Grid, parse_grid
+from .tension_factor import _tension_bounds, tension_factor_raw
+
+KINDS = ("sew", "sfw")
+KIND_NAMES = {"sew": "Static Equilibrium Workspace", "sfw": "Statically Feasible Workspace"}
+SOLVER_NAMES = ("auto", "highs")
+
+
+@dataclass(frozen=True)
+class Membership:
+    """Workspace membership of a batch of poses.
+
+    Attributes
+    ----------
+    kind : {"sew", "sfw"}
+    inside : ndarray of bool, shape (P,)
+    invalid : ndarray of bool, shape (P,)
+        Poses with a zero-length cable (never inside).
+    solver : ndarray of int8, shape (P,)
+        Who answered (``result.SOLVERS`` codes).
+    poses : ndarray, shape (P, pose_dim)
+        Radians.
+    """
+
+    kind: str
+    inside: np.ndarray
+    invalid: np.ndarray
+    solver: np.ndarray
+    poses: np.ndarray
+
+    def to_dict(self) -> dict:
+        return {"kind": self.kind, "name": KIND_NAMES[self.kind], "poses": int(self.inside.size),
+                "inside": int(self.inside.sum()), "invalid": int(self.invalid.sum()),
+                "by_highs": int(np.sum(self.solver == BY_HIGHS))}
+
+
+def _check(kind: str, solver: str) -> None:
+    if kind not in KINDS:
+        raise CablewecError(f"workspace must be one of {', '.join(KINDS)}, got {kind!r}",
+                            field="--workspace")
+    if solver not in SOLVER_NAMES:
+        raise CablewecError(f"solver must be one of {', '.join(SOLVER_NAMES)}, got {solver!r}",
+                            field="--solver")
+
+
+def _sew(robot: Robot, poses, solver, progress):
+    P = poses.shape[0]
+    S = structure_matrix(robot, poses, strict=False)
+    invalid = ~np.all(np.isfinite(S.reshape(P, -1)), axis=1)
+    if robot.m <= robot.n:  # wrench closure needs at least n + 1 cables
+        return np.zeros(P, bool), invalid, np.full(P, BY_ENGINE, np.int8)
+    value, _, status, who = tension_factor_raw(robot, poses, S, np.zeros((P, robot.n)),
+                                               robot.t_min, robot.t_max, bounded=False,
+                                               solver=solver, progress=progress)
+    rank = np.zeros(P, int)
+    rank[~invalid] = structure_rank(S[~invalid])
+    inside = (~invalid) & (rank == robot.n) & (status == OPTIMAL)
+    inside &= np.nan_to_num(value, nan=0.0) > tol.SEW_TF_MIN
+    return inside, invalid, who
+
+
+def _sfw_highs(robot, poses, t_min, t_max, extra, progress):
+    P = poses.shape[0]
+    S = structure_matrix(robot, poses, strict=False)
+    we = external_wrench(robot, P, extra)
+    invalid = ~np.all(np.isfinite(S.reshape(P, -1)), axis=1)
+    inside = np.zeros(P, bool)
+    bounds = np.column_stack([t_min, t_max])
+    todo = np.flatnonzero(~invalid)
+    step = max(1, todo.size // 50)
+    for j, p in enumerate(todo):
+        res = linprog(np.zeros(robot.m), A_eq=S[p], b_eq=-we[p], bounds=bounds, method="highs",
+                      options=dict(tol.HIGHS_OPTIONS))
+        if res.status not in (0, 2):
+            raise CablewecError(f"HiGHS could not decide static feasibility at pose {p} "
+                                f"(status {res.status}: {res.message})", field="workspace")
+        inside[p] = res.status == 0
+        if progress is not None and (j + 1) % step == 0:
+            progress(j + 1 + int(invalid.sum()), P)
+    return inside, invalid, np.full(P, BY_HIGHS, np.int8)
+
+
+def _sfw_engine(robot, poses, t_min, t_max, extra, progress):
+    q = make_query(robot, objective="force", tension=(t_min, t_max), extra_wrench=extra)
+    back = q.frame.copy()
+    back[:, 0] *= -1.0  # -p: the same frame with d reversed (o reversed too; all fixed at 0)
+    back[:, 1] *= -1.0
+    frames = np.stack([q.frame, back])
+    batch = evaluate(robot, poses, q, directions=frames, solver="auto", progress=progress)
+    atol = tol.SFW_ATOL_RTOL * max(float(np.max(t_max)), 1e-300)
+    ok = np.all(batch.status == OPTIMAL, axis=1)
+    low = np.min(np.where(batch.status == OPTIMAL, batch.values, -np.inf), axis=1)
+    inside = ok & (low >= -atol)
+    invalid = np.any(batch.status == 2, axis=1)  # INVALID_POSE
+    who = np.max(batch.solver, axis=1).astype(np.int8)
+    return inside, invalid, who
+
+
+def membership(robot: Robot, poses, *, kind: str = "sew", tension=None, extra_wrench=None,
+               solver: str = "auto",
+               progress: Callable[[int, int], None] | None = None) -> Membership:
+    """Which poses lie in the SEW or the SFW (definitions in the module docstring).
+
+    Parameters
+    ----------
+    robot : Robot
+    poses : array_like, shape (P, pose_dim)
+        Poses, angles in radians.
+    kind : {"sew", "sfw"}
+    tension : (t_min, t_max), optional
+        Tension bounds for the SFW (scalars or shape (m,)); default the robot's. The SEW ignores
+        them.
+    extra_wrench : array_like, shape (n,), optional
+        Added to the robot's external wrench for the SFW (the SEW ignores it).
+    solver : {"auto", "highs"}
+    progress : callable(done, total), optional
+
+    Returns
+    -------
+    Membership
+        ``inside (P,)``, ``invalid (P,)``, ``solver (P,)``.
+
+    Examples
+    --------
+    The paper's crossed robot: its centre is in the SEW, a pose near the top edge is not.
+
+    >>> from cablewec import load_robot
+    >>> r = load_robot("examples/planar_crossed.toml")
+    >>> membership(r, [[0, 0, 0], [0, 0.95, 0]], kind="sew").inside.tolist()
+    [True, False]
+    """
+    _check(kind, solver)
+    poses = as_poses(robot, poses)
+    if kind == "sew":
+        inside, invalid, who = _sew(robot, poses, solver, progress)
+    else:
+        t_min, t_max = _tension_bounds(robot, tension)
+        extra = None if extra_wrench is None else np.asarray(extra_wrench, float)
+        if extra is not None and extra.shape != (robot.n,):
+            raise CablewecError(f"the extra external wrench has {robot.n} components, got "
+                                f"{extra.size}", field="--external-wrench")
+        if solver == "auto" and robot.m >= robot.n:
+            inside, invalid, who = _sfw_engine(robot, poses, t_min, t_max, extra, progress)
+        else:
+            inside, invalid, who = _sfw_highs(robot, poses, t_min, t_max, extra, progress)
+    for a in (inside, invalid, who, poses):
+        a.setflags(write=False)
+    return Membership(kind=kind, inside=inside, invalid=invalid, solver=who, poses=poses)
+
+
+# -- over a grid ---------------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class Workspace:
+    """A workspace over a regular grid of poses.
+
+    Attributes
+    ----------
+    kind : {"sew", "sfw"}
+    grid : Grid
+    mask : ndarray of bool, shape ``grid.shape``
+        Membership of each grid pose (index ``[i, j, ...]`` = i-th value of the first axis ...).
+    solver : ndarray of int8, shape ``grid.shape``
+    robot_name : str
+    tension : (ndarray (m,), ndarray (m,))
+        The bounds used (SFW).
+    """
+
+    kind: str
+    grid: Grid
+    mask: np.ndarray
+    solver: np.ndarray
+    robot_name: str = ""
+    tension: tuple = field(default=(), repr=False)
+
+    # -- size --------------------------------------------------------------------------------
+    @property
+    def measured_axes(self) -> tuple[int, ...]:
+        """Grid axes with more than one value: the ones the size is measured over."""
+        return tuple(i for i, a in enumerate(self.grid.axes) if a.size > 1)
+
+    @property
+    def cell(self) -> float:
+        """Measure of one grid cell over :attr:`measured_axes` (product of spacings)."""
+        out = 1.0
+        for i in self.measured_axes:
+            a = self.grid.axes[i]
+            out *= abs(float(a[-1] - a[0])) / (a.size - 1)
+        return out
+
+    @property
+    def size(self) -> float:
+        """Area (2 position axes, m^2), volume (3, m^3) ...: member points times the cell."""
+        return float(self.mask.sum()) * self.cell
+
+    @property
+    def unit(self) -> str:
+        parts = ["deg" if self.grid.is_angle(self.grid.names[i]) else "m"
+                 for i in self.measured_axes]
+        m = parts.count("m")
+        deg = parts.count("deg")
+        out = [] if m == 0 else ["m" if m == 1 else f"m^{m}"]
+        if deg:
+            out.append("deg" if deg == 1 else f"deg^{deg}")
+        return "·".join(out) or "1"
+
+    @property
+    def fraction(self) -> float:
+        """Fraction of grid points inside."""
+        return float(self.mask.mean()) if self.mask.size else 0.0
+
+    # -- outline -----------------------------------------------------------------------------
+    def outline(self, index: int | None = None) -> list[np.ndarray]:
+        """The boundary of the workspace in the first two grid axes, as closed polylines.
+
+        Parameters
+        ----------
+        index : int, optional
+            For a grid of three or more axes: the slice ``mask[:, :, index]`` (later axes must
+            hold one value). Required for 3-axis grids.
+
+        Returns
+        -------
+        list of ndarray, each shape (K, 2)
+            Points ``(axis0, axis1)``; the 0.5 contour of the mask, padded so that a workspace
+            touching the grid's edge is closed along that edge.
+        """
+        mask = self.mask
+        if mask.ndim < 2:
+            raise CablewecError("an outline needs a grid of at least two axes", field="--grid")
+        if mask.ndim > 2:
+            if index is None:
+                raise CablewecError("give the slice index of the outline of a 3-axis grid",
+                                    field="index")
+            mask = mask.reshape(mask.shape[0], mask.shape[1], -1)[:, :, int(index)]
+        return mask_outline(self.grid.axes[0], self.grid.axes[1], mask)
+
+    def slice_sizes(self) -> list[float]:
+        """Area (first two axes) of each slice along the third axis (3-axis grids)."""
+        if self.mask.ndim != 3:
+            raise CablewecError("slice sizes need a grid of three axes", field="--grid")
+        a0, a1 = self.grid.axes[0], self.grid.axes[1]
+        cell = 1.0
+        for a in (a0, a1):
+            cell *= abs(float(a[-1] - a[0])) / max(a.size - 1, 1)
+        return [float(self.mask[:, :, k].sum()) * cell for k in range(self.mask.shape[2])]
+
+    def bounding_box(self) -> dict[str, list[float]] | None:
+        """Per grid axis, the range of member points (None if empty)."""
+        if not self.mask.any():
+            return None
+        out = {}
+        for i, (name, a) in enumerate(zip(self.grid.names, self.grid.axes, strict=True)):
+            other = tuple(j for j in range(self.mask.ndim) if j != i)
+            hit = np.flatnonzero(self.mask.any(axis=other) if other else self.mask)
+            out[name] = [float(a[hit[0]]), float(a[hit[-1]])]
+        return out
+
+    def to_dict(self) -> dict:
+        d = {
+            "kind": self.kind,
+            "name": KIND_NAMES[self.kind],
+            "robot": self.robot_name,
+            "grid": self.grid.to_dict(),
+            "points": int(self.mask.size),
+            "inside": int(self.mask.sum()),
+            "fraction": self.fraction,
+            "size": self.size,
+            "size_unit": self.unit,
+            "bounding_box": self.bounding_box(),
+            "by_highs": int(np.sum(self.solver == BY_HIGHS)),
+            "solver_counts": {s: int(np.sum(self.solver == i)) for i, s in enumerate(SOLVERS)},
+        }
+        if self.kind == "sfw" and self.tension:
+            d["tension_min"] = np.asarray(self.tension[0]).tolist()
+            d["tension_max"] = np.asarray(self.tension[1]).tolist()
+        if self.mask.ndim == 3:
+            d["slice_axis"] = self.grid.names[2]
+            d["slices"] = [float(v) for v in self.grid.axes[2]]
+            d["slice_sizes"] = self.slice_sizes()
+        return d
+
+    def table(self) -> dict[str, np.ndarray]:
+        """Columns for :func:`cablewec.io.output.write_table`: grid coordinates and ``inside``."""
+        cols = dict(self.grid.coordinates())
+        cols["inside"] = self.mask.ravel().copy()
+        return cols
+
+
+def mask_outline(x: np.ndarray, y: np.ndarray, mask: np.ndarray) -> list[np.ndarray]:
+    """Closed polylines ``(K, 2)`` around the True cells of ``mask[i, j]`` at ``(x[i], y[j])``."""
+    import contourpy
+
+    mask = np.asarray(mask, bool)
+    if not mask.any() or x.size < 2 or y.size < 2:
+        return []
+    eps_x = 1e-9 * max(abs(float(x[-1] - x[0])), 1e-300)
+    eps_y = 1e-9 * max(abs(float(y[-1] - y[0])), 1e-300)
+    sx = 1.0 if x[-1] > x[0] else -1.0
+    sy = 1.0 if y[-1] > y[0] else -1.0
+    xp = np.concatenate([[x[0] - sx * eps_x], x, [x[-1] + sx * eps_x]])
+    yp = np.concatenate([[y[0] - sy * eps_y], y, [y[-1] + sy * eps_y]])
+    z = np.zeros((x.size + 2, y.size + 2))
+    z[1:-1, 1:-1] = mask
+    if sx < 0:
+        xp, z = xp[::-1], z[::-1]
+    if sy < 0:
+        yp, z = yp[::-1], z[:, ::-1]
+    gen = contourpy.contour_generator(xp, yp, z.T, line_type="Separate")
+    return [np.asarray(seg, float) for seg in gen.lines(0.5)]
+
+
+def workspace(robot: Robot, grid: Grid, *, kind: str = "sew", tension=None, extra_wrench=None,
+              solver: str = "auto",
+              progress: Callable[[int, int], None] | None = None) -> Workspace:
+    """The SEW or SFW of ``robot`` over a grid of poses (fixed orientation: the grid's base pose).
+
+    Parameters
+    ----------
+    robot : Robot
+    grid : Grid
+        From :func:`cablewec.analyses.grid.parse_grid` (or :func:`default_grid`).
+    kind : {"sew", "sfw"}
+    tension, extra_wrench, solver, progress
+        As :func:`membership`.
+
+    Returns
+    -------
+    Workspace
+        ``mask`` of shape ``grid.shape``, size, outline.
+    """
+    _check(kind, solver)
+    mem = membership(robot, grid.poses(), kind=kind, tension=tension, extra_wrench=extra_wrench,
+                     solver=solver, progress=progress)
+    t = _tension_bounds(robot, tension)
+    mask = mem.inside.reshape(grid.shape)
+    who = mem.solver.reshape(grid.shape)
+    return Workspace(kind=kind, grid=grid, mask=mask, solver=who, robot_name=robot.name,
+                     tension=t)
+
+
+def anchor_box(robot: Robot) -> list[tuple[float, float]]:
+    """Range of the frame anchors along each position axis (the robot's frame box)."""
+    a = np.asarray(robot.anchors, float)
+    return [(float(a[:, j].min()), float(a[:, j].max())) for j in range(robot.dim)]
+
+
+def default_grid(robot: Robot, *, count: int = 101, slices: int = 3, base_pose=None) -> Grid:
+    """A grid over the frame anchors' box, ``count`` points per axis.
+
+    Planar: both plane axes. Spatial: ``x`` and ``y`` over the box and ``slices`` horizontal
+    slices ``z`` evenly inside the box (ends excluded: for ``slices=3`` at its quarter heights).
+    """
+    if int(count) < 2:
+        raise CablewecError(f"a grid needs at least 2 points per axis, got {count}",
+                            field="--grid")
+    box = anchor_box(robot)
+    names = robot.axis_names
+    specs = [f"{names[j]}={box[j][0]!r}:{box[j][1]!r}:{int(count)}" for j in range(2)]
+    if not robot.planar:
+        lo, hi = box[2]
+        k = max(1, int(slices))
+        zs = lo + (hi - lo) * (np.arange(1, k + 1) / (k + 1))
+        if k == 1:
+            specs.append(f"z={zs[0]!r}:{zs[0]!r}:1")
+        else:
+            specs.append(f"z={zs[0]!r}:{zs[-1]!r}:{k}")
+    return parse_grid(robot, specs, base_pose)
