@@ -5,9 +5,9 @@ components, so that the frame components of a wrench are ``T.T @ w`` (Eq. 3):
 
 * spatial: ``T = blockdiag(R, R)`` with ``R = [d o1 o2]`` a rotation matrix; components
   ``f_d f_o1 f_o2 t_d t_o1 t_o2``;
-* planar: ``T = blockdiag(R2, s)`` with ``R2 = [d o]``, ``o`` being ``d`` turned by +90 degrees in the
-  ``(p, q)`` plane, and ``s = +1`` (or ``-1`` for a torque about the negative normal); components
-  ``f_d f_o t``.
+* planar: ``T = blockdiag(R2, s)`` with ``R2 = [d o]``, ``o`` being ``d`` turned by +90 degrees in
+  the ``(p, q)`` plane, and ``s = +1`` (or ``-1`` for a torque about the negative normal);
+  components ``f_d f_o t``.
 
 Completion rule (spatial, when only d is given): ``o2`` is world ``+z`` made orthogonal to d and
 normalised, ``o1 = o2 x d``; when d is within about 2.6 degrees of the vertical
@@ -37,7 +37,7 @@ def component_names(robot: Robot) -> tuple[str, ...]:
 
 
 def complete_frame(d) -> np.ndarray:
-    """Rotation matrices ``R = [d o1 o2]`` for unit directions ``d`` ``(..., 3)`` -> ``(..., 3, 3)``.
+    """Rotation matrices ``R = [d o1 o2]`` for directions ``d`` ``(..., 3)`` -> ``(..., 3, 3)``.
 
     Examples
     --------
@@ -119,10 +119,45 @@ def _named_axis(text: str):
     return None
 
 
+def _is_rotation(R: np.ndarray) -> bool:
+    k = R.shape[0]
+    return bool(np.all(np.isfinite(R)) and np.allclose(R.T @ R, np.eye(k), atol=tol.ROTATION_ATOL)
+                and np.linalg.det(R) > 0)
+
+
 def _rotation_checked(R: np.ndarray, label: str) -> np.ndarray:
-    if not (np.allclose(R.T @ R, np.eye(3), atol=1e-9) and np.linalg.det(R) > 0):
-        raise CablewecError("is not a rotation matrix (orthonormal, determinant +1)", field=label)
+    if not _is_rotation(R):
+        raise CablewecError(f"is not a rotation matrix (orthonormal to {tol.ROTATION_ATOL:g}, "
+                            f"determinant +1); for rounded values use a form like rz:-90",
+                            field=label)
     return R
+
+
+def check_frame(robot: Robot, T, *, label: str = "direction") -> np.ndarray:
+    """Validate a direction frame ``T`` ``(n, n)`` given directly; return it as a float array.
+
+    Spatial frames must be ``blockdiag(R, R)`` with ``R`` a rotation; planar frames
+    ``blockdiag(R2, s)`` with ``R2`` a 2-D rotation and ``s = +1`` or ``-1`` (see the module
+    docstring). Orthonormality is checked to ``ROTATION_ATOL``.
+    """
+    T = np.asarray(T, dtype=float)
+    n = robot.n
+    if T.shape != (n, n):
+        raise CablewecError(f"a {robot.model} direction frame has shape ({n}, {n}), got "
+                            f"{T.shape}", field=label)
+    atol = tol.ROTATION_ATOL
+    if robot.planar:
+        ok = (_is_rotation(T[:2, :2]) and np.allclose(T[:2, 2], 0, atol=atol)
+              and np.allclose(T[2, :2], 0, atol=atol) and abs(abs(T[2, 2]) - 1) <= atol)
+        what = "blockdiag(R2, +-1) with R2 a 2-D rotation"
+    else:
+        ok = (_is_rotation(T[:3, :3]) and np.allclose(T[:3, 3:], 0, atol=atol)
+              and np.allclose(T[3:, :3], 0, atol=atol)
+              and np.allclose(T[3:, 3:], T[:3, :3], atol=atol))
+        what = "blockdiag(R, R) with R a rotation"
+    if not ok:
+        raise CablewecError(f"a {robot.model} direction frame must be {what}", field=label)
+    return T
 
 
 def parse_direction(robot: Robot, text: str | None, *, torque: bool = False,

@@ -26,7 +26,7 @@ from enum import IntEnum
 
 import numpy as np
 
-from .direction import component_names, frame_direction, parse_direction
+from .direction import check_frame, component_names, frame_direction, parse_direction
 from .errors import CablewecError
 from .robot import Robot
 
@@ -102,7 +102,7 @@ class Query:
         for j, name in enumerate(self.names):
             kd = Kind(int(self.kind[j]))
             if kd == Kind.FIXED:
-                comps[name] = {"fixed": float(self.lo[j])}
+                comps[name] = {"fixed": float(self.lo[j]) + 0.0}
             elif kd == Kind.BOUNDED:
                 comps[name] = {"bounded": [_num(self.lo[j]), _num(self.hi[j])]}
             elif kd == Kind.FREE:
@@ -112,8 +112,8 @@ class Query:
         dim = 2 if len(self.names) == 3 else 3
         return {
             "objective": self.objective,
-            "direction": self.frame[:dim, 0].tolist(),
-            "frame": self.frame.tolist(),
+            "direction": (self.frame[:dim, 0] + 0.0).tolist(),  # + 0.0: no -0.0 in output
+            "frame": (self.frame + 0.0).tolist(),
             "components": comps,
             "tension_min": self.t_min.tolist(),
             "tension_max": self.t_max.tolist(),
@@ -122,7 +122,14 @@ class Query:
 
 
 def _num(x: float):
-    return None if not math.isfinite(x) else float(x)
+    return None if not math.isfinite(x) else float(x) + 0.0
+
+
+def _as_float(val, what: str, label: str) -> float:
+    try:
+        return float(val)
+    except (TypeError, ValueError):
+        raise CablewecError(f"{what} must be a number, got {val!r}", field=label) from None
 
 
 def _check_name(robot: Robot, name: str, label: str) -> int:
@@ -180,9 +187,13 @@ def make_query(robot: Robot, *, objective: str = "force", direction=None,
     if direction is None or isinstance(direction, str):
         T = parse_direction(robot, direction, torque=objective == "torque")
     else:
-        arr = np.asarray(direction, float)
+        try:
+            arr = np.asarray(direction, float)
+        except (TypeError, ValueError):
+            raise CablewecError(f"cannot read {direction!r} as a direction",
+                                field="direction") from None
         if arr.shape == (n, n):
-            T = arr
+            T = check_frame(robot, arr)
         else:
             from .direction import frames_from_directions
             T = frames_from_directions(robot, arr.reshape(1, -1))[0]
@@ -197,24 +208,28 @@ def make_query(robot: Robot, *, objective: str = "force", direction=None,
     def claim(name: str, how: str) -> int:
         j = _check_name(robot, name, f"--{how}")
         if j == obj:
+            done = {"fix": "fixed", "bound": "bounded", "free": "free"}[how]
             raise CablewecError(f"'{name}' is the objective of this query; it cannot also be "
-                                f"{'fixed' if how == 'fix' else how + 'ed'}", field=f"--{how}")
+                                f"{done}", field=f"--{how}")
         if j in seen:
             raise CablewecError(f"component '{name}' is given twice (--{seen[j]} and --{how})",
                                 field=f"--{how}")
         seen[j] = how
         return j
 
+    if isinstance(free, str):
+        free = [free]
     for name, val in (fix or {}).items():
         j = claim(name, "fix")
-        v = float(val)
+        v = _as_float(val, f"fixed value of '{name}'", "--fix")
         if not math.isfinite(v):
             raise CablewecError(f"fixed value of '{name}' must be finite, got {val}",
                                 field="--fix")
         lo[j] = hi[j] = v
     for name, (a, b) in (bound or {}).items():
         j = claim(name, "bound")
-        a, b = float(a), float(b)
+        a = _as_float(a, f"lower bound of '{name}'", "--bound")
+        b = _as_float(b, f"upper bound of '{name}'", "--bound")
         if math.isnan(a) or math.isnan(b):
             raise CablewecError(f"bounds of '{name}' must be numbers", field="--bound")
         if a > b:
@@ -241,15 +256,24 @@ def make_query(robot: Robot, *, objective: str = "force", direction=None,
     if tension is None:
         t_min, t_max = robot.t_min, robot.t_max
     else:
-        t_min = np.broadcast_to(np.asarray(tension[0], float), (robot.m,)).copy()
-        t_max = np.broadcast_to(np.asarray(tension[1], float), (robot.m,)).copy()
+        try:
+            lo_t, hi_t = tension
+            t_min = np.broadcast_to(np.asarray(lo_t, float), (robot.m,)).copy()
+            t_max = np.broadcast_to(np.asarray(hi_t, float), (robot.m,)).copy()
+        except (TypeError, ValueError):
+            raise CablewecError(f"tension bounds are (t_min, t_max), each a number or one per "
+                                f"cable ({robot.m})", field="--tension") from None
         if not (np.all(np.isfinite(t_min)) and np.all(np.isfinite(t_max))):
             raise CablewecError("tension bounds must be finite numbers", field="--tension")
         if np.any(t_min < 0):
             raise CablewecError("tension min must be >= 0", field="--tension")
         if np.any(t_min > t_max):
             raise CablewecError("tension min > max", field="--tension")
-    ext = np.zeros(n) if extra_wrench is None else np.asarray(extra_wrench, float).ravel()
+    try:
+        ext = np.zeros(n) if extra_wrench is None else np.asarray(extra_wrench, float).ravel()
+    except (TypeError, ValueError):
+        raise CablewecError(f"cannot read {extra_wrench!r} as a wrench",
+                            field="--external-wrench") from None
     if ext.shape != (n,):
         raise CablewecError(f"the extra external wrench has {n} components for a {robot.model} "
                             f"robot, got {ext.size}", field="--external-wrench")
