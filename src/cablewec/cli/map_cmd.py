@@ -99,14 +99,13 @@ def map_command(
 
     Examples:
 
-      cablewec map examples/planar_crossed.toml --grid x=-0.8:0.8:81 --grid y=-0.8:0.8:81
-      --out crossed_map.csv
-
-      cablewec map examples/suspended_4.toml -g x=-0.9:0.9:91 -g z=-0.9:0.9:91
-      --bound f_o=0:5 --json
-
-      cablewec map examples/spatial_8.toml -g x=-0.5:0.5:21 -g y=-0.5:0.5:21 --pose 0,0,0
-      --direction -y --out spatial_map.nc --resume
+    \b
+      cablewec map examples/planar_crossed.toml --grid x=-0.8:0.8:81 --grid y=-0.8:0.8:81 \\
+          --out crossed_map.csv
+      cablewec map examples/suspended_4.toml -g x=-0.9:0.9:91 -g z=-0.9:0.9:91 \\
+          --bound f_o=0:5 --json
+      cablewec map examples/spatial_8.toml -g x=-0.5:0.5:21 -g y=-0.5:0.5:21 \\
+          --pose 0,0,0 --direction -y --out spatial_map.nc --resume
     """
     robot = robot_from(robot_file)
     q = query_from(robot, direction=direction, torque=torque, fix=fix, bound=bound, free=free,

@@ -99,8 +99,8 @@ def sweep_command(
 
     Examples:
 
+    \b
       cablewec sweep examples/planar_crossed.toml --pose -0.2,0.2 --step 1 --out polar.csv
-
       cablewec sweep examples/spatial_8.toml --pose 0.2,0.4,0 --directions 2000 --json
     """
     robot = robot_from(robot_file)
