@@ -410,7 +410,7 @@ def default_grid(robot: Robot, *, count: int = 101, slices: int = 3, base_pose=N
         k = max(1, int(slices))
         zs = lo + (hi - lo) * (np.arange(1, k + 1) / (k + 1))
         if k == 1:
-            specs.append(f"z={zs[0]!r}:{zs[0]!r}:1")
+            specs.append(f"z={float(zs[0])!r}:{float(zs[0])!r}:1")
         else:
-            specs.append(f"z={zs[0]!r}:{zs[-1]!r}:{k}")
+            specs.append(f"z={float(zs[0])!r}:{float(zs[-1])!r}:{k}")
     return parse_grid(robot, specs, base_pose)
