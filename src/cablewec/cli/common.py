@@ -15,28 +15,36 @@ from ..io.robot_file import load_robot
 from ..query import Query, make_query
 from ..robot import Robot
 
-RobotArg = Annotated[Path, typer.Argument(help="Robot file (TOML), e.g. examples/planar_crossed.toml",
-                                          show_default=False)]
+RobotArg = Annotated[Path, typer.Argument(
+    help="Robot file (TOML), e.g. examples/planar_crossed.toml", show_default=False,
+    metavar="ROBOT_FILE")]
 PoseOpt = Annotated[str, typer.Option("--pose", help="Pose: planar p,q[,angle]; spatial "
-                                      "x,y,z[,rx,ry,rz] (m, degrees).", allow_dash=True)]
+                                      "x,y,z[,rx,ry,rz] (m, degrees).", allow_dash=True,
+                                      metavar="POSE")]
 DirectionOpt = Annotated[str | None, typer.Option(
     "--direction", "-d", help="Direction of interest: +x, -y, ...; components like 1,0,0; planar "
-    "angle in degrees; spatial rotation as 9 numbers or rz:-90. Default +x.", allow_dash=True)]
+    "angle in degrees; spatial rotation as 9 numbers or rz:-90. Default +x.", allow_dash=True,
+    metavar="D")]
 TorqueOpt = Annotated[bool, typer.Option("--torque", help="Maximise the torque about d "
                                          "(planar: about the plane's normal) instead of the "
                                          "force along d.")]
 FixOpt = Annotated[list[str] | None, typer.Option(
-    "--fix", help="Fix a component: NAME=VALUE (default: every non-objective component at 0).")]
+    "--fix", help="Fix a component: NAME=VALUE (default: every non-objective component at 0).",
+    metavar="NAME=VALUE")]
 BoundOpt = Annotated[list[str] | None, typer.Option(
-    "--bound", help="Bound a component: NAME=LO:HI (either side may be empty).")]
-FreeOpt = Annotated[list[str] | None, typer.Option("--free", help="Leave a component free: NAME.")]
+    "--bound", help="Bound a component: NAME=LO:HI (either side may be empty).",
+    metavar="NAME=LO:HI")]
+FreeOpt = Annotated[list[str] | None, typer.Option("--free", help="Leave a component free: NAME.",
+                                                   metavar="NAME")]
 TensionOpt = Annotated[str | None, typer.Option("--tension", help="Tension bounds LO:HI (N) for "
-                                                "every cable, overriding the file's.")]
+                                                "every cable, overriding the file's.",
+                                                metavar="LO:HI")]
 ExtWrenchOpt = Annotated[str | None, typer.Option(
     "--external-wrench", help="Extra external wrench, comma-separated world components "
-    "(planar f_p,f_q,t; spatial fx,fy,fz,tx,ty,tz).", allow_dash=True)]
+    "(planar f_p,f_q,t; spatial fx,fy,fz,tx,ty,tz).", allow_dash=True, metavar="W")]
 SolverOpt = Annotated[str, typer.Option("--solver", help="auto (the exact engine) or highs (the "
-                                        "reference LP, one HiGHS solve per case).")]
+                                        "reference LP, one HiGHS solve per case).",
+                                        metavar="auto|highs")]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object.")]
 
 
@@ -82,11 +90,16 @@ def parse_vector(text: str, label: str) -> list[float]:
 
 def query_from(robot: Robot, *, direction, torque, fix, bound, free, tension,
                external_wrench) -> Query:
-    fixd = {k: _float(v, "--fix") for k, v in parse_assignments(fix, "--fix")}
-    boundd = {k: parse_range(v, "--bound") for k, v in parse_assignments(bound, "--bound")}
-    for k in list(fixd) + list(boundd):
-        if list(fixd).count(k) + list(boundd).count(k) > 1:
-            raise CablewecError(f"component '{k}' is given twice", field="query")
+    fixes = parse_assignments(fix, "--fix")
+    bounds = parse_assignments(bound, "--bound")
+    seen: dict[str, str] = {}
+    for k, how in [(k, "--fix") for k, _ in fixes] + [(k, "--bound") for k, _ in bounds]:
+        if k in seen:
+            raise CablewecError(f"component '{k}' is given twice ({seen[k]} and {how})",
+                                field=how)
+        seen[k] = how
+    fixd = {k: _float(v, "--fix") for k, v in fixes}
+    boundd = {k: parse_range(v, "--bound") for k, v in bounds}
     t = None
     if tension is not None:
         lo, hi = parse_range(tension, "--tension")
