@@ -28,10 +28,11 @@ from .common import (
 
 
 def _fmt(v: float) -> str:
-    return f"{v:.6g}"
+    # 10 significant digits: the printed number is the computed one to better than 1e-9 relative
+    return f"{v:.10g}"
 
 
-@app.command("wec")
+@app.command("wec", short_help="The WEC at one pose, with the cable tensions that achieve it.")
 def wec_command(
     robot_file: RobotArg,
     pose: PoseOpt,
@@ -52,11 +53,12 @@ def wec_command(
 
     Examples:
 
+    \b
       cablewec wec examples/planar_crossed.toml --pose -0.2,0.2 --direction +x
-
-      cablewec wec examples/suspended_4.toml --pose -0.2,0.2 --bound f_o=0:5 --json
-
-      cablewec wec examples/spatial_8.toml --pose 0.2,0.4,0 --direction rz:-90 --torque
+      cablewec wec examples/suspended_4.toml --pose -0.2,0.2 --bound f_o=0:5 \\
+          --json
+      cablewec wec examples/spatial_8.toml --pose 0.2,0.4,0 --direction rz:-90 \\
+          --torque
     """
     robot = robot_from(robot_file)
     p = parse_pose(robot, pose)
@@ -66,7 +68,7 @@ def wec_command(
     if json_out:
         print_json(res.to_dict())
         return
-    con = Console(highlight=False, soft_wrap=True)
+    con = Console(highlight=False, soft_wrap=True, markup=False)  # names may hold [brackets]
     poses = ", ".join(f"{n}={v:g}" for n, v in zip(robot.pose_names, res.pose, strict=True))
     d = np.round(q.frame[: robot.dim, 0], 6) + 0.0
     what = ("force along d" if q.objective == "force"
