@@ -10,8 +10,12 @@ app = typer.Typer(
         "Wrench Exertion Capability of cable-driven parallel robots (Boschetti & Trevisani, "
         "Robotics 2018): the largest force or torque the cables can exert on the platform "
         "along a direction, with the other wrench components fixed, bounded or free.\n\n"
-        "Example:\n\n"
-        "  cablewec wec examples/planar_crossed.toml --pose -0.2,0.2 --direction +x"
+        "Examples:\n\n"
+        "\b\n"
+        "  cablewec wec examples/planar_crossed.toml --pose -0.2,0.2 --direction +x\n"
+        "  cablewec wec examples/suspended_4.toml --pose -0.2,0.2 --bound f_o=0:5 \\\n"
+        "      --json\n"
+        "  cablewec COMMAND --help"
     ),
     add_completion=False,
     no_args_is_help=True,
