@@ -30,7 +30,7 @@ from .common import (
     query_from,
     robot_from,
 )
-from .progress import ProgressOpt, progress_bar, sigterm_as_interrupt
+from .progress import ProgressOpt, interruptible, progress_bar
 
 GridOpt = Annotated[list[str], typer.Option(
     "--grid", "-g", help="A gridded pose coordinate AXIS=START:STOP:COUNT (ends included; "
@@ -116,7 +116,9 @@ def map_command(
     if resume and out is None:
         raise CablewecError("--resume needs --out FILE (the checkpoint lives next to it)",
                             field="--resume")
-    with sigterm_as_interrupt():
+    note = (f"finished chunks are kept in {sidecar_path(out)}/; rerun with --resume to continue"
+            if resume else None)
+    with interruptible(note):
         checkpoint = None
         if resume:
             inputs = {"analysis": "map", "robot_file_sha256": file_digest(robot_file),

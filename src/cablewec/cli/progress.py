@@ -1,7 +1,11 @@
-"""Helpers for long commands: a progress bar on stderr, and SIGTERM handled like Ctrl-C.
+"""Helpers for long commands: a progress bar on stderr, and Ctrl-C / SIGTERM handled cleanly.
 
 The bar goes to **stderr** only (stdout stays clean for ``--json`` and pipes). It is shown when
 stderr is a terminal, or when ``--progress`` forces it; ``--no-progress`` turns it off.
+
+:func:`interruptible` turns SIGTERM into KeyboardInterrupt and a KeyboardInterrupt into one line
+on stderr and exit status 130; the writers (:mod:`cablewec.io.output`) are atomic, so nothing is
+left half-written.
 """
 
 from __future__ import annotations
@@ -99,3 +103,16 @@ def sigterm_as_interrupt() -> Iterator[None]:
         yield
     finally:
         signal.signal(signal.SIGTERM, old)
+
+
+@contextlib.contextmanager
+def interruptible(note: str | None = None) -> Iterator[None]:
+    """Run a long command body: SIGTERM acts like Ctrl-C, and either prints one line
+    ``cablewec: interrupted[; note]`` on stderr and exits with status 130."""
+    try:
+        with sigterm_as_interrupt():
+            yield
+    except KeyboardInterrupt:
+        msg = "cablewec: interrupted" + (f"; {note}" if note else "")
+        print(msg, file=sys.stderr)
+        raise typer.Exit(130) from None

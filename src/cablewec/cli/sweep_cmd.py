@@ -27,7 +27,7 @@ from .common import (
     query_from,
     robot_from,
 )
-from .progress import ProgressOpt, progress_bar, sigterm_as_interrupt
+from .progress import ProgressOpt, interruptible, progress_bar
 
 StepOpt = Annotated[float | None, typer.Option(
     "--step", help="Planar: angle step in degrees, dividing 360 (default 1).", show_default=False)]
@@ -109,7 +109,7 @@ def sweep_command(
                    tension=tension, external_wrench=external_wrench)
     if out is not None:
         check_output_path(out)
-    with sigterm_as_interrupt():
+    with interruptible():
         with progress_bar("sweep", progress) as cb:
             s = wec_sweep(robot, p[0], q, step_deg=step, count=count, solver=solver,
                           progress=cb)
