@@ -200,12 +200,13 @@ def _csv_cells(arr: np.ndarray) -> list[str]:
         return ["true" if v else "false" for v in arr.tolist()]
     if kind in "iu":
         return [str(v) for v in arr.tolist()]
-    out = []
-    for v in arr.tolist():
+    uniq, inverse = np.unique(arr, return_inverse=True)
+    cells = []
+    for v in uniq.tolist():
         if any(c in v for c in ',"\n\r'):
             v = '"' + v.replace('"', '""') + '"'
-        out.append(v)
-    return out
+        cells.append(v)
+    return [cells[i] for i in inverse.tolist()]
 
 
 def _write_csv(target: Path, cols: dict[str, np.ndarray]) -> None:
