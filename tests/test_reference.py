@@ -1,0 +1,383 @@
+"""The HiGHS reference (solvers/reference.py) against independent formulations of Eq. 7, and
+closed-form WEC values worked by hand.
+
+Independent formulations (this module's helpers, also used by test_properties.py):
+
+* :func:`dual_wec` -- the LP dual of Eq. 7, solved by HiGHS: strong duality gives the same value;
+  an infeasible query has an unbounded dual (the dual is always feasible);
+* :func:`scaled_wec` -- tensions shifted and scaled, ``tau = t_min + (t_max - t_min) x`` with
+  ``x in [0, 1]``, every constraint (equalities too) as ``A_ub x <= b_ub``, solved by HiGHS'
+  interior-point method;
+* :func:`vertex_wec` -- no LP solver at all: every vertex of the feasible polytope, for tiny cases.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import linprog
+
+from cablewec import tolerances as tol
+from cablewec.evaluate import wec
+from cablewec.query import Kind, make_query
+from cablewec.result import INFEASIBLE, OPTIMAL, SOLVER_ERROR
+from cablewec.robot import Robot
+from cablewec.solvers import reference
+from cablewec.solvers.reference import solve_frame_lp
+
+RTOL, ATOL = tol.AGREEMENT_RTOL, tol.AGREEMENT_ATOL
+SOLVERS = ("highs", "auto")
+
+
+def close(a: float, b: float, rtol: float = RTOL, atol: float = ATOL) -> bool:
+    return abs(a - b) <= max(atol, rtol * max(abs(a), abs(b)))
+
+
+# -- independent formulations -------------------------------------------------------------------
+
+def lp_data(M, kind, lo, hi):
+    """Eq. 7 written out from the frame rows M ``(n, m+1)``: objective (c, c0), equalities
+    ``Aeq tau = beq`` and inequalities ``Aub tau <= bub`` (each finite bound one row)."""
+    A, b = M[:, :-1], M[:, -1]
+    g = [j for j, kd in enumerate(kind) if kd == Kind.OBJECTIVE]
+    assert len(g) == 1
+    eq = [j for j, kd in enumerate(kind) if kd == Kind.FIXED]
+    rows, rhs = [], []
+    for j, kd in enumerate(kind):
+        if kd != Kind.BOUNDED:
+            continue
+        if math.isfinite(hi[j]):  # a_j tau + b_j <= hi_j
+            rows.append(A[j])
+            rhs.append(hi[j] - b[j])
+        if math.isfinite(lo[j]):  # a_j tau + b_j >= lo_j
+            rows.append(-A[j])
+            rhs.append(b[j] - lo[j])
+    m = A.shape[1]
+    Aeq = A[eq].reshape(len(eq), m)
+    beq = np.array([lo[j] - b[j] for j in eq])
+    Aub = np.array(rows).reshape(len(rows), m)
+    return A[g[0]], b[g[0]], Aeq, beq, Aub, np.array(rhs)
+
+
+def dual_wec(M, kind, lo, hi, t_min, t_max):
+    """(optimal?, value) from the dual LP: min beq.y + bub.z + t_max.p - t_min.q + c0 subject to
+    Aeq^T y + Aub^T z + p - q = c, z, p, q >= 0 (y free)."""
+    c, c0, Aeq, beq, Aub, bub = lp_data(M, kind, lo, hi)
+    m, k, nb = c.size, beq.size, bub.size
+    res = linprog(np.concatenate([beq, bub, t_max, -t_min]),
+                  A_eq=np.hstack([Aeq.T, Aub.T, np.eye(m), -np.eye(m)]), b_eq=c,
+                  bounds=[(None, None)] * k + [(0, None)] * (nb + 2 * m), method="highs")
+    if res.status == 0:
+        return True, float(res.fun + c0)
+    assert res.status == 3, res.message  # the dual is feasible: only "unbounded" is possible
+    return False, math.nan
+
+
+def scaled_wec(M, kind, lo, hi, t_min, t_max):
+    """(optimal?, value) in x = (tau - t_min) / (t_max - t_min) in [0, 1], inequalities only."""
+    c, c0, Aeq, beq, Aub, bub = lp_data(M, kind, lo, hi)
+    span = t_max - t_min
+    r_eq = beq - Aeq @ t_min
+    A_all = np.vstack([Aeq * span, -Aeq * span, Aub * span])
+    b_all = np.concatenate([r_eq, -r_eq, bub - Aub @ t_min])
+    res = linprog(-(c * span), A_ub=A_all if b_all.size else None,
+                  b_ub=b_all if b_all.size else None, bounds=[(0, 1)] * c.size,
+                  method="highs-ipm")
+    if res.status == 0:
+        return True, float(-res.fun + c @ t_min + c0)
+    assert res.status == 2, res.message
+    return False, math.nan
+
+
+def vertex_wec(M, kind, lo, hi, t_min, t_max, feas_tol=1e-9):
+    """(optimal?, value) by enumerating the vertices of {tau : Aeq tau = beq, Aub tau <= bub,
+    t_min <= tau <= t_max}: each is the solution of the equalities and m - k active inequalities.
+    The polytope is bounded, so it is empty exactly when it has no vertex. Tiny cases only."""
+    c, c0, Aeq, beq, Aub, bub = lp_data(M, kind, lo, hi)
+    m, k = c.size, beq.size
+    G = np.vstack([Aub, np.eye(m), -np.eye(m)])
+    h = np.concatenate([bub, t_max, -t_min])
+    subsets = np.array(list(itertools.combinations(range(G.shape[0]), m - k)), int)
+    if subsets.size == 0:
+        subsets = subsets.reshape(1, 0)
+    Asys = np.concatenate([np.broadcast_to(Aeq, (len(subsets), k, m)), G[subsets]], axis=1)
+    bsys = np.concatenate([np.broadcast_to(beq, (len(subsets), k)), h[subsets]], axis=1)
+    ok = np.abs(np.linalg.det(Asys)) > 1e-12 * np.prod(np.linalg.norm(Asys, axis=2), axis=1)
+    tau = np.linalg.solve(Asys[ok], bsys[ok][..., None])[..., 0]
+    scale = 1.0 + np.abs(h).max()
+    feasible = np.all(tau @ G.T <= h + feas_tol * scale, axis=1)
+    if k:
+        feasible &= np.all(np.abs(tau @ Aeq.T - beq) <= feas_tol * scale, axis=1)
+    if not feasible.any():
+        return False, math.nan
+    return True, float((tau[feasible] @ c).max() + c0)
+
+
+# -- random LP instances (Eq. 7 in frame rows) --------------------------------------------------
+
+def random_instance(rng, n, m, *, feasible_bias=0.7):
+    """Random frame rows M (n, m+1), roles with k <= min(n-1, m-1), values and bounds, tension
+    bounds. With probability ``feasible_bias`` the fixed values and bounds are taken around the
+    wrench of a random admissible tension vector (so the query is feasible)."""
+    M = rng.normal(size=(n, m + 1))
+    kind = np.full(n, Kind.FIXED, dtype=np.int8)
+    obj = rng.integers(n)
+    kind[obj] = Kind.OBJECTIVE
+    others = [j for j in rng.permutation(n) if j != obj]
+    nfix = rng.integers(0, min(n - 1, m - 1) + 1)
+    for j in others[nfix:]:
+        kind[j] = Kind.BOUNDED if rng.random() < 0.7 else Kind.FREE
+    t_min = rng.uniform(0, 2, m)
+    t_max = t_min + rng.uniform(0.5, 5, m)
+    w0 = M @ np.append(rng.uniform(t_min, t_max), 1.0)
+    around = rng.random() < feasible_bias
+    lo, hi = np.full(n, np.nan), np.full(n, np.nan)
+    for j in range(n):
+        if kind[j] == Kind.FIXED:
+            lo[j] = hi[j] = w0[j] if around else 3 * rng.normal()
+        elif kind[j] == Kind.BOUNDED:
+            a, b = np.sort((w0[j] if around else 0) + rng.normal(size=2))
+            side = rng.random()
+            lo[j] = -math.inf if side < 0.15 else a
+            hi[j] = math.inf if 0.15 <= side < 0.3 else b
+    return M, kind, lo, hi, t_min, t_max
+
+
+def _check_tensions(M, kind, lo, hi, t_min, t_max, value, tau):
+    """The returned tensions are admissible, meet the query, and achieve the value."""
+    scale = max(1.0, float(np.abs(t_max).max()))
+    ftol = tol.FEASIBILITY_RTOL * scale
+    assert np.all(tau >= t_min - ftol) and np.all(tau <= t_max + ftol)
+    w = M @ np.append(tau, 1.0)
+    for j, kd in enumerate(kind):
+        if kd == Kind.FIXED:
+            assert abs(w[j] - lo[j]) <= ftol * max(1.0, np.abs(M[j]).sum())
+        elif kd == Kind.BOUNDED:
+            assert lo[j] - ftol * np.abs(M[j]).sum() <= w[j] <= hi[j] + ftol * np.abs(M[j]).sum()
+        elif kd == Kind.OBJECTIVE:
+            assert close(w[j], value, rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("n", [3, 6])
+def test_reference_matches_dual_and_scaled_lp(n):
+    rng = np.random.default_rng(100 + n)
+    counts = {True: 0, False: 0}
+    for _ in range(150):
+        m = int(rng.integers(2, 10))
+        inst = random_instance(rng, n, m)
+        st, val, tau = solve_frame_lp(*inst)
+        ok_d, val_d = dual_wec(*inst)
+        ok_s, val_s = scaled_wec(*inst)
+        assert st in (OPTIMAL, INFEASIBLE)
+        assert ok_d == ok_s == (st == OPTIMAL)
+        counts[st == OPTIMAL] += 1
+        if st == OPTIMAL:
+            assert close(val, val_d), (val, val_d)
+            assert close(val, val_s), (val, val_s)
+            _check_tensions(*inst, val, tau)
+        else:
+            assert math.isnan(val) and tau is None
+    assert counts[True] >= 60 and counts[False] >= 20, counts  # both outcomes are exercised
+
+
+def test_reference_matches_vertex_enumeration():
+    rng = np.random.default_rng(7)
+    counts = {True: 0, False: 0}
+    for _ in range(120):
+        n = int(rng.choice([3, 6]))
+        m = int(rng.integers(2, 6))
+        inst = random_instance(rng, n, m)
+        st, val, _ = solve_frame_lp(*inst)
+        ok_v, val_v = vertex_wec(*inst)
+        assert ok_v == (st == OPTIMAL)
+        counts[ok_v] += 1
+        if ok_v:
+            assert close(val, val_v, rtol=1e-8, atol=1e-8), (val, val_v)
+    assert counts[True] >= 50 and counts[False] >= 15, counts
+
+
+def test_underactuated_spatial_eq6_against_independent_formulations():
+    """Eq. 6: a spatial robot with 3 cables, 2 force components fixed, the torques bounded."""
+    rng = np.random.default_rng(8)
+    feasible = 0
+    for _ in range(40):
+        r = Robot(model="spatial", anchors=rng.uniform(-1, 1, (3, 3)) + [0, 0, 2],
+                  attachments=rng.uniform(-0.1, 0.1, (3, 3)), t_min=0.5, t_max=10,
+                  mass=rng.uniform(0, 1))
+        pose = np.concatenate([rng.uniform(-0.3, 0.3, 3), rng.uniform(-0.3, 0.3, 3)])
+        from cablewec.wrench_matrix import wrench_matrix
+
+        W = wrench_matrix(r, pose)[0]
+        w0 = W @ np.append(rng.uniform(0.5, 10, 3), 1.0)
+        q = make_query(r, direction=rng.normal(size=3), bound={"t_d": (-1, 1), "t_o1": (-1, 1),
+                                                               "t_o2": (-1, 1)})
+        comps = q.frame.T @ w0
+        q = make_query(r, direction=q.frame, fix={"f_o1": comps[1], "f_o2": comps[2]},
+                       bound={name: (comps[j] - 0.5, comps[j] + 0.5)
+                              for j, name in ((3, "t_d"), (4, "t_o1"), (5, "t_o2"))})
+        M = q.frame.T @ W
+        inst = (M, q.kind, q.lo, q.hi, q.t_min, q.t_max)
+        st, val, tau = solve_frame_lp(*inst)
+        ok_v, val_v = vertex_wec(*inst)
+        ok_d, val_d = dual_wec(*inst)
+        assert st == OPTIMAL and ok_v and ok_d  # built around an admissible wrench
+        assert close(val, val_v, 1e-8, 1e-8) and close(val, val_d)
+        _check_tensions(*inst, val, tau)
+        res = wec(r, pose, q, solver="auto")
+        assert res.status.value == "optimal" and close(res.value, val)
+        feasible += 1
+    assert feasible == 40
+
+
+def test_solver_failure_is_a_status_not_a_number(monkeypatch):
+    class Fake:
+        status, x, message = 4, None, "numerical difficulties"
+
+    monkeypatch.setattr(reference, "linprog", lambda *a, **k: Fake())
+    inst = random_instance(np.random.default_rng(1), 3, 4)
+    st, val, tau = solve_frame_lp(*inst)
+    assert st == SOLVER_ERROR and math.isnan(val) and tau is None
+
+
+# -- closed forms worked by hand ----------------------------------------------------------------
+
+def _point_robot(plane, anchors, t_min, t_max, mass=0.0):
+    return Robot(model="planar", plane=plane, anchors=anchors,
+                 attachments=np.zeros((len(anchors), 2)), t_min=t_min, t_max=t_max, mass=mass)
+
+
+@pytest.mark.parametrize("solver", SOLVERS)
+def test_symmetric_diagonal_robot(solver):
+    """Point platform at the centre of the square A(-1,-1) B(1,-1) C(1,1) D(-1,1): u_i are the
+    diagonals (+-1, +-1)/sqrt2. Along +x with f_y = 0: cables B, C at t_max and A, D at t_min give
+    f_x = 2 (t_max - t_min)/sqrt2 = sqrt2 (t_max - t_min) and f_y = 0. Along the diagonal (1,1)
+    only C and A act on f_d: WEC = t_max - t_min (B = D keeps f_o = 0)."""
+    lo, hi = 5.0, 100.0
+    r = _point_robot("xy", [[-1, -1], [1, -1], [1, 1], [-1, 1]], lo, hi)
+    res = wec(r, [0, 0, 0], make_query(r, direction="+x"), solver=solver)
+    assert close(res.value, math.sqrt(2) * (hi - lo))
+    res = wec(r, [0, 0, 0], make_query(r, direction="45"), solver=solver)
+    assert close(res.value, hi - lo)
+    res = wec(r, [0, 0, 0], make_query(r, direction="-1,-1"), solver=solver)
+    assert close(res.value, hi - lo)
+
+
+@pytest.mark.parametrize("solver", SOLVERS)
+def test_symmetric_platform_with_radial_cables(solver):
+    """A 0.2 x 0.2 platform whose corner cables run radially to the square's corners: every
+    cable line passes through the COM (no torque), so the point-platform answers hold."""
+    lo, hi = 2.0, 30.0
+    corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], float)
+    r = Robot(model="planar", plane="xy", anchors=corners, attachments=0.1 * corners,
+              t_min=lo, t_max=hi)
+    for d, expected in (("+x", math.sqrt(2) * (hi - lo)), ("-y", math.sqrt(2) * (hi - lo)),
+                        ("1,1", hi - lo)):
+        res = wec(r, [0, 0, 0], make_query(r, direction=d), solver=solver)
+        assert close(res.value, expected), (d, res.value, expected)
+
+
+@pytest.mark.parametrize("solver", SOLVERS)
+def test_pinwheel_pure_torque(solver):
+    """Four tangential cables, attachment a from the COM, each giving torque +a per newton about
+    +z: b1 = (a, 0) pulled +y, b2 = (-a, 0) pulled -y, b3 = (0, a) pulled -x, b4 = (0, -a) pulled
+    +x. f = (tau4 - tau3, tau1 - tau2) = 0 forces tau1 = tau2, tau3 = tau4: the largest torque is
+    4 a t_max, and the largest torque about -z is -4 a t_min."""
+    a, L, lo, hi = 0.15, 2.0, 1.0, 40.0
+    r = Robot(model="planar", plane="xy",
+              anchors=[[a, L], [-a, -L], [-L, a], [L, -a]],
+              attachments=[[a, 0], [-a, 0], [0, a], [0, -a]], t_min=lo, t_max=hi)
+    res = wec(r, [0, 0, 0], make_query(r, objective="torque"), solver=solver)
+    assert close(res.value, 4 * a * hi)
+    np.testing.assert_allclose(res.tensions, [hi] * 4, rtol=1e-9)
+    res = wec(r, [0, 0, 0], make_query(r, objective="torque", direction="-z"), solver=solver)
+    assert close(res.value, -4 * a * lo)
+    # every cable adds torque a tau_i >= a t_min > 0: a force with t = 0 is impossible ...
+    res = wec(r, [0, 0, 0], make_query(r, direction="+x"), solver=solver)
+    assert res.status.value == "infeasible" and res.value is None and res.tensions is None
+    # ... but with the torque free, f_x = tau4 - tau3 reaches t_max - t_min (f_y = 0: tau1 = tau2)
+    res = wec(r, [0, 0, 0], make_query(r, direction="+x", free=["t"]), solver=solver)
+    assert close(res.value, hi - lo)
+
+
+@pytest.mark.parametrize("solver", SOLVERS)
+def test_gravity_shifts_the_vertical_wec_by_mg(solver):
+    """Vertical plane xz, point platform, cables toward +-x and +-z (anchors (+-2, 0), (0, +-2)).
+    Along +z: (tau_up - tau_down) - m g, at most (t_max - t_min) - m g; along -z: (t_max - t_min)
+    + m g; along +x gravity does not enter: t_max - t_min."""
+    lo, hi, mass, g = 5.0, 100.0, 3.0, 9.81
+    anchors = [[2, 0], [-2, 0], [0, 2], [0, -2]]
+    r = _point_robot("xz", anchors, lo, hi, mass=mass)
+    r0 = _point_robot("xz", anchors, lo, hi, mass=0.0)
+    for d, expected in (("+z", hi - lo - mass * g), ("-z", hi - lo + mass * g), ("+x", hi - lo)):
+        res = wec(r, [0, 0, 0], make_query(r, direction=d), solver=solver)
+        assert close(res.value, expected), (d, res.value)
+        assert res.wrench[1] == pytest.approx(expected if d == "+z" else
+                                              -expected if d == "-z" else 0, abs=1e-9)
+    up = wec(r, [0, 0, 0], make_query(r, direction="+z"), solver=solver).value
+    up0 = wec(r0, [0, 0, 0], make_query(r0, direction="+z"), solver=solver).value
+    assert close(up0 - up, mass * g)
+    # plane xy: the same mass has no in-plane effect
+    rxy = _point_robot("xy", anchors, lo, hi, mass=mass)
+    assert close(wec(rxy, [0, 0, 0], make_query(rxy, direction="+y"), solver=solver).value,
+                 hi - lo)
+
+
+@pytest.mark.parametrize("solver", SOLVERS)
+def test_spatial_six_axis_point_robot_with_gravity(solver):
+    """Six cables toward +-x, +-y, +-z from a point platform (torques free: they are all 0):
+    along +z the WEC is (t_max - t_min) - m g, along -z (t_max - t_min) + m g, along +x
+    t_max - t_min (the opposite cable of each axis at t_min, the others balanced)."""
+    lo, hi, mass = 0.5, 10.0, 0.5
+    anchors = np.vstack([np.eye(3), -np.eye(3)]) * 2
+    r = Robot(model="spatial", anchors=anchors, attachments=np.zeros((6, 3)), t_min=lo,
+              t_max=hi, mass=mass)
+    q = make_query(r, direction="+z", free=["t_d", "t_o1", "t_o2"])
+    assert close(wec(r, np.zeros(6), q, solver=solver).value, hi - lo - mass * 9.81)
+    q = make_query(r, direction="-z", free=["t_d", "t_o1", "t_o2"])
+    assert close(wec(r, np.zeros(6), q, solver=solver).value, hi - lo + mass * 9.81)
+    q = make_query(r, direction="+x", free=["t_d", "t_o1", "t_o2"])
+    assert close(wec(r, np.zeros(6), q, solver=solver).value, hi - lo)
+
+
+@pytest.mark.parametrize("solver", SOLVERS)
+def test_two_cable_suspended_eq9_closed_form(solver):
+    """The paper's 2-cable robot (A(-1,1)-UL(-0.2,0.1), B(1,1)-UR(0.2,0.1), 5 kg) with Eq. 9's
+    query. At a pose (x0, z0) torque t = 0 fixes the ratio of the tensions: tau = s v with v
+    spanning the null space of the torque row; f_x = s a, f_z = s b - m g with a = S_x v,
+    b = S_z v. The WEC is max s a over the s allowed by 0 <= f_z <= 5 and the tension bounds.
+    At the symmetric pose x0 = 0, a = 0: the WEC is exactly 0."""
+    mass, g, lo, hi = 5.0, 9.81, 5.0, 100.0
+    A, B = np.array([-1.0, 1.0]), np.array([1.0, 1.0])
+    UL, UR = np.array([-0.2, 0.1]), np.array([0.2, 0.1])
+    r = Robot(model="planar", plane="xz", anchors=[A, B], attachments=[UL, UR], t_min=lo,
+              t_max=hi, mass=mass)
+    q = make_query(r, direction="+x", bound={"f_o": (0, 5)})
+    outcomes = []
+    for x0, z0 in ((0.0, 0.0), (-0.2, 0.2), (0.3, -0.4), (-0.5, 0.5), (0.1, 0.6), (0.0, 0.8)):
+        # geometry by hand, in (x, z): u toward the anchor; torque about +y of r x u is
+        # r_z u_x - r_x u_z
+        cols = []
+        for anchor, att in ((A, UL), (B, UR)):
+            v = anchor - np.array([x0, z0]) - att
+            u = v / np.linalg.norm(v)
+            cols.append([u[0], u[1], att[1] * u[0] - att[0] * u[1]])
+        S = np.array(cols).T
+        v = np.array([S[2, 1], -S[2, 0]])  # null vector of the torque row
+        v = v if v.sum() > 0 else -v
+        a, b = S[0] @ v, S[1] @ v
+        s_lo = max(lo / v[0], lo / v[1], (0 + mass * g) / b)
+        s_hi = min(hi / v[0], hi / v[1], (5 + mass * g) / b)
+        res = wec(r, [x0, z0, 0], q, solver=solver)
+        outcomes.append(v.min() > 0 and s_lo <= s_hi)
+        if not outcomes[-1]:
+            assert res.status.value == "infeasible" and res.value is None
+            continue
+        expected = max(s_lo * a, s_hi * a)
+        assert res.status.value == "optimal", (x0, z0)
+        assert close(res.value, expected), (x0, z0, res.value, expected)
+        if x0 == 0.0:
+            assert abs(res.value) <= ATOL
+    assert outcomes.count(True) >= 3 and outcomes.count(False) >= 1, outcomes
