@@ -241,3 +241,101 @@ def min_guaranteed(robot: Robot, poses, **kwargs) -> np.ndarray:
 def isotropy(robot: Robot, poses, **kwargs) -> np.ndarray:
     """``min_d WEC_d / max_d WEC_d`` at each pose, shape (P,) (Fig. 4c)."""
     return direction_extremes(robot, poses, **kwargs).isotropy
+
+
+# -- index maps over a workspace (Fig. 4b-d) -------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class IndexMaps:
+    """Direction-free indices over the poses of a workspace (paper Fig. 4b-d).
+
+    Attributes
+    ----------
+    workspace : Workspace
+    extremes : DirectionExtremes
+        At the workspace poses only (``P_ws`` of them, in grid C order).
+    tension_factor : TensionFactor
+        At the same poses.
+    min_value, max_value, isotropy, tf : ndarray, shape ``grid.shape``
+        NaN outside the workspace or where undefined.
+    """
+
+    workspace: object
+    extremes: DirectionExtremes
+    tension_factor: object
+    min_value: np.ndarray
+    max_value: np.ndarray
+    isotropy: np.ndarray
+    tf: np.ndarray
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """Columns: gridded coordinates, ``in_workspace``, ``min_wec``, ``max_wec``,
+        ``isotropy``, ``tension_factor``."""
+        cols = dict(self.workspace.grid.coordinates())
+        cols["in_workspace"] = self.workspace.mask.ravel().copy()
+        cols["min_wec"] = self.min_value.ravel().copy()
+        cols["max_wec"] = self.max_value.ravel().copy()
+        cols["isotropy"] = self.isotropy.ravel().copy()
+        cols["tension_factor"] = self.tf.ravel().copy()
+        return cols
+
+    def to_dict(self) -> dict:
+        d = self.extremes.to_dict()
+        d["workspace"] = self.workspace.kind
+        d["workspace_points"] = int(self.workspace.mask.sum())
+        d["workspace_size"] = self.workspace.size
+        d["grid"] = self.workspace.grid.to_dict()
+        d["tension_factor"] = self.tension_factor.to_dict()
+        return d
+
+
+def index_maps(robot: Robot, ws, *, objective: str = "force", tension=None, extra_wrench=None,
+               method: str = "auto", step: float = 1.0, count: int = 2000,
+               tf_bounded: bool = False, solver: str = "auto",
+               progress: Callable[[int, int], None] | None = None) -> IndexMaps:
+    """Minimum guaranteed WEC, maximum over directions, isotropy and Tension Factor over the poses
+    of a workspace (only those are evaluated).
+
+    Parameters
+    ----------
+    robot : Robot
+    ws : Workspace
+        From :func:`cablewec.analyses.workspace.workspace`.
+    objective, tension, extra_wrench, method, step, count, solver
+        As :func:`direction_extremes`.
+    tf_bounded : bool
+        Tension Factor within the tension bounds (True) or over all equilibria with
+        ``tau >= 0`` (False, default: for ``w_e = 0`` Pham et al.'s TF of a pose in wrench
+        closure; see :mod:`cablewec.analyses.tension_factor`).
+    progress : callable(done, total), optional
+
+    Returns
+    -------
+    IndexMaps
+    """
+    from .tension_factor import tension_factor
+
+    grid = ws.grid
+    flat = ws.mask.ravel()
+    poses = grid.poses()[flat]
+
+    def part(k):
+        if progress is None:
+            return None
+        return lambda d, t: progress(int((k + d / max(t, 1)) * 1000), 2000)
+
+    ext = direction_extremes(robot, poses, objective=objective, tension=tension,
+                             extra_wrench=extra_wrench, method=method, step=step, count=count,
+                             solver=solver, progress=part(0))
+    tf = tension_factor(robot, poses, tension=tension, extra_wrench=extra_wrench,
+                        bounded=tf_bounded, solver=solver, progress=part(1))
+
+    def scatter(v):
+        out = np.full(grid.size, np.nan)
+        out[flat] = v
+        return out.reshape(grid.shape)
+
+    if progress is not None:
+        progress(2000, 2000)
+    return IndexMaps(workspace=ws, extremes=ext, tension_factor=tf,
+                     min_value=scatter(ext.min_value), max_value=scatter(ext.max_value),
+                     isotropy=scatter(ext.isotropy), tf=scatter(tf.value))

@@ -51,7 +51,8 @@ from .grid import Grid, parse_grid
 from .tension_factor import _tension_bounds, tension_factor_raw
 
 KINDS = ("sew", "sfw")
-KIND_NAMES = {"sew": "Static Equilibrium Workspace", "sfw": "Statically Feasible Workspace"}
+KIND_NAMES = {"sew": "Static Equilibrium Workspace", "sfw": "Statically Feasible Workspace",
+              "grid": "whole grid"}
 SOLVER_NAMES = ("auto", "highs")
 
 
