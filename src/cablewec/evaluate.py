@@ -108,16 +108,18 @@ def evaluate(robot: Robot, poses, query: Query, *, directions=None, solver: str 
     tens = np.empty((P, D, m)) if tensions else None
     chunk_size = max(1, int(chunk_size))
     if solver == "auto":
-        from .solvers.engine import solve_batch
+        from .solvers.engine import solve_poses
     for start in range(0, P, chunk_size):
         stop = min(P, start + chunk_size)
-        W = wrench_matrix(robot, poses[start:stop], extra_wrench=query.extra_wrench,
-                          strict=False)
         if solver == "highs":
+            W = wrench_matrix(robot, poses[start:stop], extra_wrench=query.extra_wrench,
+                              strict=False)
             v, s, t = reference_batch(W, frames, query, want_tensions=tensions)
             w = np.full(s.shape, BY_HIGHS, dtype=np.int8)
         else:
-            v, s, w, t = solve_batch(W, frames, query, want_tensions=tensions)
+            # the engine builds W in compiled code (wrench_matrix for the cases it hands over)
+            v, s, w, t = solve_poses(robot, poses[start:stop], frames, query,
+                                     want_tensions=tensions)
         values[start:stop], status[start:stop], who[start:stop] = v, s, w
         if tensions:
             tens[start:stop] = t

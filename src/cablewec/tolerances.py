@@ -79,3 +79,26 @@ TINY_LP_DEGENERATE_PIVOTS_BEFORE_BLAND = 20
 #: A rotation matrix or direction frame given by a user (direction.py, query.py) is accepted when
 #: ``R.T @ R`` equals the identity to this (absolute), and refused otherwise.
 ROTATION_ATOL = 1e-9
+
+# -- exact fast engine (solvers/engine.py, _kernels/zonotope.py) and extremes (extremes.py).
+# "wscale" below is the wrench scale of a pose: sum_i |s_i| max(|t_min_i|, |t_max_i|) + |w_e| +
+# |fixed values|, in N (N·m).
+
+#: A (n-1)-subset of columns of S whose normal has quality (sine of the angle between the two
+#: columns, planar; last/first pivot of complete-pivoting elimination, spatial) below this is
+#: treated as dependent and gives no facet. Dropping a facet never makes an answer wrong (every
+#: answer is certified), it can only send a case to HiGHS.
+ENGINE_NORMAL_RTOL = 1e-12
+#: Certificate of an optimum: the facet's tensions must reproduce the wrench w0 + t_max e to
+#: within this fraction of wscale (2-norm of the residual).
+ENGINE_CERT_RTOL = 1e-12
+#: Feasibility band: when the lowest upper end and the highest lower end of the feasible interval
+#: of t are closer than this fraction of wscale (divided by the cosines |c.e| of the two facets),
+#: or the line runs parallel to a facet within it, the case is borderline and handed to HiGHS.
+ENGINE_MARGIN_RTOL = 1e-9
+#: A supporting facet at a grazing angle to the direction (|c.e| below this, |c| = 1) makes the
+#: value ill-conditioned: the case is handed to HiGHS.
+ENGINE_GRAZING_COS = 1e-6
+#: Tensions recovered from a facet may leave their bounds by this fraction of max t_max (then they
+#: are clipped and the certificate's residual check decides).
+ENGINE_TENSION_RTOL = 1e-10

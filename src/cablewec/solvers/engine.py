@@ -1,18 +1,252 @@
-"""The exact fast engine (placeholder: hands every case to HiGHS and marks it)."""
+"""The exact fast engine behind ``evaluate(..., solver="auto")``.
+
+It answers the LP of Eq. 7 for many poses and directions at once, in compiled code on every core,
+and certifies every answer it gives; a case it cannot certify is handed to the HiGHS reference
+(:mod:`cablewec.solvers.reference`) and marked ``BY_HIGHS``. Two paths:
+
+* **all else fixed** (Eq. 4-5, ``query.all_fixed``, the paper's default): ray shooting in the
+  available wrench set, a zonotope whose facets follow in closed form from (n-1)-subsets of the
+  columns of S (:mod:`cablewec._kernels.zonotope`). One facet set per pose answers every
+  direction. An optimum is certified by the tensions of its supporting facet (within bounds,
+  reproducing the wrench), an infeasibility by a gap between two valid facet bounds wider than
+  their rounding.
+* **bounded or free components** (Eq. 6-7): a dense bounded-variable simplex for tiny LPs
+  (:mod:`cablewec._kernels.tiny_lp`), which certifies its optima by duality and its
+  infeasibilities by a Farkas vector.
+
+Degenerate cases (rank-deficient S, near-parallel columns, a direction grazing a facet, a line
+touching Z within the feasibility band) either pass the certificate or go to HiGHS: the engine
+never returns an uncertified number.
+"""
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
+from numba import get_num_threads
 
-from ..result import BY_HIGHS
+from ..query import Kind, Query
+from ..result import BY_ENGINE, BY_HIGHS, INFEASIBLE, INVALID_POSE, OPTIMAL
+from .reference import solve_frame_lp
+
+#: Kernel codes of :mod:`cablewec._kernels.zonotope` -> :mod:`cablewec.result` status codes
+#: (the last, HANDOFF, is replaced by HiGHS's answer).
+_CODE_TO_STATUS = np.array([OPTIMAL, INFEASIBLE, INVALID_POSE, -1], dtype=np.int8)
+_HANDOFF = 3
 
 
-def solve_batch(W, frames, query, *, want_tensions=False):
-    """Solve Eq. 7 for wrench matrices ``(P, n, m+1)`` and frames ``(D, n, n)``.
+# ---------------------------------------------------------------------------------------------
+# query data
 
-    Returns values ``(P, D)``, status ``(P, D)``, solver ``(P, D)``, tensions ``(P, D, m)``/None.
+
+def facet_subsets(t_min: np.ndarray, t_max: np.ndarray, n: int) -> np.ndarray:
+    """The (n-1)-subsets of cables with a tension range (``t_max > t_min``), ``(K, n-1)`` int64.
+
+    A cable whose tension is pinned (``t_min == t_max``) is a zero generator of the zonotope: it
+    shifts the centre but spans no facet.
     """
-    from ..evaluate import reference_batch
+    active = np.flatnonzero(np.asarray(t_max) > np.asarray(t_min))
+    combos = list(itertools.combinations(active.tolist(), n - 1))
+    if not combos:
+        return np.zeros((0, n - 1), dtype=np.int64)
+    return np.ascontiguousarray(np.array(combos, dtype=np.int64))
 
-    v, s, t = reference_batch(W, frames, query, want_tensions=want_tensions)
-    return v, s, np.full(s.shape, BY_HIGHS, dtype=np.int8), t
+
+def direction_data(frames: np.ndarray, query: Query) -> tuple[np.ndarray, np.ndarray, float]:
+    """The line of an all-fixed query in each frame: ``e`` ``(D, n)`` = the objective axis and
+    ``w0`` ``(D, n)`` = the fixed values in world axes (objective 0); and ``|v|``."""
+    g = query.objective_index
+    v = np.where(query.kind == Kind.FIXED, query.lo, 0.0)
+    v[g] = 0.0
+    E = np.ascontiguousarray(frames[:, :, g])
+    W0 = np.ascontiguousarray(np.einsum("dij,j->di", frames, v))
+    return E, W0, float(np.linalg.norm(v))
+
+
+def _nchunks(work: int) -> int:
+    return int(max(1, min(work, 8 * get_num_threads())))
+
+
+def _validate(frames: np.ndarray, n: int) -> np.ndarray:
+    frames = np.ascontiguousarray(frames, dtype=np.float64)
+    if frames.ndim != 3 or frames.shape[1:] != (n, n):
+        raise ValueError(f"frames must have shape (D, {n}, {n}), got {frames.shape}")
+    return frames
+
+
+# ---------------------------------------------------------------------------------------------
+# the HiGHS hand-over
+
+
+def _highs_fill(W_of, frames, query, pairs, values, status, who, taus):
+    """Answer the (pose, direction) ``pairs`` with HiGHS; ``W_of(p)`` gives pose p's W."""
+    cache: dict[int, np.ndarray] = {}
+    for p, d in pairs:
+        if p not in cache:
+            cache[p] = W_of(p)
+        Wp = cache[p]
+        who[p, d] = BY_HIGHS
+        if not np.all(np.isfinite(Wp)):
+            status[p, d] = INVALID_POSE
+            values[p, d] = np.nan
+            continue
+        M = frames[d].T @ Wp
+        st, val, tau = solve_frame_lp(M, query.kind, query.lo, query.hi, query.t_min,
+                                      query.t_max)
+        status[p, d] = st
+        values[p, d] = val
+        if taus is not None:
+            taus[p, d] = np.nan if tau is None else tau
+
+
+def _finish(codes, values, taus, W_of, frames, query, want):
+    taus = taus if want else None
+    status = _CODE_TO_STATUS[codes]
+    who = np.full(codes.shape, BY_ENGINE, dtype=np.int8)
+    hand = np.argwhere(status < 0)
+    if hand.size:
+        _highs_fill(W_of, frames, query, [tuple(x) for x in hand.tolist()], values, status, who,
+                    taus)
+    values[status != OPTIMAL] = np.nan
+    return values, status, who, taus
+
+
+# ---------------------------------------------------------------------------------------------
+# all-fixed path
+
+
+def _all_fixed_w(W, frames, query, want):
+    from .._kernels import zonotope as zk
+
+    P, n, m1 = W.shape
+    m = m1 - 1
+    D = frames.shape[0]
+    E, W0, vnorm = direction_data(frames, query)
+    subsets = facet_subsets(query.t_min, query.t_max, n)
+    t_lo = np.ascontiguousarray(query.t_min, dtype=np.float64)
+    t_hi = np.ascontiguousarray(query.t_max, dtype=np.float64)
+    tols = zk.tolerance_vector(float(np.max(np.abs(t_hi))))
+    values = np.empty((P, D))
+    codes = np.empty((P, D), dtype=np.int8)
+    taus = np.full((P, D, m), np.nan) if want else np.empty((1, 1, m))
+    if P and D:
+        if P < 4 * get_num_threads() and D > 1:
+            zk.all_fixed_few_poses(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want,
+                                   _nchunks(P * D), values, codes, taus)
+        else:
+            zk.all_fixed_from_w(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, _nchunks(P),
+                                values, codes, taus)
+    return codes, values, taus
+
+
+def solve_batch(W, frames, query: Query, *, want_tensions: bool = False):
+    """Solve Eq. 7 for wrench matrices ``W`` ``(P, n, m+1)`` and frames ``(D, n, n)``.
+
+    Parameters
+    ----------
+    W : ndarray, shape (P, n, m + 1)
+        Wrench matrices ``[S w_e]`` (Eq. 2); a pose whose W holds NaN is ``invalid_pose``.
+    frames : ndarray, shape (D, n, n)
+        Direction frames T (Eq. 3).
+    query : Query
+        The query; its own frame is ignored in favour of ``frames``.
+    want_tensions : bool
+        Also return optimal tensions.
+
+    Returns
+    -------
+    values : ndarray, shape (P, D)
+        The WEC (NaN unless optimal).
+    status : ndarray of int8, shape (P, D)
+        :mod:`cablewec.result` status codes.
+    solver : ndarray of int8, shape (P, D)
+        ``BY_ENGINE`` or, where the engine handed the case over, ``BY_HIGHS``.
+    tensions : ndarray, shape (P, D, m), or None
+        Optimal tensions (NaN unless optimal) when ``want_tensions``.
+    """
+    W = np.ascontiguousarray(W, dtype=np.float64)
+    if W.ndim != 3:
+        raise ValueError(f"W must have shape (P, n, m+1), got {W.shape}")
+    frames = _validate(frames, W.shape[1])
+    want = bool(want_tensions)
+    if query.all_fixed:
+        codes, values, taus = _all_fixed_w(W, frames, query, want)
+    else:
+        codes, values, taus = _general_w(W, frames, query, want)
+    return _finish(codes, values, taus, lambda p: W[p], frames, query, want)
+
+
+def solve_poses(robot, poses, frames, query: Query, *, want_tensions: bool = False):
+    """As :func:`solve_batch` for poses ``(P, pose_dim)`` (radians): W is built in compiled code.
+
+    The fast path of :func:`cablewec.evaluate`; a case handed to HiGHS gets its W from
+    :func:`cablewec.wrench_matrix.wrench_matrix`, the reference.
+    """
+    from .._kernels import geometry
+    from .._kernels import zonotope as zk
+    from ..wrench_matrix import external_wrench, wrench_matrix
+
+    poses = np.ascontiguousarray(poses, dtype=np.float64)
+    n, m = robot.n, robot.m
+    frames = _validate(frames, n)
+    want = bool(want_tensions)
+    P, D = poses.shape[0], frames.shape[0]
+    we = np.ascontiguousarray(external_wrench(robot, 1, query.extra_wrench)[0])
+    mode, a3, b3, rows, zero = geometry.geometry_arrays(robot)
+
+    def W_of(p):
+        return wrench_matrix(robot, poses[p:p + 1], extra_wrench=query.extra_wrench,
+                             strict=False)[0]
+
+    if query.all_fixed and (P >= 4 * get_num_threads() or D == 1):
+        E, W0, vnorm = direction_data(frames, query)
+        subsets = facet_subsets(query.t_min, query.t_max, n)
+        t_lo = np.ascontiguousarray(query.t_min, dtype=np.float64)
+        t_hi = np.ascontiguousarray(query.t_max, dtype=np.float64)
+        tols = zk.tolerance_vector(float(np.max(np.abs(t_hi))))
+        values = np.empty((P, D))
+        codes = np.empty((P, D), dtype=np.int8)
+        taus = np.full((P, D, m), np.nan) if want else np.empty((1, 1, m))
+        if P and D:
+            zk.all_fixed_from_poses(poses, mode, a3, b3, rows, we, zero, subsets, t_lo, t_hi, E,
+                                    W0, vnorm, tols, want, _nchunks(P), values, codes, taus)
+        return _finish(codes, values, taus, W_of, frames, query, want)
+    W = np.empty((P, n, m + 1))
+    if P:
+        geometry.wrench_batch(poses, mode, a3, b3, rows, we, zero, _nchunks(P), W)
+    if query.all_fixed:
+        codes, values, taus = _all_fixed_w(W, frames, query, want)
+    else:
+        codes, values, taus = _general_w(W, frames, query, want)
+    return _finish(codes, values, taus, W_of, frames, query, want)
+
+
+# ---------------------------------------------------------------------------------------------
+# bounded / free components
+
+
+def _general_w(W, frames, query, want):
+    """Queries with bounded or free components (Eq. 6-7): the certified tiny-LP simplex, one
+    batch of poses per direction; uncertified cases are marked HANDOFF."""
+    from .._kernels import geometry
+    from .._kernels.tiny_lp import solve_frame_lps
+
+    P, n, m1 = W.shape
+    D = frames.shape[0]
+    values = np.empty((P, D))
+    codes = np.empty((P, D), dtype=np.int8)
+    taus = np.full((P, D, m1 - 1), np.nan) if want else None
+    if P == 0:
+        return codes, values, taus
+    M = np.empty_like(W)
+    kind = np.asarray(query.kind, dtype=np.int8)
+    for d in range(D):
+        geometry.frame_rows_batch(W, frames[d], _nchunks(P), M)
+        st, val, tau, cert = solve_frame_lps(M, kind, query.lo, query.hi, query.t_min,
+                                             query.t_max, want)
+        codes[:, d] = np.where(cert, st, _HANDOFF)
+        values[:, d] = val
+        if want:
+            taus[:, d] = tau
+    return codes, values, taus

@@ -1,0 +1,138 @@
+"""The wrench matrix ``W = [S w_e]`` of one pose (Eq. 1-2), in compiled code.
+
+The same conventions as :mod:`cablewec.wrench_matrix` (which stays the reference): column i of S
+is ``[u_i; r_i x u_i]`` with ``u_i`` the unit vector from the attachment point toward the anchor
+and ``r_i = Q b_i`` the attachment point relative to the centre of mass in world axes; a planar
+robot keeps the rows ``rows`` of the spatial wrench. Orientation ``Q``: planar ``"xy"`` Rz(angle),
+planar ``"xz"`` Ry(angle), spatial ``Rz(rz) @ Ry(ry) @ Rx(rx)``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+#: Geometry modes handed to :func:`pose_wrench`.
+MODE_XY, MODE_XZ, MODE_SPATIAL = 0, 1, 2
+
+
+def geometry_arrays(robot):
+    """Arrays :func:`pose_wrench` takes for ``robot``: ``(mode, anchors3 (m,3), attach3 (m,3),
+    rows (n,), zero_length)``."""
+    from .. import tolerances as tol
+    from ..pose import embed
+    from ..wrench_matrix import planar_rows
+
+    if robot.planar:
+        mode = MODE_XY if robot.plane == "xy" else MODE_XZ
+        rows = np.array(planar_rows(robot), dtype=np.int64)
+    else:
+        mode = MODE_SPATIAL
+        rows = np.arange(6, dtype=np.int64)
+    a3 = np.ascontiguousarray(embed(robot, robot.anchors), dtype=np.float64)
+    b3 = np.ascontiguousarray(embed(robot, robot.attachments), dtype=np.float64)
+    zero = float(tol.ZERO_CABLE_LENGTH_RTOL * robot.length_scale)
+    return mode, a3, b3, rows, zero
+
+
+@njit(cache=True)
+def pose_wrench(mode, pose, a3, b3, rows, we, zero_length, Wp):
+    """Fill ``Wp`` ``(n, m + 1)`` with ``[S w_e]`` at ``pose``; False (and NaN) if a cable has
+    zero length."""
+    m = a3.shape[0]
+    n = rows.shape[0]
+    q = np.empty((3, 3))
+    px = pose[0]
+    if mode == MODE_SPATIAL:
+        py = pose[1]
+        pz = pose[2]
+        cx, sx = math.cos(pose[3]), math.sin(pose[3])
+        cy, sy = math.cos(pose[4]), math.sin(pose[4])
+        cz, sz = math.cos(pose[5]), math.sin(pose[5])
+        q[0, 0] = cz * cy
+        q[1, 0] = sz * cy
+        q[2, 0] = -sy
+        q[0, 1] = -sz * cx + cz * sy * sx
+        q[1, 1] = cz * cx + sz * sy * sx
+        q[2, 1] = cy * sx
+        q[0, 2] = sz * sx + cz * sy * cx
+        q[1, 2] = -cz * sx + sz * sy * cx
+        q[2, 2] = cy * cx
+    else:
+        c, s = math.cos(pose[2]), math.sin(pose[2])
+        for i in range(3):
+            for j in range(3):
+                q[i, j] = 0.0
+        if mode == MODE_XY:
+            py = pose[1]
+            pz = 0.0
+            q[0, 0] = c
+            q[0, 1] = -s
+            q[1, 0] = s
+            q[1, 1] = c
+            q[2, 2] = 1.0
+        else:
+            py = 0.0
+            pz = pose[1]
+            q[0, 0] = c
+            q[0, 2] = s
+            q[1, 1] = 1.0
+            q[2, 0] = -s
+            q[2, 2] = c
+    col = np.empty(6)
+    ok = True
+    for i in range(m):
+        bx, by, bz = b3[i, 0], b3[i, 1], b3[i, 2]
+        rx = q[0, 0] * bx + q[0, 1] * by + q[0, 2] * bz
+        ry = q[1, 0] * bx + q[1, 1] * by + q[1, 2] * bz
+        rz = q[2, 0] * bx + q[2, 1] * by + q[2, 2] * bz
+        vx = a3[i, 0] - px - rx
+        vy = a3[i, 1] - py - ry
+        vz = a3[i, 2] - pz - rz
+        ln = math.sqrt(vx * vx + vy * vy + vz * vz)
+        if not (ln > zero_length):
+            ok = False
+            for j in range(n):
+                Wp[j, i] = np.nan
+            continue
+        ux, uy, uz = vx / ln, vy / ln, vz / ln
+        col[0] = ux
+        col[1] = uy
+        col[2] = uz
+        col[3] = ry * uz - rz * uy
+        col[4] = rz * ux - rx * uz
+        col[5] = rx * uy - ry * ux
+        for j in range(n):
+            Wp[j, i] = col[rows[j]]
+    for j in range(n):
+        Wp[j, m] = we[j]
+    return ok
+
+
+@njit(cache=True, parallel=True)
+def wrench_batch(poses, mode, a3, b3, rows, we, zero_length, nchunks, W):
+    """Fill ``W`` ``(P, n, m + 1)`` with the wrench matrices of ``poses`` ``(P, pose_dim)``."""
+    P = poses.shape[0]
+    for ch in prange(nchunks):
+        start = (ch * P) // nchunks
+        stop = ((ch + 1) * P) // nchunks
+        for p in range(start, stop):
+            pose_wrench(mode, poses[p], a3, b3, rows, we, zero_length, W[p])
+
+
+@njit(cache=True, parallel=True)
+def frame_rows_batch(W, T, nchunks, M):
+    """Fill ``M`` ``(P, n, m + 1)`` with ``T.T @ W[p]`` (Eq. 3) for a frame ``T`` ``(n, n)``."""
+    P, n, m1 = W.shape
+    for ch in prange(nchunks):
+        start = (ch * P) // nchunks
+        stop = ((ch + 1) * P) // nchunks
+        for p in range(start, stop):
+            for i in range(n):
+                for k in range(m1):
+                    s = 0.0
+                    for j in range(n):
+                        s += T[j, i] * W[p, j, k]
+                    M[p, i, k] = s

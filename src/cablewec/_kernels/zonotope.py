@@ -1,0 +1,517 @@
+"""The available wrench set as a zonotope, and the all-else-fixed WEC as ray shooting.
+
+At a pose the cables can produce the wrenches ``Z = {w_e + S tau : t_min <= tau <= t_max}``, a
+zonotope with centre ``z0 = w_e + S tau_mid`` and generators ``s_i r_i`` (``r_i`` the half range
+of cable i). Hyperplane shifting gives its facets in closed form: every (n-1)-subset J of columns
+of S spans (when of rank n-1) a hyperplane with unit normal c (their generalised cross product),
+and ``Z`` lies in the slab ``-h_-(c) <= c.w <= h_+(c)`` with the support values
+
+    h_+(c) =  c.z0 + sum_i |c.s_i| r_i,        h_-(c) = -c.z0 + sum_i |c.s_i| r_i.
+
+These inequalities hold for *any* vector c (they are the support function of Z), so a rounded
+normal still gives a valid bound; the facets of a full-dimensional Z are exactly these planes.
+
+With every component but the objective fixed (Eq. 4-5), the wrenches allowed by the query form the
+line ``w(t) = w0 + t e`` (``e = T[:, g]``, ``w0 = T v``, v the fixed values) and the WEC is
+
+    t_max = min over c of the upper end of {t : -h_-(c) <= c.w0 + t c.e <= h_+(c)},
+
+feasible iff the largest lower end does not exceed t_max. Every answer is certified before it is
+returned: an optimum by the tensions of its supporting facet (``tau_i`` at the bound the sign of
+``c.s_i`` picks outside J, the subset's own tensions from the remaining square system), which must
+meet their bounds and reproduce ``w(t_max)``; an infeasibility by a gap between the two bounds
+wider than the rounding of both. Anything else is handed back uncertified (code HANDOFF).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from .geometry import pose_wrench
+
+#: Kernel outcome codes (mapped to :mod:`cablewec.result` codes by the caller).
+K_OPTIMAL, K_INFEASIBLE, K_INVALID, K_HANDOFF = 0, 1, 2, 3
+
+# indices in the tolerance vector handed to the compiled code
+_NORMAL, _CERT, _MARGIN, _GRAZING, _TENSION = range(5)
+
+
+def tolerance_vector(t_scale: float) -> np.ndarray:
+    """The tolerances of :mod:`cablewec.tolerances` the kernels use, as a float64 vector
+    (the tension tolerance made absolute with the tension scale ``t_scale``, max t_max)."""
+    from .. import tolerances as tol
+
+    return np.array([tol.ENGINE_NORMAL_RTOL, tol.ENGINE_CERT_RTOL, tol.ENGINE_MARGIN_RTOL,
+                     tol.ENGINE_GRAZING_COS, tol.ENGINE_TENSION_RTOL * max(t_scale, 1e-300)])
+
+
+# ---------------------------------------------------------------------------------------------
+# facets
+
+
+@njit(cache=True)
+def subset_normal(Wp, J, c, A, perm, x):
+    """Unit normal ``c`` ``(n,)`` to the columns ``J`` (n-1 of them) of ``Wp``'s S part.
+
+    Returns a quality in [0, 1]: the sine of the angle between the two columns (n = 3), or the
+    ratio of the last to the first pivot of Gaussian elimination with complete pivoting (n > 3);
+    0 when the columns are (numerically) dependent. ``A`` ``(n-1, n)``, ``perm``, ``x`` ``(n,)``
+    are work arrays.
+    """
+    n = Wp.shape[0]
+    k = n - 1
+    if n == 3:
+        a0, a1, a2 = Wp[0, J[0]], Wp[1, J[0]], Wp[2, J[0]]
+        b0, b1, b2 = Wp[0, J[1]], Wp[1, J[1]], Wp[2, J[1]]
+        c0 = a1 * b2 - a2 * b1
+        c1 = a2 * b0 - a0 * b2
+        c2 = a0 * b1 - a1 * b0
+        nc = math.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
+        na = math.sqrt(a0 * a0 + a1 * a1 + a2 * a2)
+        nb = math.sqrt(b0 * b0 + b1 * b1 + b2 * b2)
+        if not (nc > 0.0):
+            c[0] = 0.0
+            c[1] = 0.0
+            c[2] = 0.0
+            return 0.0
+        c[0] = c0 / nc
+        c[1] = c1 / nc
+        c[2] = c2 / nc
+        return nc / (na * nb)
+    for r in range(k):
+        for j in range(n):
+            A[r, j] = Wp[j, J[r]]
+    for j in range(n):
+        perm[j] = j
+    first = 0.0
+    for p in range(k):
+        best = -1.0
+        bi = p
+        bj = p
+        for i in range(p, k):
+            for j in range(p, n):
+                v = abs(A[i, j])
+                if v > best:
+                    best = v
+                    bi = i
+                    bj = j
+        if p == 0:
+            first = best
+        if not (best > 0.0):
+            for j in range(n):
+                c[j] = 0.0
+            return 0.0
+        if bi != p:
+            for j in range(n):
+                t = A[p, j]
+                A[p, j] = A[bi, j]
+                A[bi, j] = t
+        if bj != p:
+            for i in range(k):
+                t = A[i, p]
+                A[i, p] = A[i, bj]
+                A[i, bj] = t
+            tp = perm[p]
+            perm[p] = perm[bj]
+            perm[bj] = tp
+        piv = A[p, p]
+        for i in range(p + 1, k):
+            f = A[i, p] / piv
+            if f != 0.0:
+                for j in range(p + 1, n):
+                    A[i, j] -= f * A[p, j]
+    x[k] = 1.0
+    for p in range(k - 1, -1, -1):
+        s = A[p, k]
+        for j in range(p + 1, k):
+            s += A[p, j] * x[j]
+        x[p] = -s / A[p, p]
+    nrm = 0.0
+    for j in range(n):
+        nrm += x[j] * x[j]
+    nrm = math.sqrt(nrm)
+    for j in range(n):
+        c[perm[j]] = x[j] / nrm
+    return abs(A[k - 1, k - 1]) / first
+
+
+@njit(cache=True)
+def pose_facets(Wp, subsets, t_lo, t_hi, normal_tol, C, hp, hm, good, A, perm, x, z0):
+    """Facet normals ``C`` ``(K, n)`` and support values ``hp``, ``hm`` ``(K,)`` of Z at a pose.
+
+    ``good[k]`` is False where subset k is numerically dependent (quality below ``normal_tol``).
+    Returns the smallest quality among the good subsets (1.0 if none).
+    """
+    n = Wp.shape[0]
+    m = Wp.shape[1] - 1
+    K = subsets.shape[0]
+    for j in range(n):
+        s = Wp[j, m]
+        for i in range(m):
+            s += Wp[j, i] * (0.5 * (t_lo[i] + t_hi[i]))
+        z0[j] = s
+    worst = 1.0
+    for k in range(K):
+        q = subset_normal(Wp, subsets[k], C[k], A, perm, x)
+        if q < normal_tol:
+            good[k] = False
+            continue
+        good[k] = True
+        if q < worst:
+            worst = q
+        cz = 0.0
+        for j in range(n):
+            cz += C[k, j] * z0[j]
+        rad = 0.0
+        for i in range(m):
+            cs = 0.0
+            for j in range(n):
+                cs += C[k, j] * Wp[j, i]
+            rad += abs(cs) * (0.5 * (t_hi[i] - t_lo[i]))
+        hp[k] = cz + rad
+        hm[k] = -cz + rad
+    return worst
+
+
+@njit(cache=True)
+def wrench_scale(Wp, t_lo, t_hi, vnorm):
+    """Scale of the wrenches at a pose: ``sum_i |s_i| max|tau_i| + |w_e| + |v|``."""
+    n = Wp.shape[0]
+    m = Wp.shape[1] - 1
+    sc = vnorm
+    for i in range(m):
+        s2 = 0.0
+        for j in range(n):
+            s2 += Wp[j, i] * Wp[j, i]
+        sc += math.sqrt(s2) * max(abs(t_lo[i]), abs(t_hi[i]))
+    s2 = 0.0
+    for j in range(n):
+        s2 += Wp[j, m] * Wp[j, m]
+    return sc + math.sqrt(s2)
+
+
+# ---------------------------------------------------------------------------------------------
+# tensions from a supporting facet
+
+
+@njit(cache=True)
+def _square_solve(M, b, r, x):
+    """Solve ``M[:r,:r] x = b`` by Gaussian elimination with partial pivoting (destroys M, b)."""
+    for k in range(r):
+        p = k
+        big = abs(M[k, k])
+        for i in range(k + 1, r):
+            if abs(M[i, k]) > big:
+                big = abs(M[i, k])
+                p = i
+        if not (big > 0.0):
+            return False
+        if p != k:
+            for j in range(r):
+                t = M[k, j]
+                M[k, j] = M[p, j]
+                M[p, j] = t
+            t = b[k]
+            b[k] = b[p]
+            b[p] = t
+        for i in range(k + 1, r):
+            f = M[i, k] / M[k, k]
+            if f != 0.0:
+                for j in range(k + 1, r):
+                    M[i, j] -= f * M[k, j]
+                b[i] -= f * b[k]
+    for i in range(r - 1, -1, -1):
+        s = b[i]
+        for j in range(i + 1, r):
+            s -= M[i, j] * x[j]
+        x[i] = s / M[i, i]
+    return True
+
+
+@njit(cache=True)
+def facet_tensions(Wp, J, c, sigma, wstar, t_lo, t_hi, tension_tol, tau, inJ, M, b, y):
+    """Tensions ``tau`` ``(m,)`` reaching the point ``wstar`` of the facet with normal
+    ``sigma * c`` spanned by columns ``J``; False if the square system is singular or the subset's
+    tensions leave their bounds by more than ``tension_tol`` (within it they are clipped)."""
+    n = Wp.shape[0]
+    m = Wp.shape[1] - 1
+    k = n - 1
+    for i in range(m):
+        inJ[i] = False
+    for r in range(k):
+        inJ[J[r]] = True
+    for i in range(m):
+        if inJ[i]:
+            continue
+        cs = 0.0
+        for j in range(n):
+            cs += c[j] * Wp[j, i]
+        tau[i] = t_hi[i] if sigma * cs > 0.0 else t_lo[i]
+    # drop the row where the normal is largest: the remaining minor is the best conditioned
+    drop = 0
+    big = -1.0
+    for j in range(n):
+        if abs(c[j]) > big:
+            big = abs(c[j])
+            drop = j
+    rr = 0
+    for j in range(n):
+        if j == drop:
+            continue
+        s = wstar[j] - Wp[j, m]
+        for i in range(m):
+            if not inJ[i]:
+                s -= Wp[j, i] * tau[i]
+        b[rr] = s
+        for q in range(k):
+            M[rr, q] = Wp[j, J[q]]
+        rr += 1
+    if not _square_solve(M, b, k, y):
+        return False
+    for q in range(k):
+        i = J[q]
+        v = y[q]
+        if not (v >= t_lo[i] - tension_tol and v <= t_hi[i] + tension_tol):
+            return False
+        tau[i] = min(max(v, t_lo[i]), t_hi[i])
+    return True
+
+
+# ---------------------------------------------------------------------------------------------
+# ray shooting for one pose and one direction
+
+
+@njit(cache=True)
+def ray_wec(Wp, subsets, C, hp, hm, good, e, w0, t_lo, t_hi, wscale, tols, tau, wstar,
+            inJ, M, b, y, res):
+    """The all-else-fixed WEC along ``e`` from ``w0`` at one pose, certified.
+
+    Returns ``(code, value)``; on K_OPTIMAL ``tau`` holds the certified tensions.
+    """
+    n = Wp.shape[0]
+    m = Wp.shape[1] - 1
+    K = subsets.shape[0]
+    margin = tols[_MARGIN] * wscale
+    up_best = np.inf
+    lo_best = -np.inf
+    ku = -1
+    kl = -1
+    su = 1.0
+    au = 0.0
+    al = 0.0
+    ambiguous = False
+    for k in range(K):
+        if not good[k]:
+            continue
+        a = 0.0
+        bb = 0.0
+        for j in range(n):
+            a += C[k, j] * e[j]
+            bb += C[k, j] * w0[j]
+        if a > 0.0:
+            up = (hp[k] - bb) / a
+            lo = (-hm[k] - bb) / a
+            s = 1.0
+        elif a < 0.0:
+            up = (-hm[k] - bb) / a
+            lo = (hp[k] - bb) / a
+            s = -1.0
+        else:
+            # the line is parallel to this slab: it must lie inside it
+            if bb > hp[k] + margin or bb < -hm[k] - margin:
+                return K_INFEASIBLE, np.nan
+            if bb > hp[k] - margin or bb < -hm[k] + margin:
+                ambiguous = True
+            continue
+        if up < up_best:
+            up_best = up
+            ku = k
+            su = s
+            au = abs(a)
+        if lo > lo_best:
+            lo_best = lo
+            kl = k
+            al = abs(a)
+    if ku < 0 or kl < 0:
+        return K_HANDOFF, np.nan  # no bounding facet: Z is not full-dimensional here
+    band = margin * (1.0 / au + 1.0 / al)
+    gap = lo_best - up_best
+    if gap > band:
+        return K_INFEASIBLE, np.nan
+    if gap >= -band or ambiguous or au < tols[_GRAZING]:
+        return K_HANDOFF, np.nan
+    for j in range(n):
+        wstar[j] = w0[j] + up_best * e[j]
+    ttol = tols[_TENSION]
+    if not facet_tensions(Wp, subsets[ku], C[ku], su, wstar, t_lo, t_hi, ttol, tau, inJ, M, b,
+                          y):
+        return K_HANDOFF, np.nan
+    # certificate: the tensions reproduce w(t_max), within rounding
+    r2 = 0.0
+    for j in range(n):
+        s = Wp[j, m] - wstar[j]
+        for i in range(m):
+            s += Wp[j, i] * tau[i]
+        r2 += s * s
+    if not (math.sqrt(r2) <= tols[_CERT] * wscale):
+        return K_HANDOFF, np.nan
+    return K_OPTIMAL, up_best
+
+
+# ---------------------------------------------------------------------------------------------
+# batched drivers
+
+
+@njit(cache=True)
+def _pose_all_dirs(Wp, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, p, values, codes, taus,
+                   C, hp, hm, good, A, perm, x, z0, tau, wstar, inJ, M, b, y, res):
+    D = E.shape[0]
+    n = Wp.shape[0]
+    m = Wp.shape[1] - 1
+    finite = True
+    for j in range(n):
+        for i in range(m + 1):
+            if not math.isfinite(Wp[j, i]):
+                finite = False
+    if not finite:
+        for d in range(D):
+            codes[p, d] = K_INVALID
+            values[p, d] = np.nan
+        return
+    pose_facets(Wp, subsets, t_lo, t_hi, tols[_NORMAL], C, hp, hm, good, A, perm, x, z0)
+    wscale = wrench_scale(Wp, t_lo, t_hi, vnorm)
+    for d in range(D):
+        code, val = ray_wec(Wp, subsets, C, hp, hm, good, E[d], W0[d], t_lo, t_hi, wscale, tols,
+                            tau, wstar, inJ, M, b, y, res)
+        codes[p, d] = code
+        values[p, d] = val
+        if want:
+            for i in range(m):
+                taus[p, d, i] = tau[i] if code == K_OPTIMAL else np.nan
+
+
+@njit(cache=True, parallel=True)
+def all_fixed_from_w(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, nchunks, values, codes,
+                     taus):
+    """All-else-fixed WEC for wrench matrices ``W`` ``(P, n, m+1)`` along directions ``E``
+    ``(D, n)`` from points ``W0`` ``(D, n)``: fills ``values``, ``codes`` ``(P, D)`` and (if
+    ``want``) ``taus`` ``(P, D, m)``."""
+    P = W.shape[0]
+    n = W.shape[1]
+    m = W.shape[2] - 1
+    K = subsets.shape[0]
+    for ch in prange(nchunks):
+        start = (ch * P) // nchunks
+        stop = ((ch + 1) * P) // nchunks
+        C = np.empty((K, n))
+        hp = np.empty(K)
+        hm = np.empty(K)
+        good = np.empty(K, np.bool_)
+        A = np.empty((n - 1, n))
+        perm = np.empty(n, np.int64)
+        x = np.empty(n)
+        z0 = np.empty(n)
+        tau = np.empty(m)
+        wstar = np.empty(n)
+        inJ = np.empty(m, np.bool_)
+        M = np.empty((n - 1, n - 1))
+        b = np.empty(n - 1)
+        y = np.empty(n - 1)
+        res = np.empty(n)
+        for p in range(start, stop):
+            _pose_all_dirs(W[p], subsets, t_lo, t_hi, E, W0, vnorm, tols, want, p, values, codes,
+                           taus, C, hp, hm, good, A, perm, x, z0, tau, wstar, inJ, M, b, y, res)
+
+
+@njit(cache=True, parallel=True)
+def all_fixed_from_poses(poses, mode, a3, b3, rows, we, zero_length, subsets, t_lo, t_hi, E, W0,
+                         vnorm, tols, want, nchunks, values, codes, taus):
+    """As :func:`all_fixed_from_w`, building each pose's W in compiled code (the fast path)."""
+    P = poses.shape[0]
+    n = rows.shape[0]
+    m = a3.shape[0]
+    K = subsets.shape[0]
+    for ch in prange(nchunks):
+        start = (ch * P) // nchunks
+        stop = ((ch + 1) * P) // nchunks
+        Wp = np.empty((n, m + 1))
+        C = np.empty((K, n))
+        hp = np.empty(K)
+        hm = np.empty(K)
+        good = np.empty(K, np.bool_)
+        A = np.empty((n - 1, n))
+        perm = np.empty(n, np.int64)
+        x = np.empty(n)
+        z0 = np.empty(n)
+        tau = np.empty(m)
+        wstar = np.empty(n)
+        inJ = np.empty(m, np.bool_)
+        M = np.empty((n - 1, n - 1))
+        b = np.empty(n - 1)
+        y = np.empty(n - 1)
+        res = np.empty(n)
+        for p in range(start, stop):
+            pose_wrench(mode, poses[p], a3, b3, rows, we, zero_length, Wp)
+            _pose_all_dirs(Wp, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, p, values, codes,
+                           taus, C, hp, hm, good, A, perm, x, z0, tau, wstar, inJ, M, b, y, res)
+
+
+@njit(cache=True, parallel=True)
+def all_fixed_few_poses(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, nchunks, values, codes,
+                        taus):
+    """As :func:`all_fixed_from_w` for few poses and many directions: the facets of each pose
+    are computed once, then the (pose, direction) pairs are shared among the threads."""
+    P = W.shape[0]
+    n = W.shape[1]
+    m = W.shape[2] - 1
+    K = subsets.shape[0]
+    D = E.shape[0]
+    Cs = np.empty((P, K, n))
+    hps = np.empty((P, K))
+    hms = np.empty((P, K))
+    goods = np.empty((P, K), np.bool_)
+    scales = np.empty(P)
+    valid = np.empty(P, np.bool_)
+    for p in prange(P):
+        A = np.empty((n - 1, n))
+        perm = np.empty(n, np.int64)
+        x = np.empty(n)
+        z0 = np.empty(n)
+        ok = True
+        for j in range(n):
+            for i in range(m + 1):
+                if not math.isfinite(W[p, j, i]):
+                    ok = False
+        valid[p] = ok
+        if ok:
+            pose_facets(W[p], subsets, t_lo, t_hi, tols[_NORMAL], Cs[p], hps[p], hms[p],
+                        goods[p], A, perm, x, z0)
+            scales[p] = wrench_scale(W[p], t_lo, t_hi, vnorm)
+    total = P * D
+    for ch in prange(nchunks):
+        start = (ch * total) // nchunks
+        stop = ((ch + 1) * total) // nchunks
+        tau = np.empty(m)
+        wstar = np.empty(n)
+        inJ = np.empty(m, np.bool_)
+        M = np.empty((n - 1, n - 1))
+        b = np.empty(n - 1)
+        y = np.empty(n - 1)
+        res = np.empty(n)
+        for q in range(start, stop):
+            p = q // D
+            d = q - p * D
+            if not valid[p]:
+                codes[p, d] = K_INVALID
+                values[p, d] = np.nan
+                continue
+            code, val = ray_wec(W[p], subsets, Cs[p], hps[p], hms[p], goods[p], E[d], W0[d],
+                                t_lo, t_hi, scales[p], tols, tau, wstar, inJ, M, b, y, res)
+            codes[p, d] = code
+            values[p, d] = val
+            if want:
+                for i in range(m):
+                    taus[p, d, i] = tau[i] if code == K_OPTIMAL else np.nan

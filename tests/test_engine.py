@@ -1,0 +1,392 @@
+"""The exact engine (solvers/engine.py) against the HiGHS reference, status for status.
+
+Every case is compared with an independent computation: one HiGHS LP per case
+(:func:`cablewec.evaluate.reference_batch` on W from the public :func:`wrench_matrix`), or a value
+worked out by hand. Random robots are seeded; each test keeps its HiGHS budget small.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from cablewec import evaluate, load_robot, make_query, wrench_matrix
+from cablewec import tolerances as tol
+from cablewec.direction import component_names, frames_from_directions, planar_frames
+from cablewec.evaluate import reference_batch
+from cablewec.query import Kind
+from cablewec.result import BY_ENGINE, BY_HIGHS, INFEASIBLE, INVALID_POSE, OPTIMAL
+from cablewec.robot import Robot
+from cablewec.solvers.engine import solve_batch, solve_poses
+from conftest import EXAMPLES
+
+# ---------------------------------------------------------------------------------------------
+# random robots, poses, queries
+
+
+def random_robot(rng, planar: bool, m: int, *, gravity: bool | None = None, scale=1.0,
+                 pinned: int = 0) -> Robot:
+    """Anchors spread around the workspace, attachments on a small platform, random tensions."""
+    k = 2 if planar else 3
+    if planar:
+        phi = np.sort(rng.uniform(0, 2 * np.pi, m)) + rng.uniform(0, 0.3, m)
+        anchors = 1.5 * np.column_stack([np.cos(phi), np.sin(phi)])
+    else:
+        v = rng.normal(size=(m, 3))
+        anchors = 1.5 * v / np.linalg.norm(v, axis=1, keepdims=True)
+    attach = scale * rng.uniform(-0.3, 0.3, (m, k))
+    t_min = rng.uniform(0, 5, m) * (rng.random(m) < 0.8)
+    t_max = t_min + rng.uniform(5, 100, m)
+    if pinned:
+        t_max[:pinned] = t_min[:pinned]
+    if gravity is None:
+        gravity = bool(rng.random() < 0.5)
+    mass = float(rng.uniform(0.5, 5)) if gravity else 0.0
+    plane = ("xz" if gravity else str(rng.choice(["xy", "xz"]))) if planar else None
+    return Robot(model="planar" if planar else "spatial", plane=plane, anchors=anchors,
+                 attachments=attach, t_min=t_min, t_max=t_max, mass=mass)
+
+
+def random_poses(rng, robot: Robot, P: int, *, tilt=0.5) -> np.ndarray:
+    if robot.planar:
+        return np.column_stack([rng.uniform(-0.5, 0.5, (P, 2)), rng.uniform(-tilt, tilt, P)])
+    return np.column_stack([rng.uniform(-0.5, 0.5, (P, 3)), rng.uniform(-tilt, tilt, (P, 3))])
+
+
+def random_frames(rng, robot: Robot, D: int) -> np.ndarray:
+    fr = frames_from_directions(robot, rng.normal(size=(D, robot.dim)))
+    if robot.planar:
+        fr[rng.random(D) < 0.5, 2, 2] = -1.0  # torque about the negative normal
+    return fr
+
+
+def fixed_query(rng, robot: Robot, *, zero: bool | None = None):
+    """An all-else-fixed query (Eq. 4-5) with zero or random fixed values."""
+    objective = "torque" if rng.random() < 0.3 else "force"
+    q = make_query(robot, objective=objective)
+    if zero is None:
+        zero = bool(rng.random() < 0.5)
+    if zero:
+        return q
+    names = [nm for j, nm in enumerate(q.names) if q.kind[j] == Kind.FIXED]
+    scale = 0.05 * float(np.mean(robot.t_max))
+    return make_query(robot, objective=objective,
+                      fix={nm: float(rng.normal(0, scale)) for nm in names})
+
+
+def mixed_query(rng, robot: Robot):
+    """A query with bounded and free components (Eq. 6-7), k <= min(n-1, m-1) fixed."""
+    objective = "torque" if rng.random() < 0.3 else "force"
+    names = component_names(robot)
+    g = 0 if objective == "force" else (2 if robot.planar else 3)
+    others = [nm for j, nm in enumerate(names) if j != g]
+    kmax = min(robot.n - 1, robot.m - 1)
+    scale = 0.1 * float(np.mean(robot.t_max))
+    fix, bound, free = {}, {}, []
+    for nm in rng.permutation(others):
+        r = rng.random()
+        if r < 0.4 and len(fix) < kmax:
+            fix[nm] = 0.0 if rng.random() < 0.5 else float(rng.normal(0, scale))
+        elif r < 0.8:
+            lo = float(rng.normal(0, scale)) - abs(float(rng.normal(0, scale)))
+            hi = lo + float(rng.uniform(0.1, 3) * scale)
+            side = rng.random()
+            if side < 0.15:
+                lo = -math.inf
+            elif side < 0.3:
+                hi = math.inf
+            bound[nm] = (lo, hi)
+        else:
+            free.append(nm)
+    if len(fix) == len(others):  # keep it a non-all-fixed query
+        nm = next(iter(fix))
+        del fix[nm]
+        free.append(nm)
+    return make_query(robot, objective=objective, fix=fix, bound=bound, free=free)
+
+
+# ---------------------------------------------------------------------------------------------
+# agreement
+
+
+def assert_agree(W, frames, query, values, status, who, taus, *, ref=None):
+    """Engine answers equal HiGHS's: status for status, values within AGREEMENT_RTOL/ATOL, and
+    tensions that are feasible and achieve the value."""
+    vr, sr, _ = reference_batch(W, frames, query) if ref is None else ref
+    bad = np.argwhere(status != sr)
+    assert bad.size == 0, (f"status differs at {bad[:5].tolist()}: engine "
+                           f"{status[tuple(bad[0])]} highs {sr[tuple(bad[0])]}")
+    ok = status == OPTIMAL
+    allowed = np.maximum(tol.AGREEMENT_RTOL * np.abs(np.nan_to_num(vr)), tol.AGREEMENT_ATOL)
+    err = np.where(ok, np.abs(values - vr), 0.0)
+    worst = np.unravel_index(np.argmax(err - allowed), err.shape)
+    assert np.all(err <= allowed), (f"value differs at {worst}: engine {values[worst]!r} highs "
+                                    f"{vr[worst]!r}")
+    assert np.all(np.isnan(values[~ok]))
+    assert np.all(np.isin(who, (BY_ENGINE, BY_HIGHS)))
+    if taus is not None:
+        ts = float(np.max(query.t_max))
+        for p, d in np.argwhere(ok):
+            tau = taus[p, d]
+            assert np.all(tau >= query.t_min - 1e-9 * ts) and np.all(tau <= query.t_max + 1e-9 * ts)
+            comps = frames[d].T @ (W[p] @ np.append(tau, 1.0))
+            g = query.objective_index
+            wscale = np.sum(np.linalg.norm(W[p, :, :-1], axis=0) * query.t_max) + 1.0
+            assert abs(comps[g] - values[p, d]) <= 1e-9 * wscale
+            for j in range(len(comps)):
+                if query.kind[j] == Kind.FIXED:
+                    assert abs(comps[j] - query.lo[j]) <= 1e-9 * wscale
+                elif query.kind[j] == Kind.BOUNDED:
+                    assert query.lo[j] - 1e-9 * wscale <= comps[j] <= query.hi[j] + 1e-9 * wscale
+    return vr, sr
+
+
+def run_case(robot, poses, frames, query, *, want=True):
+    W = wrench_matrix(robot, poses, extra_wrench=query.extra_wrench, strict=False)
+    v, s, w, t = solve_batch(W, frames, query, want_tensions=want)
+    assert_agree(W, frames, query, v, s, w, t)
+    return v, s, w
+
+
+# ---------------------------------------------------------------------------------------------
+# random robots, all else fixed (the zonotope path)
+
+
+@pytest.mark.parametrize("planar", [True, False])
+@pytest.mark.parametrize("seed", range(6))
+def test_all_fixed_random_robots_match_highs(planar, seed):
+    rng = np.random.default_rng(1000 * planar + seed)
+    n = 3 if planar else 6
+    stats = np.zeros(3)
+    for _ in range(4):
+        m = int(rng.integers(n, 13))
+        robot = random_robot(rng, planar, m)
+        poses = random_poses(rng, robot, 6)
+        frames = random_frames(rng, robot, 5)
+        q = fixed_query(rng, robot)
+        v, s, w = run_case(robot, poses, frames, q)
+        stats += [np.sum(s == OPTIMAL), np.sum(s == INFEASIBLE), np.sum(w == BY_HIGHS)]
+    assert stats[0] > 0  # the batch is not all infeasible
+    assert stats[2] <= 0.05 * 4 * 30  # handed over rarely on random robots
+
+
+def test_paper_robots_all_fixed_match_highs():
+    rng = np.random.default_rng(7)
+    for name in ("planar_crossed", "planar_straight", "spatial_8", "suspended_3a",
+                 "suspended_3b", "suspended_4"):
+        robot = load_robot(EXAMPLES / f"{name}.toml")
+        poses = random_poses(rng, robot, 12, tilt=0.2)
+        frames = random_frames(rng, robot, 4)
+        for objective in ("force", "torque"):
+            v, s, w = run_case(robot, poses, frames, make_query(robot, objective=objective))
+            assert np.mean(w == BY_ENGINE) >= 0.9
+
+
+def test_axis_directions_and_symmetric_poses():
+    """Grid-aligned poses and world-axis directions (exact ties between facets)."""
+    for name in ("planar_crossed", "planar_straight", "spatial_8"):
+        robot = load_robot(EXAMPLES / f"{name}.toml")
+        g = np.array([-0.4, -0.2, 0.0, 0.2, 0.4])
+        if robot.planar:
+            poses = np.array([[x, y, 0.0] for x in g for y in g])
+            frames = planar_frames(np.radians([0, 45, 90, 180, 270]))
+        else:
+            poses = np.array([[x, y, 0.0, 0, 0, 0] for x in g for y in g])
+            frames = frames_from_directions(robot, np.vstack([np.eye(3), -np.eye(3)]))
+        for objective in ("force", "torque"):
+            run_case(robot, poses, frames, make_query(robot, objective=objective))
+
+
+# ---------------------------------------------------------------------------------------------
+# bounded and free components (the tiny-LP path)
+
+
+@pytest.mark.parametrize("planar", [True, False])
+@pytest.mark.parametrize("seed", range(5))
+def test_mixed_queries_random_robots_match_highs(planar, seed):
+    rng = np.random.default_rng(2000 + 100 * planar + seed)
+    for _ in range(4):
+        m = int(rng.integers(2, 13))
+        robot = random_robot(rng, planar, m)
+        poses = random_poses(rng, robot, 6)
+        frames = random_frames(rng, robot, 4)
+        run_case(robot, poses, frames, mixed_query(rng, robot))
+
+
+def test_paper_eq9_suspended_robots():
+    """Eq. 9: maximise f_x, torque fixed at 0, 0 <= f_z <= 5 N, for the four suspended robots."""
+    rng = np.random.default_rng(9)
+    for name in ("suspended_2", "suspended_3a", "suspended_3b", "suspended_4"):
+        robot = load_robot(EXAMPLES / f"{name}.toml")
+        poses = np.column_stack([rng.uniform(-0.9, 0.9, 40), rng.uniform(-0.9, 0.9, 40),
+                                 np.zeros(40)])
+        q = make_query(robot, direction="+x", bound={"f_o": (0, 5)})
+        run_case(robot, poses, q.frame[None], q)
+
+
+# ---------------------------------------------------------------------------------------------
+# degenerate cases
+
+
+@pytest.mark.parametrize("planar", [True, False])
+def test_near_singular_platforms(planar):
+    """Tiny platforms (S nearly rank-deficient: torques ~ scale) and exact point platforms."""
+    rng = np.random.default_rng(31 + planar)
+    n = 3 if planar else 6
+    for scale in (1e-4, 1e-7, 1e-10, 0.0):
+        robot = random_robot(rng, planar, n + 2, gravity=False, scale=scale)
+        poses = random_poses(rng, robot, 5, tilt=0.3)
+        frames = random_frames(rng, robot, 4)
+        v, s, w = run_case(robot, poses, frames, make_query(robot))
+        if scale == 0.0:  # rank S < n at every pose: the engine must not answer on its own
+            assert np.all((w == BY_HIGHS) | (s == INFEASIBLE))
+        run_case(robot, poses, frames, mixed_query(rng, robot))
+
+
+def test_duplicate_and_pinned_cables():
+    """Two identical cables (dependent column subsets) and cables with t_min == t_max."""
+    rng = np.random.default_rng(41)
+    for planar in (True, False):
+        robot = random_robot(rng, planar, 7 if planar else 9, pinned=2)
+        anchors = robot.anchors.copy()
+        attach = robot.attachments.copy()
+        anchors[-1], attach[-1] = anchors[-2], attach[-2]
+        robot = Robot(model=robot.model, plane=robot.plane, anchors=anchors,
+                      attachments=attach, t_min=robot.t_min, t_max=robot.t_max,
+                      mass=robot.mass)
+        poses = random_poses(rng, robot, 8)
+        frames = random_frames(rng, robot, 4)
+        run_case(robot, poses, frames, fixed_query(rng, robot))
+        run_case(robot, poses, frames, mixed_query(rng, robot))
+
+
+def test_line_touching_the_wrench_set_is_handed_to_highs():
+    """The cross platform's torque-free section is the square |f_x|, |f_y| <= hi - lo (see the
+    hand case below). A line touching it at a vertex, or running along an edge, is borderline:
+    HiGHS answers. A line missing it by 1 N is a certified infeasibility."""
+    lo, hi = 5.0, 60.0
+    dl = hi - lo
+    robot = cross_robot(0.1, lo, hi)
+    pose = np.zeros((1, 3))
+    # d = (1,-1)/sqrt2, o = (1,1)/sqrt2: f_o = sqrt2 dl passes through the vertex (dl, dl)
+    q = make_query(robot, direction="-45", fix={"f_o": math.sqrt(2) * dl, "t": 0.0})
+    v, s, w = run_case(robot, pose, q.frame[None], q)
+    assert w[0, 0] == BY_HIGHS and s[0, 0] == OPTIMAL and abs(v[0, 0]) <= 1e-9
+    # along +y (o = -x): f_o = -dl is the edge f_x = dl
+    q = make_query(robot, direction="+y", fix={"f_o": -dl, "t": 0.0})
+    v, s, w = run_case(robot, pose, q.frame[None], q)
+    assert w[0, 0] == BY_HIGHS and abs(v[0, 0] - dl) <= 1e-9 * dl
+    q = make_query(robot, direction="-45", fix={"f_o": math.sqrt(2) * dl + 1.0, "t": 0.0})
+    v, s, w = run_case(robot, pose, q.frame[None], q)
+    assert s[0, 0] == INFEASIBLE and w[0, 0] == BY_ENGINE
+
+
+def test_zero_length_cable_is_invalid_pose():
+    robot = load_robot(EXAMPLES / "planar_crossed.toml")
+    # cable 1 runs from A(-1,-1) to b2(0.2,-0.1): the pose (-1.2,-0.9) puts b2 on A
+    poses = np.array([[-1.2, -0.9, 0.0], [0.0, 0.0, 0.0]])
+    for q in (make_query(robot), make_query(robot, bound={"f_o": (-1, 1)})):
+        W = wrench_matrix(robot, poses, strict=False)
+        for v, s, _w, _ in (solve_batch(W, q.frame[None], q),
+                            solve_poses(robot, poses, q.frame[None], q)):
+            assert s[0, 0] == INVALID_POSE and np.isnan(v[0, 0])
+            assert s[1, 0] == OPTIMAL
+
+
+# ---------------------------------------------------------------------------------------------
+# hand cases
+
+
+def cross_robot(b=0.1, lo=5.0, hi=60.0):
+    """Planar 'cross' platform: S = [[1,-1,0,0],[0,0,1,-1],[-b,-b,b,b]] at the origin."""
+    return Robot(model="planar", plane="xy",
+                 anchors=[[2, b], [-2, -b], [b, 2], [-b, -2]],
+                 attachments=[[0, b], [0, -b], [b, 0], [-b, 0]], t_min=lo, t_max=hi)
+
+
+def test_hand_case_cross_platform():
+    """f = t (cos a, sin a) with tau1 - tau2 = t cos a, tau3 - tau4 = t sin a, equal sums for zero
+    torque: WEC(a) = (hi - lo) / max(|cos a|, |sin a|); torque WEC = 2 b (hi - lo)."""
+    b, lo, hi = 0.1, 5.0, 60.0
+    robot = cross_robot(b, lo, hi)
+    a = np.radians(np.arange(0, 360, 7.5))
+    frames = planar_frames(a)
+    q = make_query(robot)
+    v, s, w, _ = solve_batch(wrench_matrix(robot, [0, 0, 0]), frames, q)
+    expected = (hi - lo) / np.maximum(np.abs(np.cos(a)), np.abs(np.sin(a)))
+    np.testing.assert_allclose(v[0], expected, rtol=1e-12)
+    assert np.all(w == BY_ENGINE)
+    qt = make_query(robot, objective="torque")
+    v, s, w, _ = solve_batch(wrench_matrix(robot, [0, 0, 0]), planar_frames([0.0, 0.0], 1.0),
+                             qt)
+    np.testing.assert_allclose(v, 2 * b * (hi - lo), rtol=1e-12)
+    # a fixed torque t0: tau3 = tau4 = s, tau1 + tau2 = sigma = 2s - t0/b, and
+    # tau1 - tau2 <= min(2 hi - sigma, sigma - 2 lo): WEC_x = min(hi - lo, 2 (hi - lo) - |t0|/b),
+    # infeasible when that is negative
+    for t0 in (2.0, -2.0, 8.0, -9.5, 12.0):
+        q0 = make_query(robot, fix={"f_o": 0.0, "t": t0})
+        v, s, w, _ = solve_batch(wrench_matrix(robot, [0, 0, 0]), planar_frames([0.0]), q0)
+        expected = min(hi - lo, 2 * (hi - lo) - abs(t0) / b)
+        if expected < 0:
+            assert s[0, 0] == INFEASIBLE
+        else:
+            assert abs(v[0, 0] - expected) <= 1e-12 * (hi - lo)
+
+
+def test_hand_case_point_platform_four_orthogonal_cables():
+    """Point platform, cables toward +x, -x, +y, -y: WEC(a) = (hi - lo) / max(|cos a|, |sin a|).
+
+    S has a zero torque row (rank 2 < 3): Z is flat and the all-fixed engine hands over."""
+    lo, hi = 2.0, 30.0
+    robot = Robot(model="planar", plane="xy", anchors=[[1, 0], [-1, 0], [0, 1], [0, -1]],
+                  attachments=[[0, 0]] * 4, t_min=lo, t_max=hi)
+    a = np.radians([0.0, 30.0, 45.0, 120.0, 200.0])
+    expected = (hi - lo) / np.maximum(np.abs(np.cos(a)), np.abs(np.sin(a)))
+    W = wrench_matrix(robot, [0, 0, 0])
+    for q in (make_query(robot), make_query(robot, free=["t"])):
+        v, s, w, _ = solve_batch(W, planar_frames(a), q)
+        np.testing.assert_allclose(v[0], expected, rtol=1e-9)
+    v, s, w, _ = solve_batch(W, planar_frames(a), make_query(robot))
+    assert np.all(w == BY_HIGHS)
+
+
+# ---------------------------------------------------------------------------------------------
+# paths and entry points
+
+
+def test_fast_path_matches_reference_w():
+    """solve_poses builds W in compiled code; it must agree with HiGHS on W from wrench_matrix."""
+    rng = np.random.default_rng(51)
+    for planar in (True, False):
+        for plane_robot in range(2):
+            robot = random_robot(rng, planar, 5 if planar else 8, gravity=bool(plane_robot))
+            poses = random_poses(rng, robot, 40)
+            frames = random_frames(rng, robot, 2)
+            for q in (fixed_query(rng, robot), mixed_query(rng, robot)):
+                W = wrench_matrix(robot, poses, extra_wrench=q.extra_wrench, strict=False)
+                v, s, w, t = solve_poses(robot, poses, frames, q, want_tensions=True)
+                assert_agree(W, frames, q, v, s, w, t)
+
+
+def test_one_pose_many_directions():
+    rng = np.random.default_rng(61)
+    for name, D in (("planar_crossed", 360), ("spatial_8", 240)):
+        robot = load_robot(EXAMPLES / f"{name}.toml")
+        pose = random_poses(rng, robot, 1, tilt=0.1)
+        frames = random_frames(rng, robot, D)
+        run_case(robot, pose, frames, make_query(robot))
+
+
+def test_evaluate_auto_equals_highs():
+    rng = np.random.default_rng(71)
+    robot = load_robot(EXAMPLES / "suspended_4.toml")
+    poses = np.column_stack([rng.uniform(-0.8, 0.8, (30, 2)), np.zeros(30)])
+    for q in (make_query(robot), make_query(robot, bound={"f_o": (0, 5)})):
+        a = evaluate(robot, poses, q, solver="auto", tensions=True, chunk_size=7)
+        h = evaluate(robot, poses, q, solver="highs")
+        np.testing.assert_array_equal(a.status, h.status)
+        ok = a.status == OPTIMAL
+        np.testing.assert_allclose(a.values[ok], h.values[ok], rtol=1e-9, atol=1e-9)
+        assert np.all(a.solver[ok] == BY_ENGINE)
