@@ -180,6 +180,43 @@ def test_exact_minimum(capsys, robot_file, pose, opts):
     assert _close(float(b.values[0, 0]), ex["value"])  # the exact minimum is attained there
 
 
+def test_exact_minimum_plumbing_with_a_stand_in_module(capsys, monkeypatch):
+    """Arguments handed to cablewec.extremes.min_wec and how its answer is reported."""
+    import types
+    from dataclasses import dataclass
+
+    @dataclass(frozen=True)
+    class Fake:
+        value: np.ndarray
+        direction: np.ndarray
+        status: np.ndarray
+
+    seen = {}
+
+    def min_wec(robot, poses, *, objective="force", tension=None, extra_wrench=None):
+        seen.update(poses=np.array(poses), objective=objective, tension=tension,
+                    extra=extra_wrench)
+        return Fake(np.array([12.5]), np.array([[0.0, -1.0]]), np.array([0], np.int8))
+
+    monkeypatch.setitem(sys.modules, "cablewec.extremes",
+                        types.SimpleNamespace(min_wec=min_wec))
+    rc, stdout, _ = _run(capsys, ["sweep", CROSSED, "--pose", "-0.2,0.2,90", "--step", "90",
+                                  "--tension", "1:50", "--json"])
+    assert rc == 0
+    d = json.loads(stdout)
+    assert d["exact_min"] == {"value": 12.5, "status": "optimal", "direction": [0.0, -1.0],
+                              "angle_deg": 270.0}
+    assert d["exact_min_note"] is None
+    assert np.allclose(seen["poses"], [[-0.2, 0.2, math.pi / 2]]) and seen["objective"] == "force"
+    assert [list(t) for t in seen["tension"]] == [[1.0] * 4, [50.0] * 4]
+    assert seen["extra"] is None
+    rc, stdout, _ = _run(capsys, ["sweep", CROSSED, "--pose", "0,0", "--step", "90",
+                                  "--torque", "--external-wrench", "1,0,0", "--json"])
+    assert rc == 0 and seen["objective"] == "torque" and seen["tension"] is None
+    assert list(seen["extra"]) == [1.0, 0.0, 0.0]
+    assert "angle_deg" in json.loads(stdout)["exact_min"]
+
+
 def test_exact_minimum_only_for_the_paper_default_query(capsys):
     rc, stdout, _ = _run(capsys, ["sweep", SUSP4, "--pose", "-0.2,0.2", "--step", "10",
                                   "--bound", "f_o=0:5", "--json"])

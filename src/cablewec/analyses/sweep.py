@@ -165,7 +165,7 @@ def _exact_min(robot: Robot, pose: np.ndarray, query: Query) -> tuple[dict | Non
         out["direction"] = None
     else:
         out["direction"] = direction.tolist()
-        if robot.planar:
+        if robot.planar and direction.size == 2:
             out["angle_deg"] = math.degrees(math.atan2(direction[1], direction[0])) % 360.0
     return out, None
 

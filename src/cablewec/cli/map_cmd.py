@@ -35,18 +35,19 @@ from .progress import ProgressOpt, interruptible, progress_bar
 GridOpt = Annotated[list[str], typer.Option(
     "--grid", "-g", help="A gridded pose coordinate AXIS=START:STOP:COUNT (ends included; "
     "angles angle/rx/ry/rz in degrees). Repeat for each axis; the first varies slowest.",
-    show_default=False)]
+    show_default=False, metavar="AXIS=START:STOP:COUNT")]
 BasePoseOpt = Annotated[str | None, typer.Option(
     "--pose", help="Base pose for the coordinates not gridded: planar p,q[,angle]; spatial "
-    "x,y,z[,rx,ry,rz] (m, degrees). Default all 0.", allow_dash=True)]
+    "x,y,z[,rx,ry,rz] (m, degrees). Default all 0.", allow_dash=True, metavar="POSE")]
 OutOpt = Annotated[Path | None, typer.Option(
     "--out", "-o", help="Write one row per pose to FILE (.csv, .npz, .nc or .mat), atomically.",
-    show_default=False)]
+    show_default=False, metavar="FILE")]
 ResumeOpt = Annotated[bool, typer.Option(
     "--resume", help="Checkpoint finished chunks in FILE.partial/ and resume from it if present "
     "(same robot file, query, grid and solver); needs --out.")]
 ChunkOpt = Annotated[int | None, typer.Option(
-    "--chunk", min=1, help=f"Poses per chunk (default {DEFAULT_MAP_CHUNK}).", show_default=False)]
+    "--chunk", min=1, help=f"Poses per chunk (default {DEFAULT_MAP_CHUNK}).", show_default=False,
+    metavar="N")]
 
 
 def _fmt(v) -> str:

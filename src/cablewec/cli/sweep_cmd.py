@@ -30,13 +30,14 @@ from .common import (
 from .progress import ProgressOpt, interruptible, progress_bar
 
 StepOpt = Annotated[float | None, typer.Option(
-    "--step", help="Planar: angle step in degrees, dividing 360 (default 1).", show_default=False)]
+    "--step", help="Planar: angle step in degrees, dividing 360 (default 1).", show_default=False,
+    metavar="DEG")]
 CountOpt = Annotated[int | None, typer.Option(
     "--directions", "-n", help="Spatial: number of directions spread evenly over the sphere "
-    "(default 1000).", show_default=False)]
+    "(default 1000).", show_default=False, metavar="N")]
 OutOpt = Annotated[Path | None, typer.Option(
     "--out", "-o", help="Write one row per direction to FILE (.csv, .npz, .nc or .mat), "
-    "atomically.", show_default=False)]
+    "atomically.", show_default=False, metavar="FILE")]
 
 
 def _fmt(v) -> str:
