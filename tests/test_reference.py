@@ -139,7 +139,8 @@ def random_instance(rng, n, m, *, feasible_bias=0.7):
         if kind[j] == Kind.FIXED:
             lo[j] = hi[j] = w0[j] if around else 3 * rng.normal()
         elif kind[j] == Kind.BOUNDED:
-            a, b = np.sort((w0[j] if around else 0) + rng.normal(size=2))
+            centre = w0[j] if around else 3 * rng.normal()
+            a, b = centre - rng.uniform(0, 2), centre + rng.uniform(0, 2)
             side = rng.random()
             lo[j] = -math.inf if side < 0.15 else a
             hi[j] = math.inf if 0.15 <= side < 0.3 else b
