@@ -1,5 +1,179 @@
-"""`cablewec compare` (not yet implemented)."""
+"""``cablewec compare``: several robot files, one query, one grid, side by side (Fig. 3, 6)."""
 
 from __future__ import annotations
 
-from .app import app  # noqa: F401
+import math
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from ..analyses.compare import MAP_STATUS_NAMES, compare
+from ..errors import CablewecError
+from ..io.output import check_output_path, write_table
+from .app import app
+from .common import (
+    BoundOpt,
+    DirectionOpt,
+    ExtWrenchOpt,
+    FixOpt,
+    FreeOpt,
+    JsonOpt,
+    SolverOpt,
+    TensionOpt,
+    TorqueOpt,
+    _float,
+    parse_assignments,
+    parse_range,
+    parse_vector,
+    print_json,
+    robot_from,
+)
+from .plot_cmd import (
+    BasePoseOpt,
+    CountOpt,
+    GridSpecOpt,
+    OutsOpt,
+    WorkspaceOpt,
+    split_outs,
+    write_outputs,
+)
+from .progress import ProgressOpt, interruptible, progress_bar
+
+RobotsArg = Annotated[list[Path], typer.Argument(
+    help="Robot files (TOML) of one model (and plane), e.g. examples/planar_straight.toml "
+    "examples/planar_crossed.toml", show_default=False, metavar="ROBOT_FILE...")]
+TableOpt = Annotated[Path | None, typer.Option(
+    "--table", help="Write the comparison table (one row per robot) to FILE (.csv, .npz, .nc, "
+    ".mat).", show_default=False, metavar="FILE")]
+
+
+def query_spec(*, direction, torque, fix, bound, free, tension, external_wrench) -> dict:
+    """The keyword arguments of :func:`cablewec.query.make_query` from the command's options
+    (validated per robot when each query is built)."""
+    fixes = parse_assignments(fix, "--fix")
+    bounds = parse_assignments(bound, "--bound")
+    seen: dict[str, str] = {}
+    for k, how in [(k, "--fix") for k, _ in fixes] + [(k, "--bound") for k, _ in bounds]:
+        if k in seen:
+            raise CablewecError(f"component '{k}' is given twice ({seen[k]} and {how})",
+                                field=how)
+        seen[k] = how
+    spec: dict = {"objective": "torque" if torque else "force", "direction": direction,
+                  "fix": {k: _float(v, "--fix") for k, v in fixes},
+                  "bound": {k: parse_range(v, "--bound") for k, v in bounds},
+                  "free": [f.strip() for f in free or []]}
+    if tension is not None:
+        lo, hi = parse_range(tension, "--tension")
+        if not (math.isfinite(lo) and math.isfinite(hi)):
+            raise CablewecError("tension bounds must be finite", field="--tension")
+        spec["tension"] = (lo, hi)
+    if external_wrench:
+        spec["extra_wrench"] = parse_vector(external_wrench, "--external-wrench")
+    return spec
+
+
+def _fmt(v) -> str:
+    return "-" if v is None else f"{v:.5g}"
+
+
+def table_columns(rows: list[dict]) -> dict:
+    import numpy as np
+
+    def num(key):
+        return np.array([np.nan if r[key] is None else r[key] for r in rows], float)
+
+    return {"robot": np.array([r["robot"] for r in rows]),
+            "workspace": np.array([r["workspace"] for r in rows]),
+            "workspace_points": np.array([r["workspace_points"] for r in rows]),
+            "workspace_size": num("workspace_size"), "feasible": np.array(
+                [r["feasible"] for r in rows]),
+            "wec_min": num("wec_min"), "wec_mean": num("wec_mean"), "wec_max": num("wec_max")}
+
+
+@app.command("compare")
+def compare_command(
+    robot_files: RobotsArg,
+    grid: GridSpecOpt = None,
+    count: CountOpt = 81,
+    pose: BasePoseOpt = None,
+    workspace: WorkspaceOpt = "sew",
+    direction: DirectionOpt = None,
+    torque: TorqueOpt = False,
+    fix: FixOpt = None,
+    bound: BoundOpt = None,
+    free: FreeOpt = None,
+    tension: TensionOpt = None,
+    external_wrench: ExtWrenchOpt = None,
+    solver: SolverOpt = "auto",
+    out: OutsOpt = None,
+    table: TableOpt = None,
+    json_out: JsonOpt = False,
+    progress: ProgressOpt = None,
+) -> None:
+    """Analyse several robots with one query over one grid: each robot's workspace and the WEC
+    over it, drawn side by side on one colour scale, with a table of workspace size and the
+    WEC's min / mean / max over each workspace (paper Fig. 3 and 6).
+
+    --out: a figure and/or the data of every map (long table: robot index, coordinates,
+    in_workspace, wec, status, solver); --table: the comparison table.
+
+    Examples:
+
+    \b
+      cablewec compare examples/planar_straight.toml examples/planar_crossed.toml --torque \\
+          -o tz.png
+      cablewec compare examples/suspended_*.toml -w sfw --bound f_o=0:5 \\
+          -g x=-1:1:81 -g z=-1:1:81 -o fig6.png --table fig6.csv
+    """
+    from ..plots.maps import plot_comparison
+
+    robots = [robot_from(p) for p in robot_files]
+    spec = query_spec(direction=direction, torque=torque, fix=fix, bound=bound, free=free,
+                      tension=tension, external_wrench=external_wrench)
+    figs, tables = split_outs(out)
+    if table is not None:
+        check_output_path(table)
+    with interruptible():
+        with progress_bar("compare", progress) as cb:
+            comp = compare(robots, query=spec, grid=grid, count=count, base_pose=pose,
+                           workspace_kind=workspace, solver=solver, progress=cb)
+
+        def figure():
+            import matplotlib.pyplot as plt
+
+            k = len(comp.maps)
+            spatial = not robots[0].planar
+            fig = plt.figure(figsize=(5.0 * k, 5.2))
+            axes = [fig.add_subplot(1, k, i + 1, **({"projection": "3d"} if spatial else {}))
+                    for i in range(k)]
+            plot_comparison(comp, axes=axes)
+            fig.tight_layout()
+            return fig
+
+        written = write_outputs(figs, tables, figure, comp.columns, meta=comp.meta(),
+                                categories={"status": MAP_STATUS_NAMES})
+        if table is not None:
+            write_table(table, table_columns(comp.rows()), meta=comp.meta())
+            written.append(str(table))
+    d = comp.to_dict()
+    if json_out:
+        out_d = dict(d)
+        out_d["written"] = written
+        print_json(out_d)
+        return
+    con = Console(highlight=False, soft_wrap=True, width=160)
+    t = Table(show_header=True, header_style="bold", box=None)
+    unit = comp.unit
+    for col in ("robot", "workspace", "points", "size", f"WEC min ({unit})",
+                f"mean ({unit})", f"max ({unit})"):
+        t.add_column(col, justify="left" if col == "robot" else "right", no_wrap=True)
+    for r in comp.rows():
+        t.add_row(r["robot"], r["workspace"], str(r["workspace_points"]),
+                  f"{r['workspace_size']:.4g} {r['workspace_size_unit']}", _fmt(r["wec_min"]),
+                  _fmt(r["wec_mean"]), _fmt(r["wec_max"]))
+    con.print(t)
+    for w in written:
+        con.print(f"written: {w}")

@@ -1,5 +1,463 @@
-"""`cablewec plot` (not yet implemented)."""
+"""``cablewec plot point|map|polar|index``: the figures of paper section 3 and their data.
+
+Every subcommand takes ``--out`` once or more: a figure (``.png``, ``.svg``, ``.pdf``) and/or the
+data it shows (``.csv``, ``.npz``, ``.nc``, ``.mat``, as ``cablewec map``), chosen by suffix and
+written atomically. ``--json`` prints the analysis' ``to_dict()`` (plus ``written``).
+"""
 
 from __future__ import annotations
 
-from .app import app  # noqa: F401
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import Annotated
+
+import numpy as np
+import typer
+
+from ..errors import CablewecError
+from ..io.output import SUFFIXES, check_output_path, write_table
+from ..plots import FIGURE_SUFFIXES, check_figure_path, save_figure
+from ..pose import parse_pose
+from .app import app
+from .common import (
+    BoundOpt,
+    DirectionOpt,
+    ExtWrenchOpt,
+    FixOpt,
+    FreeOpt,
+    JsonOpt,
+    PoseOpt,
+    RobotArg,
+    SolverOpt,
+    TensionOpt,
+    TorqueOpt,
+    print_json,
+    query_from,
+    robot_from,
+)
+from .progress import ProgressOpt, interruptible, progress_bar
+
+plot_app = typer.Typer(
+    name="plot", help="Figures of paper section 3: point, map, polar, index (PNG/SVG/PDF, plus "
+    "the data behind them).", no_args_is_help=True, add_completion=False,
+    rich_markup_mode=None)
+app.add_typer(plot_app, name="plot")
+
+OutsOpt = Annotated[list[Path] | None, typer.Option(
+    "--out", "-o", help="Write a figure (.png, .svg, .pdf) and/or the data behind it (.csv, "
+    ".npz, .nc, .mat), by suffix, atomically; repeat for several files.", show_default=False,
+    metavar="FILE")]
+GridSpecOpt = Annotated[list[str] | None, typer.Option(
+    "--grid", "-g", help="A gridded pose coordinate AXIS=START:STOP:COUNT; repeat per axis "
+    "(default: the anchors' box, --count points per axis; spatial: x, y and --slices "
+    "horizontal slices).", show_default=False, metavar="AXIS=START:STOP:COUNT")]
+CountOpt = Annotated[int, typer.Option("--count", min=2, help="Points per axis of the default "
+                                       "grid.", metavar="N")]
+SlicesOpt = Annotated[int, typer.Option("--slices", min=1, help="Spatial default grid: number "
+                                        "of horizontal slices.", metavar="K")]
+BasePoseOpt = Annotated[str | None, typer.Option(
+    "--pose", help="Base pose of the grid (the fixed orientation, and the coordinates not "
+    "gridded): planar p,q[,angle]; spatial x,y,z[,rx,ry,rz] (m, degrees).", allow_dash=True,
+    metavar="POSE")]
+WorkspaceOpt = Annotated[str, typer.Option(
+    "--workspace", "-w", help="Where the map is evaluated: sew (wrench closure), sfw (static "
+    "equilibrium within the tension bounds) or grid (everywhere).", metavar="sew|sfw|grid")]
+
+
+# -- shared helpers (also used by workspace, compare and paper) ----------------------------------
+def split_outs(outs: list[Path] | None) -> tuple[list[Path], list[Path]]:
+    """Figures and data files among ``--out`` paths, validated before any work."""
+    figs, tables = [], []
+    for p in outs or []:
+        suffix = p.suffix.lower()
+        if suffix in FIGURE_SUFFIXES:
+            figs.append(check_figure_path(p))
+        elif suffix in SUFFIXES:
+            tables.append(check_output_path(p))
+        else:
+            raise CablewecError(f"unknown output format {p.suffix or '(no suffix)'!r}; use a "
+                                f"figure ({', '.join(FIGURE_SUFFIXES)}) or data "
+                                f"({', '.join(SUFFIXES)})", source=str(p))
+    return figs, tables
+
+
+def write_outputs(figs: list[Path], tables: list[Path], figure: Callable[[], object] | None,
+                  columns: Callable[[], dict], meta: dict | None = None,
+                  categories: dict | None = None) -> list[str]:
+    """Draw (once) and save the figures, write the tables; returns the paths written."""
+    written = []
+    if tables:
+        cols = columns()
+        for p in tables:
+            write_table(p, cols, meta=meta, categories=categories)
+            written.append(str(p))
+    if figs and figure is not None:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig = figure()
+        try:
+            for p in figs:
+                save_figure(fig, p)
+                written.append(str(p))
+        finally:
+            plt.close(fig)
+    return written
+
+
+def emit(d: dict, written: list[str], json_out: bool, text: str) -> None:
+    """Print the JSON summary (``to_dict()`` plus ``written``) or the text summary."""
+    if json_out:
+        out = dict(d)
+        out["written"] = written
+        print_json(out)
+        return
+    sys.stdout.write(text.rstrip("\n") + "\n")
+    for w in written:
+        sys.stdout.write(f"written: {w}\n")
+
+
+def grid_for(robot, grid: list[str] | None, count: int, slices: int, pose: str | None):
+    """The grid of a command: the ``--grid`` specs, or the default over the anchors' box."""
+    from ..analyses.grid import parse_grid
+    from ..analyses.workspace import default_grid
+
+    if grid:
+        return parse_grid(robot, grid, pose)
+    return default_grid(robot, count=count, slices=slices, base_pose=pose)
+
+
+def empty_note(ws, robot) -> None:
+    if ws.kind != "grid" and not ws.mask.any():
+        hint = (" (a robot with m <= n cables has no wrench closure: try --workspace sfw)"
+                if ws.kind == "sew" else "")
+        print(f"cablewec: note: the {ws.kind.upper()} of {robot.name} is empty on this grid"
+              f"{hint}", file=sys.stderr)
+
+
+def _fmt(v) -> str:
+    return "none" if v is None else f"{v:.6g}"
+
+
+def _figure(fn):
+    """Call ``fn(fig)`` on a new figure and return the figure (tight layout)."""
+    import matplotlib.pyplot as plt
+
+    def make():
+        fig = plt.figure(figsize=(6.4, 5.8))
+        fn(fig)
+        fig.tight_layout()
+        return fig
+
+    return make
+
+
+# -- point ---------------------------------------------------------------------------------------
+def point_columns(robot, res, query) -> dict[str, np.ndarray]:
+    """One row per cable: anchor, attachment, optimal tension, bounds, and the WEC repeated."""
+    m = robot.m
+    names = robot.axis_names
+    cols = {"cable": np.arange(1, m + 1)}
+    for j, n in enumerate(names):
+        cols[f"anchor_{n}"] = robot.anchors[:, j].astype(float)
+    for j, n in enumerate(names):
+        cols[f"attachment_{n}"] = robot.attachments[:, j].astype(float)
+    cols["tension"] = (np.full(m, np.nan) if res.tensions is None
+                       else np.asarray(res.tensions, float))
+    cols["t_min"] = np.asarray(query.t_min, float)
+    cols["t_max"] = np.asarray(query.t_max, float)
+    cols["wec"] = np.full(m, np.nan if res.value is None else res.value)
+    cols["status"] = np.full(m, res.status.value)
+    return cols
+
+
+@plot_app.command("point")
+def point_command(
+    robot_file: RobotArg,
+    pose: PoseOpt,
+    direction: DirectionOpt = None,
+    torque: TorqueOpt = False,
+    fix: FixOpt = None,
+    bound: BoundOpt = None,
+    free: FreeOpt = None,
+    tension: TensionOpt = None,
+    external_wrench: ExtWrenchOpt = None,
+    workspace: Annotated[str | None, typer.Option(
+        "--workspace", "-w", help="Also draw this workspace's outline (sew or sfw), computed "
+        "on the default grid.", metavar="sew|sfw")] = None,
+    count: CountOpt = 81,
+    solver: SolverOpt = "auto",
+    out: OutsOpt = None,
+    json_out: JsonOpt = False,
+) -> None:
+    """The point figure (paper Fig. 3a, 6 left, 8 left): the robot at --pose, each cable's
+    optimal tension as an arrow along it, the WEC as an arrow (force) or arc (torque).
+
+    --json prints the result of 'cablewec wec' (plus written). Data columns: cable, anchor_*,
+    attachment_*, tension, t_min, t_max, wec, status.
+
+    Examples:
+
+    \b
+      cablewec plot point examples/planar_crossed.toml --pose -0.2,0.2 -w sew -o p.png
+      cablewec plot point examples/suspended_4.toml --pose -0.2,0.2 --bound f_o=0:5 -o p.svg
+      cablewec plot point examples/spatial_8.toml --pose 0.2,0.4,0 -d rz:-90 -o p.png
+    """
+    from ..analyses.workspace import default_grid
+    from ..analyses.workspace import workspace as ws_fn
+    from ..evaluate import wec
+    from ..plots.point import plot_point
+
+    robot = robot_from(robot_file)
+    p = parse_pose(robot, pose)[0]
+    q = query_from(robot, direction=direction, torque=torque, fix=fix, bound=bound, free=free,
+                   tension=tension, external_wrench=external_wrench)
+    figs, tables = split_outs(out)
+    res = wec(robot, p, q, solver=solver)
+    outlines = None
+    if workspace is not None:
+        if not robot.planar:
+            raise CablewecError("workspace outlines are drawn on planar point figures only",
+                                field="--workspace")
+        ws = ws_fn(robot, default_grid(robot, count=count, base_pose=p), kind=workspace,
+                   tension=(q.t_min, q.t_max), extra_wrench=q.extra_wrench, solver=solver)
+        outlines = ws.outline()
+
+    def draw(fig):
+        ax = fig.add_subplot(1, 1, 1, **({} if robot.planar else {"projection": "3d"}))
+        plot_point(robot, p, q, result=res, ax=ax, outlines=outlines)
+
+    written = write_outputs(figs, tables, _figure(draw), lambda: point_columns(robot, res, q),
+                            meta={"analysis": "point", "robot": robot.to_dict(),
+                                  "result": res.to_dict()})
+    text = (f"{robot.name}: WEC {_fmt(res.value)} {res.unit} ({res.status.value}) at "
+            f"({', '.join(f'{v:g}' for v in res.pose)})")
+    emit(res.to_dict(), written, json_out, text)
+
+
+# -- map -----------------------------------------------------------------------------------------
+def map_text(d: dict) -> str:
+    w = d["wec"]
+    return (f"{d['robot']}: WEC over the {d['workspace_name']} ({d['workspace_points']} grid "
+            f"points, {d['workspace_size']:.4g} {d['workspace_size_unit']}); feasible "
+            f"{d['feasible']}\nWEC min {_fmt(w['min'])}, mean {_fmt(w['mean'])}, max "
+            f"{_fmt(w['max'])} {d['unit']}; {d['by_highs']} answered by HiGHS")
+
+
+@plot_app.command("map")
+def map_command(
+    robot_file: RobotArg,
+    grid: GridSpecOpt = None,
+    count: CountOpt = 81,
+    slices: SlicesOpt = 3,
+    pose: BasePoseOpt = None,
+    workspace: WorkspaceOpt = "sew",
+    direction: DirectionOpt = None,
+    torque: TorqueOpt = False,
+    fix: FixOpt = None,
+    bound: BoundOpt = None,
+    free: FreeOpt = None,
+    tension: TensionOpt = None,
+    external_wrench: ExtWrenchOpt = None,
+    style: Annotated[str, typer.Option("--style", help="Spatial slices: 3d (stacked, as Fig. 8) "
+                                       "or panels (side by side).", metavar="3d|panels")] = "3d",
+    solver: SolverOpt = "auto",
+    out: OutsOpt = None,
+    json_out: JsonOpt = False,
+    progress: ProgressOpt = None,
+) -> None:
+    """A WEC map over a workspace as labelled isolines (paper Fig. 3b-d, 6 right, 8 right).
+
+    The WEC is evaluated only at the grid poses inside --workspace (the tension bounds and
+    external wrench of the query also define the SFW). Data columns: the gridded coordinates,
+    in_workspace, wec, status (outside = not evaluated), solver.
+
+    Examples:
+
+    \b
+      cablewec plot map examples/planar_crossed.toml --torque -o crossed_tz.png
+      cablewec plot map examples/suspended_4.toml -w sfw --bound f_o=0:5 \\
+          -g x=-1:1:81 -g z=-1:1:81 -o s4.png -o s4.csv
+      cablewec plot map examples/spatial_8.toml -d rz:-90 --count 41 -o s8.png
+    """
+    from ..analyses.compare import MAP_STATUS_NAMES, pick_workspace, workspace_map
+    from ..plots.maps import plot_map
+
+    robot = robot_from(robot_file)
+    q = query_from(robot, direction=direction, torque=torque, fix=fix, bound=bound, free=free,
+                   tension=tension, external_wrench=external_wrench)
+    g = grid_for(robot, grid, count, slices, pose)
+    figs, tables = split_outs(out)
+    if style not in ("3d", "panels"):
+        raise CablewecError(f"style must be 3d or panels, got {style!r}", field="--style")
+    with interruptible():
+        with progress_bar("workspace", progress) as cb:
+            ws = pick_workspace(robot, g, workspace, tension=(q.t_min, q.t_max),
+                                extra_wrench=q.extra_wrench, solver=solver, progress=cb)
+        empty_note(ws, robot)
+        with progress_bar("map", progress) as cb:
+            wm = workspace_map(robot, q, ws, solver=solver, progress=cb)
+
+        def draw(fig):
+            if wm.values.ndim == 3 and style == "panels":
+                k = wm.values.shape[2]
+                fig.set_size_inches(4.2 * k, 4.4)
+                axs = [fig.add_subplot(1, k, i + 1) for i in range(k)]
+                plot_map(wm, ax=axs, style="panels")
+            else:
+                proj = {"projection": "3d"} if wm.values.ndim == 3 else {}
+                plot_map(wm, ax=fig.add_subplot(1, 1, 1, **proj))
+
+        written = write_outputs(figs, tables, _figure(draw), wm.columns, meta=wm.meta(),
+                                categories={"status": MAP_STATUS_NAMES})
+    d = wm.to_dict()
+    emit(d, written, json_out, map_text(d))
+
+
+# -- polar ---------------------------------------------------------------------------------------
+@plot_app.command("polar")
+def polar_command(
+    robot_file: RobotArg,
+    pose: PoseOpt,
+    step: Annotated[float | None, typer.Option(
+        "--step", help="Planar: angle step in degrees, dividing 360 (default 1).",
+        show_default=False, metavar="DEG")] = None,
+    directions: Annotated[int | None, typer.Option(
+        "--directions", "-n", help="Spatial: number of directions over the sphere (default "
+        "1000).", show_default=False, metavar="N")] = None,
+    torque: TorqueOpt = False,
+    fix: FixOpt = None,
+    bound: BoundOpt = None,
+    free: FreeOpt = None,
+    tension: TensionOpt = None,
+    external_wrench: ExtWrenchOpt = None,
+    solver: SolverOpt = "auto",
+    out: OutsOpt = None,
+    json_out: JsonOpt = False,
+    progress: ProgressOpt = None,
+) -> None:
+    """The WEC along every direction at --pose, to scale around it, maximum and minimum marked
+    (paper Fig. 4a). Spatial robots: the surface of the WEC over the sphere of directions.
+
+    --json prints the sweep of 'cablewec sweep' (plus written); data columns as 'sweep'.
+
+    Examples:
+
+    \b
+      cablewec plot polar examples/planar_crossed.toml --pose -0.3,-0.3 -o polar.png
+      cablewec plot polar examples/spatial_8.toml --pose 0.2,0.4,0 -n 800 -o polar3d.png
+    """
+    from ..analyses.sweep import STATUS_NAMES, wec_sweep
+    from ..plots.polar import plot_polar
+
+    robot = robot_from(robot_file)
+    p = parse_pose(robot, pose)[0]
+    q = query_from(robot, direction=None, torque=torque, fix=fix, bound=bound, free=free,
+                   tension=tension, external_wrench=external_wrench)
+    figs, tables = split_outs(out)
+    with interruptible():
+        with progress_bar("polar", progress) as cb:
+            sw = wec_sweep(robot, p, q, step_deg=step, count=directions, solver=solver,
+                           progress=cb)
+
+        def draw(fig):
+            ax = fig.add_subplot(1, 1, 1, **({} if robot.planar else {"projection": "3d"}))
+            plot_polar(sw, ax=ax)
+
+        written = write_outputs(figs, tables, _figure(draw), sw.columns, meta=sw.meta(),
+                                categories={"status": STATUS_NAMES})
+    d = sw.to_dict()
+    lo, hi = d["sampled_min"], d["sampled_max"]
+    text = (f"{robot.name}: WEC along {d['directions']} directions; min "
+            f"{_fmt(lo and lo['value'])}, max {_fmt(hi and hi['value'])} {d['unit']}")
+    if d["exact_min"] is not None:
+        text += f"; exact min {_fmt(d['exact_min']['value'])}"
+    emit(d, written, json_out, text)
+
+
+# -- index ---------------------------------------------------------------------------------------
+@plot_app.command("index")
+def index_command(
+    robot_file: RobotArg,
+    index: Annotated[str, typer.Option(
+        "--index", "-i", help="min (minimum guaranteed WEC over directions, Fig. 4b), isotropy "
+        "(min / max, Fig. 4c), tf (Tension Factor, Fig. 4d), max, or all (four panels).",
+        metavar="min|isotropy|tf|max|all")] = "all",
+    grid: GridSpecOpt = None,
+    count: CountOpt = 81,
+    pose: BasePoseOpt = None,
+    workspace: WorkspaceOpt = "sew",
+    torque: TorqueOpt = False,
+    tension: TensionOpt = None,
+    external_wrench: ExtWrenchOpt = None,
+    method: Annotated[str, typer.Option(
+        "--method", help="Extremes over directions: auto (exact when cablewec.extremes is "
+        "available, else sweep), exact, or sweep.", metavar="auto|exact|sweep")] = "auto",
+    step: Annotated[float, typer.Option("--step", help="Sweep step in degrees (planar).",
+                                        metavar="DEG")] = 1.0,
+    tf_bounded: Annotated[bool, typer.Option(
+        "--tf-bounded/--tf-unbounded", help="Tension Factor over equilibria within the tension "
+        "bounds, or over all with tau >= 0 (default; Pham et al.'s TF when w_e = 0).")] = False,
+    solver: SolverOpt = "auto",
+    out: OutsOpt = None,
+    json_out: JsonOpt = False,
+    progress: ProgressOpt = None,
+) -> None:
+    """Index maps over a workspace (paper Fig. 4b-d): the minimum force guaranteed along every
+    direction, isotropy (its ratio to the maximum over directions) and the Tension Factor.
+
+    Every wrench component but the objective is fixed at 0 (the paper's query). Data columns:
+    the gridded coordinates, in_workspace, min_wec, max_wec, isotropy, tension_factor.
+
+    Examples:
+
+    \b
+      cablewec plot index examples/planar_crossed.toml -o fig4.png -o fig4.csv
+      cablewec plot index examples/planar_crossed.toml -i tf --count 61 -o tf.svg
+    """
+    from ..analyses.compare import pick_workspace
+    from ..analyses.indices import index_maps
+    from ..plots.indices import INDICES, plot_index_map
+
+    robot = robot_from(robot_file)
+    if not robot.planar:
+        raise CablewecError("index maps are drawn for planar robots (use 'cablewec sweep' or "
+                            "the library for spatial extremes)", field="robot")
+    if index not in (*INDICES, "all"):
+        raise CablewecError(f"index must be one of {', '.join(INDICES)}, all; got {index!r}",
+                            field="--index")
+    q = query_from(robot, direction=None, torque=torque, fix=None, bound=None, free=None,
+                   tension=tension, external_wrench=external_wrench)
+    g = grid_for(robot, grid, count, 1, pose)
+    figs, tables = split_outs(out)
+    with interruptible():
+        with progress_bar("workspace", progress) as cb:
+            ws = pick_workspace(robot, g, workspace, tension=(q.t_min, q.t_max),
+                                extra_wrench=q.extra_wrench, solver=solver, progress=cb)
+        empty_note(ws, robot)
+        with progress_bar("indices", progress) as cb:
+            im = index_maps(robot, ws, objective=q.objective, tension=(q.t_min, q.t_max),
+                            extra_wrench=q.extra_wrench, method=method, step=step,
+                            tf_bounded=tf_bounded, solver=solver, progress=cb)
+
+        def draw(fig):
+            which = ("min", "isotropy", "tf", "max") if index == "all" else (index,)
+            if len(which) > 1:
+                fig.set_size_inches(11, 10)
+            for k, w in enumerate(which):
+                ax = fig.add_subplot(2, 2, k + 1) if len(which) > 1 else fig.add_subplot(1, 1, 1)
+                plot_index_map(im, w, robot=robot, ax=ax)
+
+        written = write_outputs(figs, tables, _figure(draw), im.columns,
+                                meta={"analysis": "index_maps", "robot": robot.to_dict(),
+                                      "summary": im.to_dict()})
+    d = im.to_dict()
+    text = (f"{robot.name}: indices over the {ws.kind.upper()} ({d['workspace_points']} "
+            f"points), method {d['method']}\nminimum guaranteed {d['unit']}: "
+            f"{_fmt(d['min_guaranteed']['min'])}..{_fmt(d['min_guaranteed']['max'])}; "
+            f"isotropy {_fmt(d['isotropy']['min'])}..{_fmt(d['isotropy']['max'])}; TF "
+            f"{_fmt(d['tension_factor']['min'])}..{_fmt(d['tension_factor']['max'])}")
+    emit(d, written, json_out, text)

@@ -1,5 +1,117 @@
-"""`cablewec workspace` (not yet implemented)."""
+"""``cablewec workspace``: the SEW or SFW of a robot over a grid (paper section 3)."""
 
 from __future__ import annotations
 
-from .app import app  # noqa: F401
+from typing import Annotated
+
+import typer
+
+from ..analyses.workspace import workspace
+from .app import app
+from .common import (
+    ExtWrenchOpt,
+    JsonOpt,
+    RobotArg,
+    SolverOpt,
+    TensionOpt,
+    parse_range,
+    parse_vector,
+    robot_from,
+)
+from .plot_cmd import (
+    BasePoseOpt,
+    CountOpt,
+    GridSpecOpt,
+    OutsOpt,
+    SlicesOpt,
+    _figure,
+    emit,
+    empty_note,
+    grid_for,
+    split_outs,
+    write_outputs,
+)
+from .progress import ProgressOpt, interruptible, progress_bar
+
+KindOpt = Annotated[str, typer.Option(
+    "--kind", "-k", help="sew: Static Equilibrium Workspace (wrench closure: S tau = 0 with "
+    "every tau > 0, rank S = n); sfw: Statically Feasible Workspace (S tau + w_e = 0 with "
+    "tensions within bounds).", metavar="sew|sfw")]
+
+
+def tension_pair(tension: str | None):
+    if tension is None:
+        return None
+    lo, hi = parse_range(tension, "--tension")
+    from ..errors import CablewecError
+
+    if not (abs(lo) < float("inf") and abs(hi) < float("inf")):
+        raise CablewecError("tension bounds must be finite", field="--tension")
+    return (lo, hi)
+
+
+def text_summary(d: dict) -> str:
+    lines = [f"{d['robot']}: {d['name']} ({d['kind']}): {d['inside']} of {d['points']} grid "
+             f"points, size {d['size']:.6g} {d['size_unit']}"]
+    if d.get("bounding_box"):
+        lines.append("extent: " + ", ".join(f"{k} {a:g}..{b:g}"
+                                            for k, (a, b) in d["bounding_box"].items()))
+    if d.get("slice_sizes"):
+        lines.append("slice areas (m^2): " + ", ".join(
+            f"{d['slice_axis']}={z:g}: {a:.4g}" for z, a in zip(d["slices"], d["slice_sizes"],
+                                                               strict=True)))
+    lines.append(f"{d['by_highs']} poses answered by HiGHS")
+    return "\n".join(lines)
+
+
+@app.command("workspace")
+def workspace_command(
+    robot_file: RobotArg,
+    kind: KindOpt = "sew",
+    grid: GridSpecOpt = None,
+    count: CountOpt = 101,
+    slices: SlicesOpt = 3,
+    pose: BasePoseOpt = None,
+    tension: TensionOpt = None,
+    external_wrench: ExtWrenchOpt = None,
+    solver: SolverOpt = "auto",
+    out: OutsOpt = None,
+    json_out: JsonOpt = False,
+    progress: ProgressOpt = None,
+) -> None:
+    """The Static Equilibrium Workspace (SEW) or Statically Feasible Workspace (SFW) over a grid
+    at a fixed orientation: membership, area (volume), extent, outline.
+
+    Membership is exact (an LP answer per pose); the size is the member count times the grid
+    cell. --out: a figure (.png/.svg/.pdf) and/or data (.csv/.npz/.nc/.mat: the gridded
+    coordinates and inside).
+
+    Examples:
+
+    \b
+      cablewec workspace examples/planar_crossed.toml --out sew.png
+      cablewec workspace examples/suspended_4.toml --kind sfw -g x=-1:1:101 -g z=-1:1:101 --json
+      cablewec workspace examples/spatial_8.toml --count 41 --slices 5 -o sew8.csv
+    """
+    from ..plots.maps import plot_workspace
+
+    robot = robot_from(robot_file)
+    g = grid_for(robot, grid, count, slices, pose)
+    t = tension_pair(tension)
+    ext = parse_vector(external_wrench, "--external-wrench") if external_wrench else None
+    figs, tables = split_outs(out)
+    with interruptible():
+        with progress_bar("workspace", progress) as cb:
+            ws = workspace(robot, g, kind=kind, tension=t, extra_wrench=ext, solver=solver,
+                           progress=cb)
+        empty_note(ws, robot)
+
+        def draw(fig):
+            proj = {"projection": "3d"} if ws.mask.ndim == 3 else {}
+            plot_workspace(ws, robot, ax=fig.add_subplot(1, 1, 1, **proj))
+
+        written = write_outputs(figs, tables, _figure(draw), ws.table,
+                                meta={"analysis": "workspace", "robot": robot.to_dict(),
+                                      "summary": ws.to_dict()})
+    d = ws.to_dict()
+    emit(d, written, json_out, text_summary(d))

@@ -207,3 +207,45 @@ def plot_comparison(comp: Comparison, *, axes=None, cmap: str = DEFAULT_CMAP, le
         t = None if titles is None else titles[i]
         plot_map(m, ax=a, levels=lv, vmin=lo, vmax=hi, cmap=cmap, title=t)
     return list(axes)
+
+
+def plot_workspace(ws, robot, *, ax=None, pose=None, title: str | None = None):
+    """A workspace: member grid points shaded, the outline in green, the robot sketched in.
+
+    Planar: 2-axis grid on 2-D axes (the platform drawn at ``pose``, default the grid's base
+    pose). Spatial (x, y, z grid): each slice's outline at its height on 3-D axes.
+    Returns the axes.
+    """
+    import matplotlib.pyplot as plt
+
+    from ..analyses.workspace import KIND_NAMES, mask_outline
+
+    g = ws.grid
+    if ws.mask.ndim == 3:
+        if ax is None:
+            fig = plt.figure(figsize=(6.5, 6.0))
+            ax = fig.add_subplot(1, 1, 1, projection="3d")
+        x, y, zs = g.axes
+        for k, z in enumerate(zs):
+            for line in mask_outline(x, y, ws.mask[:, :, k]):
+                ax.plot(line[:, 0], line[:, 1], np.full(len(line), z), color="green", lw=1.4)
+        draw_robot(robot, g.base if pose is None else pose, ax=ax)
+    else:
+        if ws.mask.ndim != 2:
+            raise CablewecError("a workspace figure needs a grid of two axes (planar) or x, y, "
+                                "z (spatial slices)", field="--grid")
+        if ax is None:
+            _, ax = plt.subplots(figsize=(6.0, 5.5))
+        x, y = g.axes[0], g.axes[1]
+        X, Y = np.meshgrid(x, y, indexing="ij")
+        ax.scatter(X[ws.mask], Y[ws.mask], s=2, color="#9be39b", zorder=1)
+        if robot.planar and g.names[:2] == robot.axis_names:
+            draw_robot(robot, g.base if pose is None else pose, ax=ax, cable_color="0.6")
+        draw_outlines(ax, mask_outline(x, y, ws.mask))
+        ax.set_xlabel(f"{g.names[0]} ({'deg' if g.is_angle(g.names[0]) else 'm'})")
+        ax.set_ylabel(f"{g.names[1]} ({'deg' if g.is_angle(g.names[1]) else 'm'})")
+    if title is None:
+        title = (f"{robot.name}: {KIND_NAMES.get(ws.kind, ws.kind)} "
+                 f"({ws.size:.4g} {ws.unit})")
+    ax.set_title(title, fontsize=9)
+    return ax
