@@ -48,9 +48,25 @@ from .. import tolerances as tol
 #: Kernel outcome codes (mapped to :mod:`cablewec.result` codes by the caller).
 K_OPTIMAL, K_INFEASIBLE, K_INVALID, K_UNCERTIFIED = 0, 1, 2, 3
 
-# indices in the tolerance vector handed to the compiled code (kept out of numba globals so that
-# a change in tolerances.py never meets a stale compiled cache)
+# The compiled code passes few arrays between functions (each array argument of a call that is
+# not inlined costs tens of ns, more than a whole pivot): the problem data live in one float
+# vector DV, the work space in one float matrix WS and one integer matrix IW, and each function
+# takes views of the rows it needs.
+#
+# DV (a row of WS): the tolerances (indices below; kept out of numba globals so that a change in
+# tolerances.py never meets a stale compiled cache), then lt (m), ut (m), rlo (r), rhi (r).
 _PIVOT, _PRICE, _HARRIS, _PHASE1, _PRIMAL, _GAP, _COND, _INFEAS, _ITER, _DEGEN = range(10)
+_NTOL = 10
+# WS rows (width max(ncol, len(DV)), ncol = m + 2r): vectors over the columns of the tableau ...
+_D, _X, _LB, _UB, _COST, _COST1 = range(6)
+# ... vectors over the rows (first r entries) ...
+_ELO, _EHI, _RHS, _XB, _RES, _DX, _Y, _CB, _WORK, _E, _COL = range(6, 17)
+# ... DV, then Af (r rows: the scaled [A -I Sigma]), the tableau T (r rows), LU (r rows, r columns).
+_DV = 17
+_AF = 18
+# IW rows: basis heads (r), position in the basis of each column (-1: nonbasic), nonbasic at
+# upper bound (0/1), LU row permutation (r), constrained component of each row (r).
+_HEAD, _POS, _ATUP, _PERM, _ROWS = range(5)
 
 
 def tolerance_vector() -> np.ndarray:
@@ -65,7 +81,7 @@ def tolerance_vector() -> np.ndarray:
 
 @njit(cache=True)
 def _pow2(x):
-    """The power of two in [x, 2x) for finite x > 0, else 1 (exact scaling factor)."""
+    """The power of two in (x, 2x] for finite x > 0, else 1 (an exact scaling factor)."""
     if not (x > 0.0) or not math.isfinite(x):
         return 1.0
     _, e = math.frexp(x)
@@ -73,120 +89,125 @@ def _pow2(x):
 
 
 @njit(cache=True)
-def _lu(B, r, perm):
-    """In-place LU with partial pivoting of ``B[:r, :r]``: ``B[perm] = L U``. False if singular."""
+def _lu(WS, IW, r):
+    """In-place LU with partial pivoting of the LU block, ``B[perm] = L U``. False if singular."""
+    lu0 = _AF + 2 * r  # first row of the LU block
     for i in range(r):
-        perm[i] = i
+        IW[_PERM, i] = i
     for k in range(r):
         p = k
-        big = abs(B[k, k])
+        big = abs(WS[lu0 + k, k])
         for i in range(k + 1, r):
-            if abs(B[i, k]) > big:
-                big = abs(B[i, k])
+            if abs(WS[lu0 + i, k]) > big:
+                big = abs(WS[lu0 + i, k])
                 p = i
-        if big == 0.0:
+        if big == 0.0 or not math.isfinite(big):
             return False
         if p != k:
             for j in range(r):
-                t = B[k, j]
-                B[k, j] = B[p, j]
-                B[p, j] = t
-            t2 = perm[k]
-            perm[k] = perm[p]
-            perm[p] = t2
-        piv = B[k, k]
+                t = WS[lu0 + k, j]
+                WS[lu0 + k, j] = WS[lu0 + p, j]
+                WS[lu0 + p, j] = t
+            t2 = IW[_PERM, k]
+            IW[_PERM, k] = IW[_PERM, p]
+            IW[_PERM, p] = t2
+        piv = WS[lu0 + k, k]
         for i in range(k + 1, r):
-            f = B[i, k] / piv
-            B[i, k] = f
+            f = WS[lu0 + i, k] / piv
+            WS[lu0 + i, k] = f
             if f != 0.0:
                 for j in range(k + 1, r):
-                    B[i, j] -= f * B[k, j]
+                    WS[lu0 + i, j] -= f * WS[lu0 + k, j]
     return True
 
 
 @njit(cache=True)
-def _lu_solve(LU, perm, r, rhs, out):
-    """Solve ``B out = rhs`` from the factors of :func:`_lu`."""
+def _lu_solve(WS, IW, r, src, dst):
+    """Solve ``B WS[dst] = WS[src]`` (first r entries) from the factors of :func:`_lu`."""
+    lu0 = _AF + 2 * r  # first row of the LU block
     for i in range(r):
-        s = rhs[perm[i]]
+        s = WS[src, IW[_PERM, i]]
         for j in range(i):
-            s -= LU[i, j] * out[j]
-        out[i] = s
+            s -= WS[lu0 + i, j] * WS[dst, j]
+        WS[dst, i] = s
     for i in range(r - 1, -1, -1):
-        s = out[i]
+        s = WS[dst, i]
         for j in range(i + 1, r):
-            s -= LU[i, j] * out[j]
-        out[i] = s / LU[i, i]
+            s -= WS[lu0 + i, j] * WS[dst, j]
+        WS[dst, i] = s / WS[lu0 + i, i]
 
 
 @njit(cache=True)
-def _lu_solve_t(LU, perm, r, rhs, out, work):
-    """Solve ``B^T out = rhs`` from the factors of :func:`_lu` (``B[perm] = L U``)."""
+def _lu_solve_t(WS, IW, r, src, dst):
+    """Solve ``B^T WS[dst] = WS[src]`` from the factors of :func:`_lu` (``B[perm] = L U``)."""
+    lu0 = _AF + 2 * r  # first row of the LU block
     # B^T = U^T L^T P  ->  U^T w = rhs, L^T z = w, out = P^T z
     for i in range(r):
-        s = rhs[i]
+        s = WS[src, i]
         for j in range(i):
-            s -= LU[j, i] * work[j]
-        work[i] = s / LU[i, i]
+            s -= WS[lu0 + j, i] * WS[_WORK, j]
+        WS[_WORK, i] = s / WS[lu0 + i, i]
     for i in range(r - 1, -1, -1):
-        s = work[i]
+        s = WS[_WORK, i]
         for j in range(i + 1, r):
-            s -= LU[j, i] * work[j]
-        work[i] = s
+            s -= WS[lu0 + j, i] * WS[_WORK, j]
+        WS[_WORK, i] = s
     for i in range(r):
-        out[perm[i]] = work[i]
+        WS[dst, IW[_PERM, i]] = WS[_WORK, i]
 
 
 @njit(cache=True)
-def _pivot(T, d, r, ncol, p, q):
-    """Pivot the tableau ``T (r, ncol)`` and reduced-cost row ``d`` on element ``(p, q)``."""
-    piv = T[p, q]
+def _pivot(WS, r, ncol, p, q):
+    """Pivot the tableau and the reduced-cost row on element ``(p, q)``."""
+    t0 = _AF + r  # first row of the tableau
+    piv = WS[t0 + p, q]
     for k in range(ncol):
-        T[p, k] /= piv
-    T[p, q] = 1.0
+        WS[t0 + p, k] /= piv
+    WS[t0 + p, q] = 1.0
     for i in range(r):
         if i != p:
-            f = T[i, q]
+            f = WS[t0 + i, q]
             if f != 0.0:
                 for k in range(ncol):
-                    T[i, k] -= f * T[p, k]
-                T[i, q] = 0.0
-    f = d[q]
+                    WS[t0 + i, k] -= f * WS[t0 + p, k]
+                WS[t0 + i, q] = 0.0
+    f = WS[_D, q]
     if f != 0.0:
         for k in range(ncol):
-            d[k] -= f * T[p, k]
-    d[q] = 0.0
+            WS[_D, k] -= f * WS[t0 + p, k]
+    WS[_D, q] = 0.0
 
 
 @njit(cache=True)
-def _iterate(T, d, x, lb, ub, head, pos, atup, r, ncol, first_art, phase1, tols):
+def _iterate(WS, IW, r, ncol, first_art, phase1):
     """Primal bounded simplex iterations on the tableau until optimal for the current costs.
 
     Returns 0 (no improving column; in Phase 1 also when the artificials reach zero),
     1 (unbounded: numerical failure) or 2 (pivot limit: numerical failure).
     """
-    ptol = tols[_PIVOT]
-    dtol = tols[_PRICE]
-    htol = tols[_HARRIS]
-    maxit = int(tols[_ITER] * (ncol + r)) + 10
-    degen_limit = int(tols[_DEGEN])
+    t0 = _AF + r  # first row of the tableau
+    ptol = WS[_DV, _PIVOT]
+    dtol = WS[_DV, _PRICE]
+    htol = WS[_DV, _HARRIS]
+    maxit = int(WS[_DV, _ITER] * (ncol + r)) + 10
+    degen_limit = int(WS[_DV, _DEGEN])
     bland = False
     ndeg = 0
     for _ in range(maxit):
         if phase1:
             s = 0.0
             for i in range(r):
-                if head[i] >= first_art:
-                    s += x[head[i]]
-            if s <= tols[_PHASE1]:
+                if IW[_HEAD, i] >= first_art:
+                    s += WS[_X, IW[_HEAD, i]]
+            if s <= WS[_DV, _PHASE1]:
                 return 0
         # pricing
         q = -1
         best = 0.0
         for k in range(ncol):
-            if pos[k] >= 0 or not (ub[k] > lb[k]):
+            if IW[_POS, k] >= 0 or not (WS[_UB, k] > WS[_LB, k]):
                 continue
-            score = -d[k] if atup[k] else d[k]
+            score = -WS[_D, k] if IW[_ATUP, k] else WS[_D, k]
             if score > dtol:
                 if bland:
                     q = k
@@ -196,58 +217,58 @@ def _iterate(T, d, x, lb, ub, head, pos, atup, r, ncol, first_art, phase1, tols)
                     q = k
         if q < 0:
             return 0
-        dirn = -1.0 if atup[q] else 1.0
+        dirn = -1.0 if IW[_ATUP, q] else 1.0
         # ratio test
         p = -1
         theta = np.inf
         if bland:
             for i in range(r):
-                alpha = dirn * T[i, q]
-                k = head[i]
+                alpha = dirn * WS[t0 + i, q]
+                k = IW[_HEAD, i]
                 t = np.inf
-                if alpha > ptol and lb[k] > -np.inf:
-                    t = max((x[k] - lb[k]) / alpha, 0.0)
-                elif alpha < -ptol and ub[k] < np.inf:
-                    t = max((ub[k] - x[k]) / (-alpha), 0.0)
-                if t < theta or (t == theta and p >= 0 and k < head[p]):
+                if alpha > ptol and WS[_LB, k] > -np.inf:
+                    t = max((WS[_X, k] - WS[_LB, k]) / alpha, 0.0)
+                elif alpha < -ptol and WS[_UB, k] < np.inf:
+                    t = max((WS[_UB, k] - WS[_X, k]) / (-alpha), 0.0)
+                if t < theta or (t == theta and p >= 0 and k < IW[_HEAD, p]):
                     theta = t
                     p = i
         else:
             tmax = np.inf
             for i in range(r):
-                alpha = dirn * T[i, q]
-                k = head[i]
-                if alpha > ptol and lb[k] > -np.inf:
-                    tmax = min(tmax, (x[k] - lb[k] + htol) / alpha)
-                elif alpha < -ptol and ub[k] < np.inf:
-                    tmax = min(tmax, (ub[k] - x[k] + htol) / (-alpha))
+                alpha = dirn * WS[t0 + i, q]
+                k = IW[_HEAD, i]
+                if alpha > ptol and WS[_LB, k] > -np.inf:
+                    tmax = min(tmax, (WS[_X, k] - WS[_LB, k] + htol) / alpha)
+                elif alpha < -ptol and WS[_UB, k] < np.inf:
+                    tmax = min(tmax, (WS[_UB, k] - WS[_X, k] + htol) / (-alpha))
             amax = 0.0
             for i in range(r):
-                alpha = dirn * T[i, q]
-                k = head[i]
+                alpha = dirn * WS[t0 + i, q]
+                k = IW[_HEAD, i]
                 t = np.inf
-                if alpha > ptol and lb[k] > -np.inf:
-                    t = max((x[k] - lb[k]) / alpha, 0.0)
-                elif alpha < -ptol and ub[k] < np.inf:
-                    t = max((ub[k] - x[k]) / (-alpha), 0.0)
+                if alpha > ptol and WS[_LB, k] > -np.inf:
+                    t = max((WS[_X, k] - WS[_LB, k]) / alpha, 0.0)
+                elif alpha < -ptol and WS[_UB, k] < np.inf:
+                    t = max((WS[_UB, k] - WS[_X, k]) / (-alpha), 0.0)
                 if t < np.inf and t <= tmax and abs(alpha) > amax:
                     amax = abs(alpha)
                     theta = t
                     p = i
-        span = ub[q] - lb[q]
+        span = WS[_UB, q] - WS[_LB, q]
         if span <= theta:
             # bound flip of the entering variable
             if not (span < np.inf):
                 return 1
             step = dirn * span
             for i in range(r):
-                x[head[i]] -= step * T[i, q]
+                WS[_X, IW[_HEAD, i]] -= step * WS[t0 + i, q]
             if dirn > 0:
-                x[q] = ub[q]
-                atup[q] = True
+                WS[_X, q] = WS[_UB, q]
+                IW[_ATUP, q] = 1
             else:
-                x[q] = lb[q]
-                atup[q] = False
+                WS[_X, q] = WS[_LB, q]
+                IW[_ATUP, q] = 0
             ndeg = 0
             continue
         if p < 0:
@@ -258,196 +279,210 @@ def _iterate(T, d, x, lb, ub, head, pos, atup, r, ncol, first_art, phase1, tols)
                 bland = True
         step = dirn * theta
         for i in range(r):
-            x[head[i]] -= step * T[i, q]
-        x[q] += step
-        leave = head[p]
-        if dirn * T[p, q] > 0.0:
-            x[leave] = lb[leave]
-            atup[leave] = False
+            WS[_X, IW[_HEAD, i]] -= step * WS[t0 + i, q]
+        WS[_X, q] += step
+        leave = IW[_HEAD, p]
+        if dirn * WS[t0 + p, q] > 0.0:
+            WS[_X, leave] = WS[_LB, leave]
+            IW[_ATUP, leave] = 0
         else:
-            x[leave] = ub[leave]
-            atup[leave] = True
+            WS[_X, leave] = WS[_UB, leave]
+            IW[_ATUP, leave] = 1
         if leave >= first_art:
-            ub[leave] = 0.0
-            lb[leave] = 0.0
-            x[leave] = 0.0
-            atup[leave] = False
-        _pivot(T, d, r, ncol, p, q)
-        head[p] = q
-        pos[q] = p
-        pos[leave] = -1
+            # an artificial that leaves never comes back
+            WS[_UB, leave] = 0.0
+            WS[_LB, leave] = 0.0
+            WS[_X, leave] = 0.0
+            IW[_ATUP, leave] = 0
+        _pivot(WS, r, ncol, p, q)
+        IW[_HEAD, p] = q
+        IW[_POS, q] = p
+        IW[_POS, leave] = -1
     return 2
 
 
 @njit(cache=True)
-def _factor_basis(Af, head, r, LU, perm):
+def _factor_basis(WS, IW, r):
+    """Copy the basis columns of Af into the LU block and factor them."""
+    lu0 = _AF + 2 * r  # first row of the LU block
     for i in range(r):
         for j in range(r):
-            LU[i, j] = Af[i, head[j]]
-    return _lu(LU, r, perm)
+            WS[lu0 + i, j] = WS[_AF + i, IW[_HEAD, j]]
+    return _lu(WS, IW, r)
 
 
 @njit(cache=True)
-def _basic_solution(Af, x, head, pos, r, ncol, LU, perm, rhs, xb, res, dx):
-    """Basic values from the nonbasic ones: ``B xb = -N x_N`` (LU + one refinement step)."""
+def _basic_solution(WS, IW, r, ncol):
+    """Basic values from the nonbasic ones, ``B xb = -N x_N`` (LU + one refinement step)."""
     for i in range(r):
         s = 0.0
         for k in range(ncol):
-            if pos[k] < 0 and x[k] != 0.0:
-                s -= Af[i, k] * x[k]
-        rhs[i] = s
-    _lu_solve(LU, perm, r, rhs, xb)
+            if IW[_POS, k] < 0 and WS[_X, k] != 0.0:
+                s -= WS[_AF + i, k] * WS[_X, k]
+        WS[_RHS, i] = s
+    _lu_solve(WS, IW, r, _RHS, _XB)
     for i in range(r):
-        s = rhs[i]
+        s = WS[_RHS, i]
         for j in range(r):
-            s -= Af[i, head[j]] * xb[j]
-        res[i] = s
-    _lu_solve(LU, perm, r, res, dx)
+            s -= WS[_AF + i, IW[_HEAD, j]] * WS[_XB, j]
+        WS[_RES, i] = s
+    _lu_solve(WS, IW, r, _RES, _DX)
     for i in range(r):
-        xb[i] += dx[i]
+        WS[_XB, i] += WS[_DX, i]
 
 
 @njit(cache=True)
-def _duals(Af, cost, head, r, LU, perm, y, cb, res, dy, work):
+def _duals(WS, IW, r, cost_row):
     """Duals from ``B^T y = c_B`` (LU + one refinement step)."""
     for i in range(r):
-        cb[i] = cost[head[i]]
-    _lu_solve_t(LU, perm, r, cb, y, work)
+        WS[_CB, i] = WS[cost_row, IW[_HEAD, i]]
+    _lu_solve_t(WS, IW, r, _CB, _Y)
     for j in range(r):
-        s = cb[j]
+        s = WS[_CB, j]
         for i in range(r):
-            s -= Af[i, head[j]] * y[i]
-        res[j] = s
-    _lu_solve_t(LU, perm, r, res, dy, work)
+            s -= WS[_AF + i, IW[_HEAD, j]] * WS[_Y, i]
+        WS[_RES, j] = s
+    _lu_solve_t(WS, IW, r, _RES, _DX)
     for i in range(r):
-        y[i] += dy[i]
+        WS[_Y, i] += WS[_DX, i]
 
 
 @njit(cache=True)
-def _condition(Af, head, r, LU, perm, e, col):
+def _condition(WS, IW, r):
     """1-norm condition number of the basis matrix (explicit inverse from the LU factors)."""
     bn = 0.0
     for j in range(r):
         s = 0.0
         for i in range(r):
-            s += abs(Af[i, head[j]])
+            s += abs(WS[_AF + i, IW[_HEAD, j]])
         bn = max(bn, s)
     inv_n = 0.0
     for j in range(r):
         for i in range(r):
-            e[i] = 0.0
-        e[j] = 1.0
-        _lu_solve(LU, perm, r, e, col)
+            WS[_E, i] = 0.0
+        WS[_E, j] = 1.0
+        _lu_solve(WS, IW, r, _E, _COL)
         s = 0.0
         for i in range(r):
-            s += abs(col[i])
+            s += abs(WS[_COL, i])
         inv_n = max(inv_n, s)
     return bn * inv_n
 
 
 @njit(cache=True)
-def _rebuild(Af, cost, T, d, x, head, r, ncol, LU, perm, xb, e, col):
-    """Tableau ``T = B^-1 Af``, basic values and reduced costs recomputed from the factors."""
+def _rebuild(WS, IW, r, ncol, cost_row):
+    """Tableau ``T = B^-1 Af``, basic values (from XB) and reduced costs, from the factors."""
+    t0 = _AF + r  # first row of the tableau
     for k in range(ncol):
         for i in range(r):
-            e[i] = Af[i, k]
-        _lu_solve(LU, perm, r, e, col)
+            WS[_E, i] = WS[_AF + i, k]
+        _lu_solve(WS, IW, r, _E, _COL)
         for i in range(r):
-            T[i, k] = col[i]
+            WS[t0 + i, k] = WS[_COL, i]
     for i in range(r):
-        x[head[i]] = xb[i]
+        WS[_X, IW[_HEAD, i]] = WS[_XB, i]
     for k in range(ncol):
-        s = cost[k]
+        s = WS[cost_row, k]
         for i in range(r):
-            s -= cost[head[i]] * T[i, k]
-        d[k] = s
+            s -= WS[cost_row, IW[_HEAD, i]] * WS[t0 + i, k]
+        WS[_D, k] = s
     for i in range(r):
-        d[head[i]] = 0.0
+        WS[_D, IW[_HEAD, i]] = 0.0
 
 
 @njit(cache=True)
-def _effective_box(k, m, lb, ub, elo, ehi):
-    """Bounds of column k with slack boxes intersected with the range implied by the tensions."""
+def _reduced_costs(WS, IW, r, ncol, cost_row):
+    """Reduced-cost row ``d = c - c_B T`` from the current tableau."""
+    t0 = _AF + r  # first row of the tableau
+    for k in range(ncol):
+        s = WS[cost_row, k]
+        for i in range(r):
+            s -= WS[cost_row, IW[_HEAD, i]] * WS[t0 + i, k]
+        WS[_D, k] = s
+    for i in range(r):
+        WS[_D, IW[_HEAD, i]] = 0.0
+
+
+@njit(cache=True)
+def _effective_box(WS, k, m):
+    """Bounds of column k, slack boxes intersected with the range the tension box implies."""
     if k < m:
-        return lb[k], ub[k]
+        return WS[_LB, k], WS[_UB, k]
     j = k - m
-    return max(lb[k], elo[j]), min(ub[k], ehi[j])
+    return max(WS[_LB, k], WS[_ELO, j]), min(WS[_UB, k], WS[_EHI, j])
 
 
 @njit(cache=True)
-def _certify_optimal(Af, cost, x, lb, ub, head, pos, r, m, ncol, first_art, elo, ehi, tols,
-                     LU, perm, rhs, xb, res, dx, y, cb, work, e, col):
+def _certify_optimal(WS, IW, r, m, ncol, first_art):
     """Certificate of optimality of the current basis (see module docstring)."""
     if r > 0:
-        if not _factor_basis(Af, head, r, LU, perm):
+        if not _factor_basis(WS, IW, r):
             return False
-        if _condition(Af, head, r, LU, perm, e, col) > tols[_COND]:
+        if _condition(WS, IW, r) > WS[_DV, _COND]:
             return False
-        _basic_solution(Af, x, head, pos, r, ncol, LU, perm, rhs, xb, res, dx)
-        ptol = tols[_PRIMAL]
+        _basic_solution(WS, IW, r, ncol)
+        ptol = WS[_DV, _PRIMAL]
         for i in range(r):
-            k = head[i]
-            v = xb[i]
+            k = IW[_HEAD, i]
+            v = WS[_XB, i]
             if not math.isfinite(v):
                 return False
-            lo_k, hi_k = lb[k], ub[k]
+            lo_k, hi_k = WS[_LB, k], WS[_UB, k]
             if lo_k > -np.inf and v < lo_k - ptol * max(1.0, abs(lo_k)):
                 return False
             if hi_k < np.inf and v > hi_k + ptol * max(1.0, abs(hi_k)):
                 return False
-        _duals(Af, cost, head, r, LU, perm, y, cb, res, dx, work)
+        _duals(WS, IW, r, _COST)
         for i in range(r):
-            x[head[i]] = xb[i]
+            WS[_X, IW[_HEAD, i]] = WS[_XB, i]
     # dual bound: for every feasible x, c.x = d.x <= sum_k max(d_k l_k, d_k u_k) over the
     # (effective) box of the nonbasic columns; the value found is sum_k d_k x_k
     gap = 0.0
     for k in range(first_art):
-        if pos[k] >= 0:
+        if IW[_POS, k] >= 0:
             continue
-        dk = cost[k]
+        dk = WS[_COST, k]
         for i in range(r):
-            dk -= y[i] * Af[i, k]
-        lo_k, hi_k = _effective_box(k, m, lb, ub, elo, ehi)
-        term = max(dk * lo_k, dk * hi_k) - dk * x[k]
+            dk -= WS[_Y, i] * WS[_AF + i, k]
+        lo_k, hi_k = _effective_box(WS, k, m)
+        term = max(dk * lo_k, dk * hi_k) - dk * WS[_X, k]
         if not math.isfinite(term):
             return False
         if term > 0.0:
             gap += term
     value = 0.0
     for i in range(m):
-        value += cost[i] * x[i]
-    return gap <= tols[_GAP] * max(1.0, abs(value))
+        value += WS[_COST, i] * WS[_X, i]
+    return gap <= WS[_DV, _GAP] * max(1.0, abs(value))
 
 
 @njit(cache=True)
-def _certify_infeasible(Af, x, lb, ub, head, pos, r, m, first_art, elo, ehi, tols,
-                        LU, perm, y, cb, res, dy, work, cost1):
+def _certify_infeasible(WS, IW, r, m, first_art):
     """Farkas certificate from the Phase-1 basis (see module docstring)."""
-    rho = tols[_INFEAS]
+    rho = WS[_DV, _INFEAS]
     # a row whose slack box misses the range the tension box implies: no LP needed
     for j in range(r):
-        k = m + j
-        lo_k, hi_k = _effective_box(k, m, lb, ub, elo, ehi)
+        lo_k, hi_k = _effective_box(WS, m + j, m)
         if lo_k > hi_k + rho * max(1.0, abs(lo_k), abs(hi_k)):
             return True
-    if not _factor_basis(Af, head, r, LU, perm):
+    if not _factor_basis(WS, IW, r):
         return False
     for k in range(first_art + r):
-        cost1[k] = -1.0 if (k >= first_art and pos[k] >= 0) else 0.0
-    _duals(Af, cost1, head, r, LU, perm, y, cb, res, dy, work)
+        WS[_COST1, k] = -1.0 if (k >= first_art and IW[_POS, k] >= 0) else 0.0
+    _duals(WS, IW, r, _COST1)
     for i in range(r):
-        if head[i] < first_art and head[i] >= m:
-            y[head[i] - m] = 0.0
+        if IW[_HEAD, i] < first_art and IW[_HEAD, i] >= m:
+            WS[_Y, IW[_HEAD, i] - m] = 0.0  # exact value of a basic slack's dual
     gmin = 0.0
     gmax = 0.0
     scale = 0.0
     for k in range(first_art):
         ck = 0.0
         for i in range(r):
-            ck += y[i] * Af[i, k]
+            ck += WS[_Y, i] * WS[_AF + i, k]
         if ck == 0.0:
             continue
-        lo_k, hi_k = _effective_box(k, m, lb, ub, elo, ehi)
+        lo_k, hi_k = _effective_box(WS, k, m)
         if not (math.isfinite(lo_k) and math.isfinite(hi_k)):
             return False
         a, b = ck * lo_k, ck * hi_k
@@ -459,206 +494,172 @@ def _certify_infeasible(Af, x, lb, ub, head, pos, r, m, first_art, elo, ehi, tol
 
 
 @njit(cache=True)
-def _solve_one(Mp, g, rows, rlo, rhi, lt, ut, ts, tols, want, tau_out,
-               Af, T, d, x, lb, ub, cost, head, pos, atup, elo, ehi,
-               LU, perm, rhs, xb, res, dx, y, cb, work, e, col, cost1):
-    """One LP of Eq. 7 (see module docstring). Returns (kernel code, value)."""
-    n = Mp.shape[0]
-    m = Mp.shape[1] - 1
-    r = rows.shape[0]
+def _solve_one(M, p, g, ts, WS, IW, r):
+    """The LP of Eq. 7 at pose p (see module docstring). Returns (kernel code, value).
+
+    The optimal scaled tensions are left in ``WS[_X, :m]``.
+    """
+    t0 = _AF + r  # first row of the tableau
+    n = M.shape[1]
+    m = M.shape[2] - 1
     first_art = m + r
     ncol = m + 2 * r
     for j in range(n):
         for i in range(m + 1):
-            if not math.isfinite(Mp[j, i]):
+            if not math.isfinite(M[p, j, i]):
                 return K_INVALID, np.nan
-    # scaled objective
+    # scaled objective; tensions start at the bound it prefers
     cmax = 0.0
     for i in range(m):
-        cmax = max(cmax, abs(Mp[g, i]))
+        cmax = max(cmax, abs(M[p, g, i]))
     gam = _pow2(cmax)
     for i in range(m):
-        cost[i] = Mp[g, i] / gam
-        lb[i] = lt[i]
-        ub[i] = ut[i]
-        if cost[i] > 0.0:
-            x[i] = ut[i]
-            atup[i] = True
+        WS[_COST, i] = M[p, g, i] / gam
+        WS[_LB, i] = WS[_DV, _NTOL + i]
+        WS[_UB, i] = WS[_DV, _NTOL + m + i]
+        if WS[_COST, i] > 0.0:
+            WS[_X, i] = WS[_DV, _NTOL + m + i]
+            IW[_ATUP, i] = 1
         else:
-            x[i] = lt[i]
-            atup[i] = False
-        pos[i] = -1
+            WS[_X, i] = WS[_DV, _NTOL + i]
+            IW[_ATUP, i] = 0
+        IW[_POS, i] = -1
     for k in range(m, ncol):
-        cost[k] = 0.0
-        pos[k] = -1
-        atup[k] = False
+        WS[_COST, k] = 0.0
+        IW[_POS, k] = -1
+        IW[_ATUP, k] = 0
     # scaled rows, slacks, artificials
     nart = 0
     for j in range(r):
-        row = rows[j]
+        row = IW[_ROWS, j]
         amax = 0.0
         for i in range(m):
-            amax = max(amax, abs(Mp[row, i]))
+            amax = max(amax, abs(M[p, row, i]))
         rho = _pow2(amax)
         v = 0.0
         ilo = 0.0
         ihi = 0.0
         for i in range(m):
-            a = Mp[row, i] / rho
-            Af[j, i] = a
-            v += a * x[i]
-            ilo += min(a * lt[i], a * ut[i])
-            ihi += max(a * lt[i], a * ut[i])
-        elo[j] = ilo
-        ehi[j] = ihi
-        bj = Mp[row, m]
+            a = M[p, row, i] / rho
+            WS[_AF + j, i] = a
+            v += a * WS[_X, i]
+            ilo += min(a * WS[_DV, _NTOL + i], a * WS[_DV, _NTOL + m + i])
+            ihi += max(a * WS[_DV, _NTOL + i], a * WS[_DV, _NTOL + m + i])
+        WS[_ELO, j] = ilo
+        WS[_EHI, j] = ihi
+        bj = M[p, row, m]
         sl = m + j
-        lo_s = (rlo[j] - bj) / (rho * ts) if rlo[j] > -np.inf else -np.inf
-        hi_s = (rhi[j] - bj) / (rho * ts) if rhi[j] < np.inf else np.inf
-        lb[sl] = lo_s
-        ub[sl] = hi_s
+        rlo = WS[_DV, _NTOL + 2 * m + j]
+        rhi = WS[_DV, _NTOL + 2 * m + r + j]
+        lo_s = (rlo - bj) / (rho * ts) if rlo > -np.inf else -np.inf
+        hi_s = (rhi - bj) / (rho * ts) if rhi < np.inf else np.inf
+        WS[_LB, sl] = lo_s
+        WS[_UB, sl] = hi_s
         art = first_art + j
         for jj in range(r):
-            Af[jj, sl] = 0.0
-            Af[jj, art] = 0.0
-        Af[j, sl] = -1.0
+            WS[_AF + jj, sl] = 0.0
+            WS[_AF + jj, art] = 0.0
+        WS[_AF + j, sl] = -1.0
         if v >= lo_s and v <= hi_s:
-            head[j] = sl
-            pos[sl] = j
-            x[sl] = v
-            Af[j, art] = 1.0
-            lb[art] = 0.0
-            ub[art] = 0.0
-            x[art] = 0.0
+            IW[_HEAD, j] = sl
+            IW[_POS, sl] = j
+            WS[_X, sl] = v
+            WS[_AF + j, art] = 1.0
+            WS[_LB, art] = 0.0
+            WS[_UB, art] = 0.0
+            WS[_X, art] = 0.0
             for k in range(ncol):
-                T[j, k] = -Af[j, k]
+                WS[t0 + j, k] = -WS[_AF + j, k]
         else:
             bound = lo_s if v < lo_s else hi_s
-            x[sl] = bound
-            atup[sl] = v > hi_s
+            WS[_X, sl] = bound
+            IW[_ATUP, sl] = 1 if v > hi_s else 0
             sigma = 1.0 if bound > v else -1.0
-            Af[j, art] = sigma
-            lb[art] = 0.0
-            ub[art] = np.inf
-            x[art] = (bound - v) * sigma
-            head[j] = art
-            pos[art] = j
+            WS[_AF + j, art] = sigma
+            WS[_LB, art] = 0.0
+            WS[_UB, art] = np.inf
+            WS[_X, art] = (bound - v) * sigma
+            IW[_HEAD, j] = art
+            IW[_POS, art] = j
             nart += 1
             for k in range(ncol):
-                T[j, k] = Af[j, k] * sigma
-    # Phase 1
+                WS[t0 + j, k] = WS[_AF + j, k] * sigma
+    # Phase 1: minimise the sum of the artificials
     if nart > 0:
         for k in range(ncol):
-            cost1[k] = -1.0 if (k >= first_art and pos[k] >= 0) else 0.0
-        for k in range(ncol):
-            s = cost1[k]
-            for i in range(r):
-                s -= cost1[head[i]] * T[i, k]
-            d[k] = s
-        for i in range(r):
-            d[head[i]] = 0.0
+            WS[_COST1, k] = -1.0 if (k >= first_art and IW[_POS, k] >= 0) else 0.0
+        _reduced_costs(WS, IW, r, ncol, _COST1)
         feasible = False
         for attempt in range(3):
-            code = _iterate(T, d, x, lb, ub, head, pos, atup, r, ncol, first_art, True, tols)
-            if code != 0:
+            if _iterate(WS, IW, r, ncol, first_art, True) != 0:
                 return K_UNCERTIFIED, np.nan
             s = 0.0
             for i in range(r):
-                if head[i] >= first_art:
-                    s += x[head[i]]
-            if s <= tols[_PHASE1]:
+                if IW[_HEAD, i] >= first_art:
+                    s += WS[_X, IW[_HEAD, i]]
+            if s <= WS[_DV, _PHASE1]:
                 feasible = True
                 break
-            if _certify_infeasible(Af, x, lb, ub, head, pos, r, m, first_art, elo, ehi, tols,
-                                   LU, perm, y, cb, res, dx, work, cost1):
+            if _certify_infeasible(WS, IW, r, m, first_art):
                 return K_INFEASIBLE, np.nan
-            if attempt == 2 or not _factor_basis(Af, head, r, LU, perm):
+            if attempt == 2 or not _factor_basis(WS, IW, r):
                 return K_UNCERTIFIED, np.nan
-            _basic_solution(Af, x, head, pos, r, ncol, LU, perm, rhs, xb, res, dx)
+            _basic_solution(WS, IW, r, ncol)
             for k in range(ncol):
-                cost1[k] = -1.0 if (k >= first_art and pos[k] >= 0) else 0.0
-            _rebuild(Af, cost1, T, d, x, head, r, ncol, LU, perm, xb, e, col)
+                WS[_COST1, k] = -1.0 if (k >= first_art and IW[_POS, k] >= 0) else 0.0
+            _rebuild(WS, IW, r, ncol, _COST1)
         if not feasible:
             return K_UNCERTIFIED, np.nan
-    # Phase 2
+    # Phase 2: the objective, artificials held at zero
     for k in range(first_art, ncol):
-        lb[k] = 0.0
-        ub[k] = 0.0
-        if pos[k] < 0:
-            x[k] = 0.0
-            atup[k] = False
-    for k in range(ncol):
-        s = cost[k]
-        for i in range(r):
-            s -= cost[head[i]] * T[i, k]
-        d[k] = s
-    for i in range(r):
-        d[head[i]] = 0.0
+        WS[_LB, k] = 0.0
+        WS[_UB, k] = 0.0
+        if IW[_POS, k] < 0:
+            WS[_X, k] = 0.0
+            IW[_ATUP, k] = 0
+    _reduced_costs(WS, IW, r, ncol, _COST)
     ok = False
     for attempt in range(3):
-        code = _iterate(T, d, x, lb, ub, head, pos, atup, r, ncol, first_art, False, tols)
-        if code != 0:
+        if _iterate(WS, IW, r, ncol, first_art, False) != 0:
             return K_UNCERTIFIED, np.nan
-        if _certify_optimal(Af, cost, x, lb, ub, head, pos, r, m, ncol, first_art, elo, ehi,
-                            tols, LU, perm, rhs, xb, res, dx, y, cb, work, e, col):
+        if _certify_optimal(WS, IW, r, m, ncol, first_art):
             ok = True
             break
-        if attempt == 2 or r == 0 or not _factor_basis(Af, head, r, LU, perm):
+        if attempt == 2 or r == 0 or not _factor_basis(WS, IW, r):
             return K_UNCERTIFIED, np.nan
-        _basic_solution(Af, x, head, pos, r, ncol, LU, perm, rhs, xb, res, dx)
-        _rebuild(Af, cost, T, d, x, head, r, ncol, LU, perm, xb, e, col)
+        _basic_solution(WS, IW, r, ncol)
+        _rebuild(WS, IW, r, ncol, _COST)
     if not ok:
         return K_UNCERTIFIED, np.nan
-    value = Mp[g, m]
+    value = M[p, g, m]
     for i in range(m):
-        t = x[i] * ts
-        value += Mp[g, i] * t
-        if want:
-            tau_out[i] = t
+        value += M[p, g, i] * (WS[_X, i] * ts)
     return K_OPTIMAL, value
 
 
 @njit(cache=True, parallel=True)
-def _solve_batch(M, g, rows, rlo, rhi, lt, ut, ts, tols, want, nchunks,
-                 code, value, tau):
+def _solve_batch(M, g, rows, ts, DV, want, nchunks, code, value, tau):
     P = M.shape[0]
     m = M.shape[2] - 1
     r = rows.shape[0]
-    ncol = m + 2 * r
-    rr = max(r, 1)
+    width = max(m + 2 * r, DV.shape[0])
+    nrow = _AF + 3 * max(r, 1)
     for c in prange(nchunks):
         start = (c * P) // nchunks
         stop = ((c + 1) * P) // nchunks
-        Af = np.zeros((rr, ncol))
-        T = np.zeros((rr, ncol))
-        d = np.zeros(ncol)
-        x = np.zeros(ncol)
-        lb = np.zeros(ncol)
-        ub = np.zeros(ncol)
-        cost = np.zeros(ncol)
-        cost1 = np.zeros(ncol)
-        head = np.zeros(rr, np.int64)
-        pos = np.zeros(ncol, np.int64)
-        atup = np.zeros(ncol, np.bool_)
-        elo = np.zeros(rr)
-        ehi = np.zeros(rr)
-        LU = np.zeros((rr, rr))
-        perm = np.zeros(rr, np.int64)
-        rhs = np.zeros(rr)
-        xb = np.zeros(rr)
-        res = np.zeros(rr)
-        dx = np.zeros(rr)
-        y = np.zeros(rr)
-        cb = np.zeros(rr)
-        work = np.zeros(rr)
-        e = np.zeros(rr)
-        col = np.zeros(rr)
+        WS = np.zeros((nrow, width))
+        IW = np.zeros((5, width), np.int64)
+        for j in range(r):
+            IW[_ROWS, j] = rows[j]
+        for j in range(DV.shape[0]):
+            WS[_DV, j] = DV[j]
         for p in range(start, stop):
-            k, v = _solve_one(M[p], g, rows, rlo, rhi, lt, ut, ts, tols, want, tau[p],
-                              Af, T, d, x, lb, ub, cost, head, pos, atup, elo, ehi,
-                              LU, perm, rhs, xb, res, dx, y, cb, work, e, col, cost1)
+            k, v = _solve_one(M, p, g, ts, WS, IW, r)
             code[p] = k
             value[p] = v
+            if want and k == K_OPTIMAL:
+                for i in range(m):
+                    tau[p, i] = WS[_X, i] * ts
 
 
 def solve_frame_lps(M, kind, lo, hi, t_min, t_max, want_tensions):
@@ -712,8 +713,8 @@ def solve_frame_lps(M, kind, lo, hi, t_min, t_max, want_tensions):
     tau = np.full((P, m), np.nan)
     if P:
         nchunks = int(min(P, max(1, 8 * get_num_threads())))
-        _solve_batch(M, g, rows, rlo, rhi, lt, ut, ts, tolerance_vector(),
-                     bool(want_tensions), nchunks, code, value, tau)
+        DV = np.concatenate([tolerance_vector(), lt, ut, rlo, rhi])
+        _solve_batch(M, g, rows, ts, DV, bool(want_tensions), nchunks, code, value, tau)
     codes = np.array([OPTIMAL, INFEASIBLE, INVALID_POSE, SOLVER_ERROR], dtype=np.int8)
     status = codes[code]
     certified = code != K_UNCERTIFIED
