@@ -16,7 +16,9 @@ Definitions (decided; see ``docs/analyses.md``)
   and makes it hold too (numbers in ``docs/analyses.md``). A robot with ``m <= n`` cables has an
   empty SEW. Computed as the tension factor of the best self-stress
   (:mod:`cablewec.analyses.tension_factor`, ``bounded=False``, ``w_e = 0``):
-  in the SEW iff rank S = n and that factor exceeds ``tolerances.SEW_TF_MIN``.
+  in the SEW iff rank S = n and that factor exceeds ``tolerances.SEW_TF_MIN``; with
+  ``solver="auto"`` closed forms answer ``m = n + 1`` (the self-stress minors) and ``m = n + 2``
+  (:func:`positive_kernel_2d`), HiGHS the rest.
 * **SFW** -- the poses at which static equilibrium against the external wrench (gravity, the
   file's external wrench and the query's extra wrench) can be obtained with tensions inside their
   bounds: ``exists tau_min <= tau <= tau_max`` with ``S tau + w_e = 0`` (an LP feasibility).
@@ -93,19 +95,52 @@ def _check(kind: str, solver: str) -> None:
                             field="--solver")
 
 
+def positive_kernel_2d(S: np.ndarray) -> np.ndarray:
+    """Wrench closure of full-rank ``S`` ``(P, n, n + 2)``: is there ``z > 0`` with ``S z = 0``?
+
+    The kernel is a plane with orthonormal basis ``N`` ``(m, 2)``; ``z = N c > 0`` for some
+    ``c`` iff the rows ``N_i`` (vectors of the plane) all lie in an open half-plane, i.e. their
+    directions leave a circular gap wider than pi. The gap must exceed pi by
+    ``tolerances.SEW_TF_MIN`` (radians) and every row must be longer than ``SEW_TF_MIN``.
+    Returns a mask ``(P,)``.
+    """
+    S = np.asarray(S, float)
+    P, n, m = S.shape
+    vt = np.linalg.svd(S)[2]  # (P, m, m)
+    rows = np.transpose(vt[:, n:, :], (0, 2, 1))  # (P, m, 2)
+    norm = np.linalg.norm(rows, axis=2)
+    ang = np.sort(np.arctan2(rows[:, :, 1], rows[:, :, 0]), axis=1)
+    gaps = np.diff(np.concatenate([ang, ang[:, :1] + 2 * np.pi], axis=1), axis=1)
+    return (np.max(gaps, axis=1) > np.pi + tol.SEW_TF_MIN) & np.all(norm > tol.SEW_TF_MIN,
+                                                                    axis=1)
+
+
 def _sew(robot: Robot, poses, solver, progress):
-    P = poses.shape[0]
+    """Wrench closure: rank S = n and a strictly positive self-stress. Full-rank poses only are
+    tested (the others are outside): closed forms for m = n + 1 (the self-stress minors) and
+    m = n + 2 (:func:`positive_kernel_2d`) with ``solver="auto"``, else the TF LP (HiGHS)."""
+    P, n, m = poses.shape[0], robot.n, robot.m
     S = structure_matrix(robot, poses, strict=False)
     invalid = ~np.all(np.isfinite(S.reshape(P, -1)), axis=1)
-    if robot.m <= robot.n:  # wrench closure needs at least n + 1 cables
-        return np.zeros(P, bool), invalid, np.full(P, BY_ENGINE, np.int8)
-    value, _, status, who = tension_factor_raw(robot, poses, S, np.zeros((P, robot.n)),
-                                               robot.t_min, robot.t_max, bounded=False,
-                                               solver=solver, progress=progress)
+    inside = np.zeros(P, bool)
+    who = np.full(P, BY_ENGINE, np.int8)
+    if m <= n:  # wrench closure needs at least n + 1 cables
+        return inside, invalid, who
     rank = np.zeros(P, int)
     rank[~invalid] = structure_rank(S[~invalid])
-    inside = (~invalid) & (rank == robot.n) & (status == OPTIMAL)
-    inside &= np.nan_to_num(value, nan=0.0) > tol.SEW_TF_MIN
+    full = np.flatnonzero((~invalid) & (rank == n))
+    if full.size == 0:
+        return inside, invalid, who
+    if solver == "auto" and m == n + 2:
+        inside[full] = positive_kernel_2d(S[full])
+        if progress is not None:
+            progress(P, P)
+        return inside, invalid, who
+    value, _, status, w = tension_factor_raw(robot, poses[full], S[full], np.zeros((full.size, n)),
+                                             robot.t_min, robot.t_max, bounded=False,
+                                             solver=solver, progress=progress)
+    inside[full] = (status == OPTIMAL) & (np.nan_to_num(value, nan=0.0) > tol.SEW_TF_MIN)
+    who[full] = w
     return inside, invalid, who
 
 
