@@ -102,3 +102,16 @@ ENGINE_GRAZING_COS = 1e-6
 #: Tensions recovered from a facet may leave their bounds by this fraction of max t_max (then they
 #: are clipped and the certificate's residual check decides).
 ENGINE_TENSION_RTOL = 1e-10
+#: Extremes over all directions (extremes.py): the origin counts as on the boundary of the
+#: section when a facet plane passes within this fraction of wscale of it (the minimum is then 0;
+#: farther outside, the origin is outside and the status is infeasible).
+EXTREMES_BOUNDARY_RTOL = 1e-12
+#: The minimum over all directions needs every facet normal accurate: a pose with a column subset
+#: of quality between ENGINE_NORMAL_RTOL and this is ill-conditioned and gets solver_error.
+EXTREMES_NORMAL_RTOL = 1e-6
+#: Z counts as flat (rank S < n: the reduced path in the range of S answers) when its largest
+#: width across a facet is below this fraction of wscale.
+EXTREMES_FLAT_RTOL = 1e-9
+#: Reduced path: singular values of S between RANK_RTOL and this fraction of the largest make the
+#: rank ambiguous (solver_error).
+EXTREMES_RANK_RTOL = 1e-7
