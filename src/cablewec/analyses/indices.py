@@ -65,6 +65,9 @@ class DirectionExtremes:
         Number of directions swept (0 for exact).
     poses : ndarray, shape (P, pose_dim)
     unit : str
+    min_exact, max_exact : bool
+        Whether the minimum / maximum is exact over the continuum of directions (False: the best
+        of the sampled directions; :func:`cablewec.extremes.max_wec` samples spatial maxima).
     """
 
     objective: str
@@ -77,6 +80,8 @@ class DirectionExtremes:
     directions: int
     poses: np.ndarray
     unit: str
+    min_exact: bool = False
+    max_exact: bool = False
 
     @property
     def isotropy(self) -> np.ndarray:
@@ -97,6 +102,8 @@ class DirectionExtremes:
             "objective": self.objective,
             "method": self.method,
             "directions": int(self.directions),
+            "min_exact": bool(self.min_exact),
+            "max_exact": bool(self.max_exact),
             "poses": int(self.status.size),
             "status_counts": {s.value: int(np.sum(self.status == i))
                               for i, s in enumerate(STATUSES)},
@@ -155,7 +162,7 @@ def _exact(robot, poses, objective, tension, extra):
     vmax = np.where(ok, np.asarray(hi.value, float), np.nan)
     dmin = np.where(ok[:, None], np.asarray(lo.direction, float).reshape(len(ok), -1), np.nan)
     dmax = np.where(ok[:, None], np.asarray(hi.direction, float).reshape(len(ok), -1), np.nan)
-    return vmin, vmax, dmin, dmax, status
+    return vmin, vmax, dmin, dmax, status, bool(lo.exact), bool(hi.exact)
 
 
 def direction_extremes(robot: Robot, poses, *, objective: str = "force", tension=None,
@@ -215,19 +222,21 @@ def direction_extremes(robot: Robot, poses, *, objective: str = "force", tension
         if not exact_available():
             raise CablewecError("exact direction extremes need cablewec.extremes, which is not "
                                 "installed; use method 'sweep'", field="--method")
-        vmin, vmax, dmin, dmax, status = _exact(robot, poses, objective, tens,
-                                                query.extra_wrench)
+        vmin, vmax, dmin, dmax, status, ex_lo, ex_hi = _exact(robot, poses, objective, tens,
+                                                              query.extra_wrench)
         ndir = 0
     else:
         frames, dirs = sweep_frames(robot, objective=objective, step=step, count=count)
         vmin, vmax, dmin, dmax, status = _sweep(robot, poses, query, frames, dirs, solver,
                                                 progress)
         ndir = frames.shape[0]
+        ex_lo = ex_hi = False
     for a in (vmin, vmax, dmin, dmax, status, poses):
         a.setflags(write=False)
     return DirectionExtremes(objective=objective, min_value=vmin, max_value=vmax,
                              min_direction=dmin, max_direction=dmax, status=status,
-                             method=method, directions=ndir, poses=poses, unit=query.unit)
+                             method=method, directions=ndir, poses=poses, unit=query.unit,
+                             min_exact=ex_lo, max_exact=ex_hi)
 
 
 def min_guaranteed(robot: Robot, poses, **kwargs) -> np.ndarray:
