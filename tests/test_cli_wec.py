@@ -105,6 +105,16 @@ def test_text_output_matches_library(capsys):
         assert _close(float(row[-2]), t)
 
 
+@pytest.mark.parametrize("robot_file, direction, axis", [
+    ("planar_crossed.toml", None, "+z"), ("planar_crossed.toml", "-z", "-z"),
+    ("suspended_4.toml", "-y", "-y"), ("suspended_4.toml", "+y", "+y")])
+def test_planar_torque_names_its_axis(capsys, robot_file, direction, axis):
+    extra = ["-d", direction] if direction else []
+    rc, out, _ = run(capsys, "wec", EXAMPLES / robot_file, "--pose", "-0.2,0.2", "--torque",
+                     "--free", "f_o", *extra)
+    assert rc == 0 and f"WEC (torque about {axis}, the plane's normal): " in out
+
+
 def test_brackets_in_a_robot_name_are_printed(capsys, tmp_path):
     text = (EXAMPLES / "planar_crossed.toml").read_text().replace(
         'name = "planar 4 cables, crossed"', 'name = "layout [bold]B[/bold] v2"')

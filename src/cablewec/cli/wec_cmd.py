@@ -72,7 +72,9 @@ def wec_command(
     poses = ", ".join(f"{n}={v:g}" for n, v in zip(robot.pose_names, res.pose, strict=True))
     d = np.round(q.frame[: robot.dim, 0], 6) + 0.0
     what = ("force along d" if q.objective == "force"
-            else "torque about d" if not robot.planar else "torque about the plane normal")
+            else "torque about d" if not robot.planar
+            else f"torque about {'-' if q.frame[2, 2] < 0 else '+'}"
+                 f"{'z' if robot.plane == 'xy' else 'y'}, the plane's normal")
     con.print(f"{robot.name}  [{robot.model}{', plane ' + robot.plane if robot.planar else ''}]")
     con.print(f"pose: {poses} (deg)   d = ({', '.join(f'{x:g}' for x in d)})")
     if res.value is None:
