@@ -131,12 +131,18 @@ def test_k_rule_accepts_bounded_instead():
     (dict(direction="+z"), "--direction", "normal to the plane"),
     (dict(direction=[1, 0, 0]), "direction", "2 components"),
     (dict(direction=np.diag([1.0, 1.0, 2.0])), "direction", "direction frame"),
+    (dict(direction=[[1, 2], [3]]), "direction", "cannot read"),
 ])
 def test_refusals(kw, field, match):
     with pytest.raises(CablewecError, match=match) as ei:
         make_query(planar(), **kw)
     assert ei.value.field == field
     assert "\n" not in str(ei.value)
+
+
+def test_spatial_rotation_must_be_a_rotation():
+    with pytest.raises(CablewecError, match="direction frame"):
+        make_query(spatial(), direction=np.diag([1.0, 1.0, -1.0]))
 
 
 def test_unknown_component_lists_valid_names():
@@ -149,7 +155,7 @@ def test_unknown_component_lists_valid_names():
 def test_direction_forms_agree():
     rs = spatial()
     T = spatial_frames(rot_z(-math.pi / 2))[0]
-    for d in ("-y", "rz:-90", "0,-1,0", np.array([0, -3.0, 0]), T):
+    for d in ("-y", "rz:-90", "0,-1,0", np.array([0, -3.0, 0]), T, rot_z(-math.pi / 2)):
         np.testing.assert_allclose(make_query(rs, direction=d).frame, T, atol=1e-15)
     rp = planar()
     for d in ("+y", "90", "0,1", [0, 2.0]):

@@ -244,6 +244,12 @@ def test_unreadable_content(tmp_path, data, words):
     _refused(tmp_path, data, *words)
 
 
+def test_long_offending_value_is_cut(tmp_path):
+    msg = _refused(tmp_path, PLANAR.replace("mass = 0.0", f"mass = \"{'x' * 500}\""),
+                   "platform.mass", "...")
+    assert len(msg) < len(str(tmp_path)) + 150
+
+
 def test_truncated_real_example(tmp_path):
     """The first half of a shipped example: invalid TOML or incomplete robot, never a traceback."""
     text = (EXAMPLES / "spatial_8.toml").read_text()

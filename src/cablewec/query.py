@@ -26,7 +26,13 @@ from enum import IntEnum
 
 import numpy as np
 
-from .direction import check_frame, component_names, frame_direction, parse_direction
+from .direction import (
+    check_frame,
+    component_names,
+    frame_direction,
+    parse_direction,
+    spatial_frames,
+)
 from .errors import CablewecError
 from .robot import Robot
 
@@ -156,7 +162,8 @@ def make_query(robot: Robot, *, objective: str = "force", direction=None,
         Maximise the force along d (``f_d``) or the torque about d (``t_d``; planar ``t``).
     direction : str, ndarray or None
         A direction as :func:`cablewec.direction.parse_direction` reads it, a direction vector
-        ``(dim,)``, or a frame ``(n, n)``. Default ``+x`` (planar torque: positive normal).
+        ``(dim,)``, a frame ``(n, n)`` or (spatial) a rotation ``R = [d o1 o2]`` ``(3, 3)``.
+        Default ``+x`` (planar torque: positive normal).
     fix : mapping name -> value
         Components held at a value (default: every component not bounded or free, at 0).
     bound : mapping name -> (lo, hi)
@@ -194,6 +201,8 @@ def make_query(robot: Robot, *, objective: str = "force", direction=None,
                                 field="direction") from None
         if arr.shape == (n, n):
             T = check_frame(robot, arr)
+        elif not robot.planar and arr.shape == (3, 3):  # a rotation R = [d o1 o2]
+            T = check_frame(robot, spatial_frames(arr)[0])
         else:
             from .direction import frames_from_directions
             T = frames_from_directions(robot, arr.reshape(1, -1))[0]

@@ -85,6 +85,12 @@ def _field(loc: tuple) -> str:
     return out
 
 
+def _short(x) -> str:
+    """``repr`` of an offending value, cut to keep the message one readable line."""
+    r = repr(x)
+    return r if len(r) <= 60 else r[:57] + "..."
+
+
 def _message(err: dict) -> tuple[str, str]:
     loc = tuple(err["loc"])
     typ = err["type"]
@@ -100,16 +106,16 @@ def _message(err: dict) -> tuple[str, str]:
             return "cable", "no cables: add one [[cable]] table (anchor, attachment) per cable"
         return _field(loc), "required key is missing"
     if typ in ("float_type", "float_parsing", "finite_number"):
-        return _field(loc), f"expected a number, got {err.get('input')!r}"
+        return _field(loc), f"expected a number, got {_short(err.get('input'))}"
     if typ == "list_type":
         if loc == ("cable",):
             return "cable", ("expected an array of tables: one [[cable]] (double brackets) per "
                              "cable")
-        return _field(loc), f"expected a list of numbers, got {err.get('input')!r}"
+        return _field(loc), f"expected a list of numbers, got {_short(err.get('input'))}"
     if typ == "literal_error":
-        return _field(loc), f"{err['msg'].lower()}, got {err.get('input')!r}"
+        return _field(loc), f"{err['msg'].lower()}, got {_short(err.get('input'))}"
     if typ in ("string_type",):
-        return _field(loc), f"expected text, got {err.get('input')!r}"
+        return _field(loc), f"expected text, got {_short(err.get('input'))}"
     if typ in ("model_type", "dict_type"):
         return _field(loc), "expected a table"
     return _field(loc), err["msg"]
