@@ -17,7 +17,6 @@ import numpy as np
 
 from ..errors import CablewecError
 from ..evaluate import evaluate
-from ..pose import pose_to_degrees
 from ..query import Query, make_query
 from ..result import BY_HIGHS, OPTIMAL, SOLVERS, STATUSES
 from ..robot import Robot
@@ -331,7 +330,21 @@ def _spec_json(spec: Mapping) -> dict:
     return out
 
 
-def point_table(robot: Robot, poses: np.ndarray) -> dict[str, np.ndarray]:
-    """Pose columns (m, degrees) for output tables."""
-    deg = pose_to_degrees(robot, poses)
-    return {name: deg[:, j] for j, name in enumerate(robot.pose_names)}
+def point_columns(robot: Robot, res, query: Query) -> dict[str, np.ndarray]:
+    """The data of a point figure, one row per cable: ``cable``, ``anchor_*``, ``attachment_*``
+    (m), the optimal ``tension`` (N), ``t_min``, ``t_max``, and the ``wec`` and ``status`` of the
+    :class:`~cablewec.result.WecResult` ``res`` repeated on every row."""
+    m = robot.m
+    names = robot.axis_names
+    cols: dict[str, np.ndarray] = {"cable": np.arange(1, m + 1)}
+    for j, n in enumerate(names):
+        cols[f"anchor_{n}"] = robot.anchors[:, j].astype(float)
+    for j, n in enumerate(names):
+        cols[f"attachment_{n}"] = robot.attachments[:, j].astype(float)
+    cols["tension"] = (np.full(m, np.nan) if res.tensions is None
+                       else np.asarray(res.tensions, float))
+    cols["t_min"] = np.asarray(query.t_min, float)
+    cols["t_max"] = np.asarray(query.t_max, float)
+    cols["wec"] = np.full(m, np.nan if res.value is None else res.value)
+    cols["status"] = np.full(m, res.status.value)
+    return cols

@@ -12,7 +12,6 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Annotated
 
-import numpy as np
 import typer
 
 from ..errors import CablewecError
@@ -156,24 +155,6 @@ def _figure(fn):
 
 
 # -- point ---------------------------------------------------------------------------------------
-def point_columns(robot, res, query) -> dict[str, np.ndarray]:
-    """One row per cable: anchor, attachment, optimal tension, bounds, and the WEC repeated."""
-    m = robot.m
-    names = robot.axis_names
-    cols = {"cable": np.arange(1, m + 1)}
-    for j, n in enumerate(names):
-        cols[f"anchor_{n}"] = robot.anchors[:, j].astype(float)
-    for j, n in enumerate(names):
-        cols[f"attachment_{n}"] = robot.attachments[:, j].astype(float)
-    cols["tension"] = (np.full(m, np.nan) if res.tensions is None
-                       else np.asarray(res.tensions, float))
-    cols["t_min"] = np.asarray(query.t_min, float)
-    cols["t_max"] = np.asarray(query.t_max, float)
-    cols["wec"] = np.full(m, np.nan if res.value is None else res.value)
-    cols["status"] = np.full(m, res.status.value)
-    return cols
-
-
 @plot_app.command("point")
 def point_command(
     robot_file: RobotArg,
@@ -206,6 +187,7 @@ def point_command(
       cablewec plot point examples/suspended_4.toml --pose -0.2,0.2 --bound f_o=0:5 -o p.svg
       cablewec plot point examples/spatial_8.toml --pose 0.2,0.4,0 -d rz:-90 -o p.png
     """
+    from ..analyses.compare import point_columns
     from ..analyses.workspace import default_grid
     from ..analyses.workspace import workspace as ws_fn
     from ..evaluate import wec

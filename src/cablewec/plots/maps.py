@@ -57,6 +57,30 @@ def contour_field(ax, x: np.ndarray, y: np.ndarray, values: np.ndarray, *, level
     return cs
 
 
+def has_cell(values: np.ndarray) -> bool:
+    """True when some 2 x 2 block of grid values is finite (isolines can pass through it)."""
+    f = np.isfinite(np.asarray(values, float))
+    if f.ndim != 2 or min(f.shape) < 2:
+        return False
+    return bool(np.any(f[:-1, :-1] & f[1:, :-1] & f[:-1, 1:] & f[1:, 1:]))
+
+
+def scatter_values(ax, x, y, values, *, vmin=None, vmax=None, cmap: str = DEFAULT_CMAP,
+                   unit: str = ""):
+    """The finite values as coloured points, the largest one labelled: for a workspace too thin
+    for isolines (e.g. a single column of grid points)."""
+    v = np.asarray(values, float)
+    idx = np.argwhere(np.isfinite(v))
+    if not idx.size:
+        return None
+    px, py, pv = x[idx[:, 0]], y[idx[:, 1]], v[idx[:, 0], idx[:, 1]]
+    sc = ax.scatter(px, py, c=pv, cmap=cmap, vmin=vmin, vmax=vmax, s=10, zorder=3)
+    k = int(np.argmax(pv))
+    ax.annotate(f"max {pv[k]:.4g} {unit} at ({px[k]:g}, {py[k]:g})", xy=(px[k], py[k]),
+                xytext=(8, 0), textcoords="offset points", fontsize=8, va="center")
+    return sc
+
+
 def _axes_of(wmap: WorkspaceMap):
     g = wmap.grid
     if len(g.axes) < 2:
@@ -117,6 +141,8 @@ def plot_map(wmap: WorkspaceMap, *, ax=None, levels=None, vmin=None, vmax=None,
             a = np.asarray(robot.anchors, float)
             ax.plot(a[:, 0], a[:, 1], "s", color="0.2", markersize=4)
     contour_field(ax, x, y, values, levels=levels, vmin=vmin, vmax=vmax, cmap=cmap)
+    if not has_cell(values):
+        scatter_values(ax, x, y, values, vmin=vmin, vmax=vmax, cmap=cmap, unit=wmap.unit)
     if outline and wmap.workspace.kind != "grid":
         from ..analyses.workspace import mask_outline
 
