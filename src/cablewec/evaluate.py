@@ -13,7 +13,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .direction import frames_from_directions
+from .direction import check_frame, frames_from_directions
 from .errors import CablewecError
 from .pose import as_poses, pose_to_degrees
 from .query import Query, frame_rows
@@ -65,6 +65,24 @@ def reference_batch(W: np.ndarray, frames: np.ndarray, query: Query, *,
     return values, status, tens
 
 
+def _check_query(robot: Robot, query: Query) -> None:
+    """Refuse a query built for another robot (other n or m)."""
+    if query.frame.shape != (robot.n, robot.n) or query.t_min.shape != (robot.m,):
+        raise CablewecError(f"the query was built for another robot (n={query.frame.shape[0]}, "
+                            f"m={query.t_min.shape[0]}); this one has n={robot.n}, m={robot.m}: "
+                            f"build it with make_query(robot, ...)", field="query")
+
+
+def _frames(robot: Robot, query: Query, directions) -> np.ndarray:
+    """Direction frames ``(D, n, n)``: the query's own, or validated ones from ``directions``."""
+    if directions is None:
+        return query.frame[None]
+    arr = np.asarray(directions, float)
+    if arr.ndim == 3:
+        return np.stack([check_frame(robot, T, label="directions") for T in arr])
+    return frames_from_directions(robot, arr)
+
+
 def evaluate(robot: Robot, poses, query: Query, *, directions=None, solver: str = "auto",
              tensions: bool = False, chunk_size: int = DEFAULT_CHUNK,
              progress: Callable[[int, int], None] | None = None) -> WecBatch:
@@ -94,13 +112,10 @@ def evaluate(robot: Robot, poses, query: Query, *, directions=None, solver: str 
         values ``(P, D)``, status ``(P, D)``, solver ``(P, D)``.
     """
     _check_solver(solver)
+    _check_query(robot, query)
     t0 = time.perf_counter()
     poses = as_poses(robot, poses)
-    if directions is None:
-        frames = query.frame[None]
-    else:
-        arr = np.asarray(directions, float)
-        frames = arr if arr.ndim == 3 else frames_from_directions(robot, arr)
+    frames = _frames(robot, query, directions)
     P, D, m = poses.shape[0], frames.shape[0], robot.m
     values = np.empty((P, D))
     status = np.empty((P, D), dtype=np.int8)
@@ -157,6 +172,7 @@ def wec(robot: Robot, pose, query: Query, *, solver: str = "auto") -> WecResult:
     10.0
     """
     _check_solver(solver)
+    _check_query(robot, query)
     poses = as_poses(robot, pose)
     if poses.shape[0] != 1:
         raise CablewecError("wec() takes one pose; use evaluate() for a batch", field="pose")

@@ -59,6 +59,9 @@ def main(argv: list[str] | None = None) -> int:
         print("cablewec: interrupted", file=sys.stderr)
         return 130
     except typer.Exit as e:
+        # typer turns Ctrl-C into Exit(130) without a word: say it, once
+        if e.exit_code == 130 and isinstance(e.__cause__, KeyboardInterrupt):
+            print("cablewec: interrupted", file=sys.stderr)
         return e.exit_code
     except BrokenPipeError:
         _quiet_stdout()
