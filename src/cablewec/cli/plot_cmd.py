@@ -173,6 +173,7 @@ def point_command(
     solver: SolverOpt = "auto",
     out: OutsOpt = None,
     json_out: JsonOpt = False,
+    progress: ProgressOpt = None,
 ) -> None:
     """The point figure (paper Fig. 3a, 6 left, 8 left): the robot at --pose, each cable's
     optimal tension as an arrow along it, the WEC as an arrow (force) or arc (torque).
@@ -204,8 +205,10 @@ def point_command(
         if not robot.planar:
             raise CablewecError("workspace outlines are drawn on planar point figures only",
                                 field="--workspace")
-        ws = ws_fn(robot, default_grid(robot, count=count, base_pose=p), kind=workspace,
-                   tension=(q.t_min, q.t_max), extra_wrench=q.extra_wrench, solver=solver)
+        with interruptible(), progress_bar("workspace", progress) as cb:
+            ws = ws_fn(robot, default_grid(robot, count=count, base_pose=p), kind=workspace,
+                       tension=(q.t_min, q.t_max), extra_wrench=q.extra_wrench, solver=solver,
+                       progress=cb)
         outlines = ws.outline()
 
     def draw(fig):
