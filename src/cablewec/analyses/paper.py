@@ -498,14 +498,6 @@ def _fig6(F: _Figures, robots: dict[str, Robot]) -> None:
                 f"({pts}: {_g(_stats(v)['max'], 'N')}){why}; elsewhere it is "
                 f"{_g(_stats(v[v <= 1e-6 * hi])['max'])} N at most", positive <= 2))
         if key == "6b":
-            ov = int(np.sum(masks[1] & masks[2]))
-            checks.append(Check(
-                "the SFWs of (b) and (c) are basically symmetrical about the z axis and not "
-                "overlapped",
-                f"mirror images: {bool(np.array_equal(masks[1], masks[2][::-1]))}; overlap "
-                f"{ov} of {int(masks[1].sum())} points "
-                f"({ov / max(int(masks[1].sum()), 1):.0%})",
-                ov / max(int(masks[1].sum()), 1) < 0.1))
             half = 0.5 * hi
             a_b = float(np.sum(comp.maps[1].values >= half)) * m.workspace.cell
             a_c = float(np.sum(comp.maps[2].values >= half)) * m.workspace.cell
@@ -514,6 +506,15 @@ def _fig6(F: _Figures, robots: dict[str, Robot]) -> None:
                 f"area with WEC >= {half:.3g} N (half the common max): (b) {a_b:.3g} m^2, (c) "
                 f"{a_c:.3g} m^2; mean over the SFW (b) {_g(rows[1]['wec_mean'], 'N')}, (c) "
                 f"{_g(rows[2]['wec_mean'], 'N')}", a_b > a_c))
+        if key == "6c":
+            ov = int(np.sum(masks[1] & masks[2]))
+            checks.append(Check(
+                "the SFWs of (b) and (c) are basically symmetrical about the z axis and not "
+                "overlapped",
+                f"mirror images: {bool(np.array_equal(masks[1], masks[2][::-1]))}; overlap "
+                f"{ov} of {int(masks[1].sum())} points "
+                f"({ov / max(int(masks[1].sum()), 1):.0%})",
+                ov / max(int(masks[1].sum()), 1) < 0.1))
         if key == "6d":
             checks.append(Check(
                 "the fourth cable extends the SFW and improves the WEC within it",
