@@ -314,3 +314,36 @@ def test_random_cases_match_highs(seed, planar, m_range):
     assert frac < 0.01, msg
     # the comparison is not vacuous: both outcomes occur in numbers
     assert counts["optimal"] > 50 and counts["infeasible"] > 20, msg
+
+
+def test_blands_rule_from_the_start_gives_the_same_answers(monkeypatch):
+    # the anti-cycling rule is a different pivoting path to the same certified optimum
+    from cablewec import tolerances as tol
+
+    monkeypatch.setattr(tol, "TINY_LP_DEGENERATE_PIVOTS_BEFORE_BLAND", -1)
+    counts, worst, failures = compare_random(6, cases=60, poses_per_case=5, planar=False,
+                                             m_range=(2, 12))
+    assert not failures, failures[:3]
+    assert counts["uncertified"] <= 0.01 * counts["lps"], counts
+    assert counts["optimal"] > 30 and counts["infeasible"] > 10, counts
+
+
+def test_uncertified_answers_are_handed_over_not_given(monkeypatch):
+    # with an impossible condition-number limit no optimum with a basis can be certified: those
+    # cases must come back as SOLVER_ERROR, certified False, value NaN -- never as a number
+    from cablewec import tolerances as tol
+
+    robot = load_robot(EXAMPLES / "suspended_4.toml")
+    q = make_query(robot, direction="+x", bound={"f_o": (0, 5)})
+    poses = _grid(robot, 9)
+    _, before = solve(robot, poses, q)
+    monkeypatch.setattr(tol, "TINY_LP_COND_MAX", 0.5)
+    _, after = solve(robot, poses, q)
+    was_opt = before.status == OPTIMAL
+    assert was_opt.sum() > 10
+    assert not after.certified[was_opt].any()
+    assert np.all(after.status[was_opt] == SOLVER_ERROR)
+    assert np.all(np.isnan(after.values[was_opt])) and np.all(np.isnan(after.tensions[was_opt]))
+    # infeasible answers rest on a Farkas certificate, not on the basis condition
+    inf = before.status == INFEASIBLE
+    assert np.array_equal(after.status[inf & after.certified], before.status[inf & after.certified])

@@ -65,8 +65,11 @@ _ELO, _EHI, _RHS, _XB, _RES, _DX, _Y, _CB, _WORK, _E, _COL = range(6, 17)
 _DV = 17
 _AF = 18
 # IW rows: basis heads (r), position in the basis of each column (-1: nonbasic), nonbasic at
-# upper bound (0/1), LU row permutation (r), constrained component of each row (r).
-_HEAD, _POS, _ATUP, _PERM, _ROWS = range(5)
+# upper bound (0/1), LU row permutation (r), constrained component of each row (r), the columns
+# that may enter the basis (tensions and slacks with l < u; fixed variables and artificials never
+# enter, so their tableau columns are never updated).
+_HEAD, _POS, _ATUP, _PERM, _ROWS, _COLS = range(6)
+_NIW = 6
 
 
 def tolerance_vector() -> np.ndarray:
@@ -157,29 +160,31 @@ def _lu_solve_t(WS, IW, r, src, dst):
 
 
 @njit(cache=True)
-def _pivot(WS, r, ncol, p, q):
-    """Pivot the tableau and the reduced-cost row on element ``(p, q)``."""
+def _pivot(WS, IW, r, nact, p, q):
+    """Pivot the tableau and the reduced-cost row on element ``(p, q)`` (enterable columns)."""
     t0 = _AF + r  # first row of the tableau
     piv = WS[t0 + p, q]
-    for k in range(ncol):
-        WS[t0 + p, k] /= piv
+    for jj in range(nact):
+        WS[t0 + p, IW[_COLS, jj]] /= piv
     WS[t0 + p, q] = 1.0
     for i in range(r):
         if i != p:
             f = WS[t0 + i, q]
             if f != 0.0:
-                for k in range(ncol):
+                for jj in range(nact):
+                    k = IW[_COLS, jj]
                     WS[t0 + i, k] -= f * WS[t0 + p, k]
                 WS[t0 + i, q] = 0.0
     f = WS[_D, q]
     if f != 0.0:
-        for k in range(ncol):
+        for jj in range(nact):
+            k = IW[_COLS, jj]
             WS[_D, k] -= f * WS[t0 + p, k]
     WS[_D, q] = 0.0
 
 
 @njit(cache=True)
-def _iterate(WS, IW, r, ncol, first_art, phase1):
+def _iterate(WS, IW, r, nact, first_art, phase1):
     """Primal bounded simplex iterations on the tableau until optimal for the current costs.
 
     Returns 0 (no improving column; in Phase 1 also when the artificials reach zero),
@@ -189,9 +194,9 @@ def _iterate(WS, IW, r, ncol, first_art, phase1):
     ptol = WS[_DV, _PIVOT]
     dtol = WS[_DV, _PRICE]
     htol = WS[_DV, _HARRIS]
-    maxit = int(WS[_DV, _ITER] * (ncol + r)) + 10
+    maxit = int(WS[_DV, _ITER] * (nact + 2 * r)) + 10
     degen_limit = int(WS[_DV, _DEGEN])
-    bland = False
+    bland = degen_limit < 0  # a negative limit: Bland's rule from the start
     ndeg = 0
     for _ in range(maxit):
         if phase1:
@@ -204,8 +209,9 @@ def _iterate(WS, IW, r, ncol, first_art, phase1):
         # pricing
         q = -1
         best = 0.0
-        for k in range(ncol):
-            if IW[_POS, k] >= 0 or not (WS[_UB, k] > WS[_LB, k]):
+        for jj in range(nact):
+            k = IW[_COLS, jj]
+            if IW[_POS, k] >= 0:
                 continue
             score = -WS[_D, k] if IW[_ATUP, k] else WS[_D, k]
             if score > dtol:
@@ -294,7 +300,7 @@ def _iterate(WS, IW, r, ncol, first_art, phase1):
             WS[_LB, leave] = 0.0
             WS[_X, leave] = 0.0
             IW[_ATUP, leave] = 0
-        _pivot(WS, r, ncol, p, q)
+        _pivot(WS, IW, r, nact, p, q)
         IW[_HEAD, p] = q
         IW[_POS, q] = p
         IW[_POS, leave] = -1
@@ -370,10 +376,11 @@ def _condition(WS, IW, r):
 
 
 @njit(cache=True)
-def _rebuild(WS, IW, r, ncol, cost_row):
+def _rebuild(WS, IW, r, nact, cost_row):
     """Tableau ``T = B^-1 Af``, basic values (from XB) and reduced costs, from the factors."""
     t0 = _AF + r  # first row of the tableau
-    for k in range(ncol):
+    for jj in range(nact):
+        k = IW[_COLS, jj]
         for i in range(r):
             WS[_E, i] = WS[_AF + i, k]
         _lu_solve(WS, IW, r, _E, _COL)
@@ -381,20 +388,15 @@ def _rebuild(WS, IW, r, ncol, cost_row):
             WS[t0 + i, k] = WS[_COL, i]
     for i in range(r):
         WS[_X, IW[_HEAD, i]] = WS[_XB, i]
-    for k in range(ncol):
-        s = WS[cost_row, k]
-        for i in range(r):
-            s -= WS[cost_row, IW[_HEAD, i]] * WS[t0 + i, k]
-        WS[_D, k] = s
-    for i in range(r):
-        WS[_D, IW[_HEAD, i]] = 0.0
+    _reduced_costs(WS, IW, r, nact, cost_row)
 
 
 @njit(cache=True)
-def _reduced_costs(WS, IW, r, ncol, cost_row):
-    """Reduced-cost row ``d = c - c_B T`` from the current tableau."""
+def _reduced_costs(WS, IW, r, nact, cost_row):
+    """Reduced costs ``d = c - c_B T`` of the enterable columns from the current tableau."""
     t0 = _AF + r  # first row of the tableau
-    for k in range(ncol):
+    for jj in range(nact):
+        k = IW[_COLS, jj]
         s = WS[cost_row, k]
         for i in range(r):
             s -= WS[cost_row, IW[_HEAD, i]] * WS[t0 + i, k]
@@ -568,8 +570,6 @@ def _solve_one(M, p, g, ts, WS, IW, r):
             WS[_LB, art] = 0.0
             WS[_UB, art] = 0.0
             WS[_X, art] = 0.0
-            for k in range(ncol):
-                WS[t0 + j, k] = -WS[_AF + j, k]
         else:
             bound = lo_s if v < lo_s else hi_s
             WS[_X, sl] = bound
@@ -582,16 +582,25 @@ def _solve_one(M, p, g, ts, WS, IW, r):
             IW[_HEAD, j] = art
             IW[_POS, art] = j
             nart += 1
-            for k in range(ncol):
-                WS[t0 + j, k] = WS[_AF + j, k] * sigma
+    # enterable columns, and the tableau of the starting basis (diagonal: -1 or sigma)
+    nact = 0
+    for k in range(first_art):
+        if WS[_UB, k] > WS[_LB, k]:
+            IW[_COLS, nact] = k
+            nact += 1
+    for j in range(r):
+        bjj = WS[_AF + j, IW[_HEAD, j]]
+        for jj in range(nact):
+            k = IW[_COLS, jj]
+            WS[t0 + j, k] = WS[_AF + j, k] / bjj
     # Phase 1: minimise the sum of the artificials
     if nart > 0:
         for k in range(ncol):
             WS[_COST1, k] = -1.0 if (k >= first_art and IW[_POS, k] >= 0) else 0.0
-        _reduced_costs(WS, IW, r, ncol, _COST1)
+        _reduced_costs(WS, IW, r, nact, _COST1)
         feasible = False
         for attempt in range(3):
-            if _iterate(WS, IW, r, ncol, first_art, True) != 0:
+            if _iterate(WS, IW, r, nact, first_art, True) != 0:
                 return K_UNCERTIFIED, np.nan
             s = 0.0
             for i in range(r):
@@ -607,7 +616,7 @@ def _solve_one(M, p, g, ts, WS, IW, r):
             _basic_solution(WS, IW, r, ncol)
             for k in range(ncol):
                 WS[_COST1, k] = -1.0 if (k >= first_art and IW[_POS, k] >= 0) else 0.0
-            _rebuild(WS, IW, r, ncol, _COST1)
+            _rebuild(WS, IW, r, nact, _COST1)
         if not feasible:
             return K_UNCERTIFIED, np.nan
     # Phase 2: the objective, artificials held at zero
@@ -617,10 +626,10 @@ def _solve_one(M, p, g, ts, WS, IW, r):
         if IW[_POS, k] < 0:
             WS[_X, k] = 0.0
             IW[_ATUP, k] = 0
-    _reduced_costs(WS, IW, r, ncol, _COST)
+    _reduced_costs(WS, IW, r, nact, _COST)
     ok = False
     for attempt in range(3):
-        if _iterate(WS, IW, r, ncol, first_art, False) != 0:
+        if _iterate(WS, IW, r, nact, first_art, False) != 0:
             return K_UNCERTIFIED, np.nan
         if _certify_optimal(WS, IW, r, m, ncol, first_art):
             ok = True
@@ -628,7 +637,7 @@ def _solve_one(M, p, g, ts, WS, IW, r):
         if attempt == 2 or r == 0 or not _factor_basis(WS, IW, r):
             return K_UNCERTIFIED, np.nan
         _basic_solution(WS, IW, r, ncol)
-        _rebuild(WS, IW, r, ncol, _COST)
+        _rebuild(WS, IW, r, nact, _COST)
     if not ok:
         return K_UNCERTIFIED, np.nan
     value = M[p, g, m]
@@ -648,7 +657,7 @@ def _solve_batch(M, g, rows, ts, DV, want, nchunks, code, value, tau):
         start = (c * P) // nchunks
         stop = ((c + 1) * P) // nchunks
         WS = np.zeros((nrow, width))
-        IW = np.zeros((5, width), np.int64)
+        IW = np.zeros((_NIW, width), np.int64)
         for j in range(r):
             IW[_ROWS, j] = rows[j]
         for j in range(DV.shape[0]):
