@@ -218,3 +218,15 @@ def test_two_cables_opposed_is_not_wrench_closure():
               attachments=[[0, 0]] * 3, t_min=1, t_max=10)
     # three cables on a point: rank 2 (no torque), never closure
     assert not membership(r, [[0, 0, 0], [0.2, -0.3, 0]]).inside.any()
+
+
+def test_sew_closed_form_m_eq_n_plus_2_matches_highs_on_rotated_poses():
+    """spatial_8 (m = n + 2): the kernel-plane half-plane test equals the HiGHS TF LP."""
+    robot = _load("spatial_8")
+    rng = np.random.default_rng(15)
+    poses = np.column_stack([rng.uniform(-0.6, 0.6, (80, 3)), rng.uniform(-0.25, 0.25, (80, 3))])
+    fast = membership(robot, poses)
+    slow = membership(robot, poses, solver="highs")
+    assert np.all(fast.solver == 0) and np.all(slow.solver[~slow.invalid] >= 0)
+    assert fast.inside.tolist() == slow.inside.tolist()
+    assert 3 < fast.inside.sum() < 77
