@@ -115,7 +115,7 @@ def compare_command(
 ) -> None:
     """Analyse several robots with one query over one grid: each robot's workspace and the WEC
     over it, drawn side by side on one colour scale, with a table of workspace size and the
-    WEC's min / mean / max over each workspace (paper Fig. 3 and 6).
+    WEC's min / mean / max over each workspace (paper figures 3 and 6).
 
     --out: a figure and/or the data of every map (long table: robot index, coordinates,
     in_workspace, wec, status, solver); --table: the comparison table.

@@ -175,8 +175,8 @@ def point_command(
     json_out: JsonOpt = False,
     progress: ProgressOpt = None,
 ) -> None:
-    """The point figure (paper Fig. 3a, 6 left, 8 left): the robot at --pose, each cable's
-    optimal tension as an arrow along it, the WEC as an arrow (force) or arc (torque).
+    """The point figure: the robot at --pose, each cable's optimal tension as an arrow along
+    it, the WEC as an arrow (force) or arc (torque); paper figures 3a, 6 and 8, left.
 
     --json prints the result of 'cablewec wec' (plus written). Data columns: cable, anchor_*,
     attachment_*, tension, t_min, t_max, wec, status.
@@ -254,7 +254,7 @@ def map_command(
     json_out: JsonOpt = False,
     progress: ProgressOpt = None,
 ) -> None:
-    """A WEC map over a workspace as labelled isolines (paper Fig. 3b-d, 6 right, 8 right).
+    """A WEC map over a workspace as labelled isolines; paper figures 3b-d, 6 and 8, right.
 
     The WEC is evaluated only at the grid poses inside --workspace (the tension bounds and
     external wrench of the query also define the SFW). Data columns: the gridded coordinates,
@@ -324,8 +324,8 @@ def polar_command(
     json_out: JsonOpt = False,
     progress: ProgressOpt = None,
 ) -> None:
-    """The WEC along every direction at --pose, to scale around it, maximum and minimum marked
-    (paper Fig. 4a). Spatial robots: the surface of the WEC over the sphere of directions.
+    """The WEC along every direction at --pose, to scale around it, maximum and minimum marked;
+    paper figure 4a. Spatial robots: the surface of the WEC over the sphere of directions.
 
     --json prints the sweep of 'cablewec sweep' (plus written); data columns as 'sweep'.
 
@@ -391,8 +391,9 @@ def index_command(
     json_out: JsonOpt = False,
     progress: ProgressOpt = None,
 ) -> None:
-    """Index maps over a workspace (paper Fig. 4b-d): the minimum force guaranteed along every
-    direction, isotropy (its ratio to the maximum over directions) and the Tension Factor.
+    """Index maps over a workspace: the minimum force guaranteed along every direction,
+    isotropy (its ratio to the maximum over directions) and the Tension Factor; paper figures
+    4b-d.
 
     Every wrench component but the objective is fixed at 0 (the paper's query). Data columns:
     the gridded coordinates, in_workspace, min_wec, max_wec, isotropy, tension_factor.
