@@ -56,12 +56,12 @@ TINY_LP_PIVOT_TOL = 1e-9
 #: A reduced cost must exceed this (scaled objective) for its column to enter the basis.
 TINY_LP_PRICE_TOL = 1e-14
 #: Harris ratio-test tolerance: bound violation a pivot may leave behind before certification.
-TINY_LP_HARRIS_TOL = 1e-13
+TINY_LP_HARRIS_TOL = 1e-14
 #: Phase 1 stops as feasible when the sum of the artificial variables is below this.
 TINY_LP_PHASE1_TOL = 1e-13
 #: Certificate of an optimum: basic values recomputed by LU must meet their bounds to this,
 #: relative to max(1, |bound|).
-TINY_LP_PRIMAL_RTOL = 1e-12
+TINY_LP_PRIMAL_RTOL = 1e-13
 #: Certificate of an optimum: the dual bound may exceed the value found by at most this, relative
 #: to max(1, |scaled value|); it bounds how far the value can be from the true maximum.
 TINY_LP_GAP_RTOL = 1e-12

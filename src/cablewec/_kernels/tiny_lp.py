@@ -48,10 +48,10 @@ from .. import tolerances as tol
 #: Kernel outcome codes (mapped to :mod:`cablewec.result` codes by the caller).
 K_OPTIMAL, K_INFEASIBLE, K_INVALID, K_UNCERTIFIED = 0, 1, 2, 3
 
-# The compiled code passes few arrays between functions (each array argument of a call that is
-# not inlined costs tens of ns, more than a whole pivot): the problem data live in one float
-# vector DV, the work space in one float matrix WS and one integer matrix IW, and each function
-# takes views of the rows it needs.
+# The compiled code passes few arrays between functions and makes no array views (each array
+# argument of a call that is not inlined, and each view, costs tens of ns -- as much as a pivot):
+# the problem data and the work space live in one float matrix WS and one integer matrix IW per
+# thread, indexed as WS[row, k] with the row constants below.
 #
 # DV (a row of WS): the tolerances (indices below; kept out of numba globals so that a change in
 # tolerances.py never meets a stale compiled cache), then lt (m), ut (m), rlo (r), rhi (r).
@@ -648,6 +648,11 @@ def _solve_one(M, p, g, ts, WS, IW, r):
 
 @njit(cache=True, parallel=True)
 def _solve_batch(M, g, rows, ts, DV, want, nchunks, code, value, tau):
+    """Solve the LP at every pose of ``M (P, n, m + 1)`` into ``code, value (P,)``, ``tau (P, m)``.
+
+    The poses are split into ``nchunks`` contiguous chunks run in parallel, each with its own
+    work space; ``DV`` holds the tolerances and the scaled bounds (see the layout above).
+    """
     P = M.shape[0]
     m = M.shape[2] - 1
     r = rows.shape[0]
