@@ -14,6 +14,7 @@ Run:  python benchmarks/bench_tiny_lp.py [--poses 250000] [--highs 2000] [--repe
 from __future__ import annotations
 
 import argparse
+import os
 import time
 from pathlib import Path
 
@@ -43,27 +44,29 @@ def spatial_poses(count: int, rng) -> np.ndarray:
     return np.column_stack([pos, ang])
 
 
-def best_time(fn, repeat: int) -> float:
-    best = np.inf
+def best_time(fn, repeat: int) -> tuple[float, float]:
+    """Best wall time and best process CPU time (all threads) of ``repeat`` calls."""
+    wall = cpu = np.inf
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
+        wall = min(wall, time.perf_counter() - t0)
+        cpu = min(cpu, time.process_time() - c0)
+    return wall, cpu
 
 
 def run_case(label: str, robot, poses: np.ndarray, query, n_highs: int, repeat: int) -> None:
     M = frame_rows(wrench_matrix(robot, poses), query)
     solve_tiny_lps(M[:8], query)  # warm-up (JIT compile or cache load)
     P = M.shape[0]
-    t_full = best_time(lambda: solve_tiny_lps(M, query), repeat)
+    t_full, c_full = best_time(lambda: solve_tiny_lps(M, query), repeat)
     res = solve_tiny_lps(M, query)
     sub = M[:n_highs]
-    t_sub = best_time(lambda: solve_tiny_lps(sub, query), repeat)
-    t0 = time.perf_counter()
+    t_sub, _ = best_time(lambda: solve_tiny_lps(sub, query), repeat)
+    t0, c0 = time.perf_counter(), time.process_time()
     ref = [solve_frame_lp(Mp, query.kind, query.lo, query.hi, query.t_min, query.t_max)
            for Mp in sub]
-    t_highs = time.perf_counter() - t0
+    t_highs, c_highs = time.perf_counter() - t0, time.process_time() - c0
     st = np.array([r[0] for r in ref])
     val = np.array([r[1] for r in ref])
     cert = res.certified[: sub.shape[0]]
@@ -83,6 +86,9 @@ def run_case(label: str, robot, poses: np.ndarray, query, n_highs: int, repeat: 
           f"({1e3 / rate_highs:.3f} ms/LP)")
     print(f"  ratio tiny-LP / HiGHS: {rate_full / rate_highs:10.0f}x (full set), "
           f"{rate_sub / rate_highs:.0f}x (subset)")
+    cpu_tiny, cpu_highs = 1e6 * c_full / P, 1e6 * c_highs / sub.shape[0]
+    print(f"  CPU time per LP (all threads): tiny-LP {cpu_tiny:.3f} us, HiGHS {cpu_highs:.1f} us, "
+          f"ratio {cpu_highs / cpu_tiny:.0f}x")
     print(f"  subset: optimal {int(np.sum(st == OPTIMAL))}, status mismatches {mismatch}, "
           f"worst relative value difference {worst:.2e}")
     print(f"  uncertified: {int(np.sum(~res.certified))} of {P} "
@@ -96,7 +102,8 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=5, help="timing repeats (best is kept)")
     args = ap.parse_args()
     rng = np.random.default_rng(20180215)
-    print(f"numba threads: {numba.get_num_threads()}")
+    print(f"numba threads: {numba.get_num_threads()}, load average {os.getloadavg()[0]:.2f} "
+          f"(other processes on the machine distort wall-clock rates; CPU times less so)")
 
     robot = load_robot(EXAMPLES / "suspended_4.toml")
     q = make_query(robot, direction="+x", bound={"f_o": (0, 5)})
@@ -113,6 +120,7 @@ def main() -> None:
                    bound={"f_o1": (-2.0, 2.0), "f_o2": (-1.0, np.inf)}, free=["t_o2"])
     run_case("spatial_8, force along +z, 2 bounded + 1 free", robot, poses, q, args.highs,
              args.repeat)
+    print(f"\nload average at the end: {os.getloadavg()[0]:.2f}")
 
 
 if __name__ == "__main__":
