@@ -19,6 +19,7 @@ from cablewec.evaluate import reference_batch
 from cablewec.query import Kind
 from cablewec.result import BY_ENGINE, BY_HIGHS, INFEASIBLE, INVALID_POSE, OPTIMAL
 from cablewec.robot import Robot
+from cablewec.solvers import engine
 from cablewec.solvers.engine import solve_batch, solve_poses
 from conftest import EXAMPLES
 
@@ -154,10 +155,20 @@ def run_case(robot, poses, frames, query, *, want=True):
 # random robots, all else fixed (the zonotope path)
 
 
+@pytest.fixture(params=["zonotope", "tiny_lp"])
+def route(request, monkeypatch):
+    """Run an all-fixed test with the zonotope path first, then with the tiny-LP simplex first
+    (the other path then retries what the first hands over)."""
+    big = 10**9 if request.param == "tiny_lp" else 0
+    monkeypatch.setattr(engine, "TINY_LP_MAX_DIRECTIONS_PLANAR", big)
+    monkeypatch.setattr(engine, "TINY_LP_MAX_DIRECTIONS_SPATIAL", big)
+    return request.param
+
+
 @pytest.mark.parametrize("planar", [True, False])
-@pytest.mark.parametrize("seed", range(6))
-def test_all_fixed_random_robots_match_highs(planar, seed):
-    rng = np.random.default_rng(1000 * planar + seed)
+@pytest.mark.parametrize("seed", range(4))
+def test_all_fixed_random_robots_match_highs(planar, seed, route):
+    rng = np.random.default_rng(1000 * planar + seed + 100 * (route == "tiny_lp"))
     n = 3 if planar else 6
     stats = np.zeros(3)
     for _ in range(4):
@@ -172,7 +183,7 @@ def test_all_fixed_random_robots_match_highs(planar, seed):
     assert stats[2] <= 0.05 * 4 * 30  # handed over rarely on random robots
 
 
-def test_paper_robots_all_fixed_match_highs():
+def test_paper_robots_all_fixed_match_highs(route):
     rng = np.random.default_rng(7)
     for name in ("planar_crossed", "planar_straight", "spatial_8", "suspended_3a",
                  "suspended_3b", "suspended_4"):
@@ -184,7 +195,7 @@ def test_paper_robots_all_fixed_match_highs():
             assert np.mean(w == BY_ENGINE) >= 0.9
 
 
-def test_axis_directions_and_symmetric_poses():
+def test_axis_directions_and_symmetric_poses(route):
     """Grid-aligned poses and world-axis directions (exact ties between facets)."""
     for name in ("planar_crossed", "planar_straight", "spatial_8"):
         robot = load_robot(EXAMPLES / f"{name}.toml")
@@ -231,7 +242,7 @@ def test_paper_eq9_suspended_robots():
 
 
 @pytest.mark.parametrize("planar", [True, False])
-def test_near_singular_platforms(planar):
+def test_near_singular_platforms(planar, route):
     """Tiny platforms (S nearly rank-deficient: torques ~ scale) and exact point platforms."""
     rng = np.random.default_rng(31 + planar)
     n = 3 if planar else 6
@@ -239,13 +250,11 @@ def test_near_singular_platforms(planar):
         robot = random_robot(rng, planar, n + 2, gravity=False, scale=scale)
         poses = random_poses(rng, robot, 5, tilt=0.3)
         frames = random_frames(rng, robot, 4)
-        v, s, w = run_case(robot, poses, frames, make_query(robot))
-        if scale == 0.0:  # rank S < n at every pose: the engine must not answer on its own
-            assert np.all((w == BY_HIGHS) | (s == INFEASIBLE))
+        run_case(robot, poses, frames, make_query(robot))
         run_case(robot, poses, frames, mixed_query(rng, robot))
 
 
-def test_duplicate_and_pinned_cables():
+def test_duplicate_and_pinned_cables(route):
     """Two identical cables (dependent column subsets) and cables with t_min == t_max."""
     rng = np.random.default_rng(41)
     for planar in (True, False):
@@ -262,22 +271,28 @@ def test_duplicate_and_pinned_cables():
         run_case(robot, poses, frames, mixed_query(rng, robot))
 
 
-def test_line_touching_the_wrench_set_is_handed_to_highs():
+def test_line_touching_the_wrench_set_is_borderline(route):
     """The cross platform's torque-free section is the square |f_x|, |f_y| <= hi - lo (see the
-    hand case below). A line touching it at a vertex, or running along an edge, is borderline:
-    HiGHS answers. A line missing it by 1 N is a certified infeasibility."""
+    hand case below). A line touching it at a vertex, or running along an edge, is borderline for
+    the zonotope path, which hands it over; the answer still equals HiGHS's. A line missing it by
+    1 N is a certified infeasibility."""
+    from cablewec.solvers.engine import _zonotope
+
     lo, hi = 5.0, 60.0
     dl = hi - lo
     robot = cross_robot(0.1, lo, hi)
     pose = np.zeros((1, 3))
+    W = wrench_matrix(robot, pose)
     # d = (1,-1)/sqrt2, o = (1,1)/sqrt2: f_o = sqrt2 dl passes through the vertex (dl, dl)
     q = make_query(robot, direction="-45", fix={"f_o": math.sqrt(2) * dl, "t": 0.0})
+    assert _zonotope(W, q.frame[None], q, False)[0][0, 0] == 3  # HANDOFF
     v, s, w = run_case(robot, pose, q.frame[None], q)
-    assert w[0, 0] == BY_HIGHS and s[0, 0] == OPTIMAL and abs(v[0, 0]) <= 1e-9
+    assert s[0, 0] == OPTIMAL and abs(v[0, 0]) <= 1e-9
     # along +y (o = -x): f_o = -dl is the edge f_x = dl
     q = make_query(robot, direction="+y", fix={"f_o": -dl, "t": 0.0})
+    assert _zonotope(W, q.frame[None], q, False)[0][0, 0] == 3
     v, s, w = run_case(robot, pose, q.frame[None], q)
-    assert w[0, 0] == BY_HIGHS and abs(v[0, 0] - dl) <= 1e-9 * dl
+    assert abs(v[0, 0] - dl) <= 1e-9 * dl
     q = make_query(robot, direction="-45", fix={"f_o": math.sqrt(2) * dl + 1.0, "t": 0.0})
     v, s, w = run_case(robot, pose, q.frame[None], q)
     assert s[0, 0] == INFEASIBLE and w[0, 0] == BY_ENGINE
@@ -306,7 +321,7 @@ def cross_robot(b=0.1, lo=5.0, hi=60.0):
                  attachments=[[0, b], [0, -b], [b, 0], [-b, 0]], t_min=lo, t_max=hi)
 
 
-def test_hand_case_cross_platform():
+def test_hand_case_cross_platform(route):
     """f = t (cos a, sin a) with tau1 - tau2 = t cos a, tau3 - tau4 = t sin a, equal sums for zero
     torque: WEC(a) = (hi - lo) / max(|cos a|, |sin a|); torque WEC = 2 b (hi - lo)."""
     b, lo, hi = 0.1, 5.0, 60.0
@@ -338,7 +353,8 @@ def test_hand_case_cross_platform():
 def test_hand_case_point_platform_four_orthogonal_cables():
     """Point platform, cables toward +x, -x, +y, -y: WEC(a) = (hi - lo) / max(|cos a|, |sin a|).
 
-    S has a zero torque row (rank 2 < 3): Z is flat and the all-fixed engine hands over."""
+    S has a zero torque row (rank 2 < 3): Z is flat, the zonotope path hands over (to the tiny-LP
+    simplex, which certifies these LPs)."""
     lo, hi = 2.0, 30.0
     robot = Robot(model="planar", plane="xy", anchors=[[1, 0], [-1, 0], [0, 1], [0, -1]],
                   attachments=[[0, 0]] * 4, t_min=lo, t_max=hi)
@@ -348,8 +364,9 @@ def test_hand_case_point_platform_four_orthogonal_cables():
     for q in (make_query(robot), make_query(robot, free=["t"])):
         v, s, w, _ = solve_batch(W, planar_frames(a), q)
         np.testing.assert_allclose(v[0], expected, rtol=1e-9)
-    v, s, w, _ = solve_batch(W, planar_frames(a), make_query(robot))
-    assert np.all(w == BY_HIGHS)
+    from cablewec.solvers.engine import _zonotope
+    codes, _, _ = _zonotope(W, planar_frames(a), make_query(robot), False)
+    assert np.all(codes == 3)  # HANDOFF
 
 
 # ---------------------------------------------------------------------------------------------

@@ -30,10 +30,13 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .geometry import pose_wrench
-
 #: Kernel outcome codes (mapped to :mod:`cablewec.result` codes by the caller).
 K_OPTIMAL, K_INFEASIBLE, K_INVALID, K_HANDOFF = 0, 1, 2, 3
+#: Internal: the basis-coordinate selection defers to the generic facet path.
+K_GENERIC = 5
+#: Up to this many directions per pose the facets are selected in basis coordinates (cheap per
+#: pose); beyond, the generic facet set (cheaper per direction) is built once per pose.
+BASIS_MAX_DIRECTIONS = 48
 
 # indices in the tolerance vector handed to the compiled code
 _NORMAL, _CERT, _MARGIN, _GRAZING, _TENSION = range(5)
@@ -84,6 +87,14 @@ def subset_normal(Wp, J, c, A, perm, x):
     for r in range(k):
         for j in range(n):
             A[r, j] = Wp[j, J[r]]
+    return null_vector(A, k, n, c, perm, x)
+
+
+@njit(cache=True)
+def null_vector(A, k, n, c, perm, x):
+    """Unit null vector ``c`` ``(n,)`` of the ``k x n`` matrix ``A[:k, :n]`` (k = n - 1, A is
+    destroyed) by Gaussian elimination with complete pivoting; returns the ratio of the last to
+    the first pivot (0 if rank-deficient)."""
     for j in range(n):
         perm[j] = j
     first = 0.0
@@ -135,6 +146,8 @@ def subset_normal(Wp, J, c, A, perm, x):
     nrm = math.sqrt(nrm)
     for j in range(n):
         c[perm[j]] = x[j] / nrm
+    if k == 0:
+        return 1.0
     return abs(A[k - 1, k - 1]) / first
 
 
@@ -153,6 +166,8 @@ def pose_facets(Wp, subsets, t_lo, t_hi, normal_tol, C, hp, hm, good, A, perm, x
         for i in range(m):
             s += Wp[j, i] * (0.5 * (t_lo[i] + t_hi[i]))
         z0[j] = s
+    if n == 3:
+        return _planar_facets(Wp, subsets, t_lo, t_hi, normal_tol, C, hp, hm, good, x, z0)
     worst = 1.0
     for k in range(K):
         q = subset_normal(Wp, subsets[k], C[k], A, perm, x)
@@ -171,6 +186,45 @@ def pose_facets(Wp, subsets, t_lo, t_hi, normal_tol, C, hp, hm, good, A, perm, x
             for j in range(n):
                 cs += C[k, j] * Wp[j, i]
             rad += abs(cs) * (0.5 * (t_hi[i] - t_lo[i]))
+        hp[k] = cz + rad
+        hm[k] = -cz + rad
+    return worst
+
+
+@njit(cache=True)
+def _planar_facets(Wp, subsets, t_lo, t_hi, normal_tol, C, hp, hm, good, cs, z0):
+    """:func:`pose_facets` for n = 3: normals are cross products of column pairs."""
+    m = Wp.shape[1] - 1
+    K = subsets.shape[0]
+    worst = 1.0
+    for k in range(K):
+        i0 = subsets[k, 0]
+        i1 = subsets[k, 1]
+        a0, a1, a2 = Wp[0, i0], Wp[1, i0], Wp[2, i0]
+        b0, b1, b2 = Wp[0, i1], Wp[1, i1], Wp[2, i1]
+        c0 = a1 * b2 - a2 * b1
+        c1 = a2 * b0 - a0 * b2
+        c2 = a0 * b1 - a1 * b0
+        nc2 = c0 * c0 + c1 * c1 + c2 * c2
+        na2 = (a0 * a0 + a1 * a1 + a2 * a2) * (b0 * b0 + b1 * b1 + b2 * b2)
+        if not (nc2 >= normal_tol * normal_tol * na2) or nc2 == 0.0:
+            good[k] = False
+            continue
+        good[k] = True
+        q = math.sqrt(nc2 / na2)
+        if q < worst:
+            worst = q
+        inv = 1.0 / math.sqrt(nc2)
+        c0 *= inv
+        c1 *= inv
+        c2 *= inv
+        C[k, 0] = c0
+        C[k, 1] = c1
+        C[k, 2] = c2
+        rad = 0.0
+        for i in range(m):
+            rad += abs(c0 * Wp[0, i] + c1 * Wp[1, i] + c2 * Wp[2, i]) * (0.5 * (t_hi[i] - t_lo[i]))
+        cz = c0 * z0[0] + c1 * z0[1] + c2 * z0[2]
         hp[k] = cz + rad
         hm[k] = -cz + rad
     return worst
@@ -312,12 +366,14 @@ def ray_wec(Wp, subsets, C, hp, hm, good, e, w0, t_lo, t_hi, wscale, tols, tau, 
             a += C[k, j] * e[j]
             bb += C[k, j] * w0[j]
         if a > 0.0:
-            up = (hp[k] - bb) / a
-            lo = (-hm[k] - bb) / a
+            ia = 1.0 / a
+            up = (hp[k] - bb) * ia
+            lo = (-hm[k] - bb) * ia
             s = 1.0
         elif a < 0.0:
-            up = (-hm[k] - bb) / a
-            lo = (hp[k] - bb) / a
+            ia = 1.0 / a
+            up = (-hm[k] - bb) * ia
+            lo = (hp[k] - bb) * ia
             s = -1.0
         else:
             # the line is parallel to this slab: it must lie inside it
@@ -362,35 +418,367 @@ def ray_wec(Wp, subsets, C, hp, hm, good, e, w0, t_lo, t_hi, wscale, tols, tau, 
 
 
 # ---------------------------------------------------------------------------------------------
+# fast facet selection in basis coordinates (n > 3)
+#
+# Gauss-Jordan elimination with complete pivoting picks n columns of S as a basis B and gives
+# G = B^-1 S, whose basis columns are unit vectors. A subset J then has its normal in these
+# coordinates, y (c = B^-T y), supported on the s+1 basis rows not in J and orthogonal to the s
+# non-basis columns of J: a tiny null vector (s = 0, 1, 2 in closed form). The facets found this
+# way only *select* the supporting facet; its bound is then recomputed from the exact normal in
+# world coordinates and certified as on the generic path.
+
+
+@njit(cache=True)
+def pose_basis(Wp, pivot_tol, G, Binv, bcol, brow):
+    """``G = B^-1 S`` ``(n, m)`` and ``Binv`` ``(n, n)``; ``bcol[r]`` is the basis column of row
+    r, ``brow[i]`` the row of column i (-1 off the basis). False if S is (nearly) rank-deficient
+    (a pivot below ``pivot_tol`` times the first)."""
+    n = Wp.shape[0]
+    m = Wp.shape[1] - 1
+    for i in range(n):
+        for j in range(m):
+            G[i, j] = Wp[i, j]
+        for j in range(n):
+            Binv[i, j] = 1.0 if i == j else 0.0
+    for j in range(m):
+        brow[j] = -1
+    first = 0.0
+    for p in range(n):
+        best = -1.0
+        bi = p
+        bj = -1
+        for i in range(p, n):
+            for j in range(m):
+                if brow[j] >= 0:
+                    continue
+                v = abs(G[i, j])
+                if v > best:
+                    best = v
+                    bi = i
+                    bj = j
+        if p == 0:
+            first = best
+        if bj < 0 or not (best > pivot_tol * first):
+            return False
+        if bi != p:
+            for j in range(m):
+                t = G[p, j]
+                G[p, j] = G[bi, j]
+                G[bi, j] = t
+            for j in range(n):
+                t = Binv[p, j]
+                Binv[p, j] = Binv[bi, j]
+                Binv[bi, j] = t
+        inv = 1.0 / G[p, bj]
+        for j in range(m):
+            G[p, j] *= inv
+        for j in range(n):
+            Binv[p, j] *= inv
+        G[p, bj] = 1.0
+        for i in range(n):
+            if i == p:
+                continue
+            f = G[i, bj]
+            if f != 0.0:
+                for j in range(m):
+                    G[i, j] -= f * G[p, j]
+                for j in range(n):
+                    Binv[i, j] -= f * Binv[p, j]
+                G[i, bj] = 0.0
+        bcol[p] = bj
+        brow[bj] = p
+    return True
+
+
+@njit(cache=True)
+def pose_facets_basis(G, bcol, brow, z0b, subsets, t_lo, t_hi, normal_tol, Yv, Ys, ny, hp, hm,
+                      good, stamp, coln, NJ, Ms, ys, perm, xs):
+    """Facet normals in basis coordinates, sparse: subset k's normal has ``ny[k]`` non-zeros
+    ``Yv[k, :ny[k]]`` at rows ``Ys[k, :ny[k]]``; and their support values ``hp``, ``hm``."""
+    n = G.shape[0]
+    m = G.shape[1]
+    K = subsets.shape[0]
+    for i in range(m):
+        stamp[i] = -1
+        s2 = 0.0
+        for r in range(n):
+            s2 += G[r, i] * G[r, i]
+        coln[i] = math.sqrt(s2)
+    for k in range(K):
+        J = subsets[k]
+        ns = 0
+        for q in range(n - 1):
+            stamp[J[q]] = k
+            if brow[J[q]] < 0:
+                NJ[ns] = J[q]
+                ns += 1
+        nr = 0
+        for r in range(n):
+            if stamp[bcol[r]] != k:
+                Ys[k, nr] = r
+                nr += 1
+        ny[k] = nr
+        ok = True
+        if ns == 0:
+            ys[0] = 1.0
+        elif ns == 1:
+            j = NJ[0]
+            ys[0] = G[Ys[k, 1], j]
+            ys[1] = -G[Ys[k, 0], j]
+            ok = abs(ys[0]) + abs(ys[1]) > normal_tol * coln[j]
+        elif ns == 2:
+            j0 = NJ[0]
+            j1 = NJ[1]
+            r0, r1, r2 = Ys[k, 0], Ys[k, 1], Ys[k, 2]
+            u0, u1, u2 = G[r0, j0], G[r1, j0], G[r2, j0]
+            v0, v1, v2 = G[r0, j1], G[r1, j1], G[r2, j1]
+            ys[0] = u1 * v2 - u2 * v1
+            ys[1] = u2 * v0 - u0 * v2
+            ys[2] = u0 * v1 - u1 * v0
+            ok = abs(ys[0]) + abs(ys[1]) + abs(ys[2]) > normal_tol * coln[j0] * coln[j1]
+        else:
+            for q in range(ns):
+                for t in range(nr):
+                    Ms[q, t] = G[Ys[k, t], NJ[q]]
+            ok = null_vector(Ms, ns, nr, ys, perm, xs) > normal_tol
+        if not ok:
+            good[k] = False
+            continue
+        good[k] = True
+        cz = 0.0
+        rad = 0.0
+        for t in range(nr):
+            r = Ys[k, t]
+            Yv[k, t] = ys[t]
+            cz += ys[t] * z0b[r]
+            i = bcol[r]
+            rad += abs(ys[t]) * (0.5 * (t_hi[i] - t_lo[i]))
+        for i in range(m):
+            if brow[i] >= 0 or stamp[i] == k:
+                continue
+            sv = 0.0
+            for t in range(nr):
+                sv += ys[t] * G[Ys[k, t], i]
+            rad += abs(sv) * (0.5 * (t_hi[i] - t_lo[i]))
+        hp[k] = cz + rad
+        hm[k] = -cz + rad
+
+
+@njit(cache=True)
+def world_slab(Wp, Yv, Ys, nyk, Binv, z0, e, w0, t_lo, t_hi, c):
+    """The normal ``c = B^-T y`` of a basis-coordinate facet in world coordinates (unit) and,
+    along the line ``w0 + t e``: ``(c.e, c.w0, h_+(c), h_-(c))`` computed there -- a valid slab
+    of Z whatever the rounding of c."""
+    n = Wp.shape[0]
+    m = Wp.shape[1] - 1
+    nrm = 0.0
+    for j in range(n):
+        sv = 0.0
+        for t in range(nyk):
+            sv += Binv[Ys[t], j] * Yv[t]
+        c[j] = sv
+        nrm += sv * sv
+    nrm = math.sqrt(nrm)
+    a = 0.0
+    b = 0.0
+    cz = 0.0
+    for j in range(n):
+        c[j] /= nrm
+        a += c[j] * e[j]
+        b += c[j] * w0[j]
+        cz += c[j] * z0[j]
+    rad = 0.0
+    for i in range(m):
+        cs = 0.0
+        for j in range(n):
+            cs += c[j] * Wp[j, i]
+        rad += abs(cs) * (0.5 * (t_hi[i] - t_lo[i]))
+    return a, b, cz + rad, -cz + rad
+
+
+@njit(cache=True)
+def ray_wec_basis(Wp, subsets, Yv, Ys, ny, hp, hm, good, Binv, z0, e, w0, t_lo, t_hi, wscale,
+                  tols, tau, wstar, inJ, M, b, y, ep, wp, c, A, perm, x):
+    """As :func:`ray_wec`, selecting the facets in basis coordinates. Returns K_GENERIC where the
+    selection cannot be trusted (the generic path then answers)."""
+    n = Wp.shape[0]
+    m = Wp.shape[1] - 1
+    K = subsets.shape[0]
+    for i in range(n):
+        s1 = 0.0
+        s2 = 0.0
+        for j in range(n):
+            s1 += Binv[i, j] * e[j]
+            s2 += Binv[i, j] * w0[j]
+        ep[i] = s1
+        wp[i] = s2
+    up_best = np.inf
+    lo_best = -np.inf
+    ku = -1
+    kl = -1
+    for k in range(K):
+        if not good[k]:
+            continue
+        a = 0.0
+        bb = 0.0
+        for t in range(ny[k]):
+            r = Ys[k, t]
+            a += Yv[k, t] * ep[r]
+            bb += Yv[k, t] * wp[r]
+        if a > 0.0:
+            ia = 1.0 / a
+            up = (hp[k] - bb) * ia
+            lo = (-hm[k] - bb) * ia
+        elif a < 0.0:
+            ia = 1.0 / a
+            up = (-hm[k] - bb) * ia
+            lo = (hp[k] - bb) * ia
+        else:
+            return K_GENERIC, np.nan
+        if up < up_best:
+            up_best = up
+            ku = k
+        if lo > lo_best:
+            lo_best = lo
+            kl = k
+    if ku < 0 or kl < 0:
+        return K_GENERIC, np.nan
+    margin = tols[_MARGIN] * wscale
+    au, bu, hpu, hmu = world_slab(Wp, Yv[ku], Ys[ku], ny[ku], Binv, z0, e, w0, t_lo, t_hi, c)
+    if not (au != 0.0):
+        return K_GENERIC, np.nan
+    if au > 0.0:
+        U = (hpu - bu) / au
+        su = 1.0
+    else:
+        U = (-hmu - bu) / au
+        su = -1.0
+    if lo_best > up_best:
+        # infeasible candidate: both bounds exactly, with the rounding band
+        al, bl, hpl, hml = world_slab(Wp, Yv[kl], Ys[kl], ny[kl], Binv, z0, e, w0, t_lo, t_hi,
+                                      wstar)
+        if not (al != 0.0):
+            return K_GENERIC, np.nan
+        L = (-hml - bl) / al if al > 0.0 else (hpl - bl) / al
+        band = margin * (1.0 / abs(au) + 1.0 / abs(al))
+        if L - U > band:
+            return K_INFEASIBLE, np.nan
+        return K_GENERIC, np.nan
+    if abs(au) < tols[_GRAZING]:
+        return K_HANDOFF, np.nan
+    for j in range(n):
+        wstar[j] = w0[j] + U * e[j]
+    if not facet_tensions(Wp, subsets[ku], c, su, wstar, t_lo, t_hi, tols[_TENSION], tau, inJ, M,
+                          b, y):
+        return K_GENERIC, np.nan
+    r2 = 0.0
+    for j in range(n):
+        sv = Wp[j, m] - wstar[j]
+        for i in range(m):
+            sv += Wp[j, i] * tau[i]
+        r2 += sv * sv
+    if not (math.sqrt(r2) <= tols[_CERT] * wscale):
+        return K_GENERIC, np.nan
+    return K_OPTIMAL, U
+
+
+# ---------------------------------------------------------------------------------------------
 # batched drivers
 
 
 @njit(cache=True)
-def _pose_all_dirs(Wp, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, p, values, codes, taus,
-                   C, hp, hm, good, A, perm, x, z0, tau, wstar, inJ, M, b, y, res):
-    D = E.shape[0]
+def _pose_invalid(Wp, p, values, codes):
+    """Mark pose p invalid (all directions) if its W is not finite; True if so."""
     n = Wp.shape[0]
-    m = Wp.shape[1] - 1
-    finite = True
+    m1 = Wp.shape[1]
     for j in range(n):
-        for i in range(m + 1):
+        for i in range(m1):
             if not math.isfinite(Wp[j, i]):
-                finite = False
-    if not finite:
-        for d in range(D):
-            codes[p, d] = K_INVALID
-            values[p, d] = np.nan
+                for d in range(codes.shape[1]):
+                    codes[p, d] = K_INVALID
+                    values[p, d] = np.nan
+                return True
+    return False
+
+
+@njit(cache=True)
+def _store(code, val, tau, want, p, d, values, codes, taus):
+    codes[p, d] = code
+    values[p, d] = val
+    if want:
+        for i in range(tau.shape[0]):
+            taus[p, d, i] = tau[i] if code == K_OPTIMAL else np.nan
+
+
+@njit(cache=True)
+def _pose_generic(Wp, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, p, values, codes, taus,
+                  C, hp, hm, good, A, perm, x, z0, tau, wstar, inJ, M, b, y, res):
+    """Every direction at one pose from the generic facet set."""
+    if _pose_invalid(Wp, p, values, codes):
         return
-    pose_facets(Wp, subsets, t_lo, t_hi, tols[_NORMAL], C, hp, hm, good, A, perm, x, z0)
     wscale = wrench_scale(Wp, t_lo, t_hi, vnorm)
-    for d in range(D):
+    pose_facets(Wp, subsets, t_lo, t_hi, tols[_NORMAL], C, hp, hm, good, A, perm, x, z0)
+    for d in range(E.shape[0]):
         code, val = ray_wec(Wp, subsets, C, hp, hm, good, E[d], W0[d], t_lo, t_hi, wscale, tols,
                             tau, wstar, inJ, M, b, y, res)
-        codes[p, d] = code
-        values[p, d] = val
-        if want:
-            for i in range(m):
-                taus[p, d, i] = tau[i] if code == K_OPTIMAL else np.nan
+        _store(code, val, tau, want, p, d, values, codes, taus)
+
+
+@njit(cache=True)
+def _pose_basis(Wp, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, p, values, codes, taus,
+                C, hp, hm, good, A, perm, x, z0, tau, wstar, inJ, M, b, y, res,
+                G, Binv, bcol, brow, z0b, Yv, Ys, ny, hpb, hmb, goodb, stamp, coln, NJ, Ms,
+                ys, ep, wp, cc):
+    """Every direction at one pose, the facets selected in basis coordinates (n > 3, few
+    directions); a direction the selection cannot settle falls back to the generic facets."""
+    if _pose_invalid(Wp, p, values, codes):
+        return
+    n = Wp.shape[0]
+    m = Wp.shape[1] - 1
+    wscale = wrench_scale(Wp, t_lo, t_hi, vnorm)
+    for j in range(n):
+        sv = Wp[j, m]
+        for i in range(m):
+            sv += Wp[j, i] * (0.5 * (t_lo[i] + t_hi[i]))
+        z0[j] = sv
+    use_basis = pose_basis(Wp, tols[_NORMAL], G, Binv, bcol, brow)
+    if use_basis:
+        for i in range(n):
+            sv = 0.0
+            for j in range(n):
+                sv += Binv[i, j] * z0[j]
+            z0b[i] = sv
+        pose_facets_basis(G, bcol, brow, z0b, subsets, t_lo, t_hi, tols[_NORMAL], Yv, Ys, ny,
+                          hpb, hmb, goodb, stamp, coln, NJ, Ms, ys, perm, x)
+    generic = False
+    for d in range(E.shape[0]):
+        code = K_GENERIC
+        val = np.nan
+        if use_basis:
+            code, val = ray_wec_basis(Wp, subsets, Yv, Ys, ny, hpb, hmb, goodb, Binv, z0, E[d],
+                                      W0[d], t_lo, t_hi, wscale, tols, tau, wstar, inJ, M, b, y,
+                                      ep, wp, cc, A, perm, x)
+        if code == K_GENERIC:
+            if not generic:
+                pose_facets(Wp, subsets, t_lo, t_hi, tols[_NORMAL], C, hp, hm, good, A, perm, x,
+                            z0)
+                generic = True
+            code, val = ray_wec(Wp, subsets, C, hp, hm, good, E[d], W0[d], t_lo, t_hi, wscale,
+                                tols, tau, wstar, inJ, M, b, y, res)
+        _store(code, val, tau, want, p, d, values, codes, taus)
+
+
+@njit(cache=True)
+def _work(K, n, m):
+    return (np.empty((K, n)), np.empty(K), np.empty(K), np.empty(K, np.bool_),
+            np.empty((n - 1, n)), np.empty(n, np.int64), np.empty(n), np.empty(n), np.empty(m),
+            np.empty(n), np.empty(m, np.bool_), np.empty((n - 1, n - 1)), np.empty(n - 1),
+            np.empty(n - 1), np.empty(n),
+            np.empty((n, m)), np.empty((n, n)), np.empty(n, np.int64), np.empty(m, np.int64),
+            np.empty(n), np.empty((K, n)), np.empty((K, n), np.int64), np.empty(K, np.int64),
+            np.empty(K), np.empty(K), np.empty(K, np.bool_), np.empty(m, np.int64), np.empty(m),
+            np.empty(n, np.int64), np.empty((n, n)), np.empty(n), np.empty(n), np.empty(n),
+            np.empty(n))
 
 
 @njit(cache=True, parallel=True)
@@ -403,60 +791,22 @@ def all_fixed_from_w(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, nchunks, 
     n = W.shape[1]
     m = W.shape[2] - 1
     K = subsets.shape[0]
+    basis = n > 3 and E.shape[0] <= BASIS_MAX_DIRECTIONS
     for ch in prange(nchunks):
         start = (ch * P) // nchunks
         stop = ((ch + 1) * P) // nchunks
-        C = np.empty((K, n))
-        hp = np.empty(K)
-        hm = np.empty(K)
-        good = np.empty(K, np.bool_)
-        A = np.empty((n - 1, n))
-        perm = np.empty(n, np.int64)
-        x = np.empty(n)
-        z0 = np.empty(n)
-        tau = np.empty(m)
-        wstar = np.empty(n)
-        inJ = np.empty(m, np.bool_)
-        M = np.empty((n - 1, n - 1))
-        b = np.empty(n - 1)
-        y = np.empty(n - 1)
-        res = np.empty(n)
+        (C, hp, hm, good, A, perm, x, z0, tau, wstar, inJ, M, b, y, res, G, Binv, bcol, brow,
+         z0b, Yv, Ys, ny, hpb, hmb, goodb, stamp, coln, NJ, Ms, ys, ep, wp, cc) = _work(K, n, m)
         for p in range(start, stop):
-            _pose_all_dirs(W[p], subsets, t_lo, t_hi, E, W0, vnorm, tols, want, p, values, codes,
-                           taus, C, hp, hm, good, A, perm, x, z0, tau, wstar, inJ, M, b, y, res)
-
-
-@njit(cache=True, parallel=True)
-def all_fixed_from_poses(poses, mode, a3, b3, rows, we, zero_length, subsets, t_lo, t_hi, E, W0,
-                         vnorm, tols, want, nchunks, values, codes, taus):
-    """As :func:`all_fixed_from_w`, building each pose's W in compiled code (the fast path)."""
-    P = poses.shape[0]
-    n = rows.shape[0]
-    m = a3.shape[0]
-    K = subsets.shape[0]
-    for ch in prange(nchunks):
-        start = (ch * P) // nchunks
-        stop = ((ch + 1) * P) // nchunks
-        Wp = np.empty((n, m + 1))
-        C = np.empty((K, n))
-        hp = np.empty(K)
-        hm = np.empty(K)
-        good = np.empty(K, np.bool_)
-        A = np.empty((n - 1, n))
-        perm = np.empty(n, np.int64)
-        x = np.empty(n)
-        z0 = np.empty(n)
-        tau = np.empty(m)
-        wstar = np.empty(n)
-        inJ = np.empty(m, np.bool_)
-        M = np.empty((n - 1, n - 1))
-        b = np.empty(n - 1)
-        y = np.empty(n - 1)
-        res = np.empty(n)
-        for p in range(start, stop):
-            pose_wrench(mode, poses[p], a3, b3, rows, we, zero_length, Wp)
-            _pose_all_dirs(Wp, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, p, values, codes,
-                           taus, C, hp, hm, good, A, perm, x, z0, tau, wstar, inJ, M, b, y, res)
+            if basis:
+                _pose_basis(W[p], subsets, t_lo, t_hi, E, W0, vnorm, tols, want, p, values,
+                            codes, taus, C, hp, hm, good, A, perm, x, z0, tau, wstar, inJ, M, b,
+                            y, res, G, Binv, bcol, brow, z0b, Yv, Ys, ny, hpb, hmb, goodb, stamp,
+                            coln, NJ, Ms, ys, ep, wp, cc)
+            else:
+                _pose_generic(W[p], subsets, t_lo, t_hi, E, W0, vnorm, tols, want, p, values,
+                              codes, taus, C, hp, hm, good, A, perm, x, z0, tau, wstar, inJ, M,
+                              b, y, res)
 
 
 @njit(cache=True, parallel=True)

@@ -34,6 +34,10 @@ from .reference import solve_frame_lp
 #: (the last, HANDOFF, is replaced by HiGHS's answer).
 _CODE_TO_STATUS = np.array([OPTIMAL, INFEASIBLE, INVALID_POSE, -1], dtype=np.int8)
 _HANDOFF = 3
+#: All-fixed queries with at most this many directions go to the tiny-LP simplex first (see
+#: :func:`tiny_lp_first`), planar and spatial.
+TINY_LP_MAX_DIRECTIONS_PLANAR = 1
+TINY_LP_MAX_DIRECTIONS_SPATIAL = 2
 
 
 # ---------------------------------------------------------------------------------------------
@@ -100,23 +104,12 @@ def _highs_fill(W_of, frames, query, pairs, values, status, who, taus):
             taus[p, d] = np.nan if tau is None else tau
 
 
-def _finish(codes, values, taus, W_of, frames, query, want):
-    taus = taus if want else None
-    status = _CODE_TO_STATUS[codes]
-    who = np.full(codes.shape, BY_ENGINE, dtype=np.int8)
-    hand = np.argwhere(status < 0)
-    if hand.size:
-        _highs_fill(W_of, frames, query, [tuple(x) for x in hand.tolist()], values, status, who,
-                    taus)
-    values[status != OPTIMAL] = np.nan
-    return values, status, who, taus
-
-
 # ---------------------------------------------------------------------------------------------
-# all-fixed path
+# the two compiled paths
 
 
-def _all_fixed_w(W, frames, query, want):
+def _zonotope(W, frames, query, want):
+    """All-else-fixed queries by ray shooting in the zonotope: kernel codes ``(P, D)``."""
     from .._kernels import zonotope as zk
 
     P, n, m1 = W.shape
@@ -137,7 +130,76 @@ def _all_fixed_w(W, frames, query, want):
         else:
             zk.all_fixed_from_w(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, _nchunks(P),
                                 values, codes, taus)
+    return codes, values, (taus if want else None)
+
+
+def _tiny_lp(W, frames, query, want):
+    """Any query by the certified tiny-LP simplex, one batch of poses per direction; kernel
+    codes ``(P, D)`` (uncertified cases HANDOFF)."""
+    from .._kernels import geometry
+    from .._kernels.tiny_lp import solve_frame_lps
+
+    P, n, m1 = W.shape
+    D = frames.shape[0]
+    values = np.empty((P, D))
+    codes = np.empty((P, D), dtype=np.int8)
+    taus = np.full((P, D, m1 - 1), np.nan) if want else None
+    if P == 0:
+        return codes, values, taus
+    M = np.empty_like(W)
+    kind = np.asarray(query.kind, dtype=np.int8)
+    for d in range(D):
+        geometry.frame_rows_batch(W, frames[d], _nchunks(P), M)
+        st, val, tau, cert = solve_frame_lps(M, kind, query.lo, query.hi, query.t_min,
+                                             query.t_max, want)
+        codes[:, d] = np.where(cert, st, _HANDOFF)
+        values[:, d] = val
+        if want:
+            taus[:, d] = tau
     return codes, values, taus
+
+
+def _retry(path, W, frames, query, want, codes, values, taus):
+    """Run ``path`` on the cases still marked HANDOFF, direction by direction, and merge."""
+    for d in np.unique(np.nonzero(codes == _HANDOFF)[1]):
+        rows = np.flatnonzero(codes[:, d] == _HANDOFF)
+        c2, v2, t2 = path(np.ascontiguousarray(W[rows]), frames[d:d + 1], query, want)
+        codes[rows, d] = c2[:, 0]
+        values[rows, d] = v2[:, 0]
+        if want:
+            taus[rows, d] = t2[:, 0]
+
+
+def tiny_lp_first(query: Query, n: int, D: int) -> bool:
+    """Route an all-fixed query to the tiny-LP simplex first? Measured on this machine
+    (``benchmarks/bench_engine.py``): for one direction per pose (two, spatial) the simplex is
+    faster; beyond, one facet set per pose amortised over the directions wins."""
+    return D <= (TINY_LP_MAX_DIRECTIONS_SPATIAL if n > 3 else TINY_LP_MAX_DIRECTIONS_PLANAR)
+
+
+def _solve(W, frames, query, want, W_of):
+    if query.all_fixed:
+        first, second = ((_tiny_lp, _zonotope) if tiny_lp_first(query, W.shape[1], len(frames))
+                         else (_zonotope, _tiny_lp))
+    else:
+        first, second = _tiny_lp, None
+    codes, values, taus = first(W, frames, query, want)
+    if second is not None and np.any(codes == _HANDOFF):
+        _retry(second, W, frames, query, want, codes, values, taus)
+    status = _CODE_TO_STATUS[codes]
+    who = np.full(codes.shape, BY_ENGINE, dtype=np.int8)
+    hand = np.argwhere(status < 0)
+    if hand.size:
+        _highs_fill(W_of, frames, query, [tuple(x) for x in hand.tolist()], values, status, who,
+                    taus)
+    values[status != OPTIMAL] = np.nan
+    if taus is not None:
+        taus[status != OPTIMAL] = np.nan
+    return values, status, who, taus
+
+
+# ---------------------------------------------------------------------------------------------
+# public entry points
 
 
 def solve_batch(W, frames, query: Query, *, want_tensions: bool = False):
@@ -166,87 +228,34 @@ def solve_batch(W, frames, query: Query, *, want_tensions: bool = False):
         Optimal tensions (NaN unless optimal) when ``want_tensions``.
     """
     W = np.ascontiguousarray(W, dtype=np.float64)
-    if W.ndim != 3:
-        raise ValueError(f"W must have shape (P, n, m+1), got {W.shape}")
+    if W.ndim != 3 or W.shape[1] != len(query.kind) or W.shape[2] != len(query.t_min) + 1:
+        raise ValueError(f"W must have shape (P, {len(query.kind)}, {len(query.t_min) + 1}), "
+                         f"got {W.shape}")
     frames = _validate(frames, W.shape[1])
-    want = bool(want_tensions)
-    if query.all_fixed:
-        codes, values, taus = _all_fixed_w(W, frames, query, want)
-    else:
-        codes, values, taus = _general_w(W, frames, query, want)
-    return _finish(codes, values, taus, lambda p: W[p], frames, query, want)
+    return _solve(W, frames, query, bool(want_tensions), lambda p: W[p])
 
 
 def solve_poses(robot, poses, frames, query: Query, *, want_tensions: bool = False):
-    """As :func:`solve_batch` for poses ``(P, pose_dim)`` (radians): W is built in compiled code.
+    """As :func:`solve_batch` for poses ``(P, pose_dim)`` (radians), W built in compiled code.
 
     The fast path of :func:`cablewec.evaluate`; a case handed to HiGHS gets its W from
     :func:`cablewec.wrench_matrix.wrench_matrix`, the reference.
     """
     from .._kernels import geometry
-    from .._kernels import zonotope as zk
     from ..wrench_matrix import external_wrench, wrench_matrix
 
     poses = np.ascontiguousarray(poses, dtype=np.float64)
     n, m = robot.n, robot.m
     frames = _validate(frames, n)
-    want = bool(want_tensions)
-    P, D = poses.shape[0], frames.shape[0]
+    P = poses.shape[0]
     we = np.ascontiguousarray(external_wrench(robot, 1, query.extra_wrench)[0])
     mode, a3, b3, rows, zero = geometry.geometry_arrays(robot)
+    W = np.empty((P, n, m + 1))
+    if P:
+        geometry.wrench_batch(poses, mode, a3, b3, rows, we, zero, _nchunks(P), W)
 
     def W_of(p):
         return wrench_matrix(robot, poses[p:p + 1], extra_wrench=query.extra_wrench,
                              strict=False)[0]
 
-    if query.all_fixed and (P >= 4 * get_num_threads() or D == 1):
-        E, W0, vnorm = direction_data(frames, query)
-        subsets = facet_subsets(query.t_min, query.t_max, n)
-        t_lo = np.ascontiguousarray(query.t_min, dtype=np.float64)
-        t_hi = np.ascontiguousarray(query.t_max, dtype=np.float64)
-        tols = zk.tolerance_vector(float(np.max(np.abs(t_hi))))
-        values = np.empty((P, D))
-        codes = np.empty((P, D), dtype=np.int8)
-        taus = np.full((P, D, m), np.nan) if want else np.empty((1, 1, m))
-        if P and D:
-            zk.all_fixed_from_poses(poses, mode, a3, b3, rows, we, zero, subsets, t_lo, t_hi, E,
-                                    W0, vnorm, tols, want, _nchunks(P), values, codes, taus)
-        return _finish(codes, values, taus, W_of, frames, query, want)
-    W = np.empty((P, n, m + 1))
-    if P:
-        geometry.wrench_batch(poses, mode, a3, b3, rows, we, zero, _nchunks(P), W)
-    if query.all_fixed:
-        codes, values, taus = _all_fixed_w(W, frames, query, want)
-    else:
-        codes, values, taus = _general_w(W, frames, query, want)
-    return _finish(codes, values, taus, W_of, frames, query, want)
-
-
-# ---------------------------------------------------------------------------------------------
-# bounded / free components
-
-
-def _general_w(W, frames, query, want):
-    """Queries with bounded or free components (Eq. 6-7): the certified tiny-LP simplex, one
-    batch of poses per direction; uncertified cases are marked HANDOFF."""
-    from .._kernels import geometry
-    from .._kernels.tiny_lp import solve_frame_lps
-
-    P, n, m1 = W.shape
-    D = frames.shape[0]
-    values = np.empty((P, D))
-    codes = np.empty((P, D), dtype=np.int8)
-    taus = np.full((P, D, m1 - 1), np.nan) if want else None
-    if P == 0:
-        return codes, values, taus
-    M = np.empty_like(W)
-    kind = np.asarray(query.kind, dtype=np.int8)
-    for d in range(D):
-        geometry.frame_rows_batch(W, frames[d], _nchunks(P), M)
-        st, val, tau, cert = solve_frame_lps(M, kind, query.lo, query.hi, query.t_min,
-                                             query.t_max, want)
-        codes[:, d] = np.where(cert, st, _HANDOFF)
-        values[:, d] = val
-        if want:
-            taus[:, d] = tau
-    return codes, values, taus
+    return _solve(W, frames, query, bool(want_tensions), W_of)
