@@ -194,7 +194,9 @@ def test_spatial_default_grid_slices_and_volume():
     assert w.mask.shape == (5, 5, 3)
     assert len(w.to_dict()["slice_sizes"]) == 3
     assert w.unit == "m^3"
-    assert w.outline(index=1) is not None
+    lines = w.outline(index=1)
+    assert lines and all(np.allclose(ln[0], ln[-1]) for ln in lines)
+    assert all(np.all(np.abs(ln) <= 1.0 + 1e-6) for ln in lines)
     with pytest.raises(CablewecError):
         w.outline()
 
@@ -227,6 +229,6 @@ def test_sew_closed_form_m_eq_n_plus_2_matches_highs_on_rotated_poses():
     poses = np.column_stack([rng.uniform(-0.6, 0.6, (80, 3)), rng.uniform(-0.25, 0.25, (80, 3))])
     fast = membership(robot, poses)
     slow = membership(robot, poses, solver="highs")
-    assert np.all(fast.solver == 0) and np.all(slow.solver[~slow.invalid] >= 0)
+    assert np.all(fast.solver != BY_HIGHS) and np.sum(slow.solver == BY_HIGHS) >= 40
     assert fast.inside.tolist() == slow.inside.tolist()
     assert 3 < fast.inside.sum() < 77
