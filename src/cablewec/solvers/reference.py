@@ -8,6 +8,10 @@ frame the rows of the wrench matrix are ``M = T.T @ W`` (Eq. 3), shape ``(n, m +
     s.t. a_j . tau = v_j - b_j                     (fixed components, rows of A)
          lo_j - b_j <= a_j . tau <= hi_j - b_j     (bounded components, rows of B and -B)
          t_min <= tau <= t_max
+
+Each row is handed to HiGHS scaled by a power of two (exact) that brings its largest coefficient
+into [0.5, 1): HiGHS drops matrix entries below 1e-9 in absolute value, which silently deleted the
+torque rows of a small platform (or of a millimetre-scale robot) and gave the WEC of another LP.
 """
 
 from __future__ import annotations
@@ -18,6 +22,14 @@ from scipy.optimize import linprog
 from .. import tolerances as tol
 from ..query import Kind
 from ..result import INFEASIBLE, OPTIMAL, SOLVER_ERROR
+
+
+def _row_scales(A: np.ndarray) -> np.ndarray:
+    """Powers of two ``(n,)`` bringing each row's largest |coefficient| into [0.5, 1) (1 for a
+    zero row)."""
+    big = np.max(np.abs(A), axis=1) if A.shape[1] else np.zeros(A.shape[0])
+    _, e = np.frexp(big)
+    return np.where(big > 0, np.ldexp(1.0, -e), 1.0)
 
 
 def solve_frame_lp(M: np.ndarray, kind: np.ndarray, lo: np.ndarray, hi: np.ndarray,
@@ -43,20 +55,24 @@ def solve_frame_lp(M: np.ndarray, kind: np.ndarray, lo: np.ndarray, hi: np.ndarr
     A, b = M[:, :-1], M[:, -1]
     g = int(np.flatnonzero(kind == Kind.OBJECTIVE)[0])
     fixed = np.flatnonzero(kind == Kind.FIXED)
+    # each row (and the objective) scaled by a power of two to largest |coefficient| in
+    # [0.5, 1): exact, and HiGHS drops matrix entries below 1e-9 in absolute value, which would
+    # silently delete the rows of a small platform's torques
+    s = _row_scales(A)
     a_ub, b_ub = [], []
     for j in np.flatnonzero(kind == Kind.BOUNDED):
         if np.isfinite(hi[j]):
-            a_ub.append(A[j])
-            b_ub.append(hi[j] - b[j])
+            a_ub.append(s[j] * A[j])
+            b_ub.append(s[j] * (hi[j] - b[j]))
         if np.isfinite(lo[j]):
-            a_ub.append(-A[j])
-            b_ub.append(b[j] - lo[j])
+            a_ub.append(-s[j] * A[j])
+            b_ub.append(s[j] * (b[j] - lo[j]))
     res = linprog(
-        -A[g],
+        -s[g] * A[g],
         A_ub=np.array(a_ub) if a_ub else None,
         b_ub=np.array(b_ub) if b_ub else None,
-        A_eq=A[fixed] if fixed.size else None,
-        b_eq=(lo[fixed] - b[fixed]) if fixed.size else None,
+        A_eq=s[fixed, None] * A[fixed] if fixed.size else None,
+        b_eq=s[fixed] * (lo[fixed] - b[fixed]) if fixed.size else None,
         bounds=np.column_stack([t_min, t_max]),
         method="highs",
         options=dict(tol.HIGHS_OPTIONS),
