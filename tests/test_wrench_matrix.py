@@ -262,8 +262,9 @@ def test_zero_length_cable_in_a_batch_is_marked():
 
 def test_nearly_zero_length_is_still_a_pose():
     r = _crossing_robot()
-    # the attachment is 1e-9 m past its anchor (x = 1 + 1e-9): the cable points back along -x
-    S = structure_matrix(r, [1.2 + 1e-9, -0.9, 0.0])[0]
+    # the attachment is 1e-5 m past its anchor (x = 1 + 1e-5): the cable points back along -x
+    # (below ZERO_CABLE_LENGTH_RTOL = 1e-6 of the robot's size the pose is invalid)
+    S = structure_matrix(r, [1.2 + 1e-5, -0.9, 0.0])[0]
     np.testing.assert_allclose(S[:2, 1], [-1, 0], atol=1e-6)
 
 

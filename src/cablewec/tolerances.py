@@ -11,8 +11,11 @@ AGREEMENT_RTOL = 1e-9
 AGREEMENT_ATOL = 1e-9
 
 #: A cable shorter than this (relative to the robot's length scale) has its attachment point on
-#: its anchor: its direction u_i is undefined and the pose is invalid.
-ZERO_CABLE_LENGTH_RTOL = 1e-12
+#: its anchor: its direction u_i is undefined and the pose is invalid. Not smaller: u_i is the
+#: difference of points of the robot's size divided by the length, so its rounding error is about
+#: 1e-16 * scale / length -- at 1e-9 of the scale the WEC was only good to 4e-7, at 1e-11 to 3e-2
+#: (scripts/adversarial.py); at 1e-6 to 2e-10.
+ZERO_CABLE_LENGTH_RTOL = 1e-6
 
 #: Singular values of the structure matrix below this fraction of the largest one count as zero
 #: when the rank of S is reported (rank S < n is a singular pose).

@@ -34,8 +34,9 @@ def cable_vectors(robot: Robot, poses) -> tuple[np.ndarray, np.ndarray, np.ndarr
     r : ndarray, shape (P, m, 3)
         Attachment points relative to the centre of mass, world axes.
     length : ndarray, shape (P, m)
-        Cable lengths (straight line, m). A length of zero (to ZERO_CABLE_LENGTH_RTOL of the
-        robot's scale) leaves ``u`` undefined: the rows of ``u`` are then NaN.
+        Cable lengths (straight line, m). A length of zero (below ZERO_CABLE_LENGTH_RTOL = 1e-6
+        of the robot's scale, where rounding leaves ``u`` worse than 1e-10) leaves ``u``
+        undefined: the rows of ``u`` are then NaN.
     """
     poses = as_poses(robot, poses)
     Q = orientation(robot, poses)  # (P,3,3)
@@ -85,7 +86,8 @@ def structure_matrix(robot: Robot, poses, *, strict: bool = True) -> np.ndarray:
         where = "this pose" if bad.shape[0] == 1 else f"pose index {p}"
         raise InvalidPoseError(
             f"the attachment point of cable {i + 1} lies on its anchor at {where} "
-            f"(zero-length cable): its direction is undefined", field="pose")
+            f"(zero-length cable, shorter than {tol.ZERO_CABLE_LENGTH_RTOL:g} of the robot's "
+            f"size): its direction is undefined", field="pose")
     S6 = np.concatenate([u, np.cross(r, u)], axis=-1).transpose(0, 2, 1)  # (P,6,m)
     if robot.planar:
         return S6[:, planar_rows(robot), :]
