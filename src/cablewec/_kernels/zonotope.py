@@ -334,6 +334,50 @@ def facet_tensions(Wp, J, c, sigma, wstar, t_lo, t_hi, tension_tol, tau, inJ, M,
     return True
 
 
+@njit(cache=True)
+def _facet_tensions3(Wp, j0, j1, c, sigma, wstar, t_lo, t_hi, tension_tol, tau):
+    """:func:`facet_tensions` for n = 3: the 2 x 2 system by Cramer's rule on the minor whose
+    determinant is the largest component of the cross product c."""
+    m = Wp.shape[1] - 1
+    r0 = Wp[0, m] - wstar[0]
+    r1 = Wp[1, m] - wstar[1]
+    r2 = Wp[2, m] - wstar[2]
+    for i in range(m):
+        if i == j0 or i == j1:
+            continue
+        cs = c[0] * Wp[0, i] + c[1] * Wp[1, i] + c[2] * Wp[2, i]
+        t = t_hi[i] if sigma * cs > 0.0 else t_lo[i]
+        tau[i] = t
+        r0 += Wp[0, i] * t
+        r1 += Wp[1, i] * t
+        r2 += Wp[2, i] * t
+    # solve s_j0 x0 + s_j1 x1 = -r on the two rows other than the largest |c_k|
+    a0, a1, a2 = abs(c[0]), abs(c[1]), abs(c[2])
+    if a0 >= a1 and a0 >= a2:
+        p, q = 1, 2
+        b0, b1 = -r1, -r2
+    elif a1 >= a2:
+        p, q = 0, 2
+        b0, b1 = -r0, -r2
+    else:
+        p, q = 0, 1
+        b0, b1 = -r0, -r1
+    m00, m01 = Wp[p, j0], Wp[p, j1]
+    m10, m11 = Wp[q, j0], Wp[q, j1]
+    det = m00 * m11 - m01 * m10
+    if det == 0.0:
+        return False
+    x0 = (b0 * m11 - m01 * b1) / det
+    x1 = (m00 * b1 - b0 * m10) / det
+    if not (x0 >= t_lo[j0] - tension_tol and x0 <= t_hi[j0] + tension_tol):
+        return False
+    if not (x1 >= t_lo[j1] - tension_tol and x1 <= t_hi[j1] + tension_tol):
+        return False
+    tau[j0] = min(max(x0, t_lo[j0]), t_hi[j0])
+    tau[j1] = min(max(x1, t_lo[j1]), t_hi[j1])
+    return True
+
+
 # ---------------------------------------------------------------------------------------------
 # ray shooting for one pose and one direction
 
@@ -402,8 +446,13 @@ def ray_wec(Wp, subsets, C, hp, hm, good, e, w0, t_lo, t_hi, wscale, tols, tau, 
     for j in range(n):
         wstar[j] = w0[j] + up_best * e[j]
     ttol = tols[_TENSION]
-    if not facet_tensions(Wp, subsets[ku], C[ku], su, wstar, t_lo, t_hi, ttol, tau, inJ, M, b,
-                          y):
+    if n == 3:
+        ok = _facet_tensions3(Wp, subsets[ku, 0], subsets[ku, 1], C[ku], su, wstar, t_lo, t_hi,
+                              ttol, tau)
+    else:
+        ok = facet_tensions(Wp, subsets[ku], C[ku], su, wstar, t_lo, t_hi, ttol, tau, inJ, M, b,
+                            y)
+    if not ok:
         return K_HANDOFF, np.nan
     # certificate: the tensions reproduce w(t_max), within rounding
     r2 = 0.0
@@ -807,6 +856,27 @@ def all_fixed_from_w(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, nchunks, 
                 _pose_generic(W[p], subsets, t_lo, t_hi, E, W0, vnorm, tols, want, p, values,
                               codes, taus, C, hp, hm, good, A, perm, x, z0, tau, wstar, inJ, M,
                               b, y, res)
+
+
+@njit(cache=True)
+def all_fixed_serial(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, values, codes, taus):
+    """:func:`all_fixed_from_w` on the calling thread (small batches: no thread wake-up)."""
+    P = W.shape[0]
+    n = W.shape[1]
+    m = W.shape[2] - 1
+    K = subsets.shape[0]
+    basis = n > 3 and E.shape[0] <= BASIS_MAX_DIRECTIONS
+    (C, hp, hm, good, A, perm, x, z0, tau, wstar, inJ, M, b, y, res, G, Binv, bcol, brow,
+     z0b, Yv, Ys, ny, hpb, hmb, goodb, stamp, coln, NJ, Ms, ys, ep, wp, cc) = _work(K, n, m)
+    for p in range(P):
+        if basis:
+            _pose_basis(W[p], subsets, t_lo, t_hi, E, W0, vnorm, tols, want, p, values, codes,
+                        taus, C, hp, hm, good, A, perm, x, z0, tau, wstar, inJ, M, b, y, res, G,
+                        Binv, bcol, brow, z0b, Yv, Ys, ny, hpb, hmb, goodb, stamp, coln, NJ, Ms,
+                        ys, ep, wp, cc)
+        else:
+            _pose_generic(W[p], subsets, t_lo, t_hi, E, W0, vnorm, tols, want, p, values, codes,
+                          taus, C, hp, hm, good, A, perm, x, z0, tau, wstar, inJ, M, b, y, res)
 
 
 @njit(cache=True, parallel=True)

@@ -36,8 +36,11 @@ _CODE_TO_STATUS = np.array([OPTIMAL, INFEASIBLE, INVALID_POSE, -1], dtype=np.int
 _HANDOFF = 3
 #: All-fixed queries with at most this many directions go to the tiny-LP simplex first (see
 #: :func:`tiny_lp_first`), planar and spatial.
-TINY_LP_MAX_DIRECTIONS_PLANAR = 1
+TINY_LP_MAX_DIRECTIONS_PLANAR = 0
 TINY_LP_MAX_DIRECTIONS_SPATIAL = 2
+#: Batches with at most this much work (poses x directions x facets) run on the calling thread:
+#: waking the worker threads would cost more than it saves.
+SERIAL_WORK = 20000
 
 
 # ---------------------------------------------------------------------------------------------
@@ -124,7 +127,10 @@ def _zonotope(W, frames, query, want):
     codes = np.empty((P, D), dtype=np.int8)
     taus = np.full((P, D, m), np.nan) if want else np.empty((1, 1, m))
     if P and D:
-        if P < 4 * get_num_threads() and D > 1:
+        if P * D * max(len(subsets), 1) <= SERIAL_WORK:
+            zk.all_fixed_serial(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, values, codes,
+                                taus)
+        elif P < 4 * get_num_threads() and D > 1:
             zk.all_fixed_few_poses(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want,
                                    _nchunks(P * D), values, codes, taus)
         else:
@@ -251,8 +257,10 @@ def solve_poses(robot, poses, frames, query: Query, *, want_tensions: bool = Fal
     we = np.ascontiguousarray(external_wrench(robot, 1, query.extra_wrench)[0])
     mode, a3, b3, rows, zero = geometry.geometry_arrays(robot)
     W = np.empty((P, n, m + 1))
-    if P:
+    if P > 64:
         geometry.wrench_batch(poses, mode, a3, b3, rows, we, zero, _nchunks(P), W)
+    elif P:
+        geometry.wrench_batch_serial(poses, mode, a3, b3, rows, we, zero, W)
 
     def W_of(p):
         return wrench_matrix(robot, poses[p:p + 1], extra_wrench=query.extra_wrench,
