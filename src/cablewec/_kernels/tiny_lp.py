@@ -124,7 +124,7 @@ def _lu(WS, IW, r):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _lu_solve(WS, IW, r, src, dst):
     """Solve ``B WS[dst] = WS[src]`` (first r entries) from the factors of :func:`_lu`."""
     lu0 = _AF + 2 * r  # first row of the LU block
@@ -140,7 +140,7 @@ def _lu_solve(WS, IW, r, src, dst):
         WS[dst, i] = s / WS[lu0 + i, i]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _lu_solve_t(WS, IW, r, src, dst):
     """Solve ``B^T WS[dst] = WS[src]`` from the factors of :func:`_lu` (``B[perm] = L U``)."""
     lu0 = _AF + 2 * r  # first row of the LU block
@@ -159,7 +159,7 @@ def _lu_solve_t(WS, IW, r, src, dst):
         WS[dst, IW[_PERM, i]] = WS[_WORK, i]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _pivot(WS, IW, r, nact, p, q):
     """Pivot the tableau and the reduced-cost row on element ``(p, q)`` (enterable columns)."""
     t0 = _AF + r  # first row of the tableau
@@ -391,7 +391,7 @@ def _rebuild(WS, IW, r, nact, cost_row):
     _reduced_costs(WS, IW, r, nact, cost_row)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _reduced_costs(WS, IW, r, nact, cost_row):
     """Reduced costs ``d = c - c_B T`` of the enterable columns from the current tableau."""
     t0 = _AF + r  # first row of the tableau
@@ -405,7 +405,7 @@ def _reduced_costs(WS, IW, r, nact, cost_row):
         WS[_D, IW[_HEAD, i]] = 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _effective_box(WS, k, m):
     """Bounds of column k, slack boxes intersected with the range the tension box implies."""
     if k < m:
