@@ -24,7 +24,6 @@ from pathlib import Path
 import numpy as np
 
 from cablewec import evaluate, load_robot, make_query
-from cablewec.direction import frames_from_directions
 from cablewec.extremes import min_wec, sphere_samples
 from cablewec.result import BY_HIGHS, OPTIMAL
 
@@ -98,27 +97,19 @@ def case_map(label, path, direction, P, nh, rng, target_rate, target_ratio, **qa
 
 
 def case_directions(label, path, pose, D, nh, target_seconds, rng):
+    """One pose, D directions given as people give them (planar angles, spatial vectors)."""
     robot = load_robot(EX / path)
     q = make_query(robot)
     pose = np.asarray([pose], float)
-    if robot.planar:
-        dirs = np.radians(np.arange(D) * (360.0 / D))
-        frames = frames_from_directions(robot, dirs)
-    else:
-        frames = frames_from_directions(robot, sphere_samples(D))
-    evaluate(robot, pose, q, directions=frames)
-    secs, batch = best_time(lambda: evaluate(robot, pose, q, directions=frames), 200)
+    dirs = (np.radians(np.arange(D) * (360.0 / D)) if robot.planar else sphere_samples(D))
+    evaluate(robot, pose, q, directions=dirs)
+    secs, batch = best_time(lambda: evaluate(robot, pose, q, directions=dirs), 200)
     t = time.perf_counter()
-    ref = evaluate(robot, pose, q, directions=frames[:nh], solver="highs")
+    ref = evaluate(robot, pose, q, directions=dirs[:nh], solver="highs")
     per_lp = (time.perf_counter() - t) / nh
-    sub = evaluate(robot, pose, q, directions=frames[:nh])
+    sub = evaluate(robot, pose, q, directions=dirs[:nh])
     report(label, D, secs, per_lp, disagreement(sub, ref), int(np.sum(batch.solver == BY_HIGHS)),
            target_seconds=target_seconds)
-    if not robot.planar:
-        vecs = sphere_samples(D)
-        s2, _ = best_time(lambda: evaluate(robot, pose, q, directions=vecs), 50)
-        print(f"    (directions given as vectors, frames completed inside evaluate: "
-              f"{s2 * 1e3:.2f} ms)")
 
 
 def case_min_wec(P, nh, rng):

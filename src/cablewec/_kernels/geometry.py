@@ -122,13 +122,6 @@ def wrench_batch(poses, mode, a3, b3, rows, we, zero_length, nchunks, W):
             pose_wrench(mode, poses[p], a3, b3, rows, we, zero_length, W[p])
 
 
-@njit(cache=True)
-def wrench_batch_serial(poses, mode, a3, b3, rows, we, zero_length, W):
-    """:func:`wrench_batch` on the calling thread (small batches)."""
-    for p in range(poses.shape[0]):
-        pose_wrench(mode, poses[p], a3, b3, rows, we, zero_length, W[p])
-
-
 @njit(cache=True, parallel=True)
 def frame_rows_batch(W, T, nchunks, M):
     """Fill ``M`` ``(P, n, m + 1)`` with ``T.T @ W[p]`` (Eq. 3) for a frame ``T`` ``(n, n)``."""

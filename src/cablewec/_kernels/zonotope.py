@@ -858,27 +858,6 @@ def all_fixed_from_w(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, nchunks, 
                               b, y, res)
 
 
-@njit(cache=True)
-def all_fixed_serial(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, values, codes, taus):
-    """:func:`all_fixed_from_w` on the calling thread (small batches: no thread wake-up)."""
-    P = W.shape[0]
-    n = W.shape[1]
-    m = W.shape[2] - 1
-    K = subsets.shape[0]
-    basis = n > 3 and E.shape[0] <= BASIS_MAX_DIRECTIONS
-    (C, hp, hm, good, A, perm, x, z0, tau, wstar, inJ, M, b, y, res, G, Binv, bcol, brow,
-     z0b, Yv, Ys, ny, hpb, hmb, goodb, stamp, coln, NJ, Ms, ys, ep, wp, cc) = _work(K, n, m)
-    for p in range(P):
-        if basis:
-            _pose_basis(W[p], subsets, t_lo, t_hi, E, W0, vnorm, tols, want, p, values, codes,
-                        taus, C, hp, hm, good, A, perm, x, z0, tau, wstar, inJ, M, b, y, res, G,
-                        Binv, bcol, brow, z0b, Yv, Ys, ny, hpb, hmb, goodb, stamp, coln, NJ, Ms,
-                        ys, ep, wp, cc)
-        else:
-            _pose_generic(W[p], subsets, t_lo, t_hi, E, W0, vnorm, tols, want, p, values, codes,
-                          taus, C, hp, hm, good, A, perm, x, z0, tau, wstar, inJ, M, b, y, res)
-
-
 @njit(cache=True, parallel=True)
 def all_fixed_few_poses(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, nchunks, values, codes,
                         taus):

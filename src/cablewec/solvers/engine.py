@@ -22,9 +22,10 @@ never returns an uncertified number.
 from __future__ import annotations
 
 import itertools
+from contextlib import contextmanager
 
 import numpy as np
-from numba import get_num_threads
+from numba import get_num_threads, set_num_threads
 
 from ..query import Kind, Query
 from ..result import BY_ENGINE, BY_HIGHS, INFEASIBLE, INVALID_POSE, OPTIMAL
@@ -38,9 +39,9 @@ _HANDOFF = 3
 #: :func:`tiny_lp_first`), planar and spatial.
 TINY_LP_MAX_DIRECTIONS_PLANAR = 0
 TINY_LP_MAX_DIRECTIONS_SPATIAL = 2
-#: Batches with at most this much work (poses x directions x facets) run on the calling thread:
-#: waking the worker threads would cost more than it saves.
-SERIAL_WORK = 20000
+#: Batches of at most this many LPs (poses x directions) run on the calling thread only: waking
+#: the worker threads costs tens of microseconds on an idle machine and milliseconds on a busy one.
+SERIAL_LPS = 500
 
 
 # ---------------------------------------------------------------------------------------------
@@ -69,6 +70,20 @@ def direction_data(frames: np.ndarray, query: Query) -> tuple[np.ndarray, np.nda
     E = np.ascontiguousarray(frames[:, :, g])
     W0 = np.ascontiguousarray(np.einsum("dij,j->di", frames, v))
     return E, W0, float(np.linalg.norm(v))
+
+
+@contextmanager
+def _threads_for(lps: int):
+    """Run the compiled kernels on one thread for small batches (see SERIAL_LPS)."""
+    if lps > SERIAL_LPS:
+        yield
+        return
+    before = get_num_threads()
+    set_num_threads(1)
+    try:
+        yield
+    finally:
+        set_num_threads(before)
 
 
 def _nchunks(work: int) -> int:
@@ -127,10 +142,7 @@ def _zonotope(W, frames, query, want):
     codes = np.empty((P, D), dtype=np.int8)
     taus = np.full((P, D, m), np.nan) if want else np.empty((1, 1, m))
     if P and D:
-        if P * D * max(len(subsets), 1) <= SERIAL_WORK:
-            zk.all_fixed_serial(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, values, codes,
-                                taus)
-        elif P < 4 * get_num_threads() and D > 1:
+        if P < 4 * get_num_threads() and D > 1:
             zk.all_fixed_few_poses(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want,
                                    _nchunks(P * D), values, codes, taus)
         else:
@@ -238,7 +250,8 @@ def solve_batch(W, frames, query: Query, *, want_tensions: bool = False):
         raise ValueError(f"W must have shape (P, {len(query.kind)}, {len(query.t_min) + 1}), "
                          f"got {W.shape}")
     frames = _validate(frames, W.shape[1])
-    return _solve(W, frames, query, bool(want_tensions), lambda p: W[p])
+    with _threads_for(W.shape[0] * frames.shape[0]):
+        return _solve(W, frames, query, bool(want_tensions), lambda p: W[p])
 
 
 def solve_poses(robot, poses, frames, query: Query, *, want_tensions: bool = False):
@@ -257,13 +270,12 @@ def solve_poses(robot, poses, frames, query: Query, *, want_tensions: bool = Fal
     we = np.ascontiguousarray(external_wrench(robot, 1, query.extra_wrench)[0])
     mode, a3, b3, rows, zero = geometry.geometry_arrays(robot)
     W = np.empty((P, n, m + 1))
-    if P > 64:
-        geometry.wrench_batch(poses, mode, a3, b3, rows, we, zero, _nchunks(P), W)
-    elif P:
-        geometry.wrench_batch_serial(poses, mode, a3, b3, rows, we, zero, W)
+    with _threads_for(P * frames.shape[0]):
+        if P:
+            geometry.wrench_batch(poses, mode, a3, b3, rows, we, zero, _nchunks(P), W)
 
-    def W_of(p):
-        return wrench_matrix(robot, poses[p:p + 1], extra_wrench=query.extra_wrench,
-                             strict=False)[0]
+        def W_of(p):
+            return wrench_matrix(robot, poses[p:p + 1], extra_wrench=query.extra_wrench,
+                                 strict=False)[0]
 
-    return _solve(W, frames, query, bool(want_tensions), W_of)
+        return _solve(W, frames, query, bool(want_tensions), W_of)
