@@ -136,3 +136,24 @@ def frame_rows_batch(W, T, nchunks, M):
                     for j in range(n):
                         s += T[j, i] * W[p, j, k]
                     M[p, i, k] = s
+
+
+@njit(cache=True, parallel=True)
+def frame_wrench_batch(poses, mode, a3, b3, rows, we, zero_length, T, nchunks, M):
+    """Fill ``M`` ``(P, n, m + 1)`` with ``T.T @ W`` (Eq. 3) straight from the poses, W being
+    built per pose in a local buffer (one pass over memory)."""
+    P = poses.shape[0]
+    n = rows.shape[0]
+    m1 = a3.shape[0] + 1
+    for ch in prange(nchunks):
+        start = (ch * P) // nchunks
+        stop = ((ch + 1) * P) // nchunks
+        Wp = np.empty((n, m1))
+        for p in range(start, stop):
+            pose_wrench(mode, poses[p], a3, b3, rows, we, zero_length, Wp)
+            for i in range(n):
+                for k in range(m1):
+                    s = 0.0
+                    for j in range(n):
+                        s += T[j, i] * Wp[j, k]
+                    M[p, i, k] = s

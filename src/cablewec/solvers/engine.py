@@ -123,13 +123,77 @@ def _highs_fill(W_of, frames, query, pairs, values, status, who, taus):
 
 
 # ---------------------------------------------------------------------------------------------
+# where the wrench matrices come from
+
+
+class _Wrenches:
+    """The wrench matrices of a batch: given (``W``), or built in compiled code from poses only
+    when and where a path needs them (the tiny-LP path takes ``T.T @ W`` built in one pass)."""
+
+    def __init__(self, *, W=None, robot=None, poses=None, query=None):
+        self._W = W
+        self.robot, self.poses, self.query = robot, poses, query
+        if W is not None:
+            self.P, self.n, m1 = W.shape
+        else:
+            from .._kernels import geometry
+            from ..wrench_matrix import external_wrench
+
+            self.P, self.n, m1 = poses.shape[0], robot.n, robot.m + 1
+            self._we = np.ascontiguousarray(external_wrench(robot, 1, query.extra_wrench)[0])
+            self._geo = geometry.geometry_arrays(robot)
+        self.m = m1 - 1
+
+    def full(self) -> np.ndarray:
+        """W ``(P, n, m + 1)``."""
+        if self._W is None:
+            from .._kernels import geometry
+
+            self._W = np.empty((self.P, self.n, self.m + 1))
+            if self.P:
+                mode, a3, b3, rows, zero = self._geo
+                geometry.wrench_batch(self.poses, mode, a3, b3, rows, self._we, zero,
+                                      _nchunks(self.P), self._W)
+        return self._W
+
+    def subset(self, idx) -> _Wrenches:
+        """The same for the poses ``idx``."""
+        if self._W is not None:
+            return _Wrenches(W=np.ascontiguousarray(self._W[idx]))
+        return _Wrenches(robot=self.robot, poses=np.ascontiguousarray(self.poses[idx]),
+                         query=self.query)
+
+    def frame_rows(self, T: np.ndarray, out: np.ndarray) -> None:
+        """``out[p] = T.T @ W[p]`` (Eq. 3)."""
+        from .._kernels import geometry
+
+        if self._W is not None or self.P == 0:
+            geometry.frame_rows_batch(self.full(), T, _nchunks(self.P), out)
+        else:
+            mode, a3, b3, rows, zero = self._geo
+            geometry.frame_wrench_batch(self.poses, mode, a3, b3, rows, self._we, zero, T,
+                                        _nchunks(self.P), out)
+
+    def reference(self, p: int) -> np.ndarray:
+        """Pose p's W for HiGHS: from :func:`cablewec.wrench_matrix.wrench_matrix` when the
+        batch was given as poses."""
+        if self.poses is None:
+            return self._W[p]
+        from ..wrench_matrix import wrench_matrix
+
+        return wrench_matrix(self.robot, self.poses[p:p + 1],
+                             extra_wrench=self.query.extra_wrench, strict=False)[0]
+
+
+# ---------------------------------------------------------------------------------------------
 # the two compiled paths
 
 
-def _zonotope(W, frames, query, want):
+def _zonotope(src, frames, query, want):
     """All-else-fixed queries by ray shooting in the zonotope: kernel codes ``(P, D)``."""
     from .._kernels import zonotope as zk
 
+    W = src.full() if isinstance(src, _Wrenches) else src
     P, n, m1 = W.shape
     m = m1 - 1
     D = frames.shape[0]
@@ -151,23 +215,23 @@ def _zonotope(W, frames, query, want):
     return codes, values, (taus if want else None)
 
 
-def _tiny_lp(W, frames, query, want):
+def _tiny_lp(src, frames, query, want):
     """Any query by the certified tiny-LP simplex, one batch of poses per direction; kernel
     codes ``(P, D)`` (uncertified cases HANDOFF)."""
-    from .._kernels import geometry
     from .._kernels.tiny_lp import solve_frame_lps
 
-    P, n, m1 = W.shape
+    src = src if isinstance(src, _Wrenches) else _Wrenches(W=src)
+    P, n, m = src.P, src.n, src.m
     D = frames.shape[0]
     values = np.empty((P, D))
     codes = np.empty((P, D), dtype=np.int8)
-    taus = np.full((P, D, m1 - 1), np.nan) if want else None
+    taus = np.full((P, D, m), np.nan) if want else None
     if P == 0:
         return codes, values, taus
-    M = np.empty_like(W)
+    M = np.empty((P, n, m + 1))
     kind = np.asarray(query.kind, dtype=np.int8)
     for d in range(D):
-        geometry.frame_rows_batch(W, frames[d], _nchunks(P), M)
+        src.frame_rows(frames[d], M)
         st, val, tau, cert = solve_frame_lps(M, kind, query.lo, query.hi, query.t_min,
                                              query.t_max, want)
         codes[:, d] = np.where(cert, st, _HANDOFF)
@@ -177,11 +241,11 @@ def _tiny_lp(W, frames, query, want):
     return codes, values, taus
 
 
-def _retry(path, W, frames, query, want, codes, values, taus):
+def _retry(path, src, frames, query, want, codes, values, taus):
     """Run ``path`` on the cases still marked HANDOFF, direction by direction, and merge."""
     for d in np.unique(np.nonzero(codes == _HANDOFF)[1]):
         rows = np.flatnonzero(codes[:, d] == _HANDOFF)
-        c2, v2, t2 = path(np.ascontiguousarray(W[rows]), frames[d:d + 1], query, want)
+        c2, v2, t2 = path(src.subset(rows), frames[d:d + 1], query, want)
         codes[rows, d] = c2[:, 0]
         values[rows, d] = v2[:, 0]
         if want:
@@ -195,21 +259,21 @@ def tiny_lp_first(query: Query, n: int, D: int) -> bool:
     return D <= (TINY_LP_MAX_DIRECTIONS_SPATIAL if n > 3 else TINY_LP_MAX_DIRECTIONS_PLANAR)
 
 
-def _solve(W, frames, query, want, W_of):
+def _solve(src, frames, query, want):
     if query.all_fixed:
-        first, second = ((_tiny_lp, _zonotope) if tiny_lp_first(query, W.shape[1], len(frames))
+        first, second = ((_tiny_lp, _zonotope) if tiny_lp_first(query, src.n, len(frames))
                          else (_zonotope, _tiny_lp))
     else:
         first, second = _tiny_lp, None
-    codes, values, taus = first(W, frames, query, want)
+    codes, values, taus = first(src, frames, query, want)
     if second is not None and np.any(codes == _HANDOFF):
-        _retry(second, W, frames, query, want, codes, values, taus)
+        _retry(second, src, frames, query, want, codes, values, taus)
     status = _CODE_TO_STATUS[codes]
     who = np.full(codes.shape, BY_ENGINE, dtype=np.int8)
     hand = np.argwhere(status < 0)
     if hand.size:
-        _highs_fill(W_of, frames, query, [tuple(x) for x in hand.tolist()], values, status, who,
-                    taus)
+        _highs_fill(src.reference, frames, query, [tuple(x) for x in hand.tolist()], values,
+                    status, who, taus)
     values[status != OPTIMAL] = np.nan
     if taus is not None:
         taus[status != OPTIMAL] = np.nan
@@ -251,7 +315,7 @@ def solve_batch(W, frames, query: Query, *, want_tensions: bool = False):
                          f"got {W.shape}")
     frames = _validate(frames, W.shape[1])
     with _threads_for(W.shape[0] * frames.shape[0]):
-        return _solve(W, frames, query, bool(want_tensions), lambda p: W[p])
+        return _solve(_Wrenches(W=W), frames, query, bool(want_tensions))
 
 
 def solve_poses(robot, poses, frames, query: Query, *, want_tensions: bool = False):
@@ -260,22 +324,8 @@ def solve_poses(robot, poses, frames, query: Query, *, want_tensions: bool = Fal
     The fast path of :func:`cablewec.evaluate`; a case handed to HiGHS gets its W from
     :func:`cablewec.wrench_matrix.wrench_matrix`, the reference.
     """
-    from .._kernels import geometry
-    from ..wrench_matrix import external_wrench, wrench_matrix
-
     poses = np.ascontiguousarray(poses, dtype=np.float64)
-    n, m = robot.n, robot.m
-    frames = _validate(frames, n)
-    P = poses.shape[0]
-    we = np.ascontiguousarray(external_wrench(robot, 1, query.extra_wrench)[0])
-    mode, a3, b3, rows, zero = geometry.geometry_arrays(robot)
-    W = np.empty((P, n, m + 1))
-    with _threads_for(P * frames.shape[0]):
-        if P:
-            geometry.wrench_batch(poses, mode, a3, b3, rows, we, zero, _nchunks(P), W)
-
-        def W_of(p):
-            return wrench_matrix(robot, poses[p:p + 1], extra_wrench=query.extra_wrench,
-                                 strict=False)[0]
-
-        return _solve(W, frames, query, bool(want_tensions), W_of)
+    frames = _validate(frames, robot.n)
+    src = _Wrenches(robot=robot, poses=poses, query=query)
+    with _threads_for(poses.shape[0] * frames.shape[0]):
+        return _solve(src, frames, query, bool(want_tensions))
