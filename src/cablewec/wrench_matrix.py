@@ -88,7 +88,19 @@ def structure_matrix(robot: Robot, poses, *, strict: bool = True) -> np.ndarray:
             f"the attachment point of cable {i + 1} lies on its anchor at {where} "
             f"(zero-length cable, shorter than {tol.ZERO_CABLE_LENGTH_RTOL:g} of the robot's "
             f"size): its direction is undefined", field="pose")
-    S6 = np.concatenate([u, np.cross(r, u)], axis=-1).transpose(0, 2, 1)  # (P,6,m)
+    t = np.cross(r, u)
+    # entries below their own rounding error are exact zeros of the geometry (a cable through
+    # the centre of mass has r x u = 0, not 1e-17): keep them zero, so that a rank-deficient S
+    # stays exactly rank-deficient instead of gaining rows of rounding noise
+    eps = np.finfo(float).eps
+    ends = (np.linalg.norm(embed(robot, robot.anchors), axis=-1)[None, :]
+            + np.linalg.norm(position(robot, as_poses(robot, poses)), axis=-1)[:, None]
+            + 2.0 * np.linalg.norm(r, axis=-1))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        u_err = 16.0 * eps * ends / length  # (P, m), relative to |u| = 1
+    u = np.where(np.abs(u) <= u_err[..., None], 0.0, u)
+    t = np.where(np.abs(t) <= (np.linalg.norm(r, axis=-1) * u_err)[..., None], 0.0, t)
+    S6 = np.concatenate([u, t], axis=-1).transpose(0, 2, 1)  # (P,6,m)
     if robot.planar:
         return S6[:, planar_rows(robot), :]
     return S6
