@@ -9,6 +9,13 @@ from __future__ import annotations
 AGREEMENT_RTOL = 1e-9
 #: ... and absolute, for values near zero (in N or N·m).
 AGREEMENT_ATOL = 1e-9
+#: ... but never below this fraction of the pose's wrench scale (max_i |s_i| t_max,i + |w_e| +
+#: |fixed values|): for tensions of 1e6 N, 1e-9 N is below the rounding of the LP's own data
+#: (scripts/adversarial.py: values near 0 differed by 1e-9..2e-6 N, 1e-15..1e-12 of the scale).
+AGREEMENT_SCALE_RTOL = 1e-12
+#: A status disagreement is a knife-edge when the query's constraints can be met to within this
+#: fraction of each row's scale (scripts/adversarial.py classifies disagreements with it).
+KNIFE_EDGE_RTOL = 1e-9
 
 #: A cable shorter than this (relative to the robot's length scale) has its attachment point on
 #: its anchor: its direction u_i is undefined and the pose is invalid. Not smaller: u_i is the
