@@ -18,6 +18,7 @@ import math
 
 import numpy as np
 
+from . import tolerances as tol
 from .errors import CablewecError
 from .robot import Robot
 
@@ -101,6 +102,9 @@ def as_poses(robot: Robot, poses) -> np.ndarray:
         arr = np.concatenate([arr, np.zeros((arr.shape[0], robot.pose_dim - k))], axis=1)
     if not np.all(np.isfinite(arr)):
         raise CablewecError("pose values must be finite numbers", field="pose")
+    if np.any(np.abs(arr) > tol.MAX_INPUT_MAGNITUDE):
+        raise CablewecError(f"pose values must be at most {tol.MAX_INPUT_MAGNITUDE:g} in "
+                            f"magnitude", field="pose")
     return arr
 
 
@@ -125,6 +129,9 @@ def parse_pose(robot: Robot, text: str) -> np.ndarray:
                             f"({names}; angles in degrees), got {len(vals)}", field="--pose")
     if not all(math.isfinite(v) for v in vals):
         raise CablewecError("pose values must be finite numbers", field="--pose")
+    if any(abs(v) > tol.MAX_INPUT_MAGNITUDE for v in vals):
+        raise CablewecError(f"pose values must be at most {tol.MAX_INPUT_MAGNITUDE:g} in "
+                            f"magnitude (m, degrees)", field="--pose")
     vals += [0.0] * (robot.pose_dim - len(vals))
     pose = np.array(vals, float)
     pose[robot.dim:] = np.radians(pose[robot.dim:])

@@ -26,6 +26,7 @@ from enum import IntEnum
 
 import numpy as np
 
+from . import tolerances as tol
 from .direction import (
     check_frame,
     component_names,
@@ -138,6 +139,16 @@ def _as_float(val, what: str, label: str) -> float:
         raise CablewecError(f"{what} must be a number, got {val!r}", field=label) from None
 
 
+def _limit(values, what: str, label: str) -> None:
+    """Refuse finite numbers beyond ``MAX_INPUT_MAGNITUDE`` (they overflow the solvers' ranges;
+    an infinite bound means no bound and is left alone)."""
+    arr = np.atleast_1d(np.asarray(values, float))
+    big = np.isfinite(arr) & (np.abs(arr) > tol.MAX_INPUT_MAGNITUDE)
+    if np.any(big):
+        raise CablewecError(f"{what} must be at most {tol.MAX_INPUT_MAGNITUDE:g} in magnitude, "
+                            f"got {float(arr[big][0]):g}", field=label)
+
+
 def _check_name(robot: Robot, name: str, label: str) -> int:
     names = component_names(robot)
     if name in names:
@@ -234,6 +245,7 @@ def make_query(robot: Robot, *, objective: str = "force", direction=None,
         if not math.isfinite(v):
             raise CablewecError(f"fixed value of '{name}' must be finite, got {val}",
                                 field="--fix")
+        _limit(v, f"fixed value of '{name}'", "--fix")
         lo[j] = hi[j] = v
     for name, (a, b) in (bound or {}).items():
         j = claim(name, "bound")
@@ -241,6 +253,11 @@ def make_query(robot: Robot, *, objective: str = "force", direction=None,
         b = _as_float(b, f"upper bound of '{name}'", "--bound")
         if math.isnan(a) or math.isnan(b):
             raise CablewecError(f"bounds of '{name}' must be numbers", field="--bound")
+        if a == math.inf or b == -math.inf:
+            raise CablewecError(f"bounds of '{name}' ({a:g}, {b:g}) admit no value: the lower "
+                                f"bound must be below +inf and the upper above -inf",
+                                field="--bound")
+        _limit([a, b], f"bounds of '{name}'", "--bound")
         if a > b:
             raise CablewecError(f"bounds of '{name}': lower {a} > upper {b}", field="--bound")
         if a == b and math.isfinite(a):
@@ -274,6 +291,7 @@ def make_query(robot: Robot, *, objective: str = "force", direction=None,
                                 f"cable ({robot.m})", field="--tension") from None
         if not (np.all(np.isfinite(t_min)) and np.all(np.isfinite(t_max))):
             raise CablewecError("tension bounds must be finite numbers", field="--tension")
+        _limit(np.concatenate([t_min, t_max]), "tension bounds", "--tension")
         if np.any(t_min < 0):
             raise CablewecError("tension min must be >= 0", field="--tension")
         if np.any(t_min > t_max):
@@ -288,6 +306,7 @@ def make_query(robot: Robot, *, objective: str = "force", direction=None,
                             f"robot, got {ext.size}", field="--external-wrench")
     if not np.all(np.isfinite(ext)):
         raise CablewecError("external wrench values must be finite", field="--external-wrench")
+    _limit(ext, "external wrench values", "--external-wrench")
     for a in (T, kind, lo, hi, t_min, t_max, ext):
         a.setflags(write=False)
     return Query(objective, T, kind, lo, hi, t_min, t_max, ext, names)

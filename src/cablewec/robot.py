@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import tolerances as tol
 from .errors import CablewecError
 
 PLANES = ("xy", "xz")
@@ -44,7 +45,17 @@ def _scalar(val, src, field) -> float:
         raise CablewecError(f"expected a number, got {val!r}", source=src, field=field) from None
     if not np.isfinite(v):
         raise CablewecError(f"must be a finite number, got {v}", source=src, field=field)
+    _check_magnitude(np.array(v), src, field)
     return v
+
+
+def _check_magnitude(arr: np.ndarray, src, field) -> None:
+    """Refuse numbers beyond ``MAX_INPUT_MAGNITUDE`` (they overflow the solvers' ranges)."""
+    big = np.abs(arr) > tol.MAX_INPUT_MAGNITUDE
+    if np.any(big):
+        v = float(np.asarray(arr)[big].flat[0])
+        raise CablewecError(f"values must be at most {tol.MAX_INPUT_MAGNITUDE:g} in magnitude, "
+                            f"got {v:g}", source=src, field=field)
 
 
 @dataclass(frozen=True, eq=False)
@@ -127,6 +138,7 @@ class Robot:
                           ("platform.external_wrench", ext)):
             if not np.all(np.isfinite(arr)):
                 raise CablewecError("values must be finite numbers", source=src, field=name)
+            _check_magnitude(arr, src, name)
         mass = _scalar(self.mass, src, "platform.mass")
         gravity = _scalar(self.gravity, src, "gravity")
         if mass < 0:

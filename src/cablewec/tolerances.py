@@ -24,6 +24,12 @@ KNIFE_EDGE_RTOL = 1e-9
 #: (scripts/adversarial.py); at 1e-6 to 2e-10.
 ZERO_CABLE_LENGTH_RTOL = 1e-6
 
+#: Largest magnitude accepted for a number a person gives (coordinates in m, angles in degrees,
+#: tensions and wrench components in N or N·m, mass in kg, gravity in m/s^2). Beyond it the
+#: products the solvers form approach HiGHS's infinity (1e20) and overflow (1e308): a tension of
+#: 1e308 N crashed the engine, 1e300 m anchors printed overflow warnings and a WEC of 0.
+MAX_INPUT_MAGNITUDE = 1e12
+
 #: Singular values of the structure matrix below this fraction of the largest one count as zero
 #: when the rank of S is reported (rank S < n is a singular pose).
 RANK_RTOL = 1e-10

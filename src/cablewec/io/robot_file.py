@@ -33,6 +33,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, ValidationError
 
+from .. import tolerances as tol
 from ..errors import CablewecError
 from ..robot import Robot
 
@@ -128,12 +129,21 @@ def _vec(vals, k: int, src: str, field: str, what: str) -> list[float]:
     if not all(math.isfinite(v) for v in vals):
         raise CablewecError(f"values must be finite numbers, got {vals}", source=src,
                             field=field)
+    for v in vals:
+        _limit(v, src, field)
     return list(vals)
+
+
+def _limit(val: float, src: str, field: str) -> None:
+    if abs(val) > tol.MAX_INPUT_MAGNITUDE:
+        raise CablewecError(f"values must be at most {tol.MAX_INPUT_MAGNITUDE:g} in magnitude, "
+                            f"got {val:g}", source=src, field=field)
 
 
 def _finite(val: float, src: str, field: str) -> float:
     if not math.isfinite(val):
         raise CablewecError(f"must be a finite number, got {val}", source=src, field=field)
+    _limit(val, src, field)
     return val
 
 
