@@ -94,6 +94,9 @@ def frames_from_directions(robot: Robot, directions) -> np.ndarray:
     if d.shape[1] != robot.dim:
         raise CablewecError(f"directions must have {robot.dim} components, got {d.shape[1]}",
                             field="direction")
+    with np.errstate(invalid="ignore", divide="ignore"):  # scale first: 1e308 or 1e-320 parts
+        big = np.max(np.abs(d), axis=1, keepdims=True)
+        d = np.where(big > 0, d / np.where(big > 0, big, 1.0), d)
     norm = np.linalg.norm(d, axis=1)
     if not np.all(np.isfinite(norm)) or np.any(norm == 0):
         raise CablewecError("directions must be finite and non-zero", field="direction")
