@@ -59,20 +59,26 @@ def solve_frame_lp(M: np.ndarray, kind: np.ndarray, lo: np.ndarray, hi: np.ndarr
     # [0.5, 1): exact, and HiGHS drops matrix entries below 1e-9 in absolute value, which would
     # silently delete the rows of a small platform's torques
     s = _row_scales(A)
+    # a right-hand side beyond what the row can reach (|row . tau| <= reach) is clipped to twice
+    # the reach: the LP is the same (an equality stays infeasible, an inequality stays always or
+    # never met) and HiGHS never sees a value near its infinity (1e20), which it would drop
+    tmag = np.maximum(np.abs(t_min), np.abs(t_max))
+    reach = 2.0 * (np.abs(A) @ tmag) * s + 1.0
     a_ub, b_ub = [], []
     for j in np.flatnonzero(kind == Kind.BOUNDED):
         if np.isfinite(hi[j]):
             a_ub.append(s[j] * A[j])
-            b_ub.append(s[j] * (hi[j] - b[j]))
+            b_ub.append(np.clip(s[j] * (hi[j] - b[j]), -reach[j], reach[j]))
         if np.isfinite(lo[j]):
             a_ub.append(-s[j] * A[j])
-            b_ub.append(s[j] * (b[j] - lo[j]))
+            b_ub.append(np.clip(s[j] * (b[j] - lo[j]), -reach[j], reach[j]))
     res = linprog(
         -s[g] * A[g],
         A_ub=np.array(a_ub) if a_ub else None,
         b_ub=np.array(b_ub) if b_ub else None,
         A_eq=s[fixed, None] * A[fixed] if fixed.size else None,
-        b_eq=s[fixed] * (lo[fixed] - b[fixed]) if fixed.size else None,
+        b_eq=(np.clip(s[fixed] * (lo[fixed] - b[fixed]), -reach[fixed], reach[fixed])
+              if fixed.size else None),
         bounds=np.column_stack([t_min, t_max]),
         method="highs",
         options=dict(tol.HIGHS_OPTIONS),
