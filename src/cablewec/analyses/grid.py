@@ -1,4 +1,4 @@
-"""Regular grids of poses for WEC maps (paper section 3: Fig. 3, 5 and 7 are WEC maps over x, y).
+"""Regular grids of poses for WEC maps (paper section 3: Fig. 3, 6 and 8 are WEC maps over x, y).
 
 A grid is given as one spec per gridded pose coordinate, ``AXIS=START:STOP:COUNT``: ``COUNT``
 evenly spaced values from ``START`` to ``STOP``, both ends included (``numpy.linspace``). ``AXIS``

@@ -1,4 +1,4 @@
-"""WEC maps: the WEC of one query at every pose of a grid (paper section 3, Fig. 3, 5 and 7).
+"""WEC maps: the WEC of one query at every pose of a grid (paper section 3, Fig. 3, 6 and 8).
 
 At each pose of the grid (:mod:`cablewec.analyses.grid`) the LP of Eq. 7 is solved for the query's
 direction::

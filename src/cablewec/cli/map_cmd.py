@@ -1,4 +1,4 @@
-"""``cablewec map``: the WEC over a grid of poses (paper Fig. 3, 5, 7)."""
+"""``cablewec map``: the WEC over a grid of poses (paper Fig. 3, 6, 8)."""
 
 from __future__ import annotations
 
@@ -91,7 +91,7 @@ def map_command(
     chunk: ChunkOpt = None,
     progress: ProgressOpt = None,
 ) -> None:
-    """The WEC of one query at every pose of a grid (a WEC map, paper Fig. 3, 5, 7).
+    """The WEC of one query at every pose of a grid (a WEC map, paper Fig. 3, 6, 8).
 
     The query is that of 'cablewec wec'; --out writes columns: the position coordinates, any
     gridded angle, wec (empty where not optimal), status and solver. Without --out a summary is
