@@ -6,7 +6,7 @@ the HiGHS sample (relative and absolute, and status mismatches), how many cases 
 to HiGHS, and whether the issue's target is met. The streaming case runs in a fresh subprocess to
 measure its peak resident memory.
 
-    python benchmarks/bench_engine.py            # full run (a few minutes)
+    python benchmarks/bench_engine.py            # full run (about a minute)
     python benchmarks/bench_engine.py --quick    # smaller samples
 
 Speed depends on the machine being otherwise idle: the load average is printed first.

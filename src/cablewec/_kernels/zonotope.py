@@ -37,6 +37,9 @@ K_GENERIC = 5
 #: Up to this many directions per pose the facets are selected in basis coordinates (cheap per
 #: pose); beyond, the generic facet set (cheaper per direction) is built once per pose.
 BASIS_MAX_DIRECTIONS = 48
+#: From this many directions per pose on (n > 3), each facet's tension system is factored once
+#: per pose.
+FACTOR_MIN_DIRECTIONS = 8
 
 # indices in the tolerance vector handed to the compiled code
 _NORMAL, _CERT, _MARGIN, _GRAZING, _TENSION = range(5)
@@ -335,6 +338,116 @@ def facet_tensions(Wp, J, c, sigma, wstar, t_lo, t_hi, tension_tol, tau, inJ, M,
 
 
 @njit(cache=True)
+def _lu_factor(M, r, perm):
+    """In-place LU with partial pivoting of ``M[:r, :r]`` (``M[perm] = L U``); False if
+    singular."""
+    for i in range(r):
+        perm[i] = i
+    for k in range(r):
+        p = k
+        big = abs(M[k, k])
+        for i in range(k + 1, r):
+            if abs(M[i, k]) > big:
+                big = abs(M[i, k])
+                p = i
+        if not (big > 0.0):
+            return False
+        if p != k:
+            for j in range(r):
+                t = M[k, j]
+                M[k, j] = M[p, j]
+                M[p, j] = t
+            t2 = perm[k]
+            perm[k] = perm[p]
+            perm[p] = t2
+        for i in range(k + 1, r):
+            f = M[i, k] / M[k, k]
+            M[i, k] = f
+            if f != 0.0:
+                for j in range(k + 1, r):
+                    M[i, j] -= f * M[k, j]
+    return True
+
+
+@njit(cache=True)
+def facet_factors(Wp, subsets, C, good, LU, piv, drop, sgn):
+    """Per facet, for many directions at one pose: the dropped row, the LU factors of the
+    remaining square minor of the subset's columns, and the signs of ``c.s_i``."""
+    n = Wp.shape[0]
+    m = Wp.shape[1] - 1
+    k1 = n - 1
+    for k in range(subsets.shape[0]):
+        if not good[k]:
+            continue
+        J = subsets[k]
+        dr = 0
+        big = -1.0
+        for j in range(n):
+            if abs(C[k, j]) > big:
+                big = abs(C[k, j])
+                dr = j
+        drop[k] = dr
+        rr = 0
+        for j in range(n):
+            if j == dr:
+                continue
+            for q in range(k1):
+                LU[k, rr, q] = Wp[j, J[q]]
+            rr += 1
+        if not _lu_factor(LU[k], k1, piv[k]):
+            drop[k] = -1
+        for i in range(m):
+            cs = 0.0
+            for j in range(n):
+                cs += C[k, j] * Wp[j, i]
+            sgn[k, i] = 1.0 if cs > 0.0 else (-1.0 if cs < 0.0 else 0.0)
+        for q in range(k1):
+            sgn[k, J[q]] = 0.0
+
+
+@njit(cache=True)
+def _facet_tensions_lu(Wp, J, LUk, pivk, dr, sgnk, sigma, wstar, t_lo, t_hi, tension_tol, tau,
+                       b, y):
+    """:func:`facet_tensions` from the factors of :func:`facet_factors`."""
+    n = Wp.shape[0]
+    m = Wp.shape[1] - 1
+    k1 = n - 1
+    if dr < 0:
+        return False
+    for i in range(m):
+        tau[i] = t_hi[i] if sigma * sgnk[i] > 0.0 else t_lo[i]
+    for q in range(k1):
+        tau[J[q]] = 0.0
+    rr = 0
+    for j in range(n):
+        if j == dr:
+            continue
+        sv = wstar[j] - Wp[j, m]
+        for i in range(m):
+            sv -= Wp[j, i] * tau[i]
+        b[rr] = sv
+        rr += 1
+    # forward / back substitution with M[perm] = L U
+    for i in range(k1):
+        sv = b[pivk[i]]
+        for j in range(i):
+            sv -= LUk[i, j] * y[j]
+        y[i] = sv
+    for i in range(k1 - 1, -1, -1):
+        sv = y[i]
+        for j in range(i + 1, k1):
+            sv -= LUk[i, j] * y[j]
+        y[i] = sv / LUk[i, i]
+    for q in range(k1):
+        i = J[q]
+        v = y[q]
+        if not (v >= t_lo[i] - tension_tol and v <= t_hi[i] + tension_tol):
+            return False
+        tau[i] = min(max(v, t_lo[i]), t_hi[i])
+    return True
+
+
+@njit(cache=True)
 def _facet_tensions3(Wp, j0, j1, c, sigma, wstar, t_lo, t_hi, tension_tol, tau):
     """:func:`facet_tensions` for n = 3: the 2 x 2 system by Cramer's rule on the minor whose
     determinant is the largest component of the cross product c."""
@@ -384,7 +497,7 @@ def _facet_tensions3(Wp, j0, j1, c, sigma, wstar, t_lo, t_hi, tension_tol, tau):
 
 @njit(cache=True)
 def ray_wec(Wp, subsets, C, hp, hm, good, e, w0, t_lo, t_hi, wscale, tols, tau, wstar,
-            inJ, M, b, y, res):
+            inJ, M, b, y, res, pre, LU, piv, drop, sgn):
     """The all-else-fixed WEC along ``e`` from ``w0`` at one pose, certified.
 
     Returns ``(code, value)``; on K_OPTIMAL ``tau`` holds the certified tensions.
@@ -401,40 +514,62 @@ def ray_wec(Wp, subsets, C, hp, hm, good, e, w0, t_lo, t_hi, wscale, tols, tau, 
     au = 0.0
     al = 0.0
     ambiguous = False
+    # c.e and c.w0 for every facet (loops ordered for vectorisation)
+    av = res[n:n + K]
+    bv = res[n + K:n + 2 * K]
     for k in range(K):
+        av[k] = 0.0
+        bv[k] = 0.0
+    zero_w0 = True
+    for j in range(n):
+        if w0[j] != 0.0:
+            zero_w0 = False
+    for j in range(n):
+        ej = e[j]
+        for k in range(K):
+            av[k] += C[k, j] * ej
+    if not zero_w0:
+        for j in range(n):
+            wj = w0[j]
+            for k in range(K):
+                bv[k] += C[k, j] * wj
+    # both ends of each slab's interval, branch-free: for a > 0 the upper end is
+    # (h+ - b)/a, for a < 0 it is (-h- - b)/a, and in both cases it is the larger of the two
+    parallel = False
+    for k in range(K):
+        a = av[k]
+        if a == 0.0:
+            parallel = parallel or good[k]
+            continue
         if not good[k]:
             continue
-        a = 0.0
-        bb = 0.0
-        for j in range(n):
-            a += C[k, j] * e[j]
-            bb += C[k, j] * w0[j]
-        if a > 0.0:
-            ia = 1.0 / a
-            up = (hp[k] - bb) * ia
-            lo = (-hm[k] - bb) * ia
-            s = 1.0
-        elif a < 0.0:
-            ia = 1.0 / a
-            up = (-hm[k] - bb) * ia
-            lo = (hp[k] - bb) * ia
-            s = -1.0
-        else:
-            # the line is parallel to this slab: it must lie inside it
+        ia = 1.0 / a
+        bb = bv[k]
+        p1 = (hp[k] - bb) * ia
+        p2 = (-hm[k] - bb) * ia
+        up = max(p1, p2)
+        lo = min(p1, p2)
+        if up < up_best:
+            up_best = up
+            ku = k
+        if lo > lo_best:
+            lo_best = lo
+            kl = k
+    if parallel:
+        # a slab parallel to the line: the line must lie inside it
+        for k in range(K):
+            if not good[k] or av[k] != 0.0:
+                continue
+            bb = bv[k]
             if bb > hp[k] + margin or bb < -hm[k] - margin:
                 return K_INFEASIBLE, np.nan
             if bb > hp[k] - margin or bb < -hm[k] + margin:
                 ambiguous = True
-            continue
-        if up < up_best:
-            up_best = up
-            ku = k
-            su = s
-            au = abs(a)
-        if lo > lo_best:
-            lo_best = lo
-            kl = k
-            al = abs(a)
+    if ku >= 0:
+        su = 1.0 if av[ku] > 0.0 else -1.0
+        au = abs(av[ku])
+    if kl >= 0:
+        al = abs(av[kl])
     if ku < 0 or kl < 0:
         return K_HANDOFF, np.nan  # no bounding facet: Z is not full-dimensional here
     band = margin * (1.0 / au + 1.0 / al)
@@ -449,6 +584,9 @@ def ray_wec(Wp, subsets, C, hp, hm, good, e, w0, t_lo, t_hi, wscale, tols, tau, 
     if n == 3:
         ok = _facet_tensions3(Wp, subsets[ku, 0], subsets[ku, 1], C[ku], su, wstar, t_lo, t_hi,
                               ttol, tau)
+    elif pre:
+        ok = _facet_tensions_lu(Wp, subsets[ku], LU[ku], piv[ku], drop[ku], sgn[ku], su, wstar,
+                                t_lo, t_hi, ttol, tau, b, y)
     else:
         ok = facet_tensions(Wp, subsets[ku], C[ku], su, wstar, t_lo, t_hi, ttol, tau, inJ, M, b,
                             y)
@@ -761,21 +899,25 @@ def _store(code, val, tau, want, p, d, values, codes, taus):
 
 @njit(cache=True)
 def _pose_generic(Wp, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, p, values, codes, taus,
-                  C, hp, hm, good, A, perm, x, z0, tau, wstar, inJ, M, b, y, res):
+                  C, hp, hm, good, A, perm, x, z0, tau, wstar, inJ, M, b, y, res, LU, piv, drop,
+                  sgn):
     """Every direction at one pose from the generic facet set."""
     if _pose_invalid(Wp, p, values, codes):
         return
     wscale = wrench_scale(Wp, t_lo, t_hi, vnorm)
     pose_facets(Wp, subsets, t_lo, t_hi, tols[_NORMAL], C, hp, hm, good, A, perm, x, z0)
+    pre = Wp.shape[0] > 3 and E.shape[0] >= FACTOR_MIN_DIRECTIONS
+    if pre:
+        facet_factors(Wp, subsets, C, good, LU, piv, drop, sgn)
     for d in range(E.shape[0]):
         code, val = ray_wec(Wp, subsets, C, hp, hm, good, E[d], W0[d], t_lo, t_hi, wscale, tols,
-                            tau, wstar, inJ, M, b, y, res)
+                            tau, wstar, inJ, M, b, y, res, pre, LU, piv, drop, sgn)
         _store(code, val, tau, want, p, d, values, codes, taus)
 
 
 @njit(cache=True)
 def _pose_basis(Wp, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, p, values, codes, taus,
-                C, hp, hm, good, A, perm, x, z0, tau, wstar, inJ, M, b, y, res,
+                C, hp, hm, good, A, perm, x, z0, tau, wstar, inJ, M, b, y, res, LU, piv, drop, sgn,
                 G, Binv, bcol, brow, z0b, Yv, Ys, ny, hpb, hmb, goodb, stamp, coln, NJ, Ms,
                 ys, ep, wp, cc):
     """Every direction at one pose, the facets selected in basis coordinates (n > 3, few
@@ -813,7 +955,7 @@ def _pose_basis(Wp, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, p, values, co
                             z0)
                 generic = True
             code, val = ray_wec(Wp, subsets, C, hp, hm, good, E[d], W0[d], t_lo, t_hi, wscale,
-                                tols, tau, wstar, inJ, M, b, y, res)
+                                tols, tau, wstar, inJ, M, b, y, res, False, LU, piv, drop, sgn)
         _store(code, val, tau, want, p, d, values, codes, taus)
 
 
@@ -822,12 +964,13 @@ def _work(K, n, m):
     return (np.empty((K, n)), np.empty(K), np.empty(K), np.empty(K, np.bool_),
             np.empty((n - 1, n)), np.empty(n, np.int64), np.empty(n), np.empty(n), np.empty(m),
             np.empty(n), np.empty(m, np.bool_), np.empty((n - 1, n - 1)), np.empty(n - 1),
-            np.empty(n - 1), np.empty(n),
+            np.empty(n - 1), np.empty(n + 2 * K),
             np.empty((n, m)), np.empty((n, n)), np.empty(n, np.int64), np.empty(m, np.int64),
             np.empty(n), np.empty((K, n)), np.empty((K, n), np.int64), np.empty(K, np.int64),
             np.empty(K), np.empty(K), np.empty(K, np.bool_), np.empty(m, np.int64), np.empty(m),
             np.empty(n, np.int64), np.empty((n, n)), np.empty(n), np.empty(n), np.empty(n),
-            np.empty(n))
+            np.empty(n), np.empty((K, n - 1, n - 1)), np.empty((K, n - 1), np.int64),
+            np.empty(K, np.int64), np.empty((K, m)))
 
 
 @njit(cache=True, parallel=True)
@@ -845,17 +988,18 @@ def all_fixed_from_w(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, nchunks, 
         start = (ch * P) // nchunks
         stop = ((ch + 1) * P) // nchunks
         (C, hp, hm, good, A, perm, x, z0, tau, wstar, inJ, M, b, y, res, G, Binv, bcol, brow,
-         z0b, Yv, Ys, ny, hpb, hmb, goodb, stamp, coln, NJ, Ms, ys, ep, wp, cc) = _work(K, n, m)
+         z0b, Yv, Ys, ny, hpb, hmb, goodb, stamp, coln, NJ, Ms, ys, ep, wp, cc, LU, piv, drop,
+         sgn) = _work(K, n, m)
         for p in range(start, stop):
             if basis:
                 _pose_basis(W[p], subsets, t_lo, t_hi, E, W0, vnorm, tols, want, p, values,
                             codes, taus, C, hp, hm, good, A, perm, x, z0, tau, wstar, inJ, M, b,
-                            y, res, G, Binv, bcol, brow, z0b, Yv, Ys, ny, hpb, hmb, goodb, stamp,
-                            coln, NJ, Ms, ys, ep, wp, cc)
+                            y, res, LU, piv, drop, sgn, G, Binv, bcol, brow, z0b, Yv, Ys, ny,
+                            hpb, hmb, goodb, stamp, coln, NJ, Ms, ys, ep, wp, cc)
             else:
                 _pose_generic(W[p], subsets, t_lo, t_hi, E, W0, vnorm, tols, want, p, values,
                               codes, taus, C, hp, hm, good, A, perm, x, z0, tau, wstar, inJ, M,
-                              b, y, res)
+                              b, y, res, LU, piv, drop, sgn)
 
 
 @njit(cache=True, parallel=True)
@@ -874,6 +1018,12 @@ def all_fixed_few_poses(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, nchunk
     goods = np.empty((P, K), np.bool_)
     scales = np.empty(P)
     valid = np.empty(P, np.bool_)
+    pre = n > 3 and D >= FACTOR_MIN_DIRECTIONS
+    PF = P if pre else 1
+    LUs = np.empty((PF, K, n - 1, n - 1))
+    pivs = np.empty((PF, K, n - 1), np.int64)
+    drops = np.empty((PF, K), np.int64)
+    sgns = np.empty((PF, K, m))
     for p in prange(P):
         A = np.empty((n - 1, n))
         perm = np.empty(n, np.int64)
@@ -889,6 +1039,8 @@ def all_fixed_few_poses(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, nchunk
             pose_facets(W[p], subsets, t_lo, t_hi, tols[_NORMAL], Cs[p], hps[p], hms[p],
                         goods[p], A, perm, x, z0)
             scales[p] = wrench_scale(W[p], t_lo, t_hi, vnorm)
+            if pre:
+                facet_factors(W[p], subsets, Cs[p], goods[p], LUs[p], pivs[p], drops[p], sgns[p])
     total = P * D
     for ch in prange(nchunks):
         start = (ch * total) // nchunks
@@ -899,7 +1051,7 @@ def all_fixed_few_poses(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, nchunk
         M = np.empty((n - 1, n - 1))
         b = np.empty(n - 1)
         y = np.empty(n - 1)
-        res = np.empty(n)
+        res = np.empty(n + 2 * K)
         for q in range(start, stop):
             p = q // D
             d = q - p * D
@@ -907,8 +1059,10 @@ def all_fixed_few_poses(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, nchunk
                 codes[p, d] = K_INVALID
                 values[p, d] = np.nan
                 continue
+            pf = p if pre else 0
             code, val = ray_wec(W[p], subsets, Cs[p], hps[p], hms[p], goods[p], E[d], W0[d],
-                                t_lo, t_hi, scales[p], tols, tau, wstar, inJ, M, b, y, res)
+                                t_lo, t_hi, scales[p], tols, tau, wstar, inJ, M, b, y, res, pre,
+                                LUs[pf], pivs[pf], drops[pf], sgns[pf])
             codes[p, d] = code
             values[p, d] = val
             if want:

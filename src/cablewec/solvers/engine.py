@@ -27,6 +27,7 @@ from contextlib import contextmanager
 import numpy as np
 from numba import get_num_threads, set_num_threads
 
+from .. import _kernels  # noqa: F401  (sets the OpenMP wait policy before threads start)
 from ..query import Kind, Query
 from ..result import BY_ENGINE, BY_HIGHS, INFEASIBLE, INVALID_POSE, OPTIMAL
 from .reference import solve_frame_lp
