@@ -1,0 +1,289 @@
+"""Degenerate geometry (issue 5): the engine (``evaluate(..., solver="auto")``) against the HiGHS
+reference on adversarial cases -- a seeded sample of ``scripts/adversarial.py``.
+
+Each case is one LP of Eq. 7 (robot, pose, query, direction frame); the reference side is built
+independently of the engine (``wrench_matrix`` + one ``solve_frame_lp`` per case). Families that
+the engine handles are asserted to agree case for case (status, value within AGREEMENT_RTOL /
+the absolute floor, tensions achieving the value); known engine bugs are pinned to replayable
+cases as ``xfail(strict=True)``. The script's own checker is tested to detect planted
+disagreements, and the reference fixes found by it (row scaling, right-hand-side clipping,
+rounding-noise zeros in S, the zero-length threshold) against hand-built LPs.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+import sys
+
+import numpy as np
+import pytest
+from scipy.optimize import linprog
+
+from cablewec import evaluate, make_query
+from cablewec import tolerances as tol
+from cablewec.result import INFEASIBLE, INVALID_POSE, OPTIMAL
+from cablewec.robot import Robot
+from cablewec.solvers.reference import solve_frame_lp
+from cablewec.wrench_matrix import structure_matrix, wrench_matrix
+from conftest import ROOT
+
+_spec = importlib.util.spec_from_file_location("adversarial", ROOT / "scripts" / "adversarial.py")
+adv = importlib.util.module_from_spec(_spec)
+sys.modules["adversarial"] = adv
+_spec.loader.exec_module(adv)
+
+SEED = 20240605
+#: Families the engine answers exactly like HiGHS (every case agrees).
+CLEAN = ("random", "duplicate", "shared_anchor", "mirror", "collinear", "zero_length",
+         "tiny_platform", "underactuated", "on_line")
+GROUPS_PER_FAMILY = 30
+
+
+def family_groups(family: str, seed: int, count: int) -> list[int]:
+    k = adv._NAMES.index(family)
+    return [k + len(adv._NAMES) * i for i in range(count)]
+
+
+def check(seed: int, groups) -> adv.Report:
+    rep = adv.Report()
+    for g in groups:
+        rep.add(adv.check_group(adv.make_group(seed, g)))
+    return rep
+
+
+def assert_clean(rep: adv.Report) -> None:
+    assert rep.crashes == 0, rep.examples[:3]
+    assert rep.status_disagreements == 0, rep.examples[:3]
+    assert rep.value_disagreements == 0, rep.examples[:3]
+    assert rep.tension_failures == 0, rep.examples[:3]
+
+
+# ---------------------------------------------------------------------------------------------
+# the seeded sample
+
+
+@pytest.mark.parametrize("family", CLEAN)
+def test_family_agrees_with_highs(family):
+    rep = check(SEED, family_groups(family, SEED, GROUPS_PER_FAMILY))
+    assert rep.cases >= 150
+    assert_clean(rep)
+    # the sample is not vacuous: answers of both kinds, and the family's degeneracy shows
+    assert rep.optimal > 0
+    if family == "zero_length":
+        assert rep.invalid > 0
+    if family in ("collinear", "tiny_platform", "on_line"):
+        assert rep.infeasible > 0
+
+
+def test_groups_replay_identically():
+    for g in (0, 5, 11, 12, 100):
+        a, b = adv.make_group(SEED, g), adv.make_group(SEED, g)
+        assert a.family == b.family and a.notes == b.notes
+        assert adv.describe(a) == adv.describe(b)
+        assert adv.group_size(SEED, g) == a.size
+
+
+def test_every_family_and_size_generates():
+    rep = check(SEED + 1, range(len(adv._NAMES) * 2))
+    assert set(rep.families) == set(adv._NAMES)
+    assert rep.crashes == 0, rep.examples[:3]
+
+
+# ---------------------------------------------------------------------------------------------
+# the checker can fail
+
+
+def _planted(monkeypatch, how):
+    """Make ``cablewec.evaluate.evaluate`` (what the checker calls) answer wrongly."""
+    ev = sys.modules["cablewec.evaluate"]
+    orig = ev.evaluate
+
+    def fake(*args, **kwargs):
+        b = orig(*args, **kwargs)
+        values, status = b.values.copy(), b.status.copy()
+        ok = status == OPTIMAL
+        if how == "value":
+            values[ok] *= 1 + 1e-7
+        elif how == "status":
+            status[ok] = INFEASIBLE
+            values[ok] = np.nan
+        elif how == "tensions":
+            b.tensions[ok] = b.tensions[ok][..., ::-1]
+        return type(b)(values=values, status=status, solver=b.solver, poses=b.poses,
+                       frames=b.frames, unit=b.unit, tensions=b.tensions, seconds=b.seconds)
+
+    monkeypatch.setattr(ev, "evaluate", fake)
+
+
+@pytest.mark.parametrize("how", ["value", "status", "tensions"])
+def test_checker_detects_planted_disagreements(monkeypatch, how):
+    _planted(monkeypatch, how)
+    rep = check(SEED, family_groups("random", SEED, 3))
+    assert rep.optimal > 0
+    if how == "value":
+        assert rep.value_disagreements > 0
+    elif how == "status":
+        assert rep.status_disagreements == rep.optimal
+    else:
+        assert rep.tension_failures > 0
+
+
+def test_exact_vertex_value_and_infeasibility_by_hand():
+    """Planar point platform, cables to (+-1, 0) and (0, 1), tensions 0..10, torque free:
+    max f_x with f_y = 0 is 10 N (the +x cable full, the others slack); f_y fixed at 20 N is
+    out of reach by 10 N -- relative violation 10 / (1 x 10 N + 0) = 1."""
+    r = Robot(model="planar", plane="xy", anchors=[[1, 0], [-1, 0], [0, 1]],
+              attachments=[[0, 0]] * 3, t_min=0, t_max=10)
+    q = make_query(r, direction="+x", free=["t"])
+    M = q.frame.T @ wrench_matrix(r, [0, 0, 0])[0]
+    st, val, tau = solve_frame_lp(M, q.kind, q.lo, q.hi, q.t_min, q.t_max)
+    assert st == OPTIMAL and val == pytest.approx(10.0, abs=1e-12)
+    assert adv.exact_vertex_value(M, q, tau) == 10.0
+    assert adv.infeasibility(M, q) == 0.0
+    q2 = make_query(r, direction="+x", fix={"f_o": 20.0}, free=["t"])
+    M2 = q2.frame.T @ wrench_matrix(r, [0, 0, 0])[0]
+    assert adv.infeasibility(M2, q2) == pytest.approx(1.0, rel=1e-9)
+
+
+# ---------------------------------------------------------------------------------------------
+# the reference and the wrench matrix, on the degenerate cases the script found
+
+
+def test_reference_keeps_the_rows_of_a_tiny_platform():
+    """A 1e-9 m platform: its torque row has coefficients ~1e-10, which HiGHS drops (its
+    small_matrix_value is 1e-9) unless the reference scales the row. Independent answer: the
+    same LP with the torque row multiplied by 1e10, solved by linprog directly."""
+    rng = np.random.default_rng(3)
+    phi = np.sort(rng.uniform(0, 2 * np.pi, 6))
+    r = Robot(model="planar", plane="xy", anchors=1.5 * np.column_stack([np.cos(phi),
+                                                                          np.sin(phi)]),
+              attachments=1e-9 * rng.uniform(-0.3, 0.3, (6, 2)), t_min=1.0, t_max=1e3)
+    q = make_query(r, direction="+x", bound={"f_o": (-50.0, 50.0)})  # torque fixed at 0
+    M = q.frame.T @ wrench_matrix(r, [0.1, -0.1, 0.2])[0]
+    assert np.max(np.abs(M[2, :-1])) < 1e-9
+    st, val, _ = solve_frame_lp(M, q.kind, q.lo, q.hi, q.t_min, q.t_max)
+    A = M[:, :-1]
+    res = linprog(-A[0], A_ub=np.vstack([A[1], -A[1]]), b_ub=[50.0, 50.0],
+                  A_eq=1e10 * A[2:3], b_eq=[0.0], bounds=[(1.0, 1e3)] * 6, method="highs")
+    assert st == OPTIMAL and res.status == 0
+    assert val == pytest.approx(-res.fun, rel=1e-9)
+    b = evaluate(r, [[0.1, -0.1, 0.2]], q)
+    assert b.status[0, 0] == OPTIMAL and b.values[0, 0] == pytest.approx(val, rel=1e-9)
+
+
+def test_reference_right_hand_side_beyond_reach():
+    """A weight of 1e24 N on cables of at most 1e12 N is infeasible; HiGHS took a right-hand
+    side near 1e20 as infinite. Feasible with a light platform: WEC = t_max / sqrt(2)."""
+    anchors = [[-1, 1], [1, 1], [0, -1]]
+    heavy = Robot(model="planar", plane="xz", anchors=anchors, attachments=[[0, 0]] * 3,
+                  t_min=0, t_max=1e12, mass=1e12, gravity=1e12)
+    light = Robot(model="planar", plane="xz", anchors=anchors, attachments=[[0, 0]] * 3,
+                  t_min=0, t_max=1e12, mass=1.0, gravity=0.0)
+    for robot, want in ((heavy, None), (light, 1e12 / math.sqrt(2))):
+        q = make_query(robot, direction="+x", free=["t"])
+        for solver in ("highs", "auto"):
+            b = evaluate(robot, [[0, 0, 0]], q, solver=solver)
+            if want is None:
+                assert b.status[0, 0] == INFEASIBLE
+            else:
+                assert b.status[0, 0] == OPTIMAL
+                assert b.values[0, 0] == pytest.approx(want, rel=1e-9)
+
+
+def test_cables_through_the_centre_of_mass_give_exact_zero_torque_rows():
+    """Anchors on the rays from the centre of mass through the attachment points (rotated
+    pose): r x u = 0 exactly, so rank S = 3 and the WEC is that of the force rows alone
+    (independent LP). Rounding noise rows (1e-17) would make the LP obey random torques."""
+    rng = np.random.default_rng(5)
+    b = rng.uniform(-0.3, 0.3, (9, 3))
+    pose = np.array([0.2, -0.1, 0.3, 0.3, -0.2, 0.5])
+    from cablewec.pose import rot_x, rot_y, rot_z
+
+    Q = rot_z(pose[5]) @ rot_y(pose[4]) @ rot_x(pose[3])
+    world = pose[:3] + b @ Q.T
+    anchors = world + 1.3 * (world - pose[:3]) / np.linalg.norm(world - pose[:3], axis=1,
+                                                                keepdims=True)
+    r = Robot(model="spatial", anchors=anchors, attachments=b, t_min=0.5, t_max=10)
+    S = structure_matrix(r, pose)[0]
+    assert np.all(S[3:] == 0.0)
+    q = make_query(r, direction="1,0.3,-0.2")
+    W = wrench_matrix(r, pose)[0]
+    M = q.frame.T @ W
+    st, val, _ = solve_frame_lp(M, q.kind, q.lo, q.hi, q.t_min, q.t_max)
+    F = M[:3, :-1]
+    res = linprog(-F[0], A_eq=F[1:], b_eq=-M[1:3, -1], bounds=[(0.5, 10)] * 9, method="highs")
+    assert st == OPTIMAL and res.status == 0
+    assert val == pytest.approx(-res.fun + M[0, -1], rel=1e-9)
+
+
+def test_zero_length_threshold():
+    """A cable shorter than ZERO_CABLE_LENGTH_RTOL of the robot's size makes the pose invalid
+    (its direction is rounding noise); just above it engine and HiGHS agree to 1e-9."""
+    r = Robot(model="planar", plane="xy", anchors=[[-1, -1], [1, -1], [1, 1], [-1, 1]],
+              attachments=[[0.2, -0.1], [-0.2, -0.1], [-0.2, 0.1], [0.2, 0.1]], t_min=5,
+              t_max=100)
+    L = r.length_scale
+    q = make_query(r, direction="30", free=["t"])
+    for d, invalid in ((0.0, True), (0.5 * tol.ZERO_CABLE_LENGTH_RTOL, True),
+                       (2 * tol.ZERO_CABLE_LENGTH_RTOL, False), (1e-4, False)):
+        pose = [[1.2 + d * L, -0.9, 0.0]]
+        e = evaluate(r, pose, q, solver="auto")
+        h = evaluate(r, pose, q, solver="highs")
+        assert (e.status[0, 0] == INVALID_POSE) == invalid
+        assert e.status[0, 0] == h.status[0, 0]
+        if e.status[0, 0] == OPTIMAL:
+            assert e.values[0, 0] == pytest.approx(h.values[0, 0], rel=1e-9, abs=1e-9)
+
+
+# ---------------------------------------------------------------------------------------------
+# known engine bugs, pinned to replayable cases (seed, group, pose, direction) of the script
+
+
+def assert_case_agrees(seed, group, pose, direction):
+    g = adv.make_group(seed, group)
+    W, vr, sr, _ = adv.reference(g)
+    b = evaluate(g.robot, g.poses[pose:pose + 1], g.query,
+                 directions=g.frames[direction:direction + 1], solver="auto")
+    assert b.status[0, 0] == sr[pose, direction]
+    if sr[pose, direction] == OPTIMAL:
+        big = max(abs(b.values[0, 0]), abs(vr[pose, direction]))
+        floor = max(tol.AGREEMENT_ATOL,
+                    tol.AGREEMENT_SCALE_RTOL * adv.wrench_scale(W[pose], g.query))
+        assert abs(b.values[0, 0] - vr[pose, direction]) <= max(floor, tol.AGREEMENT_RTOL * big)
+
+
+@pytest.mark.xfail(strict=True, reason="engine: the tiny-LP certifies LPs whose torque rows are "
+                   "rounding noise (cables exactly through the centre of mass; the compiled W "
+                   "is not snapped to exact zeros like wrench_matrix's): WEC off by 2-115 %")
+@pytest.mark.parametrize("case", [(1, 773, 0, 0), (1, 1020, 0, 0), (1, 58, 0, 0),
+                                  (1, 734, 0, 1), (0, 3620, 0, 0)])
+def test_known_bug_noise_rows_through_com(case):
+    assert_case_agrees(*case)
+
+
+@pytest.mark.xfail(strict=True, reason="engine: constraint rows 1e-14..1e-9 of the wrench scale "
+                   "(a pose 1e-13..1e-9 off coplanar or through-COM geometry) make the basis "
+                   "ill-conditioned; the tiny-LP certifies it (TINY_LP_COND_MAX = 1e8) and is off "
+                   "the exact vertex value by 1e-7..9e-4")
+@pytest.mark.parametrize("case", [(0, 1682, 5, 0), (0, 3620, 2, 0), (0, 3620, 1, 0),
+                                  (1, 773, 9, 1)])
+def test_known_bug_near_zero_rows(case):
+    assert_case_agrees(*case)
+
+
+@pytest.mark.xfail(strict=True, reason="engine: a feasible set that is a single point (the zero "
+                   "wrench at a vertex of the available wrench set) is certified optimal instead "
+                   "of being handed to HiGHS, which says infeasible (knife-edge)")
+@pytest.mark.parametrize("case", [(1, 1077, 0, 0), (1, 817, 0, 0), (1, 102, 2, 0),
+                                  (1, 571, 1, 0)])
+def test_known_bug_knife_edge_certified(case):
+    assert_case_agrees(*case)
+
+
+@pytest.mark.xfail(strict=True, reason="engine and HiGHS both off the exact vertex value by "
+                   "1e-9..4e-9 relative (7 nearly parallel cables, basis condition ~1e7); the "
+                   "engine accepts bases up to TINY_LP_COND_MAX = 1e8")
+@pytest.mark.parametrize("case", [(1, 224, 3, 1), (1, 224, 3, 10)])
+def test_known_bug_ill_conditioned_parallel_cables(case):
+    assert_case_agrees(*case)
