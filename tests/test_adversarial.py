@@ -253,12 +253,17 @@ def assert_case_agrees(seed, group, pose, direction):
         assert abs(b.values[0, 0] - vr[pose, direction]) <= max(floor, tol.AGREEMENT_RTOL * big)
 
 
-@pytest.mark.xfail(strict=True, reason="engine: the tiny-LP certifies LPs whose torque rows are "
-                   "rounding noise (cables exactly through the centre of mass; the compiled W "
-                   "is not snapped to exact zeros like wrench_matrix's): WEC off by 2-115 %")
-@pytest.mark.parametrize("case", [(1, 773, 0, 0), (1, 1020, 0, 0), (1, 58, 0, 0),
-                                  (1, 734, 0, 1), (0, 3620, 0, 0)])
-def test_known_bug_noise_rows_through_com(case):
+@pytest.mark.parametrize("case", [
+    # noise torque rows through the centre of mass: the compiled W is now snapped to exact zeros
+    # like wrench_matrix's
+    (1, 773, 0, 0), (1, 1020, 0, 0), (1, 58, 0, 0), (1, 734, 0, 1), (0, 3620, 0, 0),
+    # all-fixed queries go to the zonotope path first, which hands borderline cases (line
+    # touching Z, grazing or ill-conditioned facets) to HiGHS instead of certifying them
+    (0, 1682, 5, 0), (1, 773, 9, 1), (1, 1077, 0, 0), (1, 817, 0, 0), (1, 102, 2, 0),
+    (1, 224, 3, 1), (1, 224, 3, 10)])
+def test_former_engine_bugs_now_agree(case):
+    """Cases once pinned below as known engine bugs, fixed in solvers/engine.py and
+    _kernels/geometry.py (engine helper, issue 3)."""
     assert_case_agrees(*case)
 
 
@@ -266,8 +271,7 @@ def test_known_bug_noise_rows_through_com(case):
                    "(a pose 1e-13..1e-9 off coplanar or through-COM geometry) make the basis "
                    "ill-conditioned; the tiny-LP certifies it (TINY_LP_COND_MAX = 1e8) and is off "
                    "the exact vertex value by 1e-7..9e-4")
-@pytest.mark.parametrize("case", [(0, 1682, 5, 0), (0, 3620, 2, 0), (0, 3620, 1, 0),
-                                  (1, 773, 9, 1)])
+@pytest.mark.parametrize("case", [(0, 3620, 2, 0), (0, 3620, 1, 0)])
 def test_known_bug_near_zero_rows(case):
     assert_case_agrees(*case)
 
@@ -275,15 +279,6 @@ def test_known_bug_near_zero_rows(case):
 @pytest.mark.xfail(strict=True, reason="engine: a feasible set that is a single point (the zero "
                    "wrench at a vertex of the available wrench set) is certified optimal instead "
                    "of being handed to HiGHS, which says infeasible (knife-edge)")
-@pytest.mark.parametrize("case", [(1, 1077, 0, 0), (1, 817, 0, 0), (1, 102, 2, 0),
-                                  (1, 571, 1, 0)])
+@pytest.mark.parametrize("case", [(1, 571, 1, 0)])
 def test_known_bug_knife_edge_certified(case):
-    assert_case_agrees(*case)
-
-
-@pytest.mark.xfail(strict=True, reason="engine and HiGHS both off the exact vertex value by "
-                   "1e-9..4e-9 relative (7 nearly parallel cables, basis condition ~1e7); the "
-                   "engine accepts bases up to TINY_LP_COND_MAX = 1e8")
-@pytest.mark.parametrize("case", [(1, 224, 3, 1), (1, 224, 3, 10)])
-def test_known_bug_ill_conditioned_parallel_cables(case):
     assert_case_agrees(*case)

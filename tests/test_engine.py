@@ -366,7 +366,7 @@ def test_hand_case_point_platform_four_orthogonal_cables():
         np.testing.assert_allclose(v[0], expected, rtol=1e-9)
     from cablewec.solvers.engine import _zonotope
     codes, _, _ = _zonotope(W, planar_frames(a), make_query(robot), False)
-    assert np.all(codes == 3)  # HANDOFF
+    assert np.all(codes == 4)  # RETRY: Z is flat, the facets bound nothing
 
 
 # ---------------------------------------------------------------------------------------------

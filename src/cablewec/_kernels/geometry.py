@@ -83,6 +83,8 @@ def pose_wrench(mode, pose, a3, b3, rows, we, zero_length, Wp):
             q[2, 2] = c
     col = np.empty(6)
     ok = True
+    pn = math.sqrt(px * px + py * py + pz * pz)
+    eps = 2.220446049250313e-16
     for i in range(m):
         bx, by, bz = b3[i, 0], b3[i, 1], b3[i, 2]
         rx = q[0, 0] * bx + q[0, 1] * by + q[0, 2] * bz
@@ -104,6 +106,16 @@ def pose_wrench(mode, pose, a3, b3, rows, we, zero_length, Wp):
         col[3] = ry * uz - rz * uy
         col[4] = rz * ux - rx * uz
         col[5] = rx * uy - ry * ux
+        # entries below their own rounding error are exact zeros of the geometry, as in
+        # wrench_matrix.structure_matrix (a cable through the centre of mass has r x u = 0)
+        rn = math.sqrt(rx * rx + ry * ry + rz * rz)
+        an = math.sqrt(a3[i, 0] * a3[i, 0] + a3[i, 1] * a3[i, 1] + a3[i, 2] * a3[i, 2])
+        u_err = 16.0 * eps * (an + pn + 2.0 * rn) / ln
+        for j in range(3):
+            if abs(col[j]) <= u_err:
+                col[j] = 0.0
+            if abs(col[3 + j]) <= rn * u_err:
+                col[3 + j] = 0.0
         for j in range(n):
             Wp[j, i] = col[rows[j]]
     for j in range(n):

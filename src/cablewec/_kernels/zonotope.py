@@ -20,7 +20,8 @@ feasible iff the largest lower end does not exceed t_max. Every answer is certif
 returned: an optimum by the tensions of its supporting facet (``tau_i`` at the bound the sign of
 ``c.s_i`` picks outside J, the subset's own tensions from the remaining square system), which must
 meet their bounds and reproduce ``w(t_max)``; an infeasibility by a gap between the two bounds
-wider than the rounding of both. Anything else is handed back uncertified (code HANDOFF).
+wider than the rounding of both. A borderline case (the line touching Z within the feasibility band, or grazing a facet) is
+handed back as HANDOFF (for HiGHS); one this path cannot settle otherwise as RETRY.
 """
 
 from __future__ import annotations
@@ -32,6 +33,10 @@ from numba import njit, prange
 
 #: Kernel outcome codes (mapped to :mod:`cablewec.result` codes by the caller).
 K_OPTIMAL, K_INFEASIBLE, K_INVALID, K_HANDOFF = 0, 1, 2, 3
+#: Not answerable here, but not borderline either (Z not full-dimensional, a facet whose
+#: tensions cannot be recovered): another exact path may try before HiGHS. K_HANDOFF, by
+#: contrast, marks a borderline case (the line touching Z, grazing a facet): HiGHS decides.
+K_RETRY = 4
 #: Internal: the basis-coordinate selection defers to the generic facet path.
 K_GENERIC = 5
 #: Up to this many directions per pose the facets are selected in basis coordinates (cheap per
@@ -571,7 +576,7 @@ def ray_wec(Wp, subsets, C, hp, hm, good, e, w0, t_lo, t_hi, wscale, tols, tau, 
     if kl >= 0:
         al = abs(av[kl])
     if ku < 0 or kl < 0:
-        return K_HANDOFF, np.nan  # no bounding facet: Z is not full-dimensional here
+        return K_RETRY, np.nan  # no bounding facet: Z is not full-dimensional here
     band = margin * (1.0 / au + 1.0 / al)
     gap = lo_best - up_best
     if gap > band:
@@ -591,7 +596,7 @@ def ray_wec(Wp, subsets, C, hp, hm, good, e, w0, t_lo, t_hi, wscale, tols, tau, 
         ok = facet_tensions(Wp, subsets[ku], C[ku], su, wstar, t_lo, t_hi, ttol, tau, inJ, M, b,
                             y)
     if not ok:
-        return K_HANDOFF, np.nan
+        return K_RETRY, np.nan
     # certificate: the tensions reproduce w(t_max), within rounding
     r2 = 0.0
     for j in range(n):
@@ -600,7 +605,7 @@ def ray_wec(Wp, subsets, C, hp, hm, good, e, w0, t_lo, t_hi, wscale, tols, tau, 
             s += Wp[j, i] * tau[i]
         r2 += s * s
     if not (math.sqrt(r2) <= tols[_CERT] * wscale):
-        return K_HANDOFF, np.nan
+        return K_RETRY, np.nan
     return K_OPTIMAL, up_best
 
 

@@ -34,12 +34,13 @@ from .reference import solve_frame_lp
 
 #: Kernel codes of :mod:`cablewec._kernels.zonotope` -> :mod:`cablewec.result` status codes
 #: (the last, HANDOFF, is replaced by HiGHS's answer).
-_CODE_TO_STATUS = np.array([OPTIMAL, INFEASIBLE, INVALID_POSE, -1], dtype=np.int8)
-_HANDOFF = 3
-#: All-fixed queries with at most this many directions go to the tiny-LP simplex first (see
-#: :func:`tiny_lp_first`), planar and spatial.
+_CODE_TO_STATUS = np.array([OPTIMAL, INFEASIBLE, INVALID_POSE, -1, -1], dtype=np.int8)
+#: Kernel codes: HANDOFF = borderline, HiGHS decides; RETRY = the other compiled path may try.
+_HANDOFF, _RETRY = 3, 4
+#: All-fixed queries with at most this many directions would go to the tiny-LP simplex first
+#: (see :func:`tiny_lp_first`; 0: never), planar and spatial.
 TINY_LP_MAX_DIRECTIONS_PLANAR = 0
-TINY_LP_MAX_DIRECTIONS_SPATIAL = 2
+TINY_LP_MAX_DIRECTIONS_SPATIAL = 0
 #: Batches of at most this many LPs (poses x directions) run on the calling thread only: waking
 #: the worker threads costs tens of microseconds on an idle machine and milliseconds on a busy one.
 SERIAL_LPS = 500
@@ -235,7 +236,7 @@ def _tiny_lp(src, frames, query, want):
         src.frame_rows(frames[d], M)
         st, val, tau, cert = solve_frame_lps(M, kind, query.lo, query.hi, query.t_min,
                                              query.t_max, want)
-        codes[:, d] = np.where(cert, st, _HANDOFF)
+        codes[:, d] = np.where(cert, st, _RETRY)
         values[:, d] = val
         if want:
             taus[:, d] = tau
@@ -243,9 +244,9 @@ def _tiny_lp(src, frames, query, want):
 
 
 def _retry(path, src, frames, query, want, codes, values, taus):
-    """Run ``path`` on the cases still marked HANDOFF, direction by direction, and merge."""
-    for d in np.unique(np.nonzero(codes == _HANDOFF)[1]):
-        rows = np.flatnonzero(codes[:, d] == _HANDOFF)
+    """Run ``path`` on the cases marked RETRY, direction by direction, and merge."""
+    for d in np.unique(np.nonzero(codes == _RETRY)[1]):
+        rows = np.flatnonzero(codes[:, d] == _RETRY)
         c2, v2, t2 = path(src.subset(rows), frames[d:d + 1], query, want)
         codes[rows, d] = c2[:, 0]
         values[rows, d] = v2[:, 0]
@@ -254,9 +255,13 @@ def _retry(path, src, frames, query, want, codes, values, taus):
 
 
 def tiny_lp_first(query: Query, n: int, D: int) -> bool:
-    """Route an all-fixed query to the tiny-LP simplex first? Measured on this machine
-    (``benchmarks/bench_engine.py``): for one direction per pose (two, spatial) the simplex is
-    faster; beyond, one facet set per pose amortised over the directions wins."""
+    """Route an all-fixed query to the tiny-LP simplex first?
+
+    Measured (``benchmarks/bench_engine.py``): for one direction per spatial pose the simplex is
+    about twice as fast as the zonotope; but only the zonotope path tells a borderline case (the
+    line touching Z, grazing a facet) from a clear one and hands it to HiGHS, so all-fixed
+    queries go to the zonotope first and the simplex only retries what it cannot settle. The
+    thresholds stay as knobs (0 = never first)."""
     return D <= (TINY_LP_MAX_DIRECTIONS_SPATIAL if n > 3 else TINY_LP_MAX_DIRECTIONS_PLANAR)
 
 
@@ -267,7 +272,7 @@ def _solve(src, frames, query, want):
     else:
         first, second = _tiny_lp, None
     codes, values, taus = first(src, frames, query, want)
-    if second is not None and np.any(codes == _HANDOFF):
+    if second is not None and np.any(codes == _RETRY):
         _retry(second, src, frames, query, want, codes, values, taus)
     status = _CODE_TO_STATUS[codes]
     who = np.full(codes.shape, BY_ENGINE, dtype=np.int8)
