@@ -58,6 +58,10 @@ def main(argv: list[str] | None = None) -> int:
     except (typer.Abort, KeyboardInterrupt):
         print("cablewec: interrupted", file=sys.stderr)
         return 130
+    except MemoryError:
+        print("cablewec: error: out of memory: use a smaller grid (fewer --grid points or a "
+              "smaller --count), fewer directions, or a smaller --chunk", file=sys.stderr)
+        return 2
     except typer.Exit as e:
         # typer turns Ctrl-C into Exit(130) without a word: say it, once
         if e.exit_code == 130 and isinstance(e.__cause__, KeyboardInterrupt):
