@@ -713,6 +713,19 @@ def test_refusal_leaves_existing_outputs_intact(tmp_path):
         assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.toml", "fig.png", "out.csv"]
 
 
+def test_out_of_memory_is_one_line(monkeypatch):
+    """A grid too large for the machine: one line and exit 2, not a MemoryError traceback."""
+    import cablewec.analyses.wec_map as wec_map_mod
+
+    def no_memory(*args, **kwargs):
+        raise MemoryError("simulated")
+
+    monkeypatch.setattr(wec_map_mod, "wec_map", no_memory)
+    monkeypatch.setattr(sys.modules["cablewec.cli.map_cmd"], "wec_map", no_memory)
+    rc, out, err = run_checked(["map", CROSSED, "-g", "x=0:1:3"])
+    assert rc == 2 and "out of memory" in err
+
+
 # ---------------------------------------------------------------------------------------------
 # known bugs in modules this file's author may not edit (tracked, strict)
 
