@@ -146,6 +146,7 @@ def main(argv=None) -> int:
     rng = np.random.default_rng(a.seed)
     done = 0
     fam_count: Counter = Counter()
+    fam_handed: Counter = Counter()
     st_count: Counter = Counter()
     mismatch = []
     handed = 0
@@ -168,6 +169,7 @@ def main(argv=None) -> int:
         for code in s.ravel():
             st_count[STATUSES[int(code)].value] += 1
         handed += int(np.sum(w == BY_HIGHS))
+        fam_handed[fam] += int(np.sum(w == BY_HIGHS))
         for p, d in np.argwhere(s != sr):
             mismatch.append((fam, robot.name or robot.model, poses[p].tolist(), int(s[p, d]),
                              int(sr[p, d])))
@@ -189,9 +191,9 @@ def main(argv=None) -> int:
             print(f"  {done} cases, {time.perf_counter() - t0:.0f} s", file=sys.stderr)
     print(f"cases: {done} (seed {a.seed}), {time.perf_counter() - t0:.0f} s "
           f"(engine {t_engine:.1f} s incl. its HiGHS hand-overs)")
-    print("by family:")
+    print("by family (cases, handed to HiGHS):")
     for k in sorted(fam_count):
-        print(f"  {k:28s} {fam_count[k]}")
+        print(f"  {k:28s} {fam_count[k]:7d} {fam_handed[k]:6d}")
     print("by status: " + ", ".join(f"{k} {v}" for k, v in sorted(st_count.items())))
     print(f"status mismatches: {len(mismatch)}")
     for m in mismatch[:10]:

@@ -577,6 +577,8 @@ def ray_wec(Wp, subsets, C, hp, hm, good, e, w0, t_lo, t_hi, wscale, tols, tau, 
         al = abs(av[kl])
     if ku < 0 or kl < 0:
         return K_RETRY, np.nan  # no bounding facet: Z is not full-dimensional here
+    if hp[ku] + hm[ku] <= margin or hp[kl] + hm[kl] <= margin:
+        return K_RETRY, np.nan  # a slab of zero width: Z is flat (rank-deficient generators)
     band = margin * (1.0 / au + 1.0 / al)
     gap = lo_best - up_best
     if gap > band:
