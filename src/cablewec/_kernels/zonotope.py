@@ -20,8 +20,9 @@ feasible iff the largest lower end does not exceed t_max. Every answer is certif
 returned: an optimum by the tensions of its supporting facet (``tau_i`` at the bound the sign of
 ``c.s_i`` picks outside J, the subset's own tensions from the remaining square system), which must
 meet their bounds and reproduce ``w(t_max)``; an infeasibility by a gap between the two bounds
-wider than the rounding of both. A borderline case (the line touching Z within the feasibility band, or grazing a facet) is
-handed back as HANDOFF (for HiGHS); one this path cannot settle otherwise as RETRY.
+wider than the rounding of both. A borderline case (the line touching Z within the feasibility
+band, or grazing a facet) is handed back as HANDOFF (for HiGHS); one this path cannot settle
+otherwise as RETRY.
 """
 
 from __future__ import annotations
@@ -623,10 +624,11 @@ def ray_wec(Wp, subsets, C, hp, hm, good, e, w0, t_lo, t_hi, wscale, tols, tau, 
 
 
 @njit(cache=True)
-def pose_basis(Wp, pivot_tol, G, Binv, bcol, brow):
-    """``G = B^-1 S`` ``(n, m)`` and ``Binv`` ``(n, n)``; ``bcol[r]`` is the basis column of row
-    r, ``brow[i]`` the row of column i (-1 off the basis). False if S is (nearly) rank-deficient
-    (a pivot below ``pivot_tol`` times the first)."""
+def pose_basis(Wp, pivot_tol, active, G, Binv, bcol, brow):
+    """``G = B^-1 S`` ``(n, m)`` and ``Binv`` ``(n, n)``, the basis among the ``active`` columns
+    (those with a tension range); ``bcol[r]`` is the basis column of row r, ``brow[i]`` the row of
+    column i (-1 off the basis). False if they are (nearly) rank-deficient (a pivot below
+    ``pivot_tol`` times the first)."""
     n = Wp.shape[0]
     m = Wp.shape[1] - 1
     for i in range(n):
@@ -643,7 +645,7 @@ def pose_basis(Wp, pivot_tol, G, Binv, bcol, brow):
         bj = -1
         for i in range(p, n):
             for j in range(m):
-                if brow[j] >= 0:
+                if brow[j] >= 0 or not active[j]:
                     continue
                 v = abs(G[i, j])
                 if v > best:
@@ -685,33 +687,73 @@ def pose_basis(Wp, pivot_tol, G, Binv, bcol, brow):
 
 
 @njit(cache=True)
-def pose_facets_basis(G, bcol, brow, z0b, subsets, t_lo, t_hi, normal_tol, Yv, Ys, ny, hp, hm,
-                      good, stamp, coln, NJ, Ms, ys, perm, xs):
+def complements(subsets, t_lo, t_hi):
+    """For each (n-1)-subset of the active cables, the other active cables ``(K, m_a - n + 1)``
+    (same order as ``subsets``)."""
+    m = t_lo.shape[0]
+    K = subsets.shape[0]
+    na = 0
+    for i in range(m):
+        if t_hi[i] > t_lo[i]:
+            na += 1
+    L = na - subsets.shape[1]
+    out = np.empty((K, max(L, 0)), np.int64)
+    for k in range(K):
+        q = 0
+        for i in range(m):
+            if not (t_hi[i] > t_lo[i]):
+                continue
+            inside = False
+            for r in range(subsets.shape[1]):
+                if subsets[k, r] == i:
+                    inside = True
+            if not inside:
+                out[k, q] = i
+                q += 1
+    return out
+
+
+@njit(cache=True)
+def pose_facets_basis(G, bcol, brow, z0b, comps, active, t_lo, t_hi, normal_tol, Yv, Ys, ny, hp,
+                      hm, good, nbc, coln, NJ, Ms, ys, perm, xs):
     """Facet normals in basis coordinates, sparse: subset k's normal has ``ny[k]`` non-zeros
-    ``Yv[k, :ny[k]]`` at rows ``Ys[k, :ny[k]]``; and their support values ``hp``, ``hm``."""
+    ``Yv[k, :ny[k]]`` at rows ``Ys[k, :ny[k]]``; and their support values ``hp``, ``hm``.
+
+    Subset k is given by its complement ``comps[k]`` among the active cables: the normal lives
+    on the rows of the basis cables in the complement and is orthogonal to the non-basis cables
+    outside it (those of the subset)."""
     n = G.shape[0]
     m = G.shape[1]
-    K = subsets.shape[0]
+    K = comps.shape[0]
+    L = comps.shape[1]
+    nnb = 0
     for i in range(m):
-        stamp[i] = -1
-        s2 = 0.0
-        for r in range(n):
-            s2 += G[r, i] * G[r, i]
-        coln[i] = math.sqrt(s2)
+        if active[i] and brow[i] < 0:
+            nbc[nnb] = i
+            nnb += 1
+            s2 = 0.0
+            for r in range(n):
+                s2 += G[r, i] * G[r, i]
+            coln[i] = math.sqrt(s2)
     for k in range(K):
-        J = subsets[k]
-        ns = 0
-        for q in range(n - 1):
-            stamp[J[q]] = k
-            if brow[J[q]] < 0:
-                NJ[ns] = J[q]
-                ns += 1
+        Jc = comps[k]
         nr = 0
-        for r in range(n):
-            if stamp[bcol[r]] != k:
+        for q in range(L):
+            r = brow[Jc[q]]
+            if r >= 0:
                 Ys[k, nr] = r
                 nr += 1
         ny[k] = nr
+        ns = 0
+        for t in range(nnb):
+            j = nbc[t]
+            inside = False
+            for q in range(L):
+                if Jc[q] == j:
+                    inside = True
+            if not inside:
+                NJ[ns] = j
+                ns += 1
         ok = True
         if ns == 0:
             ys[0] = 1.0
@@ -747,8 +789,9 @@ def pose_facets_basis(G, bcol, brow, z0b, subsets, t_lo, t_hi, normal_tol, Yv, Y
             cz += ys[t] * z0b[r]
             i = bcol[r]
             rad += abs(ys[t]) * (0.5 * (t_hi[i] - t_lo[i]))
-        for i in range(m):
-            if brow[i] >= 0 or stamp[i] == k:
+        for q in range(L):
+            i = Jc[q]
+            if brow[i] >= 0:
                 continue
             sv = 0.0
             for t in range(nr):
@@ -798,6 +841,10 @@ def ray_wec_basis(Wp, subsets, Yv, Ys, ny, hp, hm, good, Binv, z0, e, w0, t_lo, 
     n = Wp.shape[0]
     m = Wp.shape[1] - 1
     K = subsets.shape[0]
+    zero_w0 = True
+    for j in range(n):
+        if w0[j] != 0.0:
+            zero_w0 = False
     for i in range(n):
         s1 = 0.0
         s2 = 0.0
@@ -816,19 +863,17 @@ def ray_wec_basis(Wp, subsets, Yv, Ys, ny, hp, hm, good, Binv, z0, e, w0, t_lo, 
         a = 0.0
         bb = 0.0
         for t in range(ny[k]):
-            r = Ys[k, t]
-            a += Yv[k, t] * ep[r]
-            bb += Yv[k, t] * wp[r]
-        if a > 0.0:
-            ia = 1.0 / a
-            up = (hp[k] - bb) * ia
-            lo = (-hm[k] - bb) * ia
-        elif a < 0.0:
-            ia = 1.0 / a
-            up = (-hm[k] - bb) * ia
-            lo = (hp[k] - bb) * ia
-        else:
+            a += Yv[k, t] * ep[Ys[k, t]]
+        if not zero_w0:
+            for t in range(ny[k]):
+                bb += Yv[k, t] * wp[Ys[k, t]]
+        if a == 0.0:
             return K_GENERIC, np.nan
+        ia = 1.0 / a
+        p1 = (hp[k] - bb) * ia
+        p2 = (-hm[k] - bb) * ia
+        up = max(p1, p2)
+        lo = min(p1, p2)
         if up < up_best:
             up_best = up
             ku = k
@@ -923,7 +968,8 @@ def _pose_generic(Wp, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, p, values, 
 
 
 @njit(cache=True)
-def _pose_basis(Wp, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, p, values, codes, taus,
+def _pose_basis(Wp, subsets, comps, active, t_lo, t_hi, E, W0, vnorm, tols, want, p, values,
+                codes, taus,
                 C, hp, hm, good, A, perm, x, z0, tau, wstar, inJ, M, b, y, res, LU, piv, drop, sgn,
                 G, Binv, bcol, brow, z0b, Yv, Ys, ny, hpb, hmb, goodb, stamp, coln, NJ, Ms,
                 ys, ep, wp, cc):
@@ -939,15 +985,15 @@ def _pose_basis(Wp, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, p, values, co
         for i in range(m):
             sv += Wp[j, i] * (0.5 * (t_lo[i] + t_hi[i]))
         z0[j] = sv
-    use_basis = pose_basis(Wp, tols[_NORMAL], G, Binv, bcol, brow)
+    use_basis = pose_basis(Wp, tols[_NORMAL], active, G, Binv, bcol, brow)
     if use_basis:
         for i in range(n):
             sv = 0.0
             for j in range(n):
                 sv += Binv[i, j] * z0[j]
             z0b[i] = sv
-        pose_facets_basis(G, bcol, brow, z0b, subsets, t_lo, t_hi, tols[_NORMAL], Yv, Ys, ny,
-                          hpb, hmb, goodb, stamp, coln, NJ, Ms, ys, perm, x)
+        pose_facets_basis(G, bcol, brow, z0b, comps, active, t_lo, t_hi, tols[_NORMAL], Yv, Ys,
+                          ny, hpb, hmb, goodb, stamp, coln, NJ, Ms, ys, perm, x)
     generic = False
     for d in range(E.shape[0]):
         code = K_GENERIC
@@ -991,6 +1037,8 @@ def all_fixed_from_w(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, nchunks, 
     m = W.shape[2] - 1
     K = subsets.shape[0]
     basis = n > 3 and E.shape[0] <= BASIS_MAX_DIRECTIONS
+    comps = complements(subsets, t_lo, t_hi)
+    active = t_hi > t_lo
     for ch in prange(nchunks):
         start = (ch * P) // nchunks
         stop = ((ch + 1) * P) // nchunks
@@ -999,10 +1047,10 @@ def all_fixed_from_w(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, nchunks, 
          sgn) = _work(K, n, m)
         for p in range(start, stop):
             if basis:
-                _pose_basis(W[p], subsets, t_lo, t_hi, E, W0, vnorm, tols, want, p, values,
-                            codes, taus, C, hp, hm, good, A, perm, x, z0, tau, wstar, inJ, M, b,
-                            y, res, LU, piv, drop, sgn, G, Binv, bcol, brow, z0b, Yv, Ys, ny,
-                            hpb, hmb, goodb, stamp, coln, NJ, Ms, ys, ep, wp, cc)
+                _pose_basis(W[p], subsets, comps, active, t_lo, t_hi, E, W0, vnorm, tols, want,
+                            p, values, codes, taus, C, hp, hm, good, A, perm, x, z0, tau, wstar,
+                            inJ, M, b, y, res, LU, piv, drop, sgn, G, Binv, bcol, brow, z0b, Yv,
+                            Ys, ny, hpb, hmb, goodb, stamp, coln, NJ, Ms, ys, ep, wp, cc)
             else:
                 _pose_generic(W[p], subsets, t_lo, t_hi, E, W0, vnorm, tols, want, p, values,
                               codes, taus, C, hp, hm, good, A, perm, x, z0, tau, wstar, inJ, M,
