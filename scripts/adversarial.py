@@ -54,6 +54,8 @@ SIZES = ((1, 1), (1, 4), (3, 5), (8, 1), (12, 3), (4, 20), (24, 2))
 EPSILONS = (0.0, 1e-12, 1e-9, 1e-6)
 #: Length scales: millimetres, metres, kilometres.
 SCALES = (1e-3, 1.0, 1e3)
+#: Disagreements kept as examples in a report (the first ones found).
+MAX_EXAMPLES = 200
 
 
 # ---------------------------------------------------------------------------------------------
@@ -663,7 +665,7 @@ class Report:
                 self.worst_excess = other.worst_excess
                 self.worst_rel, self.worst_abs = other.worst_rel, other.worst_abs
                 self.worst_case = other.worst_case
-        self.examples.extend(other.examples[: max(0, 20 - len(self.examples))])
+        self.examples.extend(other.examples[: max(0, MAX_EXAMPLES - len(self.examples))])
         for k, v in other.classes.items():
             self.classes[k] = self.classes.get(k, 0) + v
         for fam, tally in other.families.items():
@@ -875,6 +877,27 @@ def exact_vertex_value(M: np.ndarray, q, tau: np.ndarray):
     return float(row(q.objective_index))
 
 
+def classify(v_engine: float, v_highs: float, exact: list, allowed: float) -> str:
+    """Class of a value disagreement, given the exact values of the exactly feasible vertices
+    found (each a proven lower bound of the maximum): ``engine_off`` / ``highs_off`` when that
+    solver is proven suboptimal (below such a vertex) and the other equals it; ``engine_above``
+    when the engine claims more than every such vertex (unproven: its own vertex was not exactly
+    feasible); ``both_off`` when neither equals it; ``unresolved`` without any."""
+    if not exact:
+        return "unresolved"
+    best = max(exact)
+
+    def where(v):
+        return "exact" if abs(v - best) <= allowed else ("below" if v < best else "above")
+
+    e, h = where(v_engine), where(v_highs)
+    if e == "exact":
+        return "highs_off" if h == "below" else "unresolved"
+    if e == "above":
+        return "engine_above"
+    return "engine_off" if h == "exact" else "both_off"
+
+
 def describe(group: Group) -> dict:
     """Everything needed to rebuild a group without this script."""
     return {"family": group.family, "seed": group.seed, "group": group.index,
@@ -923,7 +946,7 @@ def check_group(group: Group) -> Report:
                  if np.all(np.isfinite(M)) else float("nan"))
         cls = "knife_edge" if delta <= tol.KNIFE_EDGE_RTOL else "clear"
         rep.classes[f"status_{cls}"] = rep.classes.get(f"status_{cls}", 0) + 1
-        if len(rep.examples) < 20:
+        if len(rep.examples) < MAX_EXAMPLES:
             rep.examples.append({**tag, "pose": int(p), "direction": int(d),
                                  "engine": int(se[p, d]), "highs": int(sr[p, d]),
                                  "engine_value": float(ve[p, d]), "highs_value": float(vr[p, d]),
@@ -949,19 +972,12 @@ def check_group(group: Group) -> Report:
             M = group.frames[d].T @ W[p]
             ex = [x for x in (exact_vertex_value(M, group.query, b.tensions[p, d]),
                               exact_vertex_value(M, group.query, tr[p, d])) if x is not None]
-            if not ex:
-                cls = "unresolved"
-            else:
-                best = max(ex)  # a proven lower bound of the maximum (an exactly feasible vertex)
-                e_ok = abs(ve[p, d] - best) <= allowed
-                h_ok = abs(vr[p, d] - best) <= allowed
-                cls = ("engine_off" if h_ok and not e_ok else "highs_off" if e_ok and not h_ok
-                       else "both_off" if not (e_ok or h_ok) else "unresolved")
+            cls = classify(ve[p, d], vr[p, d], ex, allowed)
             if cls == "highs_off":  # the reference's error, not the engine's
                 rep.value_disagreements -= 1
                 rep.highs_off += 1
             rep.classes[f"value_{cls}"] = rep.classes.get(f"value_{cls}", 0) + 1
-            if len(rep.examples) < 20:
+            if len(rep.examples) < MAX_EXAMPLES:
                 rep.examples.append({**tag, "pose": int(p), "direction": int(d),
                                      "engine_value": float(ve[p, d]),
                                      "highs_value": float(vr[p, d]),
@@ -969,7 +985,7 @@ def check_group(group: Group) -> Report:
                                      "solver": int(b.solver[p, d]), "class": cls})
         if not _tension_ok(W[p], group.frames[d], group.query, b.tensions[p, d], ve[p, d]):
             rep.tension_failures += 1
-            if len(rep.examples) < 20:
+            if len(rep.examples) < MAX_EXAMPLES:
                 rep.examples.append({**tag, "pose": int(p), "direction": int(d),
                                      "tension_check": "failed",
                                      "tensions": b.tensions[p, d].tolist()})
@@ -1065,11 +1081,12 @@ def summary_text(rep: Report, seed: int, seconds: float) -> str:
         f"value disagreements (> {tol.AGREEMENT_RTOL:g} rel, > max({tol.AGREEMENT_ATOL:g}, "
         f"{tol.AGREEMENT_SCALE_RTOL:g} x wrench scale) abs): {rep.value_disagreements} "
         f"(with a plain {tol.AGREEMENT_ATOL:g} abs: {rep.strict_value_disagreements})",
-        "value disagreements against the exact vertex value (rational arithmetic): engine off "
-        f"{rep.classes.get('value_engine_off', 0)}, both off "
+        "value disagreements against exactly feasible vertices (rational arithmetic): engine "
+        f"proven low {rep.classes.get('value_engine_off', 0)}, engine above every such vertex "
+        f"(unproven) {rep.classes.get('value_engine_above', 0)}, both off "
         f"{rep.classes.get('value_both_off', 0)}, unresolved "
-        f"{rep.classes.get('value_unresolved', 0)}; not counted: HiGHS off (the engine's value "
-        f"is that of an exactly feasible vertex, HiGHS's is not) {rep.highs_off}",
+        f"{rep.classes.get('value_unresolved', 0)}; not counted: HiGHS proven low (the engine's "
+        f"value is that of an exactly feasible vertex above HiGHS's) {rep.highs_off}",
         f"engine tensions not achieving its value: {rep.tension_failures}",
         f"handed to HiGHS by the engine: {rep.by_highs} "
         f"({100.0 * rep.by_highs / max(rep.cases, 1):.2f} %)",
@@ -1085,7 +1102,7 @@ def summary_text(rep: Report, seed: int, seconds: float) -> str:
         t = rep.families.get(fam)
         if t:
             lines.append(f"  {fam:15s} {t['cases']:7d} {t['bad']:5d} {t['by_highs']:7d}")
-    for ex in rep.examples[:10]:
+    for ex in rep.examples[:12]:
         lines.append("  example: " + json.dumps(ex, default=float)[:400])
     return "\n".join(lines)
 

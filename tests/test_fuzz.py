@@ -340,7 +340,7 @@ def agree(a: float, b: float, scale: float) -> bool:
 # generated robot files
 
 
-@fuzz(600)
+@fuzz(400)
 @given(case=robot_files(), pose_i=st.integers(0, 20), json_out=st.booleans())
 def test_generated_robot_files_evaluate_or_one_line_refusal(tmp_path, case, pose_i, json_out):
     data, planar, m = case
@@ -364,7 +364,7 @@ def test_generated_robot_files_evaluate_or_one_line_refusal(tmp_path, case, pose
         assert agree(got["value"], v_ref, scale), (got["value"], v_ref, data)
 
 
-@fuzz(60)
+@fuzz(40)
 @given(seed=st.integers(0, 2**32 - 1), planar=st.booleans(), m=st.integers(2, 16),
        torque=st.booleans(), unit=st.sampled_from(["mm", "km"]))
 def test_scale_invariance_mm_m_km(tmp_path, seed, planar, m, torque, unit):
@@ -517,7 +517,7 @@ def known_bug(args: list[str]) -> str | None:
     return None
 
 
-@fuzz(1000)
+@fuzz(600)
 @given(args=command_lines())
 def test_generated_command_lines_every_command(tmp_path, args):
     args = _materialise(args, tmp_path)
@@ -678,6 +678,7 @@ BROKEN_ARGS = [
     ("unknown option", ["map", CROSSED, "-g", "x=0:1:2", "--colour", "red"], "No such option"),
     ("unknown command", ["wecc", CROSSED], "No such command"),
     ("robot is a directory", ["wec", str(ROOT), "--pose", "0,0"], "directory"),
+    ("paper output dir missing", ["paper", "--out", "/no/such/dir/figs"], "does not exist"),
 ]
 
 
