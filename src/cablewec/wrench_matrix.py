@@ -96,10 +96,10 @@ def structure_matrix(robot: Robot, poses, *, strict: bool = True) -> np.ndarray:
     ends = (np.linalg.norm(embed(robot, robot.anchors), axis=-1)[None, :]
             + np.linalg.norm(position(robot, as_poses(robot, poses)), axis=-1)[:, None]
             + 2.0 * np.linalg.norm(r, axis=-1))
-    with np.errstate(invalid="ignore", divide="ignore"):
+    with np.errstate(invalid="ignore", divide="ignore"):  # zero-length cables: NaN columns
         u_err = 16.0 * eps * ends / length  # (P, m), relative to |u| = 1
-    u = np.where(np.abs(u) <= u_err[..., None], 0.0, u)
-    t = np.where(np.abs(t) <= (np.linalg.norm(r, axis=-1) * u_err)[..., None], 0.0, t)
+        u = np.where(np.abs(u) <= u_err[..., None], 0.0, u)
+        t = np.where(np.abs(t) <= (np.linalg.norm(r, axis=-1) * u_err)[..., None], 0.0, t)
     S6 = np.concatenate([u, t], axis=-1).transpose(0, 2, 1)  # (P,6,m)
     if robot.planar:
         return S6[:, planar_rows(robot), :]
