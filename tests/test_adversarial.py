@@ -260,7 +260,11 @@ def assert_case_agrees(seed, group, pose, direction):
     # all-fixed queries go to the zonotope path first, which hands borderline cases (line
     # touching Z, grazing or ill-conditioned facets) to HiGHS instead of certifying them
     (0, 1682, 5, 0), (1, 773, 9, 1), (1, 1077, 0, 0), (1, 817, 0, 0), (1, 102, 2, 0),
-    (1, 224, 3, 1), (1, 224, 3, 10)])
+    (1, 224, 3, 1), (1, 224, 3, 10),
+    # ... and degenerate ones (Z flat: no facet bounds the line, or the binding slab has zero
+    # width) too, instead of retrying them with the tiny-LP simplex
+    (0, 2567, 12, 1), (1, 1450, 2, 0), (1, 3515, 4, 0), (0, 809, 2, 1), (1, 380, 1, 0),
+    (0, 148, 1, 0)])
 def test_former_engine_bugs_now_agree(case):
     """Cases once pinned below as known engine bugs, fixed in solvers/engine.py and
     _kernels/geometry.py (engine helper, issue 3)."""
@@ -271,7 +275,7 @@ def test_former_engine_bugs_now_agree(case):
                    "(a pose 1e-13..1e-9 off coplanar or through-COM geometry) make the basis "
                    "ill-conditioned; the tiny-LP certifies it (TINY_LP_COND_MAX = 1e8) and is off "
                    "the exact vertex value by 1e-7..9e-4")
-@pytest.mark.parametrize("case", [(0, 3620, 2, 0), (0, 3620, 1, 0), (0, 2567, 12, 1)])
+@pytest.mark.parametrize("case", [(0, 3620, 2, 0), (0, 3620, 1, 0)])
 def test_known_bug_near_zero_rows(case):
     assert_case_agrees(*case)
 
@@ -281,17 +285,6 @@ def test_known_bug_near_zero_rows(case):
                    "available wrench set -- is certified optimal instead of being handed to "
                    "HiGHS, which says infeasible or fails (knife-edge)")
 @pytest.mark.parametrize("case", [(1, 571, 1, 0), (0, 519, 0, 0), (1, 883, 0, 0),
-                                  (1, 1450, 2, 0), (1, 3515, 4, 0), (0, 809, 2, 1),
                                   (1, 2380, 1, 0)])
 def test_known_bug_knife_edge_certified(case):
-    assert_case_agrees(*case)
-
-
-@pytest.mark.xfail(strict=True, reason="engine: values within ~1e-11 of the wrench scale of 0, "
-                   "robots with 1e6 N tensions and (nearly) parallel / collinear cables: engine "
-                   "and HiGHS differ by 1e-6..3e-5 N (2e-12..3e-11 of the scale, above "
-                   "AGREEMENT_SCALE_RTOL = 1e-12); for (1, 380) HiGHS equals an exactly feasible "
-                   "vertex and the engine claims 2.4e-6 N more")
-@pytest.mark.parametrize("case", [(1, 380, 1, 0), (0, 148, 1, 0)])
-def test_known_bug_near_zero_values_huge_tensions(case):
     assert_case_agrees(*case)

@@ -353,8 +353,8 @@ def test_hand_case_cross_platform(route):
 def test_hand_case_point_platform_four_orthogonal_cables():
     """Point platform, cables toward +x, -x, +y, -y: WEC(a) = (hi - lo) / max(|cos a|, |sin a|).
 
-    S has a zero torque row (rank 2 < 3): Z is flat, the zonotope path hands over (to the tiny-LP
-    simplex, which certifies these LPs)."""
+    S has a zero torque row (rank 2 < 3): Z is flat, a degenerate pose that the zonotope path
+    hands to HiGHS; with the torque free the tiny-LP simplex answers."""
     lo, hi = 2.0, 30.0
     robot = Robot(model="planar", plane="xy", anchors=[[1, 0], [-1, 0], [0, 1], [0, -1]],
                   attachments=[[0, 0]] * 4, t_min=lo, t_max=hi)
@@ -366,7 +366,9 @@ def test_hand_case_point_platform_four_orthogonal_cables():
         np.testing.assert_allclose(v[0], expected, rtol=1e-9)
     from cablewec.solvers.engine import _zonotope
     codes, _, _ = _zonotope(W, planar_frames(a), make_query(robot), False)
-    assert np.all(codes == 4)  # RETRY: Z is flat, the facets bound nothing
+    assert np.all(codes == 3)  # HANDOFF: Z is flat, the facets bound nothing
+    v, s, w, _ = solve_batch(W, planar_frames(a), make_query(robot))
+    assert np.all(w == BY_HIGHS)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -34,9 +34,10 @@ from numba import njit, prange
 
 #: Kernel outcome codes (mapped to :mod:`cablewec.result` codes by the caller).
 K_OPTIMAL, K_INFEASIBLE, K_INVALID, K_HANDOFF = 0, 1, 2, 3
-#: Not answerable here, but not borderline either (Z not full-dimensional, a facet whose
-#: tensions cannot be recovered): another exact path may try before HiGHS. K_HANDOFF, by
-#: contrast, marks a borderline case (the line touching Z, grazing a facet): HiGHS decides.
+#: Not answerable here, but not borderline either (a facet whose tensions cannot be recovered,
+#: e.g. more than n-1 generators in its plane): another exact path may try before HiGHS.
+#: K_HANDOFF, by contrast, marks a borderline or degenerate case (the line touching Z, grazing
+#: a facet, Z flat): HiGHS decides.
 K_RETRY = 4
 #: Internal: the basis-coordinate selection defers to the generic facet path.
 K_GENERIC = 5
@@ -576,10 +577,12 @@ def ray_wec(Wp, subsets, C, hp, hm, good, e, w0, t_lo, t_hi, wscale, tols, tau, 
         au = abs(av[ku])
     if kl >= 0:
         al = abs(av[kl])
+    # Z (nearly) flat -- no facet bounds the line, or the binding slab has (nearly) zero width:
+    # a degenerate pose (rank-deficient generators); HiGHS decides
     if ku < 0 or kl < 0:
-        return K_RETRY, np.nan  # no bounding facet: Z is not full-dimensional here
+        return K_HANDOFF, np.nan
     if hp[ku] + hm[ku] <= margin or hp[kl] + hm[kl] <= margin:
-        return K_RETRY, np.nan  # a slab of zero width: Z is flat (rank-deficient generators)
+        return K_HANDOFF, np.nan
     band = margin * (1.0 / au + 1.0 / al)
     gap = lo_best - up_best
     if gap > band:
