@@ -14,9 +14,11 @@ and certifies every answer it gives; a case it cannot certify is handed to the H
   (:mod:`cablewec._kernels.tiny_lp`), which certifies its optima by duality and its
   infeasibilities by a Farkas vector.
 
-Degenerate cases (rank-deficient S, near-parallel columns, a direction grazing a facet, a line
-touching Z within the feasibility band) either pass the certificate or go to HiGHS: the engine
-never returns an uncertified number.
+All-fixed queries take the zonotope path first; a case it cannot settle without being borderline
+(a facet whose tensions cannot be recovered) is retried by the simplex. Degenerate and borderline
+cases (Z flat at a rank-deficient pose, a direction grazing a facet, a line touching Z within
+the feasibility band) go to HiGHS, as does anything the simplex cannot certify: the engine never
+returns an uncertified number. Batches of at most SERIAL_LPS LPs run on one thread.
 """
 
 from __future__ import annotations
