@@ -148,18 +148,34 @@ def check_frame(robot: Robot, T, *, label: str = "direction") -> np.ndarray:
     if T.shape != (n, n):
         raise CablewecError(f"a {robot.model} direction frame has shape ({n}, {n}), got "
                             f"{T.shape}", field=label)
+    return check_frames(robot, T[None], label=label)[0]
+
+
+def check_frames(robot: Robot, T, *, label: str = "directions") -> np.ndarray:
+    """Validate a batch of direction frames ``(D, n, n)`` (vectorised :func:`check_frame`)."""
+    T = np.asarray(T, dtype=float)
+    n = robot.n
+    if T.ndim != 3 or T.shape[1:] != (n, n):
+        raise CablewecError(f"{robot.model} direction frames have shape (D, {n}, {n}), got "
+                            f"{T.shape}", field=label)
     atol = tol.ROTATION_ATOL
-    if robot.planar:
-        ok = (_is_rotation(T[:2, :2]) and np.allclose(T[:2, 2], 0, atol=atol)
-              and np.allclose(T[2, :2], 0, atol=atol) and abs(abs(T[2, 2]) - 1) <= atol)
-        what = "blockdiag(R2, +-1) with R2 a 2-D rotation"
-    else:
-        ok = (_is_rotation(T[:3, :3]) and np.allclose(T[:3, 3:], 0, atol=atol)
-              and np.allclose(T[3:, :3], 0, atol=atol)
-              and np.allclose(T[3:, 3:], T[:3, :3], atol=atol))
-        what = "blockdiag(R, R) with R a rotation"
-    if not ok:
-        raise CablewecError(f"a {robot.model} direction frame must be {what}", field=label)
+    k = 2 if robot.planar else 3
+    R = T[:, :k, :k]
+    with np.errstate(invalid="ignore", over="ignore"):
+        ok = np.all(np.isfinite(T.reshape(T.shape[0], -1)), axis=1)
+        ok &= np.all(np.abs(np.swapaxes(R, 1, 2) @ R - np.eye(k)) <= atol, axis=(1, 2))
+        ok &= np.linalg.det(np.where(np.isfinite(R), R, 0.0)) > 0
+        ok &= np.all(np.abs(T[:, :k, k:]) <= atol, axis=(1, 2))
+        ok &= np.all(np.abs(T[:, k:, :k]) <= atol, axis=(1, 2))
+        if robot.planar:
+            ok &= np.abs(np.abs(T[:, 2, 2]) - 1) <= atol
+            what = "blockdiag(R2, +-1) with R2 a 2-D rotation"
+        else:
+            ok &= np.all(np.abs(T[:, 3:, 3:] - R) <= atol, axis=(1, 2))
+            what = "blockdiag(R, R) with R a rotation"
+    if not np.all(ok):
+        which = "" if T.shape[0] == 1 else f" (frame {int(np.flatnonzero(~ok)[0])})"
+        raise CablewecError(f"a {robot.model} direction frame must be {what}{which}", field=label)
     return T
 
 

@@ -13,7 +13,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .direction import check_frame, frames_from_directions
+from .direction import check_frames, frames_from_directions
 from .errors import CablewecError
 from .pose import as_poses, pose_to_degrees
 from .query import Query, frame_rows
@@ -79,7 +79,7 @@ def _frames(robot: Robot, query: Query, directions) -> np.ndarray:
         return query.frame[None]
     arr = np.asarray(directions, float)
     if arr.ndim == 3:
-        return np.stack([check_frame(robot, T, label="directions") for T in arr])
+        return check_frames(robot, arr, label="directions")
     return frames_from_directions(robot, arr)
 
 
