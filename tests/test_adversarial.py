@@ -264,19 +264,13 @@ def assert_case_agrees(seed, group, pose, direction):
     # ... and degenerate ones (Z flat: no facet bounds the line, or the binding slab has zero
     # width) too, instead of retrying them with the tiny-LP simplex
     (0, 2567, 12, 1), (1, 1450, 2, 0), (1, 3515, 4, 0), (0, 809, 2, 1), (1, 380, 1, 0),
-    (0, 148, 1, 0)])
+    (0, 148, 1, 0),
+    # constraint rows 1e-14..1e-9 of the wrench scale (a pose off coplanar or through-COM
+    # geometry by 1e-13..1e-9): the tiny LP hands them to HiGHS (TINY_LP_ROW_RTOL)
+    (0, 3620, 2, 0), (0, 3620, 1, 0)])
 def test_former_engine_bugs_now_agree(case):
     """Cases once pinned below as known engine bugs, fixed in solvers/engine.py and
     _kernels/geometry.py (engine helper, issue 3)."""
-    assert_case_agrees(*case)
-
-
-@pytest.mark.xfail(strict=True, reason="engine: constraint rows 1e-14..1e-9 of the wrench scale "
-                   "(a pose 1e-13..1e-9 off coplanar or through-COM geometry) make the basis "
-                   "ill-conditioned; the tiny-LP certifies it (TINY_LP_COND_MAX = 1e8) and is off "
-                   "the exact vertex value by 1e-7..9e-4")
-@pytest.mark.parametrize("case", [(0, 3620, 2, 0), (0, 3620, 1, 0)])
-def test_known_bug_near_zero_rows(case):
     assert_case_agrees(*case)
 
 

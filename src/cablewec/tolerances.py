@@ -131,3 +131,10 @@ EXTREMES_FLAT_RTOL = 1e-9
 #: Reduced path: singular values of S between RANK_RTOL and this fraction of the largest make the
 #: rank ambiguous (solver_error).
 EXTREMES_RANK_RTOL = 1e-7
+
+# -- tiny-LP certificate, degenerate inputs (issue 5, adversarial cases).
+
+#: A constrained row whose largest coefficient is below this fraction of the largest coefficient
+#: of the LP (objective and constraint rows) is numerically a ``0 = b`` equation: the tiny LP
+#: does not certify it (HiGHS answers).
+TINY_LP_ROW_RTOL = 1e-6

@@ -32,6 +32,10 @@ which is exact in floating point.
   away from zero by INFEAS_RTOL of its scale, over the whole box -- no tension vector, even one
   allowed a relative error of INFEAS_RTOL on every bound, meets the constraints.
 
+* No certificate for a constrained row whose largest coefficient is below ROW_RTOL of the LP's
+  largest: numerically a ``0 = b`` equation, whose scaled copy looks well conditioned but whose
+  answer rests on rounding noise (returned uncertified at once).
+
 When a certificate fails, the tableau is rebuilt from the LU factors and the simplex continues;
 if that does not help either, the case is returned uncertified (code 3) for HiGHS to answer.
 """
@@ -55,8 +59,8 @@ K_OPTIMAL, K_INFEASIBLE, K_INVALID, K_UNCERTIFIED = 0, 1, 2, 3
 #
 # DV (a row of WS): the tolerances (indices below; kept out of numba globals so that a change in
 # tolerances.py never meets a stale compiled cache), then lt (m), ut (m), rlo (r), rhi (r).
-_PIVOT, _PRICE, _HARRIS, _PHASE1, _PRIMAL, _GAP, _COND, _INFEAS, _ITER, _DEGEN = range(10)
-_NTOL = 10
+_PIVOT, _PRICE, _HARRIS, _PHASE1, _PRIMAL, _GAP, _COND, _INFEAS, _ITER, _DEGEN, _ROWTOL = range(11)
+_NTOL = 11
 # WS rows (width max(ncol, len(DV)), ncol = m + 2r): vectors over the columns of the tableau ...
 _D, _X, _LB, _UB, _COST, _COST1 = range(6)
 # ... vectors over the rows (first r entries) ...
@@ -78,7 +82,7 @@ def tolerance_vector() -> np.ndarray:
         tol.TINY_LP_PIVOT_TOL, tol.TINY_LP_PRICE_TOL, tol.TINY_LP_HARRIS_TOL,
         tol.TINY_LP_PHASE1_TOL, tol.TINY_LP_PRIMAL_RTOL, tol.TINY_LP_GAP_RTOL,
         tol.TINY_LP_COND_MAX, tol.TINY_LP_INFEAS_RTOL, float(tol.TINY_LP_MAX_PIVOTS_PER_COLUMN),
-        float(tol.TINY_LP_DEGENERATE_PIVOTS_BEFORE_BLAND),
+        float(tol.TINY_LP_DEGENERATE_PIVOTS_BEFORE_BLAND), tol.TINY_LP_ROW_RTOL,
     ])
 
 
@@ -514,6 +518,17 @@ def _solve_one(M, p, g, ts, WS, IW, r):
     cmax = 0.0
     for i in range(m):
         cmax = max(cmax, abs(M[p, g, i]))
+    # a constrained row tiny against the LP's largest coefficient is numerically 0 = b
+    amax_all = cmax
+    for j in range(r):
+        for i in range(m):
+            amax_all = max(amax_all, abs(M[p, IW[_ROWS, j], i]))
+    for j in range(r):
+        amax = 0.0
+        for i in range(m):
+            amax = max(amax, abs(M[p, IW[_ROWS, j], i]))
+        if amax > 0.0 and amax < WS[_DV, _ROWTOL] * amax_all:
+            return K_UNCERTIFIED, np.nan
     gam = _pow2(cmax)
     for i in range(m):
         WS[_COST, i] = M[p, g, i] / gam
