@@ -236,8 +236,9 @@ def _tiny_lp(src, frames, query, want):
     kind = np.asarray(query.kind, dtype=np.int8)
     for d in range(D):
         src.frame_rows(frames[d], M)
-        st, val, tau, cert = solve_frame_lps(M, kind, query.lo, query.hi, query.t_min,
-                                             query.t_max, want)
+        with _threads_for(P):
+            st, val, tau, cert = solve_frame_lps(M, kind, query.lo, query.hi, query.t_min,
+                                                 query.t_max, want)
         codes[:, d] = np.where(cert, st, _RETRY)
         values[:, d] = val
         if want:
