@@ -267,7 +267,10 @@ def assert_case_agrees(seed, group, pose, direction):
     (0, 148, 1, 0),
     # constraint rows 1e-14..1e-9 of the wrench scale (a pose off coplanar or through-COM
     # geometry by 1e-13..1e-9): the tiny LP hands them to HiGHS (TINY_LP_ROW_RTOL)
-    (0, 3620, 2, 0), (0, 3620, 1, 0)])
+    (0, 3620, 2, 0), (0, 3620, 1, 0),
+    # knife-edges (a basic variable off its bound by rounding noise only): handed to HiGHS
+    # (TINY_LP_KNIFE_RTOL)
+    (1, 571, 1, 0), (0, 519, 0, 0)])
 def test_former_engine_bugs_now_agree(case):
     """Cases once pinned below as known engine bugs, fixed in solvers/engine.py and
     _kernels/geometry.py (engine helper, issue 3)."""
@@ -278,7 +281,6 @@ def test_former_engine_bugs_now_agree(case):
                    "point -- a bound at its extreme value, the zero wrench at a vertex of the "
                    "available wrench set -- is certified optimal instead of being handed to "
                    "HiGHS, which says infeasible or fails (knife-edge)")
-@pytest.mark.parametrize("case", [(1, 571, 1, 0), (0, 519, 0, 0), (1, 883, 0, 0),
-                                  (1, 2380, 1, 0)])
+@pytest.mark.parametrize("case", [(1, 883, 0, 0), (1, 2380, 1, 0)])
 def test_known_bug_knife_edge_certified(case):
     assert_case_agrees(*case)

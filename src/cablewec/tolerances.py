@@ -138,3 +138,9 @@ EXTREMES_RANK_RTOL = 1e-7
 #: of the LP (objective and constraint rows) is numerically a ``0 = b`` equation: the tiny LP
 #: does not certify it (HiGHS answers).
 TINY_LP_ROW_RTOL = 1e-6
+#: Knife-edge guard: at an optimum, a basic variable (scaled) within this of a bound of its box
+#: (relative to max(1, |bound|)) but not at it is a vertex decided by rounding: HiGHS answers.
+TINY_LP_KNIFE_RTOL = 1e-9
+#: ... and above this: exact degeneracy (a basic variable at its bound to the last bits, common
+#: in ordinary underactuated cases) is certified as before.
+TINY_LP_KNIFE_FLOOR = 1e-15

@@ -32,6 +32,9 @@ which is exact in floating point.
   away from zero by INFEAS_RTOL of its scale, over the whole box -- no tension vector, even one
   allowed a relative error of INFEAS_RTOL on every bound, meets the constraints.
 
+* No certificate either for an optimum with a basic variable off a bound of its box by more
+  than KNIFE_FLOOR but less than KNIFE_RTOL (relative to max(1, |bound|)): a vertex decided by
+  rounding, where the feasible set may be (within ~1e-9) a single point or empty.
 * No certificate for a constrained row whose largest coefficient is below ROW_RTOL of the LP's
   largest: numerically a ``0 = b`` equation, whose scaled copy looks well conditioned but whose
   answer rests on rounding noise (returned uncertified at once).
@@ -59,8 +62,9 @@ K_OPTIMAL, K_INFEASIBLE, K_INVALID, K_UNCERTIFIED = 0, 1, 2, 3
 #
 # DV (a row of WS): the tolerances (indices below; kept out of numba globals so that a change in
 # tolerances.py never meets a stale compiled cache), then lt (m), ut (m), rlo (r), rhi (r).
-_PIVOT, _PRICE, _HARRIS, _PHASE1, _PRIMAL, _GAP, _COND, _INFEAS, _ITER, _DEGEN, _ROWTOL = range(11)
-_NTOL = 11
+(_PIVOT, _PRICE, _HARRIS, _PHASE1, _PRIMAL, _GAP, _COND, _INFEAS, _ITER, _DEGEN, _ROWTOL,
+ _KNIFE, _KNIFE0) = range(13)
+_NTOL = 13
 # WS rows (width max(ncol, len(DV)), ncol = m + 2r): vectors over the columns of the tableau ...
 _D, _X, _LB, _UB, _COST, _COST1 = range(6)
 # ... vectors over the rows (first r entries) ...
@@ -83,6 +87,7 @@ def tolerance_vector() -> np.ndarray:
         tol.TINY_LP_PHASE1_TOL, tol.TINY_LP_PRIMAL_RTOL, tol.TINY_LP_GAP_RTOL,
         tol.TINY_LP_COND_MAX, tol.TINY_LP_INFEAS_RTOL, float(tol.TINY_LP_MAX_PIVOTS_PER_COLUMN),
         float(tol.TINY_LP_DEGENERATE_PIVOTS_BEFORE_BLAND), tol.TINY_LP_ROW_RTOL,
+        tol.TINY_LP_KNIFE_RTOL, tol.TINY_LP_KNIFE_FLOOR,
     ])
 
 
@@ -438,6 +443,17 @@ def _certify_optimal(WS, IW, r, m, ncol, first_art):
                 return False
             if hi_k < np.inf and v > hi_k + ptol * max(1.0, abs(hi_k)):
                 return False
+            # knife-edge guard: a basic variable off a bound of a box of positive width by
+            # rounding noise only (the feasible set may be a single point, or empty)
+            if hi_k > lo_k:
+                if lo_k > -np.inf:
+                    dl = abs(v - lo_k) / max(1.0, abs(lo_k))
+                    if dl > WS[_DV, _KNIFE0] and dl < WS[_DV, _KNIFE]:
+                        return False
+                if hi_k < np.inf:
+                    dh = abs(v - hi_k) / max(1.0, abs(hi_k))
+                    if dh > WS[_DV, _KNIFE0] and dh < WS[_DV, _KNIFE]:
+                        return False
         _duals(WS, IW, r, _COST)
         for i in range(r):
             WS[_X, IW[_HEAD, i]] = WS[_XB, i]
