@@ -347,3 +347,34 @@ def test_uncertified_answers_are_handed_over_not_given(monkeypatch):
     # infeasible answers rest on a Farkas certificate, not on the basis condition
     inf = before.status == INFEASIBLE
     assert np.array_equal(after.status[inf & after.certified], before.status[inf & after.certified])
+
+
+def test_near_zero_constraint_row_is_handed_to_highs():
+    # f_y fixed at 0 by the cross cables; the same row shrunk below TINY_LP_ROW_RTOL of the LP's
+    # largest coefficient is numerically 0 = 0 and must not be certified
+    robot = point_robot(CROSS, 0.0, 10.0)
+    q = make_query(robot, direction="+x", fix={"f_o": 0.0}, free=["t"])
+    M = frame_rows(wrench_matrix(robot, [[0.0, 0.0, 0.0]]), q)
+    row = int(np.flatnonzero(np.asarray(q.kind) == Kind.FIXED)[0])
+    for shrink, certified in ((1.0, True), (1e-3, True), (1e-9, False), (1e-13, False)):
+        Ms = M.copy()
+        Ms[:, row] *= shrink
+        res = solve_tiny_lps(Ms, q)
+        assert bool(res.certified[0]) is certified, shrink
+        if certified:
+            st, val = highs(Ms, q)
+            assert res.status[0] == st[0] and close(res.values[0], val[0])
+
+
+def test_knife_edge_basic_variable_is_handed_to_highs():
+    # f_y fixed just below its reach (10 N, the +y cable full): the +y tension is basic a hair
+    # off its upper bound -- within rounding of a single-point slice, not certified; a clear
+    # margin, or the exact extreme (degenerate but exact), is certified and agrees with HiGHS
+    robot = point_robot(CROSS, 0.0, 10.0)
+    for fy, certified in ((10.0 * (1 - 1e-12), False), (10.0 * (1 - 1e-6), True), (10.0, True)):
+        q = make_query(robot, direction="+x", fix={"f_o": fy}, free=["t"])
+        M, res = solve(robot, [[0.0, 0.0, 0.0]], q)
+        assert bool(res.certified[0]) is certified, fy
+        if certified:
+            st, val = highs(M, q)
+            assert res.status[0] == st[0] and close(res.values[0], val[0])
