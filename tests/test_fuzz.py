@@ -512,8 +512,6 @@ def _materialise(args, tmp: Path) -> list[str]:
 def known_bug(args: list[str]) -> str | None:
     """Inputs that still crash, each tracked by an ``xfail(strict=True)`` test below (remove the
     entry here when that test starts passing)."""
-    if args[:2] == ["plot", "index"] and args[2] in (SUSP,):
-        return "plot index over an empty workspace (test_plot_index_empty_workspace)"
     return None
 
 
@@ -731,11 +729,9 @@ def test_out_of_memory_is_one_line(monkeypatch):
 # known bugs in modules this file's author may not edit (tracked, strict)
 
 
-@pytest.mark.xfail(strict=True, reason="analyses/indices.py _exact: np.asarray(lo.direction)"
-                   ".reshape(len(ok), -1) raises ValueError for 0 poses (an empty SEW / SFW)")
 @pytest.mark.parametrize("workspace", ["sew", "sfw"])
 def test_plot_index_empty_workspace(workspace):
-    """``cablewec plot index examples/suspended_4.toml`` (its SEW is empty): a traceback."""
+    """``cablewec plot index examples/suspended_4.toml`` (its SEW is empty): was a traceback."""
     rc, out, err = run_checked(["plot", "index", SUSP, "-w", workspace, "--count", "3"])
     assert rc == 0
 

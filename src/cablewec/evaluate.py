@@ -52,7 +52,7 @@ def reference_batch(W: np.ndarray, frames: np.ndarray, query: Query, *,
     values = np.full((P, D), np.nan)
     status = np.full((P, D), INVALID_POSE, dtype=np.int8)
     tens = np.full((P, D, m), np.nan) if want_tensions else None
-    valid = np.all(np.isfinite(W.reshape(P, -1)), axis=1)
+    valid = np.all(np.isfinite(W), axis=(1, 2))
     for d in range(D):
         M = frame_rows(W, query.with_frame(frames[d]))
         for p in np.flatnonzero(valid):

@@ -44,10 +44,10 @@ def step_directions(step_deg: float) -> np.ndarray:
     ratio = 360.0 / step
     count = round(ratio)
     if abs(ratio - count) > tol.ANGLE_STEP_RTOL * ratio:
-        raise CablewecError(f"the angle step {step_deg} does not divide 360 degrees (360/step = "
+        raise CablewecError(f"the angle step {step:g} does not divide 360 degrees (360/step = "
                             f"{ratio:.6g}); use e.g. {360 / max(count, 1):.6g}", field="--step")
     if count > MAX_DIRECTIONS:
-        raise CablewecError(f"the angle step {step_deg} gives {count} directions, more than "
+        raise CablewecError(f"the angle step {step:g} gives {count:.3g} directions, more than "
                             f"{MAX_DIRECTIONS}", field="--step")
     return np.arange(count) * (360.0 / count)
 

@@ -160,8 +160,13 @@ def _exact(robot, poses, objective, tension, extra):
     ok = status == OPTIMAL
     vmin = np.where(ok, np.asarray(lo.value, float), np.nan)
     vmax = np.where(ok, np.asarray(hi.value, float), np.nan)
-    dmin = np.where(ok[:, None], np.asarray(lo.direction, float).reshape(len(ok), -1), np.nan)
-    dmax = np.where(ok[:, None], np.asarray(hi.direction, float).reshape(len(ok), -1), np.nan)
+    k = 1 if (robot.planar and objective == "torque") else robot.dim
+
+    def rows(a):  # (P, k) even for P = 0 (an empty workspace)
+        return np.asarray(a, float).reshape(len(ok), k)
+
+    dmin = np.where(ok[:, None], rows(lo.direction), np.nan)
+    dmax = np.where(ok[:, None], rows(hi.direction), np.nan)
     return vmin, vmax, dmin, dmax, status, bool(lo.exact), bool(hi.exact)
 
 

@@ -244,7 +244,7 @@ def tension_factor_raw(robot: Robot, poses: np.ndarray, S: np.ndarray, we: np.nd
     tens = np.full((P, m), np.nan)
     status = np.full(P, INVALID_POSE, dtype=np.int8)
     who = np.full(P, BY_HIGHS, dtype=np.int8)
-    valid = np.all(np.isfinite(S.reshape(P, -1)), axis=1)
+    valid = np.all(np.isfinite(S), axis=(1, 2))
     todo = np.flatnonzero(valid)
     if solver == "auto" and m == n + 1 and todo.size:
         zero_we = np.all(we[todo] == 0, axis=1)

@@ -121,7 +121,7 @@ def _sew(robot: Robot, poses, solver, progress):
     m = n + 2 (:func:`positive_kernel_2d`) with ``solver="auto"``, else the TF LP (HiGHS)."""
     P, n, m = poses.shape[0], robot.n, robot.m
     S = structure_matrix(robot, poses, strict=False)
-    invalid = ~np.all(np.isfinite(S.reshape(P, -1)), axis=1)
+    invalid = ~np.all(np.isfinite(S), axis=(1, 2))
     inside = np.zeros(P, bool)
     who = np.full(P, BY_ENGINE, np.int8)
     if m <= n:  # wrench closure needs at least n + 1 cables
@@ -148,7 +148,7 @@ def _sfw_highs(robot, poses, t_min, t_max, extra, progress):
     P = poses.shape[0]
     S = structure_matrix(robot, poses, strict=False)
     we = external_wrench(robot, P, extra)
-    invalid = ~np.all(np.isfinite(S.reshape(P, -1)), axis=1)
+    invalid = ~np.all(np.isfinite(S), axis=(1, 2))
     inside = np.zeros(P, bool)
     bounds = np.column_stack([t_min, t_max])
     todo = np.flatnonzero(~invalid)
