@@ -66,6 +66,19 @@ def tolerance_vector(t_scale: float) -> np.ndarray:
 
 
 @njit(cache=True)
+def wrench_residual(Wp, tau, wstar):
+    """``|W [tau; 1] - w*|`` (2-norm) for ``Wp`` ``(n, m+1)``: do the tensions reproduce ``w*``?"""
+    n, m = Wp.shape[0], Wp.shape[1] - 1
+    r2 = 0.0
+    for j in range(n):
+        sv = Wp[j, m] - wstar[j]
+        for i in range(m):
+            sv += Wp[j, i] * tau[i]
+        r2 += sv * sv
+    return math.sqrt(r2)
+
+
+@njit(cache=True)
 def subset_normal(Wp, J, c, A, perm, x):
     """Unit normal ``c`` ``(n,)`` to the columns ``J`` (n-1 of them) of ``Wp``'s S part.
 
@@ -510,7 +523,6 @@ def ray_wec(Wp, subsets, C, hp, hm, good, e, w0, t_lo, t_hi, wscale, tols, tau, 
     Returns ``(code, value)``; on K_OPTIMAL ``tau`` holds the certified tensions.
     """
     n = Wp.shape[0]
-    m = Wp.shape[1] - 1
     K = subsets.shape[0]
     margin = tols[_MARGIN] * wscale
     up_best = np.inf
@@ -604,13 +616,7 @@ def ray_wec(Wp, subsets, C, hp, hm, good, e, w0, t_lo, t_hi, wscale, tols, tau, 
     if not ok:
         return K_RETRY, np.nan
     # certificate: the tensions reproduce w(t_max), within rounding
-    r2 = 0.0
-    for j in range(n):
-        s = Wp[j, m] - wstar[j]
-        for i in range(m):
-            s += Wp[j, i] * tau[i]
-        r2 += s * s
-    if not (math.sqrt(r2) <= tols[_CERT] * wscale):
+    if not (wrench_residual(Wp, tau, wstar) <= tols[_CERT] * wscale):
         return K_RETRY, np.nan
     return K_OPTIMAL, up_best
 
@@ -842,7 +848,6 @@ def ray_wec_basis(Wp, subsets, Yv, Ys, ny, hp, hm, good, Binv, z0, e, w0, t_lo, 
     """As :func:`ray_wec`, selecting the facets in basis coordinates. Returns K_GENERIC where the
     selection cannot be trusted (the generic path then answers)."""
     n = Wp.shape[0]
-    m = Wp.shape[1] - 1
     K = subsets.shape[0]
     zero_w0 = True
     for j in range(n):
@@ -913,13 +918,7 @@ def ray_wec_basis(Wp, subsets, Yv, Ys, ny, hp, hm, good, Binv, z0, e, w0, t_lo, 
     if not facet_tensions(Wp, subsets[ku], c, su, wstar, t_lo, t_hi, tols[_TENSION], tau, inJ, M,
                           b, y):
         return K_GENERIC, np.nan
-    r2 = 0.0
-    for j in range(n):
-        sv = Wp[j, m] - wstar[j]
-        for i in range(m):
-            sv += Wp[j, i] * tau[i]
-        r2 += sv * sv
-    if not (math.sqrt(r2) <= tols[_CERT] * wscale):
+    if not (wrench_residual(Wp, tau, wstar) <= tols[_CERT] * wscale):
         return K_GENERIC, np.nan
     return K_OPTIMAL, U
 
