@@ -22,6 +22,7 @@ from scipy.optimize import linprog
 
 from cablewec import evaluate, make_query
 from cablewec import tolerances as tol
+from cablewec.query import Kind
 from cablewec.result import INFEASIBLE, INVALID_POSE, OPTIMAL
 from cablewec.robot import Robot
 from cablewec.solvers.reference import solve_frame_lp
@@ -191,6 +192,42 @@ def test_reference_right_hand_side_beyond_reach():
                 assert b.values[0, 0] == pytest.approx(want, rel=1e-9)
 
 
+def test_reference_answer_does_not_depend_on_the_tension_unit():
+    """A bounded component set exactly to its extreme value (a one-point face): the same LPs in
+    tension units 2**k apart (exact) must get the same status and values 2**k apart. HiGHS's
+    feasibility tolerances are absolute, so before the reference scaled the tensions, tensions
+    of 1e6 N turned faces met to 1e-15 relative into "infeasible" or a solver failure."""
+    rng = np.random.default_rng(11)
+    unit = 2.0 ** 20
+    for _ in range(40):
+        m, n = 4, 6
+        M = rng.normal(size=(n, m + 1))
+        kind = np.array([Kind.FIXED, Kind.BOUNDED, Kind.OBJECTIVE, Kind.FIXED, Kind.FIXED,
+                         Kind.FREE])
+        t_min, t_max = np.full(m, 1e-12), np.ones(m)
+        tau0 = rng.uniform(0.2, 0.8, m)
+        lo = M @ np.append(tau0, 1.0)
+        lo[1] = -np.inf
+        hi = lo.copy()
+        hi[1] = np.inf
+        # the smallest achievable bounded component, then that as its upper bound
+        A, b = M[:, :-1], M[:, -1]
+        fx = [0, 3, 4]
+        res = linprog(A[1], A_eq=A[fx], b_eq=lo[fx] - b[fx], bounds=list(zip(t_min, t_max)),
+                      method="highs")
+        assert res.status == 0
+        hi[1] = float(A[1] @ res.x + b[1])
+        answers = []
+        for k in (0, 1):
+            s = unit ** k
+            Ms = np.column_stack([A, s * b])
+            answers.append(solve_frame_lp(Ms, kind, s * lo, s * hi, s * t_min, s * t_max))
+        (st0, v0, _), (st1, v1, _) = answers
+        assert st0 == st1
+        if st0 == OPTIMAL:
+            assert v1 == pytest.approx(unit * v0, rel=1e-9, abs=1e-9 * unit)
+
+
 def test_cables_through_the_centre_of_mass_give_exact_zero_torque_rows():
     """Anchors on the rays from the centre of mass through the attachment points (rotated
     pose): r x u = 0 exactly, so rank S = 3 and the WEC is that of the force rows alone
@@ -277,10 +314,10 @@ def test_former_engine_bugs_now_agree(case):
     assert_case_agrees(*case)
 
 
-@pytest.mark.xfail(strict=True, reason="engine: a feasible set that is (within 1e-9 of) a single "
-                   "point -- a bound at its extreme value, the zero wrench at a vertex of the "
-                   "available wrench set -- is certified optimal instead of being handed to "
-                   "HiGHS, which says infeasible or fails (knife-edge)")
 @pytest.mark.parametrize("case", [(1, 883, 0, 0), (1, 2380, 1, 0)])
-def test_known_bug_knife_edge_certified(case):
+def test_former_reference_knife_edges_now_agree(case):
+    """A bound exactly at its extreme value with tensions up to 1e6 N: the engine's tensions meet
+    every constraint to 1e-15 relative, but HiGHS, given absolute feasibility tolerances of 1e-10
+    on tensions of 1e6 N (below the data's rounding), said infeasible or failed. The reference now
+    scales the tensions by a power of two (solvers/reference.py) and agrees."""
     assert_case_agrees(*case)

@@ -52,7 +52,7 @@ def test_killed_subprocess_then_resume_is_byte_identical(tmp_path, capsys, refer
         time.sleep(0.02)
     proc.send_signal(sig)
     stdout, stderr = proc.communicate(timeout=60)
-    assert proc.returncode == 130
+    assert proc.returncode == 130, (proc.returncode, stdout, stderr)
     assert stderr.startswith("cablewec: interrupted; finished chunks are kept in ")
     assert stderr.count("\n") == 1 and "--resume" in stderr and stdout == ""
     if old is None:

@@ -12,6 +12,10 @@ frame the rows of the wrench matrix are ``M = T.T @ W`` (Eq. 3), shape ``(n, m +
 Each row is handed to HiGHS scaled by a power of two (exact) that brings its largest coefficient
 into [0.5, 1): HiGHS drops matrix entries below 1e-9 in absolute value, which silently deleted the
 torque rows of a small platform (or of a millimetre-scale robot) and gave the WEC of another LP.
+The tensions are scaled the same way, by the power of two that brings the largest tension bound
+into [0.5, 1): HiGHS's feasibility tolerances (``HIGHS_OPTIONS``) are absolute, and on tensions of
+1e6 N a tolerance of 1e-10 is below the rounding of the data itself -- faces met to 1e-15 relative
+were reported infeasible, or not solved at all.
 """
 
 from __future__ import annotations
@@ -30,6 +34,13 @@ def _row_scales(A: np.ndarray) -> np.ndarray:
     big = np.max(np.abs(A), axis=1) if A.shape[1] else np.zeros(A.shape[0])
     _, e = np.frexp(big)
     return np.where(big > 0, np.ldexp(1.0, -e), 1.0)
+
+
+def _pow2_scale(big: float) -> float:
+    """The power of two bringing ``big`` into [0.5, 1) (1 for 0)."""
+    if not big > 0.0:
+        return 1.0
+    return float(np.ldexp(1.0, int(np.frexp(big)[1])))
 
 
 def solve_frame_lp(M: np.ndarray, kind: np.ndarray, lo: np.ndarray, hi: np.ndarray,
@@ -58,11 +69,17 @@ def solve_frame_lp(M: np.ndarray, kind: np.ndarray, lo: np.ndarray, hi: np.ndarr
     # each row (and the objective) scaled by a power of two to largest |coefficient| in
     # [0.5, 1): exact, and HiGHS drops matrix entries below 1e-9 in absolute value, which would
     # silently delete the rows of a small platform's torques
+    # the tensions scaled by a power of two to largest |bound| in [0.5, 1) (exact): HiGHS's
+    # feasibility tolerances are absolute, and 1e-10 of a 1e6 N tension is below its rounding
+    # (the LP was then reported infeasible, or not solved, on a face met to 1e-15 relative)
+    tmag = np.maximum(np.abs(t_min), np.abs(t_max))
+    ts = _pow2_scale(float(np.max(tmag, initial=0.0)))
+    A = A * ts
+    tmag = tmag / ts
     s = _row_scales(A)
     # a right-hand side beyond what the row can reach (|row . tau| <= reach) is clipped to twice
     # the reach: the LP is the same (an equality stays infeasible, an inequality stays always or
     # never met) and HiGHS never sees a value near its infinity (1e20), which it would drop
-    tmag = np.maximum(np.abs(t_min), np.abs(t_max))
     reach = 2.0 * (np.abs(A) @ tmag) * s + 1.0
     a_ub, b_ub = [], []
     for j in np.flatnonzero(kind == Kind.BOUNDED):
@@ -79,13 +96,13 @@ def solve_frame_lp(M: np.ndarray, kind: np.ndarray, lo: np.ndarray, hi: np.ndarr
         A_eq=s[fixed, None] * A[fixed] if fixed.size else None,
         b_eq=(np.clip(s[fixed] * (lo[fixed] - b[fixed]), -reach[fixed], reach[fixed])
               if fixed.size else None),
-        bounds=np.column_stack([t_min, t_max]),
+        bounds=np.column_stack([t_min, t_max]) / ts,
         method="highs",
         options=dict(tol.HIGHS_OPTIONS),
     )
     if res.status == 0:
-        tau = np.asarray(res.x, float)
-        return OPTIMAL, float(A[g] @ tau + b[g]), tau
+        x = np.asarray(res.x, float)
+        return OPTIMAL, float(A[g] @ x + b[g]), x * ts
     if res.status == 2:
         return INFEASIBLE, float("nan"), None
     return SOLVER_ERROR, float("nan"), None
