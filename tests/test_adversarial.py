@@ -213,8 +213,8 @@ def test_reference_answer_does_not_depend_on_the_tension_unit():
         # the smallest achievable bounded component, then that as its upper bound
         A, b = M[:, :-1], M[:, -1]
         fx = [0, 3, 4]
-        res = linprog(A[1], A_eq=A[fx], b_eq=lo[fx] - b[fx], bounds=list(zip(t_min, t_max)),
-                      method="highs")
+        res = linprog(A[1], A_eq=A[fx], b_eq=lo[fx] - b[fx],
+                      bounds=np.column_stack([t_min, t_max]), method="highs")
         assert res.status == 0
         hi[1] = float(A[1] @ res.x + b[1])
         answers = []

@@ -237,10 +237,34 @@ def test_solver_failure_is_a_status_not_a_number(monkeypatch):
     class Fake:
         status, x, message = 4, None, "numerical difficulties"
 
-    monkeypatch.setattr(reference, "linprog", lambda *a, **k: Fake())
+    calls = []
+    monkeypatch.setattr(reference, "linprog", lambda *a, **k: calls.append(1) or Fake())
     inst = random_instance(np.random.default_rng(1), 3, 4)
     st, val, tau = solve_frame_lp(*inst)
     assert st == SOLVER_ERROR and math.isnan(val) and tau is None
+    assert len(calls) == len(tol.HIGHS_TENSION_RANGES)  # every scaling tried
+
+
+def test_numerical_failure_is_retried_in_another_tension_unit(monkeypatch):
+    """HiGHS giving up on the first scaling (status 4: no verdict) is retried once with the
+    tensions scaled to about 1; the answer is that of the same LP (exact scalings), in newtons."""
+    inst = random_instance(np.random.default_rng(1), 3, 4)
+    want = solve_frame_lp(*inst)
+    assert want[0] == OPTIMAL
+    calls = []
+
+    def flaky(*a, **k):
+        calls.append(k["bounds"].max())
+        if len(calls) == 1:
+            class Fake:
+                status, x, message = 4, None, "numerical difficulties"
+            return Fake()
+        return linprog(*a, **k)
+
+    monkeypatch.setattr(reference, "linprog", flaky)
+    st, val, tau = solve_frame_lp(*inst)
+    assert len(calls) == 2 and calls[0] >= tol.HIGHS_TENSION_RANGES[0] / 2 and calls[1] < 1.0
+    assert st == OPTIMAL and close(val, want[1]) and np.allclose(tau, want[2], rtol=1e-9)
 
 
 # -- closed forms worked by hand ----------------------------------------------------------------

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from cablewec import load_robot
+from cablewec import evaluate, load_robot
 from cablewec.errors import CablewecError
 from cablewec.query import Kind, frame_rows, make_query
 from cablewec.result import INFEASIBLE, INVALID_POSE, OPTIMAL, SOLVER_ERROR
@@ -369,12 +369,16 @@ def test_near_zero_constraint_row_is_handed_to_highs():
 def test_knife_edge_basic_variable_is_handed_to_highs():
     # f_y fixed just below its reach (10 N, the +y cable full): the +y tension is basic a hair
     # off its upper bound -- within rounding of a single-point slice, not certified; a clear
-    # margin, or the exact extreme (degenerate but exact), is certified and agrees with HiGHS
+    # margin is certified and agrees with HiGHS. At the exact extreme the f_y row ends Phase 1
+    # with its artificial basic at zero: feasibility rests on the last bits, not certified either
+    # (evaluate then answers with HiGHS, and agrees with it)
     robot = point_robot(CROSS, 0.0, 10.0)
-    for fy, certified in ((10.0 * (1 - 1e-12), False), (10.0 * (1 - 1e-6), True), (10.0, True)):
+    for fy, certified in ((10.0 * (1 - 1e-12), False), (10.0 * (1 - 1e-6), True), (10.0, False)):
         q = make_query(robot, direction="+x", fix={"f_o": fy}, free=["t"])
         M, res = solve(robot, [[0.0, 0.0, 0.0]], q)
         assert bool(res.certified[0]) is certified, fy
+        st, val = highs(M, q)
         if certified:
-            st, val = highs(M, q)
             assert res.status[0] == st[0] and close(res.values[0], val[0])
+        b = evaluate(robot, [[0.0, 0.0, 0.0]], q)
+        assert b.status[0, 0] == st[0] and close(b.values[0, 0], val[0])

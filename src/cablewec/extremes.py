@@ -247,7 +247,7 @@ def _reduced(W, t_lo, t_hi, xi, which, sph):
     if np.linalg.norm(rhs) > band:
         return INFEASIBLE, np.nan, nan_dir
     d = np.empty(k)
-    code, val = sections.section_extreme(A, b, A.shape[0], band, which, sph, d)
+    code, val = sections.section_extreme_from_python(A, b, A.shape[0], band, which, sph, d)
     st = int(_CODES[code]) if code != sections.X_REDUCED else SOLVER_ERROR
     return st, (val if st == OPTIMAL else np.nan), (d if st == OPTIMAL else nan_dir)
 

@@ -9,7 +9,7 @@ from enum import Enum
 import numpy as np
 
 
-class Status(str, Enum):
+class Status(str, Enum):  # noqa: UP042 (str(Status.X) and f-strings keep their format)
     """Outcome of one WEC evaluation.
 
     ``optimal``: the LP has a solution and ``value`` is its maximum. ``infeasible``: no tensions

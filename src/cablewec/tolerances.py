@@ -42,6 +42,16 @@ HIGHS_OPTIONS = {
     "presolve": True,
 }
 
+#: The reference hands HiGHS the tensions in a unit (a power of two, exact) that brings the largest
+#: tension bound into [R / 2, R), R the first of these; when HiGHS gives up (numerical trouble,
+#: no verdict) the next R is tried. HiGHS's feasibility tolerances above are absolute: on tensions
+#: of 1e6 N, 1e-10 is below the rounding of the data (faces met to 1e-15 relative were reported
+#: infeasible, or not solved), while on tensions scaled to 1 it lets near-zero answers drift by
+#: 1e-10 of the largest tension (1e-4 N at 1e6 N: 78 disagreements in 1e5 adversarial cases).
+#: At 2**13 the tolerance is 1.2e-14 .. 2.4e-14 of the largest tension: above the rounding of a
+#: row of 16 cables (about 16 x 2**-53 = 1.8e-15), far below the 1e-9 agreement tolerance.
+HIGHS_TENSION_RANGES = (2.0**13, 1.0)
+
 #: A tension vector is accepted as satisfying an equality/bound in checks of solver output when
 #: the residual is below this, relative to the tension scale (max |tau_max|).
 FEASIBILITY_RTOL = 1e-7

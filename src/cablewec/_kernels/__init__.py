@@ -18,3 +18,76 @@ whose cores are busy with other work that turns a 1 ms batch into 15 ms. Unless 
 import os
 
 os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+
+import contextlib
+import functools
+import tempfile
+
+import numba  # noqa: E402  (after the OpenMP setting)
+import numpy as np
+
+try:  # POSIX
+    import fcntl
+except ImportError:  # pragma: no cover - Windows: no inter-process lock
+    fcntl = None
+
+
+@contextlib.contextmanager
+def _compile_lock():
+    """An inter-process lock (one per user) held while a kernel is compiled or loaded.
+
+    numba's on-disk cache keeps one index per function and numbers its overloads; two processes
+    storing different overloads of one function at once (a kernel's inner functions get one
+    overload per calling context) can leave the index naming the other's code. Holding this lock
+    around every compilation makes the stores one at a time.
+    """
+    if fcntl is None:
+        yield
+        return
+    path = os.path.join(tempfile.gettempdir(), f"cablewec-numba-{os.getuid()}.lock")
+    with open(path, "a") as f:
+        fcntl.flock(f, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(f, fcntl.LOCK_UN)
+
+
+def entry(*outputs: int):
+    """Mark a compiled kernel called from Python, with the positions of its output arrays.
+
+    * Every input array reaches the kernel C-contiguous and writable (copied if it is not: the
+      robot's arrays are read-only), so each kernel has exactly one signature.
+    * Output arrays are written in place and never copied: one that is not C-contiguous and
+      writable is a programming error (raised, not worked around).
+    * The first call of a signature in a process compiles it (or loads it from numba's cache)
+      under :func:`_compile_lock`, so concurrent first runs never mix their cache entries.
+    """
+
+    def wrap(kernel):
+        ready = set()
+
+        @functools.wraps(kernel)
+        def call(*args):
+            args = list(args)
+            for i, a in enumerate(args):
+                if not isinstance(a, np.ndarray):
+                    continue
+                ok = a.flags.c_contiguous and a.flags.writeable
+                if i in outputs:
+                    if not ok:
+                        raise ValueError(f"{kernel.__name__}: output argument {i} must be a "
+                                         "C-contiguous writable array")
+                elif not ok:
+                    args[i] = np.array(a, order="C", copy=True)
+            sig = tuple(numba.typeof(a) for a in args)
+            if sig not in ready:
+                with _compile_lock():
+                    kernel.compile(sig)
+                ready.add(sig)
+            return kernel(*args)
+
+        call.kernel = kernel
+        return call
+
+    return wrap

@@ -14,6 +14,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from . import entry
+
 #: Geometry modes handed to :func:`pose_wrench`.
 MODE_XY, MODE_XZ, MODE_SPATIAL = 0, 1, 2
 
@@ -123,6 +125,7 @@ def pose_wrench(mode, pose, a3, b3, rows, we, zero_length, Wp):
     return ok
 
 
+@entry(8)
 @njit(cache=True, parallel=True)
 def wrench_batch(poses, mode, a3, b3, rows, we, zero_length, nchunks, W):
     """Fill ``W`` ``(P, n, m + 1)`` with the wrench matrices of ``poses`` ``(P, pose_dim)``."""
@@ -134,6 +137,7 @@ def wrench_batch(poses, mode, a3, b3, rows, we, zero_length, nchunks, W):
             pose_wrench(mode, poses[p], a3, b3, rows, we, zero_length, W[p])
 
 
+@entry(3)
 @njit(cache=True, parallel=True)
 def frame_rows_batch(W, T, nchunks, M):
     """Fill ``M`` ``(P, n, m + 1)`` with ``T.T @ W[p]`` (Eq. 3) for a frame ``T`` ``(n, n)``."""
@@ -150,6 +154,7 @@ def frame_rows_batch(W, T, nchunks, M):
                     M[p, i, k] = s
 
 
+@entry(9)
 @njit(cache=True, parallel=True)
 def frame_wrench_batch(poses, mode, a3, b3, rows, we, zero_length, T, nchunks, M):
     """Fill ``M`` ``(P, n, m + 1)`` with ``T.T @ W`` (Eq. 3) straight from the poses, W being

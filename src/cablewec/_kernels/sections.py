@@ -20,6 +20,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from . import entry
 from .geometry import pose_wrench
 from .zonotope import pose_facets, wrench_scale
 
@@ -275,6 +276,7 @@ def section_extreme(A, b, Q, band, which, samples, out_dir):
     return planes_max_sampled(A, b, Q, band, samples, out_dir)
 
 
+@entry(15, 16, 17)
 @njit(cache=True, parallel=True)
 def extremes_from_poses(poses, mode, a3, b3, rows, we, zero_length, subsets, t_lo, t_hi, xi,
                         which, samples, tols, nchunks, values, dirs, codes):
@@ -334,3 +336,8 @@ def extremes_from_poses(poses, mode, a3, b3, rows, we, zero_length, subsets, t_l
                 values[p] = val
                 for j in range(k):
                     dirs[p, j] = d[j]
+
+
+#: :func:`section_extreme` for callers in Python (canonical arguments, compiled under the lock:
+#: see :func:`cablewec._kernels.entry`); compiled code calls ``section_extreme`` itself.
+section_extreme_from_python = entry(6)(section_extreme)

@@ -35,6 +35,9 @@ which is exact in floating point.
 * No certificate either for an optimum with a basic variable off a bound of its box by more
   than KNIFE_FLOOR but less than KNIFE_RTOL (relative to max(1, |bound|)): a vertex decided by
   rounding, where the feasible set may be (within ~1e-9) a single point or empty.
+* No certificate for an optimum whose basis still holds an artificial variable (at zero): that
+  row is met only as a combination of the others, to rounding -- whether the query is feasible at
+  all rests on the last bits of the data.
 * No certificate for a constrained row whose largest coefficient is below ROW_RTOL of the LP's
   largest: numerically a ``0 = b`` equation, whose scaled copy looks well conditioned but whose
   answer rests on rounding noise (returned uncertified at once).
@@ -51,6 +54,7 @@ import numpy as np
 from numba import get_num_threads, njit, prange
 
 from .. import tolerances as tol
+from . import entry
 
 #: Kernel outcome codes (mapped to :mod:`cablewec.result` codes by the caller).
 K_OPTIMAL, K_INFEASIBLE, K_INVALID, K_UNCERTIFIED = 0, 1, 2, 3
@@ -438,6 +442,10 @@ def _certify_optimal(WS, IW, r, m, ncol, first_art):
             v = WS[_XB, i]
             if not math.isfinite(v):
                 return False
+            # an artificial still basic: its row is met only as a combination of the others
+            # (to rounding), so feasibility itself is a knife-edge
+            if k >= first_art:
+                return False
             lo_k, hi_k = WS[_LB, k], WS[_UB, k]
             if lo_k > -np.inf and v < lo_k - ptol * max(1.0, abs(lo_k)):
                 return False
@@ -677,6 +685,7 @@ def _solve_one(M, p, g, ts, WS, IW, r):
     return K_OPTIMAL, value
 
 
+@entry(7, 8, 9)
 @njit(cache=True, parallel=True)
 def _solve_batch(M, g, rows, ts, DV, want, nchunks, code, value, tau):
     """Solve the LP at every pose of ``M (P, n, m + 1)`` into ``code, value (P,)``, ``tau (P, m)``.

@@ -32,6 +32,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from . import entry
+
 #: Kernel outcome codes (mapped to :mod:`cablewec.result` codes by the caller).
 K_OPTIMAL, K_INFEASIBLE, K_INVALID, K_HANDOFF = 0, 1, 2, 3
 #: Not answerable here, but not borderline either (a facet whose tensions cannot be recovered,
@@ -1028,6 +1030,7 @@ def _work(K, n, m):
             np.empty(K, np.int64), np.empty((K, m)))
 
 
+@entry(10, 11, 12)
 @njit(cache=True, parallel=True)
 def all_fixed_from_w(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, nchunks, values, codes,
                      taus):
@@ -1059,6 +1062,7 @@ def all_fixed_from_w(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, nchunks, 
                               b, y, res, LU, piv, drop, sgn)
 
 
+@entry(10, 11, 12)
 @njit(cache=True, parallel=True)
 def all_fixed_few_poses(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, nchunks, values, codes,
                         taus):

@@ -12,10 +12,12 @@ frame the rows of the wrench matrix are ``M = T.T @ W`` (Eq. 3), shape ``(n, m +
 Each row is handed to HiGHS scaled by a power of two (exact) that brings its largest coefficient
 into [0.5, 1): HiGHS drops matrix entries below 1e-9 in absolute value, which silently deleted the
 torque rows of a small platform (or of a millimetre-scale robot) and gave the WEC of another LP.
-The tensions are scaled the same way, by the power of two that brings the largest tension bound
-into [0.5, 1): HiGHS's feasibility tolerances (``HIGHS_OPTIONS``) are absolute, and on tensions of
-1e6 N a tolerance of 1e-10 is below the rounding of the data itself -- faces met to 1e-15 relative
-were reported infeasible, or not solved at all.
+The tensions are handed over in a unit (a power of two again) that brings the largest tension
+bound to about 2**13: HiGHS's feasibility tolerances (``HIGHS_OPTIONS``) are absolute, and on
+tensions of 1e6 N a tolerance of 1e-10 is below the rounding of the data itself -- faces met to
+1e-15 relative were reported infeasible, or not solved at all (``HIGHS_TENSION_RANGES``). When
+HiGHS gives up (numerical difficulties: no verdict) the same LP is solved once more with the
+tensions scaled to about 1; SOLVER_ERROR means both failed.
 """
 
 from __future__ import annotations
@@ -36,11 +38,12 @@ def _row_scales(A: np.ndarray) -> np.ndarray:
     return np.where(big > 0, np.ldexp(1.0, -e), 1.0)
 
 
-def _pow2_scale(big: float) -> float:
-    """The power of two bringing ``big`` into [0.5, 1) (1 for 0)."""
+def _tension_unit(big: float, tension_range: float) -> float:
+    """The power of two that brings ``big`` (the largest tension bound) into
+    ``[tension_range / 2, tension_range)`` (1 for 0)."""
     if not big > 0.0:
         return 1.0
-    return float(np.ldexp(1.0, int(np.frexp(big)[1])))
+    return float(np.ldexp(1.0, int(np.frexp(big / tension_range)[1])))
 
 
 def solve_frame_lp(M: np.ndarray, kind: np.ndarray, lo: np.ndarray, hi: np.ndarray,
@@ -63,19 +66,29 @@ def solve_frame_lp(M: np.ndarray, kind: np.ndarray, lo: np.ndarray, hi: np.ndarr
         The maximum of the objective component (NaN unless optimal).
     tau : ndarray (m,) or None
     """
+    # HiGHS failing (numerical trouble, not a verdict) on one exact scaling of the LP is retried
+    # on the next; SOLVER_ERROR only if every one fails
+    for scale in tol.HIGHS_TENSION_RANGES:
+        status, value, tau = _solve_scaled(M, kind, lo, hi, t_min, t_max, scale)
+        if status != SOLVER_ERROR:
+            break
+    return status, value, tau
+
+
+def _solve_scaled(M, kind, lo, hi, t_min, t_max, tension_range):
+    """One HiGHS solve of Eq. 7, tensions in the unit :func:`_tension_unit` gives."""
     A, b = M[:, :-1], M[:, -1]
     g = int(np.flatnonzero(kind == Kind.OBJECTIVE)[0])
     fixed = np.flatnonzero(kind == Kind.FIXED)
+    # the tensions in a unit (a power of two: exact) that brings the largest tension bound to
+    # about tension_range: HiGHS's feasibility tolerances are absolute (tolerances.py)
+    tmag = np.maximum(np.abs(t_min), np.abs(t_max))
+    ts = _tension_unit(float(np.max(tmag, initial=0.0)), tension_range)
+    A = A * ts
+    tmag = tmag / ts
     # each row (and the objective) scaled by a power of two to largest |coefficient| in
     # [0.5, 1): exact, and HiGHS drops matrix entries below 1e-9 in absolute value, which would
     # silently delete the rows of a small platform's torques
-    # the tensions scaled by a power of two to largest |bound| in [0.5, 1) (exact): HiGHS's
-    # feasibility tolerances are absolute, and 1e-10 of a 1e6 N tension is below its rounding
-    # (the LP was then reported infeasible, or not solved, on a face met to 1e-15 relative)
-    tmag = np.maximum(np.abs(t_min), np.abs(t_max))
-    ts = _pow2_scale(float(np.max(tmag, initial=0.0)))
-    A = A * ts
-    tmag = tmag / ts
     s = _row_scales(A)
     # a right-hand side beyond what the row can reach (|row . tau| <= reach) is clipped to twice
     # the reach: the LP is the same (an equality stays infeasible, an inequality stays always or
