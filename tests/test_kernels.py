@@ -84,3 +84,92 @@ def test_each_kernel_compiles_one_signature(tmp_path):
                          text=True, timeout=900)
     assert res.returncode == 0, res.stderr[-3000:]
     assert res.stdout.strip() == "{}", res.stdout
+
+
+def test_first_call_of_a_signature_compiles_under_the_lock(monkeypatch):
+    import cablewec._kernels as kernels
+
+    held = []
+
+    class Recording:
+        def __enter__(self):
+            held.append(True)
+
+        def __exit__(self, *exc):
+            held.append(False)
+
+    monkeypatch.setattr(kernels, "_compile_lock", Recording)
+
+    @entry(1)
+    @njit
+    def kernel(x, out):
+        out[0] = x.ravel()[0]
+
+    out = np.zeros(1)
+    kernel(np.ones(2), out)
+    kernel(np.ones(3), out)  # same signature: no second compile
+    assert held == [True, False]
+    kernel(np.ones((2, 2)), out)  # another signature: compiled under the lock too
+    assert held == [True, False, True, False] and out[0] == 1.0
+
+
+def test_compile_lock_excludes_other_processes():
+    """While a child holds the lock, this process cannot take it (non-blocking flock)."""
+    fcntl = pytest.importorskip("fcntl")
+    import os
+    import tempfile
+
+    path = os.path.join(tempfile.gettempdir(), f"cablewec-numba-{os.getuid()}.lock")
+    child = subprocess.Popen(
+        [sys.executable, "-c", "import sys, time\nfrom cablewec._kernels import _compile_lock\n"
+         "with _compile_lock():\n    print('held', flush=True)\n    sys.stdin.readline()\n"],
+        stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    try:
+        assert child.stdout.readline().strip() == "held"
+        with open(path, "a") as f:
+            with pytest.raises(BlockingIOError):
+                fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    finally:
+        child.communicate("\n", timeout=60)
+    with open(path, "a") as f:  # released with the child
+        fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        fcntl.flock(f, fcntl.LOCK_UN)
+
+
+CONCURRENT = textwrap.dedent("""
+    import sys
+    import numpy as np
+    from cablewec import evaluate, load_robot, make_query
+    name = sys.argv[1]
+    r = load_robot(f"examples/{name}.toml")
+    dim = r.pose_dim
+    poses = np.random.default_rng(1).uniform(-0.05, 0.05, (6, dim))
+    other = make_query(r, direction="+x").names[1]
+    for q in (make_query(r, direction="+x"),
+              make_query(r, direction="+x", bound={other: (-1, 1)})):
+        a = evaluate(r, poses, q)
+        b = evaluate(r, poses, q, solver="highs")
+        assert np.array_equal(a.status, b.status)
+        ok = a.status == 0
+        assert np.allclose(a.values[ok], b.values[ok], rtol=1e-9, atol=1e-9)
+    print("ok")
+""")
+
+
+def test_concurrent_cold_compiles_share_one_cache(tmp_path):
+    """Two processes compile the kernels at once into an empty cache (planar and spatial: other
+    overloads of shared inner functions), then two more run from that cache: all agree with
+    HiGHS."""
+    import os
+
+    from conftest import ROOT
+
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+    for _ in range(2):  # cold, then warm
+        procs = [subprocess.Popen([sys.executable, "-c", CONCURRENT, name], cwd=ROOT, env=env,
+                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                 for name in ("planar_crossed", "spatial_8")]
+        for p in procs:
+            out, err = p.communicate(timeout=900)
+            assert p.returncode == 0 and out.strip() == "ok", err[-3000:]
+    assert any((tmp_path / "cache").rglob("*.nbi"))
