@@ -32,6 +32,13 @@ scales, tension ratios up to 1e12 (t_min 1e-6, t_max 1e6) and pinned cables (t_m
 Printed: cases tried, crashes (exceptions), status disagreements, worst value disagreement (with
 the case's seed and group so it can be replayed), cases handed to HiGHS by the engine, tension
 check failures, per family. Exit status 1 when anything disagrees or crashes.
+
+A value disagreement is checked against the exact answer of the LP on its floating-point data,
+in rational arithmetic: the vertices both solvers' tensions sit on, when exactly feasible, bound
+the maximum from below (:func:`exact_vertex_value`); multipliers fitted at those vertices bound
+it from above (:func:`exact_dual_bound`). When HiGHS is proven off -- below an exactly feasible
+vertex the engine equals, or above a proven upper bound that the vertex meets -- the case is
+reported apart and not counted against the engine.
 """
 
 from __future__ import annotations
@@ -877,24 +884,85 @@ def exact_vertex_value(M: np.ndarray, q, tau: np.ndarray):
     return float(row(q.objective_index))
 
 
-def classify(v_engine: float, v_highs: float, exact: list, allowed: float) -> str:
+def exact_dual_bound(M: np.ndarray, q, tau: np.ndarray):
+    """A proven upper bound of the maximum, in exact rational arithmetic on the floating-point
+    data ``M``, from multipliers fitted to the vertex the tensions ``tau`` sit on; None without
+    tensions or multipliers.
+
+    For multipliers ``y`` of the constrained rows (any sign for a fixed row, ``y >= 0`` paired with
+    a bounded row's upper bound, ``y <= 0`` with its lower bound) every feasible tau has
+    ``c.tau = y.(A tau) + d.tau <= y.(v - b) + sum_i max(d_i t_min_i, d_i t_max_i)``, where
+    ``d = c - A^T y``. ``y`` is the least-squares solution of ``A_F^T y = c_F`` over the tensions
+    strictly inside their bounds (floating point, then taken as exact): its rounding only
+    loosens the bound. With :func:`exact_vertex_value` (a lower bound) it pins the optimum.
+    """
+    from fractions import Fraction
+
+    from cablewec.query import Kind
+
+    if tau is None or not np.all(np.isfinite(tau)):
+        return None
+    A, b = M[:, :-1], M[:, -1]
+    g = q.objective_index
+    ts = float(np.max(np.abs(q.t_max))) or 1.0
+    comps = M @ np.append(tau, 1.0)
+    rows, side = [], []  # (row, value paired with it, sign allowed: 0 any, +1, -1)
+    for j in range(len(q.kind)):
+        sc = float(np.max(np.abs(A[j]))) * ts + abs(b[j])
+        if q.kind[j] == Kind.FIXED:
+            rows.append(j)
+            side.append((float(q.lo[j]), 0))
+        elif q.kind[j] == Kind.BOUNDED:
+            if np.isfinite(q.hi[j]) and abs(comps[j] - q.hi[j]) <= 1e-9 * sc:
+                rows.append(j)
+                side.append((float(q.hi[j]), 1))
+            elif np.isfinite(q.lo[j]) and abs(comps[j] - q.lo[j]) <= 1e-9 * sc:
+                rows.append(j)
+                side.append((float(q.lo[j]), -1))
+    inside = [i for i in range(len(tau)) if q.t_min[i] + 1e-9 * ts < tau[i] < q.t_max[i]
+              - 1e-9 * ts]
+    if rows and inside:
+        y = np.linalg.lstsq(A[np.ix_(rows, inside)].T, A[g, inside], rcond=None)[0]
+    else:
+        y = np.zeros(len(rows))
+    y = [0.0 if (sg > 0 and yj < 0) or (sg < 0 and yj > 0) or not np.isfinite(yj) else float(yj)
+         for yj, (_, sg) in zip(y, side, strict=True)]
+    bound = Fraction(float(b[g]))
+    d = [Fraction(float(A[g, i])) for i in range(len(tau))]
+    for yj, j, (v, _) in zip(y, rows, side, strict=True):
+        if yj == 0.0:
+            continue
+        fy = Fraction(yj)
+        bound += fy * (Fraction(v) - Fraction(float(b[j])))
+        for i in range(len(tau)):
+            d[i] -= fy * Fraction(float(A[j, i]))
+    for i, di in enumerate(d):
+        bound += max(di * Fraction(float(q.t_min[i])), di * Fraction(float(q.t_max[i])))
+    return float(bound)
+
+
+def classify(v_engine: float, v_highs: float, exact: list, allowed: float,
+             upper: list = ()) -> str:
     """Class of a value disagreement, given the exact values of the exactly feasible vertices
-    found (each a proven lower bound of the maximum): ``engine_off`` / ``highs_off`` when that
-    solver is proven suboptimal (below such a vertex) and the other equals it; ``engine_above``
-    when the engine claims more than every such vertex (unproven: its own vertex was not exactly
-    feasible); ``both_off`` when neither equals it; ``unresolved`` without any."""
+    found (each a proven lower bound of the maximum) and proven upper bounds (``upper``):
+    ``engine_off`` / ``highs_off`` when that solver is proven wrong -- below such a vertex, or
+    above an upper bound that such a vertex meets (the optimum is then known) -- and the other
+    equals it; ``engine_above`` when the engine claims more than every such vertex (unproven: its
+    own vertex was not exactly feasible); ``both_off`` when neither equals it; ``unresolved``
+    without any."""
     if not exact:
         return "unresolved"
     best = max(exact)
+    pinned = any(u - best <= allowed for u in upper)
 
     def where(v):
         return "exact" if abs(v - best) <= allowed else ("below" if v < best else "above")
 
     e, h = where(v_engine), where(v_highs)
     if e == "exact":
-        return "highs_off" if h == "below" else "unresolved"
+        return "highs_off" if h == "below" or (h == "above" and pinned) else "unresolved"
     if e == "above":
-        return "engine_above"
+        return "engine_off" if pinned and h == "exact" else "engine_above"
     return "engine_off" if h == "exact" else "both_off"
 
 
@@ -972,7 +1040,9 @@ def check_group(group: Group) -> Report:
             M = group.frames[d].T @ W[p]
             ex = [x for x in (exact_vertex_value(M, group.query, b.tensions[p, d]),
                               exact_vertex_value(M, group.query, tr[p, d])) if x is not None]
-            cls = classify(ve[p, d], vr[p, d], ex, allowed)
+            up = [x for x in (exact_dual_bound(M, group.query, b.tensions[p, d]),
+                              exact_dual_bound(M, group.query, tr[p, d])) if x is not None]
+            cls = classify(ve[p, d], vr[p, d], ex, allowed, up)
             if cls == "highs_off":  # the reference's error, not the engine's
                 rep.value_disagreements -= 1
                 rep.highs_off += 1
@@ -981,7 +1051,8 @@ def check_group(group: Group) -> Report:
                 rep.examples.append({**tag, "pose": int(p), "direction": int(d),
                                      "engine_value": float(ve[p, d]),
                                      "highs_value": float(vr[p, d]),
-                                     "exact": max(ex) if ex else None, "rel": rel, "abs": err,
+                                     "exact": max(ex) if ex else None,
+                                     "upper": min(up) if up else None, "rel": rel, "abs": err,
                                      "solver": int(b.solver[p, d]), "class": cls})
         if not _tension_ok(W[p], group.frames[d], group.query, b.tensions[p, d], ve[p, d]):
             rep.tension_failures += 1
@@ -1081,12 +1152,14 @@ def summary_text(rep: Report, seed: int, seconds: float) -> str:
         f"value disagreements (> {tol.AGREEMENT_RTOL:g} rel, > max({tol.AGREEMENT_ATOL:g}, "
         f"{tol.AGREEMENT_SCALE_RTOL:g} x wrench scale) abs): {rep.value_disagreements} "
         f"(with a plain {tol.AGREEMENT_ATOL:g} abs: {rep.strict_value_disagreements})",
-        "value disagreements against exactly feasible vertices (rational arithmetic): engine "
-        f"proven low {rep.classes.get('value_engine_off', 0)}, engine above every such vertex "
-        f"(unproven) {rep.classes.get('value_engine_above', 0)}, both off "
+        "value disagreements against the exact answer (rational arithmetic on the LP's data: "
+        "exactly feasible vertices bound the maximum from below, fitted multipliers from "
+        f"above): engine proven off {rep.classes.get('value_engine_off', 0)}, engine above "
+        f"every such vertex (unproven) {rep.classes.get('value_engine_above', 0)}, both off "
         f"{rep.classes.get('value_both_off', 0)}, unresolved "
-        f"{rep.classes.get('value_unresolved', 0)}; not counted: HiGHS proven low (the engine's "
-        f"value is that of an exactly feasible vertex above HiGHS's) {rep.highs_off}",
+        f"{rep.classes.get('value_unresolved', 0)}; not counted: HiGHS proven off (the engine's "
+        "value is that of an exactly feasible vertex, HiGHS's below it or above a proven upper "
+        f"bound) {rep.highs_off}",
         f"engine tensions not achieving its value: {rep.tension_failures}",
         f"handed to HiGHS by the engine: {rep.by_highs} "
         f"({100.0 * rep.by_highs / max(rep.cases, 1):.2f} %)",

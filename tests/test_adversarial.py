@@ -141,6 +141,15 @@ def test_exact_vertex_value_and_infeasibility_by_hand():
     st, val, tau = solve_frame_lp(M, q.kind, q.lo, q.hi, q.t_min, q.t_max)
     assert st == OPTIMAL and val == pytest.approx(10.0, abs=1e-12)
     assert adv.exact_vertex_value(M, q, tau) == 10.0
+    # upper bound from multipliers fitted at that vertex: the optimum is pinned at 10 exactly;
+    # a claim above it is then proven off, one below it too
+    assert adv.exact_dual_bound(M, q, tau) == 10.0
+    assert adv.classify(10.0, 10.5, [10.0], 1e-9, [10.0]) == "highs_off"
+    assert adv.classify(10.0, 10.5, [10.0], 1e-9, []) == "unresolved"  # not pinned
+    assert adv.classify(10.0, 9.5, [10.0], 1e-9) == "highs_off"
+    assert adv.classify(10.5, 10.0, [10.0], 1e-9, [10.0]) == "engine_off"
+    # at a non-optimal feasible point the bound still holds (>= 10), it just need not be tight
+    assert adv.exact_dual_bound(M, q, np.array([5.0, 5.0, 0.0])) >= 10.0
     assert adv.infeasibility(M, q) == 0.0
     q2 = make_query(r, direction="+x", fix={"f_o": 20.0}, free=["t"])
     M2 = q2.frame.T @ wrench_matrix(r, [0, 0, 0])[0]
