@@ -159,9 +159,8 @@ def run_case(robot, poses, frames, query, *, want=True):
 def route(request, monkeypatch):
     """Run an all-fixed test with the zonotope path first, then with the tiny-LP simplex first
     (the other path then retries what the first hands over)."""
-    big = 10**9 if request.param == "tiny_lp" else 0
-    monkeypatch.setattr(engine, "TINY_LP_MAX_DIRECTIONS_PLANAR", big)
-    monkeypatch.setattr(engine, "TINY_LP_MAX_DIRECTIONS_SPATIAL", big)
+    monkeypatch.setattr(engine, "TINY_LP_FIRST_FACETS_PER_DIRECTION",
+                        0 if request.param == "tiny_lp" else None)
     return request.param
 
 

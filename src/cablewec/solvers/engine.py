@@ -14,8 +14,9 @@ and certifies every answer it gives; a case it cannot certify is handed to the H
   (:mod:`cablewec._kernels.tiny_lp`), which certifies its optima by duality and its
   infeasibilities by a Farkas vector.
 
-All-fixed queries take the zonotope path first; a case it cannot settle without being borderline
-(a facet whose tensions cannot be recovered) is retried by the simplex. Degenerate and borderline
+All-fixed queries take the zonotope path first -- unless it has far more facets than there are
+directions to share them (many cables, few directions: :func:`tiny_lp_first`) -- and a case the
+first path cannot settle without being borderline is retried by the other. Degenerate and borderline
 cases (Z flat at a rank-deficient pose, a direction grazing a facet, a line touching Z within
 the feasibility band) go to HiGHS, as does anything the simplex cannot certify: the engine never
 returns an uncertified number. Batches of at most SERIAL_LPS LPs run on one thread.
@@ -24,6 +25,7 @@ returns an uncertified number. Batches of at most SERIAL_LPS LPs run on one thre
 from __future__ import annotations
 
 import itertools
+import math
 from contextlib import contextmanager
 
 import numpy as np
@@ -39,10 +41,9 @@ from .reference import solve_frame_lp
 _CODE_TO_STATUS = np.array([OPTIMAL, INFEASIBLE, INVALID_POSE, -1, -1], dtype=np.int8)
 #: Kernel codes: HANDOFF = borderline, HiGHS decides; RETRY = the other compiled path may try.
 _HANDOFF, _RETRY = 3, 4
-#: All-fixed queries with at most this many directions would go to the tiny-LP simplex first
-#: (see :func:`tiny_lp_first`; 0: never), planar and spatial.
-TINY_LP_MAX_DIRECTIONS_PLANAR = 0
-TINY_LP_MAX_DIRECTIONS_SPATIAL = 0
+#: All-fixed queries go to the tiny-LP simplex first when the zonotope has more than this many
+#: facet pairs per direction asked (see :func:`tiny_lp_first`); 0: always, None: never.
+TINY_LP_FIRST_FACETS_PER_DIRECTION: int | None = 200
 #: Batches of at most this many LPs (poses x directions) run on the calling thread only: waking
 #: the worker threads costs tens of microseconds on an idle machine and milliseconds on a busy one.
 SERIAL_LPS = 500
@@ -260,12 +261,30 @@ def _retry(path, src, frames, query, want, codes, values, taus):
 def tiny_lp_first(query: Query, n: int, D: int) -> bool:
     """Route an all-fixed query to the tiny-LP simplex first?
 
-    Measured (``benchmarks/bench_engine.py``): for one direction per spatial pose the simplex is
-    about twice as fast as the zonotope; but only the zonotope path tells a borderline case (the
-    line touching Z, grazing a facet) from a clear one and hands it to HiGHS, so all-fixed
-    queries go to the zonotope first and the simplex only retries what it cannot settle. The
-    thresholds stay as knobs (0 = never first)."""
-    return D <= (TINY_LP_MAX_DIRECTIONS_SPATIAL if n > 3 else TINY_LP_MAX_DIRECTIONS_PLANAR)
+    The zonotope path is preferred: it tells a borderline case (the line touching Z, grazing a
+    facet) from a clear one and hands it to HiGHS, and one facet set serves every direction of
+    a pose. But its cost grows with the number of facet pairs, K = C(m, n - 1) (cables with a
+    tension range), while the simplex's barely grows with m. Measured (engine only, generic
+    robots, microseconds per LP, zonotope / simplex):
+
+    ======================  ===========  ===========  ============  ============
+    spatial, directions      m = 8 (56)   12 (792)     16 (4368)     24 (42504)
+    ======================  ===========  ===========  ============  ============
+    1                        2.6 / 1.7    74 / 2.1     656 / 3.1     9954 / 5.2
+    20                       0.8 / 4.1    6.3 / 6.0    44 / 8.1      657 / 15
+    100                      0.7 / 10     4.7 / 12     38 / 15       410 / 24
+    ======================  ===========  ===========  ============  ============
+
+    (planar, m = 48, K = 1128: 47 / 4.3 with one direction, 3.0 / 24 with 100). So the simplex
+    goes first when ``K > TINY_LP_FIRST_FACETS_PER_DIRECTION * D``: from 12 spatial cables with
+    one direction per pose (never for the paper's 8), from 21 planar ones; the zonotope path
+    then retries what the simplex cannot certify.
+    """
+    if TINY_LP_FIRST_FACETS_PER_DIRECTION is None:
+        return False
+    active = int(np.sum(np.asarray(query.t_max) > np.asarray(query.t_min)))
+    facets = math.comb(active, n - 1) if active >= n - 1 else 0
+    return facets > TINY_LP_FIRST_FACETS_PER_DIRECTION * D
 
 
 def _solve(src, frames, query, want):
