@@ -29,7 +29,7 @@ boundary (the zero wrench at a vertex of the available wrench set, a bound at it
 and each of those 1e-6, 1e-9 and 1e-12 (relative) away; across them, 2 to 16 cables, mm and km
 scales, tension ratios up to 1e12 (t_min 1e-6, t_max 1e6) and pinned cables (t_min == t_max).
 
-Printed: cases tried, crashes (exceptions), status disagreements, worst value disagreement (with
+Printed: cases tried, crashes (exceptions), status disagreements, worst value difference (with
 the case's seed and group so it can be replayed), cases handed to HiGHS by the engine, tension
 check failures, per family. Exit status 1 when anything disagrees or crashes.
 
@@ -1031,12 +1031,8 @@ def check_group(group: Group) -> Report:
             rep.strict_value_disagreements += 1
         rel = err / big if big > 0 else 0.0
         excess = err / allowed
-        if excess > rep.worst_excess or rep.worst_case is None:
-            rep.worst_excess, rep.worst_rel, rep.worst_abs = excess, rel, err
-            rep.worst_case = {**tag, "pose": int(p), "direction": int(d),
-                              "engine": float(ve[p, d]), "highs": float(vr[p, d])}
+        cls = None
         if err > allowed:
-            rep.value_disagreements += 1
             M = group.frames[d].T @ W[p]
             ex = [x for x in (exact_vertex_value(M, group.query, b.tensions[p, d]),
                               exact_vertex_value(M, group.query, tr[p, d])) if x is not None]
@@ -1044,8 +1040,9 @@ def check_group(group: Group) -> Report:
                               exact_dual_bound(M, group.query, tr[p, d])) if x is not None]
             cls = classify(ve[p, d], vr[p, d], ex, allowed, up)
             if cls == "highs_off":  # the reference's error, not the engine's
-                rep.value_disagreements -= 1
                 rep.highs_off += 1
+            else:
+                rep.value_disagreements += 1
             rep.classes[f"value_{cls}"] = rep.classes.get(f"value_{cls}", 0) + 1
             if len(rep.examples) < MAX_EXAMPLES:
                 rep.examples.append({**tag, "pose": int(p), "direction": int(d),
@@ -1054,6 +1051,11 @@ def check_group(group: Group) -> Report:
                                      "exact": max(ex) if ex else None,
                                      "upper": min(up) if up else None, "rel": rel, "abs": err,
                                      "solver": int(b.solver[p, d]), "class": cls})
+        # the worst difference counted against the engine (HiGHS proven off: reported apart)
+        if cls != "highs_off" and (excess > rep.worst_excess or rep.worst_case is None):
+            rep.worst_excess, rep.worst_rel, rep.worst_abs = excess, rel, err
+            rep.worst_case = {**tag, "pose": int(p), "direction": int(d),
+                              "engine": float(ve[p, d]), "highs": float(vr[p, d])}
         if not _tension_ok(W[p], group.frames[d], group.query, b.tensions[p, d], ve[p, d]):
             rep.tension_failures += 1
             if len(rep.examples) < MAX_EXAMPLES:
@@ -1166,7 +1168,9 @@ def summary_text(rep: Report, seed: int, seconds: float) -> str:
     ]
     w = rep.worst_case
     if w is not None:
-        lines.append(f"worst value disagreement: rel {rep.worst_rel:.3g}, abs {rep.worst_abs:.3g} "
+        lines.append("worst value difference (HiGHS proven off left out): "
+                     f"rel {rep.worst_rel:.3g}, "
+                     f"abs {rep.worst_abs:.3g} "
                      f"(engine {w['engine']!r}, highs {w['highs']!r}; family {w['family']}; "
                      f"replay: --seed {w['seed']} --replay {w['group']}, pose {w['pose']} "
                      f"direction {w['direction']})")

@@ -80,11 +80,13 @@ def entry(*outputs: int):
                                          "C-contiguous writable array")
                 elif not ok:
                     args[i] = np.array(a, order="C", copy=True)
-            sig = tuple(numba.typeof(a) for a in args)
-            if sig not in ready:
+            # arrays are all C-contiguous and writable now: dtype and rank fix their numba type
+            key = tuple((a.dtype.char, a.ndim) if isinstance(a, np.ndarray) else type(a)
+                        for a in args)
+            if key not in ready:
                 with _compile_lock():
-                    kernel.compile(sig)
-                ready.add(sig)
+                    kernel.compile(tuple(numba.typeof(a) for a in args))
+                ready.add(key)
             return kernel(*args)
 
         call.kernel = kernel
