@@ -4,10 +4,11 @@ reference on adversarial cases -- a seeded sample of ``scripts/adversarial.py``.
 Each case is one LP of Eq. 7 (robot, pose, query, direction frame); the reference side is built
 independently of the engine (``wrench_matrix`` + one ``solve_frame_lp`` per case). Families that
 the engine handles are asserted to agree case for case (status, value within AGREEMENT_RTOL /
-the absolute floor, tensions achieving the value); known engine bugs are pinned to replayable
-cases as ``xfail(strict=True)``. The script's own checker is tested to detect planted
-disagreements, and the reference fixes found by it (row scaling, right-hand-side clipping,
-rounding-noise zeros in S, the zero-length threshold) against hand-built LPs.
+the absolute floor, tensions achieving the value); the engine and reference bugs the script found
+are pinned to replayable cases that must keep agreeing. The script's own checker is tested to
+detect planted disagreements, and the reference fixes found by it (row scaling, tension unit,
+right-hand-side clipping, rounding-noise zeros in S, the zero-length threshold) against
+hand-built LPs.
 """
 
 from __future__ import annotations

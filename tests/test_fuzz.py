@@ -509,18 +509,10 @@ def _materialise(args, tmp: Path) -> list[str]:
     return out
 
 
-def known_bug(args: list[str]) -> str | None:
-    """Inputs that still crash, each tracked by an ``xfail(strict=True)`` test below (remove the
-    entry here when that test starts passing)."""
-    return None
-
-
 @fuzz(600)
 @given(args=command_lines())
 def test_generated_command_lines_every_command(tmp_path, args):
     args = _materialise(args, tmp_path)
-    if known_bug(args):
-        return
     rc, out, err = run_checked(args)
     if rc == 0 and "--json" in args:
         json.loads(out)  # --json prints one JSON object
