@@ -767,3 +767,42 @@ def test_real_process_degenerate_robot_evaluates_quietly(tmp_path):
     assert proc.returncode == 0 and proc.stderr == "", proc.stderr
     d = json.loads(proc.stdout)
     assert d["count"] == 25
+
+
+# ---------------------------------------------------------------------------------------------
+# scripts/fuzz.py: the same generators at scale, tallied
+
+
+def _fuzz_script():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("fuzz_script", ROOT / "scripts" / "fuzz.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_fuzz_script_tallies_and_catches_planted_failures(monkeypatch):
+    fz = _fuzz_script()
+    try:
+        tally, examples = fz.drive("files", 30, 7, False)
+        assert tally["cases"] == 30 and tally["crashes"] == tally["mismatches"] == 0
+        assert tally["evaluated"] > 0 and tally["refused"] > 0
+        assert tally["evaluated"] + tally["refused"] == 30 and not examples
+        # a wrong reference number is a mismatch; an exception escaping main is a crash
+        monkeypatch.setattr(sys.modules[__name__], "reference_value",
+                            lambda *a, **k: (OPTIMAL, 1e6))
+        tally, examples = fz.drive("files", 30, 7, False)
+        assert tally["mismatches"] > 0 and examples and "mismatch" in examples[0]
+        monkeypatch.undo()
+        import cablewec.cli as cli_mod
+
+        def boom(argv):
+            raise RuntimeError("planted")
+
+        monkeypatch.setattr(sys.modules[__name__], "main", boom)
+        tally, examples = fz.drive("commands", 10, 7, False)
+        assert tally["crashes"] == 10 and "planted" in examples[0]["crash"]
+        assert cli_mod.main is not boom
+    finally:
+        fz.tf.run_checked = fz._run_checked  # the script patched the contract check
