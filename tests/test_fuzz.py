@@ -210,14 +210,14 @@ def mutate(draw, doc: dict) -> dict:
             key = draw(st.sampled_from(["anchor", "attachment"]))
             cables[i][key] = cables[i][key][:-1] if draw(st.booleans()) else cables[i][key] + [0]
         elif what == "bad_tension":
-            doc["tension"][draw(st.sampled_from(["min", "max"]))] = draw(
+            doc.setdefault("tension", {})[draw(st.sampled_from(["min", "max"]))] = draw(
                 st.sampled_from(BAD_NUMBERS + ODD_NUMBERS))
-        elif what == "tension_order":
+        elif what == "tension_order" and {"min", "max"} <= set(doc.get("tension", {})):
             doc["tension"] = {"min": doc["tension"]["max"], "max": doc["tension"]["min"]}
         elif what == "negative_tension":
-            doc["tension"]["min"] = -1.0
+            doc.setdefault("tension", {})["min"] = -1.0
         elif what == "bad_mass":
-            doc["platform"]["mass"] = draw(st.sampled_from(BAD_NUMBERS + [-1.0, 1e12]))
+            doc.setdefault("platform", {})["mass"] = draw(st.sampled_from(BAD_NUMBERS + [-1.0, 1e12]))
         elif what == "bad_gravity":
             doc["gravity"] = draw(st.sampled_from(BAD_NUMBERS + [-9.81, 0.0, 1e12]))
         elif what == "bad_model":
@@ -235,7 +235,7 @@ def mutate(draw, doc: dict) -> dict:
             if where in ("anchor", "attachment") and cables:
                 cables[i].pop(where, None)
             elif where == "min":
-                doc["tension"].pop("min", None)
+                doc.get("tension", {}).pop("min", None)
             else:
                 doc.pop(where, None)
         elif what == "unknown_key":
@@ -263,7 +263,7 @@ def mutate(draw, doc: dict) -> dict:
             doc["cable"] = cables = cables[: draw(st.integers(0, 1))]
         elif what == "ext_wrench":
             n = 3 if planar else 6
-            doc["platform"]["external_wrench"] = draw(st.sampled_from(
+            doc.setdefault("platform", {})["external_wrench"] = draw(st.sampled_from(
                 [[0.0] * n, [0.0] * (n - 1), [1.0] * n, [math.nan] * n, "none"]))
         elif what == "cable_tension" and cables:
             cables[i]["tension"] = draw(st.sampled_from(
