@@ -217,7 +217,8 @@ def mutate(draw, doc: dict) -> dict:
         elif what == "negative_tension":
             doc.setdefault("tension", {})["min"] = -1.0
         elif what == "bad_mass":
-            doc.setdefault("platform", {})["mass"] = draw(st.sampled_from(BAD_NUMBERS + [-1.0, 1e12]))
+            doc.setdefault("platform", {})["mass"] = draw(
+                st.sampled_from(BAD_NUMBERS + [-1.0, 1e12]))
         elif what == "bad_gravity":
             doc["gravity"] = draw(st.sampled_from(BAD_NUMBERS + [-9.81, 0.0, 1e12]))
         elif what == "bad_model":

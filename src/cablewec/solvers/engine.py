@@ -214,6 +214,11 @@ def _zonotope(src, frames, query, want):
         if P < 4 * get_num_threads() and D > 1:
             zk.all_fixed_few_poses(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want,
                                    _nchunks(P * D), values, codes, taus)
+        elif n == 3:
+            from .._kernels.planar import all_fixed_planar
+
+            all_fixed_planar(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, _nchunks(P),
+                             values, codes, taus)
         else:
             zk.all_fixed_from_w(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, _nchunks(P),
                                 values, codes, taus)
