@@ -67,7 +67,7 @@ def tolerance_vector(t_scale: float) -> np.ndarray:
 # facets
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def wrench_residual(Wp, tau, wstar):
     """``|W [tau; 1] - w*|`` (2-norm) for ``Wp`` ``(n, m+1)``: do the tensions reproduce ``w*``?"""
     n, m = Wp.shape[0], Wp.shape[1] - 1
@@ -176,6 +176,18 @@ def null_vector(A, k, n, c, perm, x):
     return abs(A[k - 1, k - 1]) / first
 
 
+@njit(cache=True, inline="always")
+def zonotope_centre(Wp, t_lo, t_hi, z0):
+    """``z0`` ``(n,)``: the centre of Z, ``w_e + S (t_min + t_max) / 2``."""
+    n = Wp.shape[0]
+    m = Wp.shape[1] - 1
+    for j in range(n):
+        s = Wp[j, m]
+        for i in range(m):
+            s += Wp[j, i] * (0.5 * (t_lo[i] + t_hi[i]))
+        z0[j] = s
+
+
 @njit(cache=True)
 def pose_facets(Wp, subsets, t_lo, t_hi, normal_tol, C, hp, hm, good, A, perm, x, z0):
     """Facet normals ``C`` ``(K, n)`` and support values ``hp``, ``hm`` ``(K,)`` of Z at a pose.
@@ -186,13 +198,9 @@ def pose_facets(Wp, subsets, t_lo, t_hi, normal_tol, C, hp, hm, good, A, perm, x
     n = Wp.shape[0]
     m = Wp.shape[1] - 1
     K = subsets.shape[0]
-    for j in range(n):
-        s = Wp[j, m]
-        for i in range(m):
-            s += Wp[j, i] * (0.5 * (t_lo[i] + t_hi[i]))
-        z0[j] = s
+    zonotope_centre(Wp, t_lo, t_hi, z0)
     if n == 3:
-        return _planar_facets(Wp, subsets, t_lo, t_hi, normal_tol, C, hp, hm, good, x, z0)
+        return planar_facets(Wp, subsets, t_lo, t_hi, normal_tol, C, hp, hm, good, x, z0)
     worst = 1.0
     for k in range(K):
         q = subset_normal(Wp, subsets[k], C[k], A, perm, x)
@@ -216,8 +224,8 @@ def pose_facets(Wp, subsets, t_lo, t_hi, normal_tol, C, hp, hm, good, A, perm, x
     return worst
 
 
-@njit(cache=True)
-def _planar_facets(Wp, subsets, t_lo, t_hi, normal_tol, C, hp, hm, good, cs, z0):
+@njit(cache=True, inline="always")
+def planar_facets(Wp, subsets, t_lo, t_hi, normal_tol, C, hp, hm, good, cs, z0):
     """:func:`pose_facets` for n = 3: normals are cross products of column pairs."""
     m = Wp.shape[1] - 1
     K = subsets.shape[0]
@@ -255,7 +263,7 @@ def _planar_facets(Wp, subsets, t_lo, t_hi, normal_tol, C, hp, hm, good, cs, z0)
     return worst
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def wrench_scale(Wp, t_lo, t_hi, vnorm):
     """Scale of the wrenches at a pose: ``sum_i |s_i| max|tau_i| + |w_e| + |v|``."""
     n = Wp.shape[0]
@@ -469,8 +477,8 @@ def _facet_tensions_lu(Wp, J, LUk, pivk, dr, sgnk, sigma, wstar, t_lo, t_hi, ten
     return True
 
 
-@njit(cache=True)
-def _facet_tensions3(Wp, j0, j1, c, sigma, wstar, t_lo, t_hi, tension_tol, tau):
+@njit(cache=True, inline="always")
+def facet_tensions3(Wp, j0, j1, c, sigma, wstar, t_lo, t_hi, tension_tol, tau):
     """:func:`facet_tensions` for n = 3: the 2 x 2 system by Cramer's rule on the minor whose
     determinant is the largest component of the cross product c."""
     m = Wp.shape[1] - 1
@@ -517,27 +525,10 @@ def _facet_tensions3(Wp, j0, j1, c, sigma, wstar, t_lo, t_hi, tension_tol, tau):
 # ray shooting for one pose and one direction
 
 
-@njit(cache=True)
-def ray_wec(Wp, subsets, C, hp, hm, good, e, w0, t_lo, t_hi, wscale, tols, tau, wstar,
-            inJ, M, b, y, res, pre, LU, piv, drop, sgn):
-    """The all-else-fixed WEC along ``e`` from ``w0`` at one pose, certified.
-
-    Returns ``(code, value)``; on K_OPTIMAL ``tau`` holds the certified tensions.
-    """
-    n = Wp.shape[0]
-    K = subsets.shape[0]
-    margin = tols[_MARGIN] * wscale
-    up_best = np.inf
-    lo_best = -np.inf
-    ku = -1
-    kl = -1
-    su = 1.0
-    au = 0.0
-    al = 0.0
-    ambiguous = False
-    # c.e and c.w0 for every facet (loops ordered for vectorisation)
-    av = res[n:n + K]
-    bv = res[n + K:n + 2 * K]
+@njit(cache=True, inline="always")
+def slab_projections(C, e, w0, K, n, av, bv):
+    """``av[k] = c_k . e`` and ``bv[k] = c_k . w0`` for the K facet normals (rows of C),
+    accumulated component by component (loops ordered for vectorisation)."""
     for k in range(K):
         av[k] = 0.0
         bv[k] = 0.0
@@ -554,8 +545,20 @@ def ray_wec(Wp, subsets, C, hp, hm, good, e, w0, t_lo, t_hi, wscale, tols, tau, 
             wj = w0[j]
             for k in range(K):
                 bv[k] += C[k, j] * wj
-    # both ends of each slab's interval, branch-free: for a > 0 the upper end is
-    # (h+ - b)/a, for a < 0 it is (-h- - b)/a, and in both cases it is the larger of the two
+
+
+@njit(cache=True, inline="always")
+def slab_interval(av, bv, hp, hm, good, K):
+    """The interval of t where ``w0 + t e`` lies in every slab ``-h-_k <= c_k . w <= h+_k``:
+    ``(upper end, lower end, its facet, its facet, a slab parallel to the line?)``.
+
+    Branch-free per slab: for a > 0 the upper end is (h+ - b)/a, for a < 0 it is (-h- - b)/a,
+    and in both cases it is the larger of the two.
+    """
+    up_best = np.inf
+    lo_best = -np.inf
+    ku = -1
+    kl = -1
     parallel = False
     for k in range(K):
         a = av[k]
@@ -576,38 +579,74 @@ def ray_wec(Wp, subsets, C, hp, hm, good, e, w0, t_lo, t_hi, wscale, tols, tau, 
         if lo > lo_best:
             lo_best = lo
             kl = k
-    if parallel:
-        # a slab parallel to the line: the line must lie inside it
-        for k in range(K):
-            if not good[k] or av[k] != 0.0:
-                continue
-            bb = bv[k]
-            if bb > hp[k] + margin or bb < -hm[k] - margin:
-                return K_INFEASIBLE, np.nan
-            if bb > hp[k] - margin or bb < -hm[k] + margin:
-                ambiguous = True
-    if ku >= 0:
-        su = 1.0 if av[ku] > 0.0 else -1.0
-        au = abs(av[ku])
-    if kl >= 0:
-        al = abs(av[kl])
-    # Z (nearly) flat -- no facet bounds the line, or the binding slab has (nearly) zero width:
-    # a degenerate pose (rank-deficient generators); HiGHS decides
+    return up_best, lo_best, ku, kl, parallel
+
+
+@njit(cache=True, inline="always")
+def parallel_slabs(av, bv, hp, hm, good, K, margin):
+    """Slabs parallel to the line: the line must lie inside each. ``(K_INFEASIBLE or
+    K_OPTIMAL, inside one only within the margin?)``"""
+    ambiguous = False
+    for k in range(K):
+        if not good[k] or av[k] != 0.0:
+            continue
+        bb = bv[k]
+        if bb > hp[k] + margin or bb < -hm[k] - margin:
+            return K_INFEASIBLE, ambiguous
+        if bb > hp[k] - margin or bb < -hm[k] + margin:
+            ambiguous = True
+    return K_OPTIMAL, ambiguous
+
+
+@njit(cache=True, inline="always")
+def settle(ku, kl, av, hp, hm, up_best, lo_best, margin, ambiguous, grazing):
+    """K_OPTIMAL at the upper end of the interval, or: Z (nearly) flat -- no facet bounds the
+    line, or the binding slab has (nearly) zero width: a degenerate pose (rank-deficient
+    generators) -- K_HANDOFF; the interval empty by more than the band -- K_INFEASIBLE; within
+    the band, the line ambiguous in a parallel slab, or a grazing facet -- K_HANDOFF."""
     if ku < 0 or kl < 0:
-        return K_HANDOFF, np.nan
+        return K_HANDOFF
     if hp[ku] + hm[ku] <= margin or hp[kl] + hm[kl] <= margin:
-        return K_HANDOFF, np.nan
+        return K_HANDOFF
+    au = abs(av[ku])
+    al = abs(av[kl])
     band = margin * (1.0 / au + 1.0 / al)
     gap = lo_best - up_best
     if gap > band:
-        return K_INFEASIBLE, np.nan
-    if gap >= -band or ambiguous or au < tols[_GRAZING]:
-        return K_HANDOFF, np.nan
+        return K_INFEASIBLE
+    if gap >= -band or ambiguous or au < grazing:
+        return K_HANDOFF
+    return K_OPTIMAL
+
+
+@njit(cache=True)
+def ray_wec(Wp, subsets, C, hp, hm, good, e, w0, t_lo, t_hi, wscale, tols, tau, wstar,
+            inJ, M, b, y, res, pre, LU, piv, drop, sgn):
+    """The all-else-fixed WEC along ``e`` from ``w0`` at one pose, certified.
+
+    Returns ``(code, value)``; on K_OPTIMAL ``tau`` holds the certified tensions.
+    """
+    n = Wp.shape[0]
+    K = subsets.shape[0]
+    margin = tols[_MARGIN] * wscale
+    av = res[n:n + K]
+    bv = res[n + K:n + 2 * K]
+    slab_projections(C, e, w0, K, n, av, bv)
+    up_best, lo_best, ku, kl, parallel = slab_interval(av, bv, hp, hm, good, K)
+    ambiguous = False
+    if parallel:
+        code, ambiguous = parallel_slabs(av, bv, hp, hm, good, K, margin)
+        if code == K_INFEASIBLE:
+            return K_INFEASIBLE, np.nan
+    code = settle(ku, kl, av, hp, hm, up_best, lo_best, margin, ambiguous, tols[_GRAZING])
+    if code != K_OPTIMAL:
+        return code, np.nan
+    su = 1.0 if av[ku] > 0.0 else -1.0
     for j in range(n):
         wstar[j] = w0[j] + up_best * e[j]
     ttol = tols[_TENSION]
     if n == 3:
-        ok = _facet_tensions3(Wp, subsets[ku, 0], subsets[ku, 1], C[ku], su, wstar, t_lo, t_hi,
+        ok = facet_tensions3(Wp, subsets[ku, 0], subsets[ku, 1], C[ku], su, wstar, t_lo, t_hi,
                               ttol, tau)
     elif pre:
         ok = _facet_tensions_lu(Wp, subsets[ku], LU[ku], piv[ku], drop[ku], sgn[ku], su, wstar,
@@ -929,8 +968,8 @@ def ray_wec_basis(Wp, subsets, Yv, Ys, ny, hp, hm, good, Binv, z0, e, w0, t_lo, 
 # batched drivers
 
 
-@njit(cache=True)
-def _pose_invalid(Wp, p, values, codes):
+@njit(cache=True, inline="always")
+def pose_invalid(Wp, p, values, codes):
     """Mark pose p invalid (all directions) if its W is not finite; True if so."""
     n = Wp.shape[0]
     m1 = Wp.shape[1]
@@ -958,7 +997,7 @@ def _pose_generic(Wp, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, p, values, 
                   C, hp, hm, good, A, perm, x, z0, tau, wstar, inJ, M, b, y, res, LU, piv, drop,
                   sgn):
     """Every direction at one pose from the generic facet set."""
-    if _pose_invalid(Wp, p, values, codes):
+    if pose_invalid(Wp, p, values, codes):
         return
     wscale = wrench_scale(Wp, t_lo, t_hi, vnorm)
     pose_facets(Wp, subsets, t_lo, t_hi, tols[_NORMAL], C, hp, hm, good, A, perm, x, z0)
@@ -979,7 +1018,7 @@ def _pose_basis(Wp, subsets, comps, active, t_lo, t_hi, E, W0, vnorm, tols, want
                 ys, ep, wp, cc):
     """Every direction at one pose, the facets selected in basis coordinates (n > 3, few
     directions); a direction the selection cannot settle falls back to the generic facets."""
-    if _pose_invalid(Wp, p, values, codes):
+    if pose_invalid(Wp, p, values, codes):
         return
     n = Wp.shape[0]
     m = Wp.shape[1] - 1
