@@ -173,3 +173,23 @@ def test_concurrent_cold_compiles_share_one_cache(tmp_path):
             out, err = p.communicate(timeout=900)
             assert p.returncode == 0 and out.strip() == "ok", err[-3000:]
     assert any((tmp_path / "cache").rglob("*.nbi"))
+
+
+def test_compile_lock_without_a_writable_temporary_directory(monkeypatch, tmp_path):
+    """No usable lock file: the kernels still compile and run (unlocked) instead of failing."""
+    import tempfile
+
+    import cablewec._kernels as kernels
+
+    monkeypatch.setattr(tempfile, "gettempdir", lambda: str(tmp_path / "missing" / "dir"))
+    with kernels._compile_lock():
+        pass
+
+    @entry(1)
+    @njit
+    def kernel(x, out):
+        out[0] = 2.0 * x[0]
+
+    out = np.zeros(1)
+    kernel(np.ones(1), out)
+    assert out[0] == 2.0

@@ -45,7 +45,12 @@ def _compile_lock():
         yield
         return
     path = os.path.join(tempfile.gettempdir(), f"cablewec-numba-{os.getuid()}.lock")
-    with open(path, "a") as f:
+    try:
+        f = open(path, "a")  # noqa: SIM115  (held for the block below)
+    except OSError:  # no writable temporary directory: compile unlocked (the race is rare)
+        yield
+        return
+    with f:
         fcntl.flock(f, fcntl.LOCK_EX)
         try:
             yield
