@@ -648,6 +648,7 @@ class Report:
     value_disagreements: int = 0
     strict_value_disagreements: int = 0
     highs_off: int = 0
+    highs_failed: int = 0
     tension_failures: int = 0
     by_highs: int = 0
     optimal: int = 0
@@ -664,8 +665,8 @@ class Report:
 
     def add(self, other: Report) -> None:
         for k in ("cases", "groups", "crashes", "status_disagreements", "value_disagreements",
-                  "strict_value_disagreements", "highs_off", "tension_failures", "by_highs",
-                  "optimal", "infeasible", "invalid", "solver_error"):
+                  "strict_value_disagreements", "highs_off", "highs_failed", "tension_failures",
+                  "by_highs", "optimal", "infeasible", "invalid", "solver_error"):
             setattr(self, k, getattr(self, k) + getattr(other, k))
         if other.worst_excess > self.worst_excess or self.worst_case is None:
             if other.worst_case is not None:
@@ -687,10 +688,9 @@ class Report:
     def to_dict(self) -> dict:
         return {k: getattr(self, k) for k in (
             "cases", "groups", "crashes", "status_disagreements", "value_disagreements",
-            "strict_value_disagreements", "highs_off", "tension_failures", "by_highs",
-            "optimal", "infeasible", "invalid", "solver_error", "worst_rel", "worst_abs",
-            "worst_case",
-            "classes", "examples", "families")}
+            "strict_value_disagreements", "highs_off", "highs_failed", "tension_failures",
+            "by_highs", "optimal", "infeasible", "invalid", "solver_error", "worst_rel",
+            "worst_abs", "worst_case", "classes", "examples", "families")}
 
 
 def reference(group: Group):
@@ -941,6 +941,21 @@ def exact_dual_bound(M: np.ndarray, q, tau: np.ndarray):
     return float(bound)
 
 
+def proven_exact(M: np.ndarray, q, tau, value: float, Wp: np.ndarray) -> bool:
+    """Is ``value`` the exact optimum of the LP, within the agreement tolerance? True when the
+    vertex ``tau`` sits on is exactly feasible (a lower bound), the multipliers fitted there give
+    an upper bound within the tolerance of it, and ``value`` lies within the tolerance too."""
+    from cablewec import tolerances as tol
+
+    lower = exact_vertex_value(M, q, tau)
+    upper = exact_dual_bound(M, q, tau)
+    if lower is None or upper is None or not np.isfinite(value):
+        return False
+    allowed = max(tol.AGREEMENT_ATOL, tol.AGREEMENT_SCALE_RTOL * wrench_scale(Wp, q),
+                  tol.AGREEMENT_RTOL * abs(value))
+    return upper - lower <= allowed and abs(value - lower) <= allowed
+
+
 def classify(v_engine: float, v_highs: float, exact: list, allowed: float,
              upper: list = ()) -> str:
     """Class of a value disagreement, given the exact values of the exactly feasible vertices
@@ -1008,8 +1023,15 @@ def check_group(group: Group) -> Report:
     rep.invalid = int(np.sum(sr == INVALID_POSE))
     rep.solver_error = int(np.sum(sr == SOLVER_ERROR))
     for p, d in np.argwhere(se != sr):
-        rep.status_disagreements += 1
         M = group.frames[d].T @ W[p]
+        if sr[p, d] == SOLVER_ERROR and se[p, d] == OPTIMAL and proven_exact(
+                M, group.query, b.tensions[p, d], ve[p, d], W[p]):
+            # HiGHS gave no verdict; the engine's value is the exact optimum (pinned between
+            # an exactly feasible vertex and a proven upper bound): reported apart
+            rep.highs_failed += 1
+            rep.classes["status_highs_failed"] = rep.classes.get("status_highs_failed", 0) + 1
+            continue
+        rep.status_disagreements += 1
         delta = (infeasibility(M, group.query, b.tensions[p, d], tr[p, d])
                  if np.all(np.isfinite(M)) else float("nan"))
         cls = "knife_edge" if delta <= tol.KNIFE_EDGE_RTOL else "clear"
@@ -1162,6 +1184,8 @@ def summary_text(rep: Report, seed: int, seconds: float) -> str:
         f"{rep.classes.get('value_unresolved', 0)}; not counted: HiGHS proven off (the engine's "
         "value is that of an exactly feasible vertex, HiGHS's below it or above a proven upper "
         f"bound) {rep.highs_off}",
+        "not counted either: HiGHS gave no verdict (solver_error) and the engine's value is "
+        f"proven exact the same way {rep.highs_failed}",
         f"engine tensions not achieving its value: {rep.tension_failures}",
         f"handed to HiGHS by the engine: {rep.by_highs} "
         f"({100.0 * rep.by_highs / max(rep.cases, 1):.2f} %)",

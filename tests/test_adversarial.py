@@ -151,6 +151,9 @@ def test_exact_vertex_value_and_infeasibility_by_hand():
     assert adv.classify(10.5, 10.0, [10.0], 1e-9, [10.0]) == "engine_off"
     # at a non-optimal feasible point the bound still holds (>= 10), it just need not be tight
     assert adv.exact_dual_bound(M, q, np.array([5.0, 5.0, 0.0])) >= 10.0
+    W = wrench_matrix(r, [0, 0, 0])[0]
+    assert adv.proven_exact(M, q, tau, 10.0, W) and not adv.proven_exact(M, q, tau, 10.5, W)
+    assert not adv.proven_exact(M, q, np.array([5.0, 5.0, 0.0]), 0.0, W)  # not pinned there
     assert adv.infeasibility(M, q) == 0.0
     q2 = make_query(r, direction="+x", fix={"f_o": 20.0}, free=["t"])
     M2 = q2.frame.T @ wrench_matrix(r, [0, 0, 0])[0]
@@ -324,7 +327,18 @@ def test_former_engine_bugs_now_agree(case):
     assert_case_agrees(*case)
 
 
-@pytest.mark.parametrize("case", [(1, 883, 0, 0), (1, 2380, 1, 0)])
+def test_highs_without_verdict_and_engine_proven_exact_is_reported_apart():
+    """Seed 2, group 96, pose 4, direction 1: HiGHS fails in every unit; the engine's 7.4084e-5 N
+    lies between an exactly feasible vertex and a proven upper bound 3e-10 apart."""
+    rep = adv.check_group(adv.make_group(2, 96))
+    assert rep.highs_failed >= 1 and rep.status_disagreements == 0
+
+
+@pytest.mark.parametrize("case", [(1, 883, 0, 0), (1, 2380, 1, 0),
+                                  # HiGHS "optimal" with tensions 6e-4 / 3e-3 N below t_min at
+                                  # 5e5 / 1e6 N: not accepted (REFERENCE_PRIMAL_RTOL), both say
+                                  # solver_error
+                                  (2, 107, 2, 0), (2, 276, 2, 17)])
 def test_former_reference_knife_edges_now_agree(case):
     """A bound exactly at its extreme value with tensions up to 1e6 N: the engine's tensions meet
     every constraint to 1e-15 relative, but HiGHS, given absolute feasibility tolerances of 1e-10

@@ -267,6 +267,26 @@ def test_numerical_failure_is_retried_in_another_tension_unit(monkeypatch):
     assert st == OPTIMAL and close(val, want[1]) and np.allclose(tau, want[2], rtol=1e-9)
 
 
+def test_optimum_off_its_bounds_is_not_accepted(monkeypatch):
+    """HiGHS reporting "optimal" with tensions below t_min by more than REFERENCE_PRIMAL_RTOL of
+    the largest tension is a failed solve: every unit is tried, then SOLVER_ERROR."""
+    inst = random_instance(np.random.default_rng(1), 3, 4)
+    M, kind, lo, hi, t_min, t_max = inst
+    calls = []
+
+    def off(*a, **k):
+        res = linprog(*a, **k)
+        calls.append(1)
+        res.x = res.x.copy()
+        res.x[0] = k["bounds"][0, 0] - 1e-6 * k["bounds"].max()
+        return res
+
+    monkeypatch.setattr(reference, "linprog", off)
+    st, val, tau = solve_frame_lp(*inst)
+    assert st == SOLVER_ERROR and math.isnan(val) and tau is None
+    assert len(calls) == len(tol.HIGHS_TENSION_RANGES)
+
+
 # -- closed forms worked by hand ----------------------------------------------------------------
 
 def _point_robot(plane, anchors, t_min, t_max, mass=0.0):

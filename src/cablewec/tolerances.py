@@ -52,6 +52,12 @@ HIGHS_OPTIONS = {
 #: row of 16 cables (about 16 x 2**-53 = 1.8e-15), far below the 1e-9 agreement tolerance.
 HIGHS_TENSION_RANGES = (2.0**13, 1.0)
 
+#: An optimum HiGHS reports is accepted by the reference only if its tensions meet their bounds,
+#: and the fixed and bounded components their values, to this fraction of the largest tension
+#: (rows: of the row's reach); otherwise that solve counts as a failure (the next unit is tried,
+#: then SOLVER_ERROR). HiGHS has returned "optimal" tensions 2.9e-9 of t_max below t_min.
+REFERENCE_PRIMAL_RTOL = 1e-9
+
 #: A tension vector is accepted as satisfying an equality/bound in checks of solver output when
 #: the residual is below this, relative to the tension scale (max |tau_max|).
 FEASIBILITY_RTOL = 1e-7

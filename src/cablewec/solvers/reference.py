@@ -16,8 +16,9 @@ The tensions are handed over in a unit (a power of two again) that brings the la
 bound to about 2**13: HiGHS's feasibility tolerances (``HIGHS_OPTIONS``) are absolute, and on
 tensions of 1e6 N a tolerance of 1e-10 is below the rounding of the data itself -- faces met to
 1e-15 relative were reported infeasible, or not solved at all (``HIGHS_TENSION_RANGES``). When
-HiGHS gives up (numerical difficulties: no verdict) the same LP is solved once more with the
-tensions scaled to about 1; SOLVER_ERROR means both failed.
+HiGHS gives up (numerical difficulties: no verdict), or reports an optimum whose tensions miss
+their bounds or the components their values by more than ``REFERENCE_PRIMAL_RTOL``, the same LP
+is solved once more with the tensions scaled to about 1; SOLVER_ERROR means both failed.
 """
 
 from __future__ import annotations
@@ -70,9 +71,30 @@ def solve_frame_lp(M: np.ndarray, kind: np.ndarray, lo: np.ndarray, hi: np.ndarr
     # on the next; SOLVER_ERROR only if every one fails
     for scale in tol.HIGHS_TENSION_RANGES:
         status, value, tau = _solve_scaled(M, kind, lo, hi, t_min, t_max, scale)
+        if status == OPTIMAL and not _meets_constraints(M, kind, lo, hi, t_min, t_max, tau):
+            status, value, tau = SOLVER_ERROR, float("nan"), None
         if status != SOLVER_ERROR:
             break
     return status, value, tau
+
+
+def _meets_constraints(M, kind, lo, hi, t_min, t_max, tau) -> bool:
+    """Do HiGHS's tensions meet the bounds and the fixed / bounded components, to
+    ``REFERENCE_PRIMAL_RTOL`` of the largest tension (rows: of the row's reach)?"""
+    if tau is None or not np.all(np.isfinite(tau)):
+        return False
+    A, b = M[:, :-1], M[:, -1]
+    tmax = float(np.max(np.maximum(np.abs(t_min), np.abs(t_max)), initial=0.0))
+    eps = tol.REFERENCE_PRIMAL_RTOL
+    if np.any(tau < t_min - eps * tmax) or np.any(tau > t_max + eps * tmax):
+        return False
+    comp = A @ tau + b
+    for j in np.flatnonzero((kind == Kind.FIXED) | (kind == Kind.BOUNDED)):
+        slack = eps * (float(np.max(np.abs(A[j]), initial=0.0)) * tmax + abs(b[j]))
+        if (np.isfinite(lo[j]) and comp[j] < lo[j] - slack) or (
+                np.isfinite(hi[j]) and comp[j] > hi[j] + slack):
+            return False
+    return True
 
 
 def _solve_scaled(M, kind, lo, hi, t_min, t_max, tension_range):
