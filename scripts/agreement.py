@@ -42,7 +42,12 @@ PAPER = ("planar_crossed", "planar_straight", "spatial_8", "suspended_2", "suspe
          "suspended_3b", "suspended_4")
 
 
-def random_robot(rng, planar, m, *, gravity, scale=1.0, pinned=0, twins=0, near_twin=0.0):
+def random_robot(rng, planar: bool, m: int, *, gravity: bool | None = None, scale=1.0,
+                 pinned: int = 0, twins: int = 0, near_twin: float = 0.0) -> Robot:
+    """Anchors spread around the workspace, attachments on a small platform (``scale``), random
+    tensions (the first ``pinned`` cables with t_min = t_max); cables ``m-1-t`` for
+    ``t < twins`` duplicate cable t (anchors ``near_twin`` apart); gravity (xz plane) on, off or
+    (``None``) drawn. Also the generator of ``tests/test_engine.py``."""
     k = 2 if planar else 3
     if planar:
         phi = np.sort(rng.uniform(0, 2 * np.pi, m)) + rng.uniform(0, 0.3, m)
@@ -57,13 +62,16 @@ def random_robot(rng, planar, m, *, gravity, scale=1.0, pinned=0, twins=0, near_
     t_min = rng.uniform(0, 5, m) * (rng.random(m) < 0.8)
     t_max = t_min + rng.uniform(5, 100, m)
     t_max[:pinned] = t_min[:pinned]
+    if gravity is None:
+        gravity = bool(rng.random() < 0.5)
     mass = float(rng.uniform(0.5, 5)) if gravity else 0.0
     plane = ("xz" if gravity else str(rng.choice(["xy", "xz"]))) if planar else None
     return Robot(model="planar" if planar else "spatial", plane=plane, anchors=anchors,
                  attachments=attach, t_min=t_min, t_max=t_max, mass=mass)
 
 
-def random_poses(rng, robot, P, tilt):
+def random_poses(rng, robot, P: int, tilt: float = 0.5) -> np.ndarray:
+    """Poses ``(P, pose_dim)``: positions in [-0.5, 0.5], angles in [-tilt, tilt] rad."""
     if robot.planar:
         return np.column_stack([rng.uniform(-0.5, 0.5, (P, 2)), rng.uniform(-tilt, tilt, P)])
     return np.column_stack([rng.uniform(-0.5, 0.5, (P, 3)), rng.uniform(-tilt, tilt, (P, 3))])

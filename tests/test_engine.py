@@ -7,7 +7,9 @@ worked out by hand. Random robots are seeded; each test keeps its HiGHS budget s
 
 from __future__ import annotations
 
+import importlib.util
 import math
+import sys
 
 import numpy as np
 import pytest
@@ -21,39 +23,20 @@ from cablewec.result import BY_ENGINE, BY_HIGHS, INFEASIBLE, INVALID_POSE, OPTIM
 from cablewec.robot import Robot
 from cablewec.solvers import engine
 from cablewec.solvers.engine import solve_batch, solve_poses
-from conftest import EXAMPLES
+from conftest import EXAMPLES, ROOT
+
+_spec = importlib.util.spec_from_file_location("agreement", ROOT / "scripts" / "agreement.py")
+agreement = importlib.util.module_from_spec(_spec)
+sys.modules.setdefault("agreement", agreement)
+_spec.loader.exec_module(agreement)
 
 # ---------------------------------------------------------------------------------------------
 # random robots, poses, queries
 
 
-def random_robot(rng, planar: bool, m: int, *, gravity: bool | None = None, scale=1.0,
-                 pinned: int = 0) -> Robot:
-    """Anchors spread around the workspace, attachments on a small platform, random tensions."""
-    k = 2 if planar else 3
-    if planar:
-        phi = np.sort(rng.uniform(0, 2 * np.pi, m)) + rng.uniform(0, 0.3, m)
-        anchors = 1.5 * np.column_stack([np.cos(phi), np.sin(phi)])
-    else:
-        v = rng.normal(size=(m, 3))
-        anchors = 1.5 * v / np.linalg.norm(v, axis=1, keepdims=True)
-    attach = scale * rng.uniform(-0.3, 0.3, (m, k))
-    t_min = rng.uniform(0, 5, m) * (rng.random(m) < 0.8)
-    t_max = t_min + rng.uniform(5, 100, m)
-    if pinned:
-        t_max[:pinned] = t_min[:pinned]
-    if gravity is None:
-        gravity = bool(rng.random() < 0.5)
-    mass = float(rng.uniform(0.5, 5)) if gravity else 0.0
-    plane = ("xz" if gravity else str(rng.choice(["xy", "xz"]))) if planar else None
-    return Robot(model="planar" if planar else "spatial", plane=plane, anchors=anchors,
-                 attachments=attach, t_min=t_min, t_max=t_max, mass=mass)
-
-
-def random_poses(rng, robot: Robot, P: int, *, tilt=0.5) -> np.ndarray:
-    if robot.planar:
-        return np.column_stack([rng.uniform(-0.5, 0.5, (P, 2)), rng.uniform(-tilt, tilt, P)])
-    return np.column_stack([rng.uniform(-0.5, 0.5, (P, 3)), rng.uniform(-tilt, tilt, (P, 3))])
+# the generators of scripts/agreement.py (the same seeded cases, one copy)
+random_robot = agreement.random_robot
+random_poses = agreement.random_poses
 
 
 def random_frames(rng, robot: Robot, D: int) -> np.ndarray:
