@@ -162,6 +162,11 @@ def _random_pose(rng, robot, scale, tilt=0.4) -> np.ndarray:
     return np.array([*rng.uniform(-0.4, 0.4, 3) * scale, *rng.uniform(-tilt, tilt, 3)])
 
 
+def _random_poses(rng, robot, P: int, scale: float) -> np.ndarray:
+    """``P`` poses of :func:`_random_pose`, ``(P, pose_dim)``."""
+    return np.array([_random_pose(rng, robot, scale) for _ in range(P)])
+
+
 def _poses_near(rng, robot, p0: np.ndarray, P: int, scale: float) -> np.ndarray:
     """P poses: p0 itself, then p0 moved by 1e-12, 1e-9, 1e-6 (relative) in random directions."""
     out = [p0]
@@ -252,7 +257,7 @@ def fam_random(rng, P, D, scale):
     m = int(rng.integers(2, 17))
     robot, tmode = _finish_robot(rng, planar, *_layout(rng, planar, m, scale))
     q, qk = _query(rng, robot, kind=None if m > n - 1 else "mixed")
-    poses = np.array([_random_pose(rng, robot, scale) for _ in range(P)])
+    poses = _random_poses(rng, robot, P, scale)
     return robot, poses, q, _random_frames(rng, robot, D), {"tension": tmode, "query": qk}
 
 
@@ -271,7 +276,7 @@ def fam_duplicate(rng, P, D, scale):
         attach[i] = attach[s] + eps * scale * rng.normal(size=attach.shape[1])
     robot, tmode = _finish_robot(rng, planar, anchors, attach)
     q, qk = _query(rng, robot)
-    poses = np.array([_random_pose(rng, robot, scale) for _ in range(P)])
+    poses = _random_poses(rng, robot, P, scale)
     return robot, poses, q, _random_frames(rng, robot, D), {"tension": tmode, "query": qk,
                                                            "duplicates": k, "eps": eps}
 
@@ -290,7 +295,7 @@ def fam_shared_anchor(rng, P, D, scale):
         what = "attachment"
     robot, tmode = _finish_robot(rng, planar, anchors, attach)
     q, qk = _query(rng, robot)
-    poses = np.array([_random_pose(rng, robot, scale) for _ in range(P)])
+    poses = _random_poses(rng, robot, P, scale)
     return robot, poses, q, _random_frames(rng, robot, D), {"tension": tmode, "query": qk,
                                                            "shared": what, "k": k}
 
@@ -454,7 +459,7 @@ def fam_tiny_platform(rng, P, D, scale):
     s = float(rng.choice([1e-4, 1e-6, 1e-9, 1e-12]))
     robot, tmode = _finish_robot(rng, planar, anchors, attach * s)
     q, qk = _query(rng, robot)
-    poses = np.array([_random_pose(rng, robot, scale) for _ in range(P)])
+    poses = _random_poses(rng, robot, P, scale)
     return robot, poses, q, _random_frames(rng, robot, D), {"tension": tmode, "query": qk,
                                                            "platform": s}
 
@@ -467,7 +472,7 @@ def fam_underactuated(rng, P, D, scale):
     anchors, attach = _layout(rng, planar, m, scale)
     robot, tmode = _finish_robot(rng, planar, anchors, attach)
     q, qk = _query(rng, robot, kind="mixed")
-    poses = np.array([_random_pose(rng, robot, scale) for _ in range(P)])
+    poses = _random_poses(rng, robot, P, scale)
     return robot, poses, q, _random_frames(rng, robot, D), {"tension": tmode, "query": qk}
 
 
@@ -1222,7 +1227,7 @@ rng = np.random.default_rng(m)
 robot, _ = A._finish_robot(rng, planar, *A._layout(rng, planar, m, 1.0),
                            tension=(np.ones(m), 50 * np.ones(m)), gravity=False)
 q, _ = A._query(rng, robot, kind=kind)
-poses = np.array([A._random_pose(rng, robot, 1.0) for _ in range(P)])
+poses = A._random_poses(rng, robot, P, 1.0)
 evaluate(robot, poses[:8], q)  # compile / load the kernels
 
 def rss(key):
@@ -1270,7 +1275,7 @@ def limits(highs_sample: int = 60) -> str:
                                  tension=(np.ones(m), 50 * np.ones(m)), gravity=False)
         q, _ = _query(rng, robot, kind=kind)
         P = (4000 if m <= 16 else 1000) // D
-        poses = np.array([_random_pose(rng, robot, 1.0) for _ in range(P)])
+        poses = _random_poses(rng, robot, P, 1.0)
         frames = _random_frames(rng, robot, D)
         evaluate(robot, poses[:8], q, directions=frames)
         t0 = time.perf_counter()
