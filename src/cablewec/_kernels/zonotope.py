@@ -285,44 +285,12 @@ def wrench_scale(Wp, t_lo, t_hi, vnorm):
 
 
 @njit(cache=True)
-def _square_solve(M, b, r, x):
-    """Solve ``M[:r,:r] x = b`` by Gaussian elimination with partial pivoting (destroys M, b)."""
-    for k in range(r):
-        p = k
-        big = abs(M[k, k])
-        for i in range(k + 1, r):
-            if abs(M[i, k]) > big:
-                big = abs(M[i, k])
-                p = i
-        if not (big > 0.0):
-            return False
-        if p != k:
-            for j in range(r):
-                t = M[k, j]
-                M[k, j] = M[p, j]
-                M[p, j] = t
-            t = b[k]
-            b[k] = b[p]
-            b[p] = t
-        for i in range(k + 1, r):
-            f = M[i, k] / M[k, k]
-            if f != 0.0:
-                for j in range(k + 1, r):
-                    M[i, j] -= f * M[k, j]
-                b[i] -= f * b[k]
-    for i in range(r - 1, -1, -1):
-        s = b[i]
-        for j in range(i + 1, r):
-            s -= M[i, j] * x[j]
-        x[i] = s / M[i, i]
-    return True
-
-
-@njit(cache=True)
-def facet_tensions(Wp, J, c, sigma, wstar, t_lo, t_hi, tension_tol, tau, inJ, M, b, y):
+def facet_tensions(Wp, J, c, sigma, wstar, t_lo, t_hi, tension_tol, tau, inJ, M, b, y, perm):
     """Tensions ``tau`` ``(m,)`` reaching the point ``wstar`` of the facet with normal
     ``sigma * c`` spanned by columns ``J``; False if the square system is singular or the subset's
-    tensions leave their bounds by more than ``tension_tol`` (within it they are clipped)."""
+    tensions leave their bounds by more than ``tension_tol`` (within it they are clipped).
+    ``inJ`` ``(m,)``, ``M`` ``(n-1, n-1)``, ``b``, ``y`` ``(n-1,)`` and ``perm`` (int, at least
+    n-1) are work arrays."""
     n = Wp.shape[0]
     m = Wp.shape[1] - 1
     k = n - 1
@@ -356,8 +324,9 @@ def facet_tensions(Wp, J, c, sigma, wstar, t_lo, t_hi, tension_tol, tau, inJ, M,
         for q in range(k):
             M[rr, q] = Wp[j, J[q]]
         rr += 1
-    if not _square_solve(M, b, k, y):
+    if not _lu_factor(M, k, perm):
         return False
+    _lu_solve(M, perm, b, k, y)
     for q in range(k):
         i = J[q]
         v = y[q]
@@ -397,6 +366,22 @@ def _lu_factor(M, r, perm):
                 for j in range(k + 1, r):
                     M[i, j] -= f * M[k, j]
     return True
+
+
+@njit(cache=True, inline="always")
+def _lu_solve(LU, perm, b, r, y):
+    """``y`` ``(r,)`` solving ``M y = b`` from the factors ``M[perm] = L U`` of
+    :func:`_lu_factor`: forward, then back substitution."""
+    for i in range(r):
+        sv = b[perm[i]]
+        for j in range(i):
+            sv -= LU[i, j] * y[j]
+        y[i] = sv
+    for i in range(r - 1, -1, -1):
+        sv = y[i]
+        for j in range(i + 1, r):
+            sv -= LU[i, j] * y[j]
+        y[i] = sv / LU[i, i]
 
 
 @njit(cache=True)
@@ -457,17 +442,7 @@ def _facet_tensions_lu(Wp, J, LUk, pivk, dr, sgnk, sigma, wstar, t_lo, t_hi, ten
             sv -= Wp[j, i] * tau[i]
         b[rr] = sv
         rr += 1
-    # forward / back substitution with M[perm] = L U
-    for i in range(k1):
-        sv = b[pivk[i]]
-        for j in range(i):
-            sv -= LUk[i, j] * y[j]
-        y[i] = sv
-    for i in range(k1 - 1, -1, -1):
-        sv = y[i]
-        for j in range(i + 1, k1):
-            sv -= LUk[i, j] * y[j]
-        y[i] = sv / LUk[i, i]
+    _lu_solve(LUk, pivk, b, k1, y)
     for q in range(k1):
         i = J[q]
         v = y[q]
@@ -621,7 +596,7 @@ def settle(ku, kl, av, hp, hm, up_best, lo_best, margin, ambiguous, grazing):
 
 @njit(cache=True)
 def ray_wec(Wp, subsets, C, hp, hm, good, e, w0, t_lo, t_hi, wscale, tols, tau, wstar,
-            inJ, M, b, y, res, pre, LU, piv, drop, sgn):
+            inJ, M, b, y, perm, res, pre, LU, piv, drop, sgn):
     """The all-else-fixed WEC along ``e`` from ``w0`` at one pose, certified.
 
     Returns ``(code, value)``; on K_OPTIMAL ``tau`` holds the certified tensions.
@@ -653,7 +628,7 @@ def ray_wec(Wp, subsets, C, hp, hm, good, e, w0, t_lo, t_hi, wscale, tols, tau, 
                                 t_lo, t_hi, ttol, tau, b, y)
     else:
         ok = facet_tensions(Wp, subsets[ku], C[ku], su, wstar, t_lo, t_hi, ttol, tau, inJ, M, b,
-                            y)
+                            y, perm)
     if not ok:
         return K_RETRY, np.nan
     # certificate: the tensions reproduce w(t_max), within rounding
@@ -957,7 +932,7 @@ def ray_wec_basis(Wp, subsets, Yv, Ys, ny, hp, hm, good, Binv, z0, e, w0, t_lo, 
     for j in range(n):
         wstar[j] = w0[j] + U * e[j]
     if not facet_tensions(Wp, subsets[ku], c, su, wstar, t_lo, t_hi, tols[_TENSION], tau, inJ, M,
-                          b, y):
+                          b, y, perm):
         return K_GENERIC, np.nan
     if not (wrench_residual(Wp, tau, wstar) <= tols[_CERT] * wscale):
         return K_GENERIC, np.nan
@@ -1006,7 +981,7 @@ def _pose_generic(Wp, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, p, values, 
         facet_factors(Wp, subsets, C, good, LU, piv, drop, sgn)
     for d in range(E.shape[0]):
         code, val = ray_wec(Wp, subsets, C, hp, hm, good, E[d], W0[d], t_lo, t_hi, wscale, tols,
-                            tau, wstar, inJ, M, b, y, res, pre, LU, piv, drop, sgn)
+                            tau, wstar, inJ, M, b, y, perm, res, pre, LU, piv, drop, sgn)
         _store(code, val, tau, want, p, d, values, codes, taus)
 
 
@@ -1051,7 +1026,8 @@ def _pose_basis(Wp, subsets, comps, active, t_lo, t_hi, E, W0, vnorm, tols, want
                             z0)
                 generic = True
             code, val = ray_wec(Wp, subsets, C, hp, hm, good, E[d], W0[d], t_lo, t_hi, wscale,
-                                tols, tau, wstar, inJ, M, b, y, res, False, LU, piv, drop, sgn)
+                                tols, tau, wstar, inJ, M, b, y, perm, res, False, LU, piv, drop,
+                                sgn)
         _store(code, val, tau, want, p, d, values, codes, taus)
 
 
@@ -1151,6 +1127,7 @@ def all_fixed_few_poses(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, nchunk
         M = np.empty((n - 1, n - 1))
         b = np.empty(n - 1)
         y = np.empty(n - 1)
+        perm = np.empty(n, np.int64)
         res = np.empty(n + 2 * K)
         for q in range(start, stop):
             p = q // D
@@ -1161,8 +1138,8 @@ def all_fixed_few_poses(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, nchunk
                 continue
             pf = p if pre else 0
             code, val = ray_wec(W[p], subsets, Cs[p], hps[p], hms[p], goods[p], E[d], W0[d],
-                                t_lo, t_hi, scales[p], tols, tau, wstar, inJ, M, b, y, res, pre,
-                                LUs[pf], pivs[pf], drops[pf], sgns[pf])
+                                t_lo, t_hi, scales[p], tols, tau, wstar, inJ, M, b, y, perm, res,
+                                pre, LUs[pf], pivs[pf], drops[pf], sgns[pf])
             codes[p, d] = code
             values[p, d] = val
             if want:
