@@ -54,6 +54,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from cablewec.query import rotate_rows
+
 #: Poses x directions of a group, drawn per group (both engine paths: few poses / many, one
 #: direction / several / more than the basis-path limit of 16).
 SIZES = ((1, 1), (1, 4), (3, 5), (8, 1), (12, 3), (4, 20), (24, 2))
@@ -555,7 +557,7 @@ def fam_boundary_bound(rng, P, D, scale):
     W = wrench_matrix(robot, p0[None], extra_wrench=q.extra_wrench, strict=False)[0]
     if not np.all(np.isfinite(W)):
         return fam_underactuated(rng, P, D, scale)
-    M = q.frame.T @ W
+    M = rotate_rows(q.frame, W)
     A, b = M[:, :-1], M[:, -1]
     fixed = np.flatnonzero(q.kind == Kind.FIXED)
     a_ub, b_ub = [], []
@@ -715,8 +717,8 @@ def reference(group: Group):
         if not np.all(np.isfinite(W[p])):
             continue
         for d in range(D):
-            st, v, tau = solve_frame_lp(group.frames[d].T @ W[p], q.kind, q.lo, q.hi, q.t_min,
-                                        q.t_max)
+            st, v, tau = solve_frame_lp(rotate_rows(group.frames[d], W[p]), q.kind, q.lo,
+                                        q.hi, q.t_min, q.t_max)
             status[p, d], values[p, d] = st, v
             if tau is not None:
                 taus[p, d] = tau
@@ -1028,7 +1030,7 @@ def check_group(group: Group) -> Report:
     rep.invalid = int(np.sum(sr == INVALID_POSE))
     rep.solver_error = int(np.sum(sr == SOLVER_ERROR))
     for p, d in np.argwhere(se != sr):
-        M = group.frames[d].T @ W[p]
+        M = rotate_rows(group.frames[d], W[p])
         if sr[p, d] == SOLVER_ERROR and se[p, d] == OPTIMAL and proven_exact(
                 M, group.query, b.tensions[p, d], ve[p, d], W[p]):
             # HiGHS gave no verdict; the engine's value is the exact optimum (pinned between
@@ -1060,7 +1062,7 @@ def check_group(group: Group) -> Report:
         excess = err / allowed
         cls = None
         if err > allowed:
-            M = group.frames[d].T @ W[p]
+            M = rotate_rows(group.frames[d], W[p])
             ex = [x for x in (exact_vertex_value(M, group.query, b.tensions[p, d]),
                               exact_vertex_value(M, group.query, tr[p, d])) if x is not None]
             up = [x for x in (exact_dual_bound(M, group.query, b.tensions[p, d]),
@@ -1287,8 +1289,8 @@ def limits(highs_sample: int = 60) -> str:
         t0 = time.perf_counter()
         for p in range(k):
             for d in range(D):
-                st_, v, _ = solve_frame_lp(frames[d].T @ W[p], q.kind, q.lo, q.hi, q.t_min,
-                                           q.t_max)
+                st_, v, _ = solve_frame_lp(rotate_rows(frames[d], W[p]), q.kind, q.lo, q.hi,
+                                           q.t_min, q.t_max)
                 if st_ != b.status[p, d] or (st_ == OPTIMAL and abs(v - b.values[p, d]) > max(
                         tol.AGREEMENT_ATOL, tol.AGREEMENT_RTOL * abs(v))):
                     differ += 1

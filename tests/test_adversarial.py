@@ -23,7 +23,7 @@ from scipy.optimize import linprog
 
 from cablewec import evaluate, make_query
 from cablewec import tolerances as tol
-from cablewec.query import Kind
+from cablewec.query import Kind, rotate_rows
 from cablewec.result import INFEASIBLE, INVALID_POSE, OPTIMAL
 from cablewec.robot import Robot
 from cablewec.solvers.reference import solve_frame_lp
@@ -259,7 +259,7 @@ def test_cables_through_the_centre_of_mass_give_exact_zero_torque_rows():
     assert np.all(S[3:] == 0.0)
     q = make_query(r, direction="1,0.3,-0.2")
     W = wrench_matrix(r, pose)[0]
-    M = q.frame.T @ W
+    M = rotate_rows(q.frame, W)
     st, val, _ = solve_frame_lp(M, q.kind, q.lo, q.hi, q.t_min, q.t_max)
     F = M[:3, :-1]
     res = linprog(-F[0], A_eq=F[1:], b_eq=-M[1:3, -1], bounds=[(0.5, 10)] * 9, method="highs")

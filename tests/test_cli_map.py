@@ -145,6 +145,7 @@ def test_json_equals_library_to_dict(capsys):
     for d in (got, want):
         d.pop("seconds")
     assert got.pop("out") is None and got.pop("robot") == robot.name
+    assert got.pop("written") == []
     assert got == json.loads(json.dumps(want))
     assert got["count"] == 30 and 0 < got["feasible"] < 30
     v = m.values[np.isfinite(m.values)]

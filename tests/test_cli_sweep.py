@@ -142,6 +142,7 @@ def test_json_equals_library_and_reports_extremes(capsys):
     for d in (got, want):
         d.pop("seconds")
     assert got.pop("out") is None and got.pop("robot") == robot.name
+    assert got.pop("written") == []
     assert got == want
     v = s.values
     j_min, j_max = int(np.nanargmin(v)), int(np.nanargmax(v))

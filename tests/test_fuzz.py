@@ -35,7 +35,7 @@ from cablewec import tolerances as tol
 from cablewec.cli import main
 from cablewec.io.robot_file import load_robot
 from cablewec.pose import parse_pose
-from cablewec.query import make_query
+from cablewec.query import make_query, rotate_rows
 from cablewec.result import OPTIMAL, STATUSES
 from cablewec.solvers.reference import solve_frame_lp
 from cablewec.wrench_matrix import wrench_matrix
@@ -317,7 +317,7 @@ def reference_value(path: Path, pose_text: str, **query) -> tuple[int, float]:
     robot = load_robot(path)
     q = make_query(robot, **query)
     W = wrench_matrix(robot, parse_pose(robot, pose_text), extra_wrench=q.extra_wrench)[0]
-    st_, val, _ = solve_frame_lp(q.frame.T @ W, q.kind, q.lo, q.hi, q.t_min, q.t_max)
+    st_, val, _ = solve_frame_lp(rotate_rows(q.frame, W), q.kind, q.lo, q.hi, q.t_min, q.t_max)
     return st_, val
 
 

@@ -15,7 +15,7 @@ from scipy.spatial.transform import Rotation
 
 from cablewec.direction import spatial_frames
 from cablewec.evaluate import evaluate, wec
-from cablewec.query import Kind, make_query
+from cablewec.query import Kind, make_query, rotate_rows
 from cablewec.result import INFEASIBLE, OPTIMAL
 from cablewec.robot import Robot
 from test_reference import close, dual_wec
@@ -139,7 +139,7 @@ def test_evaluate_matches_independent_dual(model, m, solver):
         for d in range(3):
             T = frames[d]
             for p in range(4):
-                ok, val = dual_wec(T.T @ W[p], q.kind, q.lo, q.hi, q.t_min, q.t_max)
+                ok, val = dual_wec(rotate_rows(T, W[p]), q.kind, q.lo, q.hi, q.t_min, q.t_max)
                 st = int(status[p, d])
                 assert st == (OPTIMAL if ok else INFEASIBLE), (trial, p, d, val)
                 outcomes[st] += 1

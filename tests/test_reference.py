@@ -22,7 +22,7 @@ from scipy.optimize import linprog
 
 from cablewec import tolerances as tol
 from cablewec.evaluate import wec
-from cablewec.query import Kind, make_query
+from cablewec.query import Kind, make_query, rotate_rows
 from cablewec.result import INFEASIBLE, OPTIMAL, SOLVER_ERROR
 from cablewec.robot import Robot
 from cablewec.solvers import reference
@@ -219,7 +219,7 @@ def test_underactuated_spatial_eq6_against_independent_formulations():
         q = make_query(r, direction=q.frame, fix={"f_o1": comps[1], "f_o2": comps[2]},
                        bound={name: (comps[j] - 0.5, comps[j] + 0.5)
                               for j, name in ((3, "t_d"), (4, "t_o1"), (5, "t_o2"))})
-        M = q.frame.T @ W
+        M = rotate_rows(q.frame, W)
         inst = (M, q.kind, q.lo, q.hi, q.t_min, q.t_max)
         st, val, tau = solve_frame_lp(*inst)
         ok_v, val_v = vertex_wec(*inst)

@@ -24,7 +24,8 @@ import numpy as np
 
 from . import tolerances as tol
 from .errors import CablewecError
-from .pose import rot_x, rot_y, rot_z
+from .numbers import read_float
+from .pose import cos_sin, rot_x, rot_y, rot_z
 from .robot import Robot
 
 SPATIAL_COMPONENTS = ("f_d", "f_o1", "f_o2", "t_d", "t_o1", "t_o2")
@@ -65,8 +66,13 @@ def complete_frame(d) -> np.ndarray:
 def planar_frames(angles, sign=1.0) -> np.ndarray:
     """Planar frames ``T`` ``(D, 3, 3)`` for direction angles (rad) measured from +p toward +q."""
     a = np.atleast_1d(np.asarray(angles, float))
-    c, s = np.cos(a), np.sin(a)
-    T = np.zeros((a.size, 3, 3))
+    c, s = cos_sin(a)  # exact at multiples of 90 degrees
+    return _planar_frames_cs(c, s, sign)
+
+
+def _planar_frames_cs(c, s, sign=1.0) -> np.ndarray:
+    """Planar frames ``(D, 3, 3)`` from the cosines and sines ``(D,)`` of the direction angle."""
+    T = np.zeros((c.size, 3, 3))
     T[:, 0, 0], T[:, 1, 0] = c, s
     T[:, 0, 1], T[:, 1, 1] = -s, c
     T[:, 2, 2] = sign
@@ -100,8 +106,8 @@ def frames_from_directions(robot: Robot, directions) -> np.ndarray:
     norm = np.linalg.norm(d, axis=1)
     if not np.all(np.isfinite(norm)) or np.any(norm == 0):
         raise CablewecError("directions must be finite and non-zero", field="direction")
-    if robot.planar:
-        return planar_frames(np.arctan2(d[:, 1], d[:, 0]))
+    if robot.planar:  # cosine and sine straight from d: exact for axis-aligned directions
+        return _planar_frames_cs(d[:, 0] / norm, d[:, 1] / norm)
     return spatial_frames(complete_frame(d / norm[:, None]))
 
 
@@ -233,7 +239,12 @@ def parse_direction(robot: Robot, text: str | None, *, torque: bool = False,
             if fn is None:
                 raise CablewecError(f"unknown elementary rotation {axis!r} (use rx, ry, rz)",
                                     field=label)
-            R = R @ fn(math.radians(_numbers(ang, label)[0]))
+            deg = _numbers(ang, label)
+            if len(deg) != 1 or abs(deg[0]) > tol.MAX_INPUT_MAGNITUDE:
+                raise CablewecError(f"an elementary rotation takes one angle in degrees, at "
+                                    f"most {tol.MAX_INPUT_MAGNITUDE:g} in magnitude, got "
+                                    f"{ang.strip()!r}", field=label)
+            R = R @ fn(math.radians(deg[0]))
         return spatial_frames(R)[0]
     vals = _numbers(t, label)
     if len(vals) == 3:
@@ -248,7 +259,7 @@ def parse_direction(robot: Robot, text: str | None, *, torque: bool = False,
 
 def _numbers(text: str, label: str) -> list[float]:
     try:
-        vals = [float(v) for v in text.split(",")]
+        vals = [read_float(v) for v in text.split(",")]
     except ValueError:
         raise CablewecError(f"cannot read {text!r} as a direction", field=label) from None
     if not all(math.isfinite(v) for v in vals):

@@ -24,3 +24,13 @@ class CablewecError(ValueError):
 
 class InvalidPoseError(CablewecError):
     """A pose at which the robot is not defined (a cable of zero length)."""
+
+
+class WriteError(CablewecError):
+    """An output could not be written (read-only file system, full disk, no permission).
+
+    The message names the path and the operating system's error. The command-line tool prints it
+    and exits with status 1; every earlier output is intact and no temporary file is left.
+    """
+
+    exit_code = 1

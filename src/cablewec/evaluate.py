@@ -15,6 +15,7 @@ import numpy as np
 
 from .direction import check_frames, frames_from_directions
 from .errors import CablewecError
+from .exact import exact_matvec
 from .pose import as_poses, pose_to_degrees
 from .query import Query, frame_rows
 from .result import (
@@ -183,8 +184,8 @@ def wec(robot: Robot, pose, query: Query, *, solver: str = "auto") -> WecResult:
     wrench = comps = None
     value = None
     if tau is not None:
-        wrench = W[0] @ np.append(tau, 1.0)
-        comps = query.frame.T @ wrench
+        wrench = exact_matvec(W[0], np.append(tau, 1.0))
+        comps = exact_matvec(frame_rows(W, query)[0], np.append(tau, 1.0))
         value = float(batch.values[0, 0])
     return WecResult(status=st, value=value, tensions=tau, wrench=wrench, components=comps,
                      objective=query.objective, unit=query.unit, names=query.names,

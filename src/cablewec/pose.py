@@ -20,13 +20,42 @@ import numpy as np
 
 from . import tolerances as tol
 from .errors import CablewecError
+from .numbers import read_float
 from .robot import Robot
+
+
+def cos_sin(a):
+    """``(cos a, sin a)`` of angle(s) ``a`` (rad), exact at multiples of 90 degrees.
+
+    ``math.radians(90)`` is the double nearest pi/2, whose cosine is 6.1e-17, not 0: a platform
+    turned by 90 degrees or a direction along a named axis would carry rounding noise that a
+    singular robot's LP reads as a constraint (issue 9). An angle within ``ANGLE_SNAP_ULPS``
+    units of ``eps * |a|`` of ``k * pi / 2`` gets the exact values 0 and +-1.
+
+    Examples
+    --------
+    >>> [float(v) for v in cos_sin(math.radians(90.0))]
+    [0.0, 1.0]
+    >>> [float(v) for v in cos_sin(math.radians(-180.0))]
+    [-1.0, 0.0]
+    """
+    a = np.asarray(a, float)
+    c, s = np.cos(a), np.sin(a)
+    with np.errstate(invalid="ignore"):
+        k = np.floor(a / (math.pi / 2) + 0.5)
+        ulps = tol.ANGLE_SNAP_ULPS * np.finfo(float).eps
+        snap = np.abs(a - k * (math.pi / 2)) <= ulps * np.abs(a)
+    if np.any(snap):
+        q = np.mod(k, 4.0)
+        c = np.where(snap, np.select([q == 0, q == 2], [1.0, -1.0], 0.0), c)
+        s = np.where(snap, np.select([q == 1, q == 3], [1.0, -1.0], 0.0), s)
+    return c, s
 
 
 def rot_x(a):
     """Elementary rotation about x by angle(s) ``a`` (rad); shape ``(..., 3, 3)``."""
     a = np.asarray(a, float)
-    c, s = np.cos(a), np.sin(a)
+    c, s = cos_sin(a)
     o, z = np.ones_like(a), np.zeros_like(a)
     return np.stack([np.stack([o, z, z], -1), np.stack([z, c, -s], -1),
                      np.stack([z, s, c], -1)], -2)
@@ -35,7 +64,7 @@ def rot_x(a):
 def rot_y(a):
     """Elementary rotation about y by angle(s) ``a`` (rad); shape ``(..., 3, 3)``."""
     a = np.asarray(a, float)
-    c, s = np.cos(a), np.sin(a)
+    c, s = cos_sin(a)
     o, z = np.ones_like(a), np.zeros_like(a)
     return np.stack([np.stack([c, z, s], -1), np.stack([z, o, z], -1),
                      np.stack([-s, z, c], -1)], -2)
@@ -46,11 +75,11 @@ def rot_z(a):
 
     Examples
     --------
-    >>> np.round(rot_z(np.pi / 2) @ [1.0, 0.0, 0.0], 12).tolist()
+    >>> (rot_z(np.pi / 2) @ [1.0, 0.0, 0.0]).tolist()
     [0.0, 1.0, 0.0]
     """
     a = np.asarray(a, float)
-    c, s = np.cos(a), np.sin(a)
+    c, s = cos_sin(a)
     o, z = np.ones_like(a), np.zeros_like(a)
     return np.stack([np.stack([c, -s, z], -1), np.stack([s, c, z], -1),
                      np.stack([z, z, o], -1)], -2)
@@ -119,7 +148,7 @@ def parse_pose(robot: Robot, text: str) -> np.ndarray:
     if parts and parts[-1] == "":  # one trailing comma is harmless
         parts = parts[:-1]
     try:
-        vals = [float(v) for v in parts]
+        vals = [read_float(v) for v in parts]
     except ValueError:
         raise CablewecError(f"expected comma-separated numbers, got {text!r}",
                             field="--pose") from None

@@ -313,8 +313,37 @@ def make_query(robot: Robot, *, objective: str = "force", direction=None,
 
 
 def frame_rows(W: np.ndarray, query: Query) -> np.ndarray:
-    """Rows of Eq. 3, ``T.T @ W``: the wrench matrix in the direction frame, ``(P, n, m + 1)``."""
-    return np.einsum("ji,pjk->pik", query.frame, W)
+    """Rows of Eq. 3, ``T.T @ W``: the wrench matrix in the direction frame, ``(P, n, m + 1)``.
+
+    An entry within ``FRAME_ROW_NOISE_ULPS`` of its rounding bound ``eps * (|T|.T @ |W|)`` is an
+    exact zero of the geometry and is returned as 0 (the compiled frame rows of
+    :mod:`cablewec._kernels.geometry` apply the same rule): two cables along d have no component
+    along o, and a row that is zero for every tension must stay ``0 = v``, not become a binding
+    constraint once scaled (issue 9).
+
+    Examples
+    --------
+    Two collinear cables along y, d = +y: the ``f_o`` row is exactly zero.
+
+    >>> from cablewec.robot import Robot
+    >>> from cablewec.wrench_matrix import wrench_matrix
+    >>> r = Robot(model="planar", plane="xy", anchors=[[0, -1], [0, 1]],
+    ...           attachments=[[0, 0], [0, 0]], t_min=1, t_max=10)
+    >>> frame_rows(wrench_matrix(r, [0, 0.3, 0]), make_query(r, direction="+y"))[0].tolist()
+    [[-1.0, 1.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
+    """
+    return rotate_rows(query.frame, W)
+
+
+def rotate_rows(T: np.ndarray, W: np.ndarray) -> np.ndarray:
+    """``T.T @ W`` for a frame ``T`` ``(n, n)`` and wrench matrices ``W`` ``(P, n, m + 1)`` (or
+    one, ``(n, m + 1)``), with the exact zeros of :func:`frame_rows`."""
+    T = np.asarray(T, float)
+    W = np.asarray(W, float)
+    M = np.einsum("ji,...jk->...ik", T, W)
+    noise = (tol.FRAME_ROW_NOISE_ULPS * np.finfo(float).eps) * np.einsum(
+        "ji,...jk->...ik", np.abs(T), np.abs(W))
+    return np.where(np.abs(M) <= noise, 0.0, M)
 
 
 def query_direction(robot: Robot, query: Query) -> np.ndarray:

@@ -141,20 +141,59 @@ class WecBatch:
         return self.status == OPTIMAL
 
     def to_dict(self) -> dict:
-        v = self.values[self.feasible]
-        counts = {s.value: int(np.sum(self.status == i)) for i, s in enumerate(STATUSES)}
+        summary = BatchSummary(directions=int(self.values.shape[1]))
+        summary.add(self.values, self.status, self.solver)
+        return summary.to_dict(self.unit, self.seconds)
+
+
+@dataclass
+class BatchSummary:
+    """Counts, min, max and mean of WEC results, accumulated chunk by chunk.
+
+    A map that writes no file streams its chunks through one of these and keeps no per-pose
+    array, so its memory does not grow with the grid. The mean is the exactly rounded sum
+    (``math.fsum``) of the chunks' sums over the count: the same for the same chunks whether or
+    not the values are kept.
+    """
+
+    directions: int = 1
+    count: int = 0
+    status_counts: np.ndarray = field(default_factory=lambda: np.zeros(len(STATUSES), np.int64))
+    minimum: float = math.inf
+    maximum: float = -math.inf
+    sums: list = field(default_factory=list)
+    feasible: int = 0
+    by_highs: int = 0
+
+    def add(self, values: np.ndarray, status: np.ndarray, solver: np.ndarray) -> None:
+        """Add a chunk: values, status and solver codes of one shape."""
+        ok = status == OPTIMAL
+        v = values[ok]
+        self.count += int(values.size)
+        self.status_counts += np.bincount(status.ravel().astype(np.int64),
+                                          minlength=len(STATUSES))[:len(STATUSES)]
+        if v.size:
+            self.minimum = min(self.minimum, float(v.min()))
+            self.maximum = max(self.maximum, float(v.max()))
+            self.sums.append(float(np.sum(v)))
+        self.feasible += int(v.size)
+        self.by_highs += int(np.sum(solver == BY_HIGHS))
+
+    def to_dict(self, unit: str, seconds: float = 0.0) -> dict:
+        f = self.feasible
         return {
-            "count": int(self.values.size),
-            "poses": int(self.values.shape[0]),
-            "directions": int(self.values.shape[1]),
-            "feasible": int(v.size),
-            "status_counts": counts,
-            "min": float(v.min()) if v.size else None,
-            "max": float(v.max()) if v.size else None,
-            "mean": float(v.mean()) if v.size else None,
-            "unit": self.unit,
-            "by_highs": int(np.sum(self.solver == BY_HIGHS)),
-            "seconds": float(self.seconds),
+            "count": int(self.count),
+            "poses": int(self.count // max(1, self.directions)),
+            "directions": int(self.directions),
+            "feasible": int(f),
+            "status_counts": {s.value: int(self.status_counts[i])
+                              for i, s in enumerate(STATUSES)},
+            "min": self.minimum if f else None,
+            "max": self.maximum if f else None,
+            "mean": math.fsum(self.sums) / f if f else None,
+            "unit": unit,
+            "by_highs": int(self.by_highs),
+            "seconds": float(seconds),
         }
 
 

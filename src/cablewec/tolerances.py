@@ -30,6 +30,14 @@ ZERO_CABLE_LENGTH_RTOL = 1e-6
 #: 1e308 N crashed the engine, 1e300 m anchors printed overflow warnings and a WEC of 0.
 MAX_INPUT_MAGNITUDE = 1e12
 
+#: Largest number of facet pairs of the available wrench set, C(m', n - 1) for m' cables with a
+#: tension range, that the exact engine enumerates (its zonotope path, the exact extremes over
+#: all directions): about 100 bytes each per thread. Past it (spatial robots from 46 cables,
+#: C(46, 5) = 1.37e6) all-fixed queries go to the tiny-LP simplex alone (HiGHS for what it
+#: cannot certify), and the exact extremes are refused with this reason: 200 cables would need
+#: C(200, 5) = 2.5e9 facets, hundreds of GB (issue 9).
+MAX_FACETS = 10**6
+
 #: Singular values of the structure matrix below this fraction of the largest one count as zero
 #: when the rank of S is reported (rank S < n is a singular pose).
 RANK_RTOL = 1e-10
@@ -107,6 +115,17 @@ TINY_LP_INFEAS_RTOL = 1e-7
 TINY_LP_MAX_PIVOTS_PER_COLUMN = 10
 #: Consecutive degenerate pivots after which the simplex switches to Bland's rule.
 TINY_LP_DEGENERATE_PIVOTS_BEFORE_BLAND = 20
+
+#: Angles within this many units in the last place of a multiple of 90 degrees (pi/2 rad) take
+#: the exact cosine and sine 0, +-1 (pose.cos_sin): radians(90) has the cosine 6.1e-17, which a
+#: singular robot's LP read as a binding constraint (issue 9).
+ANGLE_SNAP_ULPS = 4.0
+#: An entry of the frame rows ``T.T @ W`` (Eq. 3) no larger than this multiple of its rounding
+#: bound ``eps * sum_j |T_ji| |W_jk|`` is an exact zero of the geometry (a cable along d has no
+#: component along o, not 1e-17): it is set to 0, in query.frame_rows and in the compiled frame
+#: rows alike, so that a row that is zero for every tension stays an exact ``0 = v`` equation
+#: (feasible iff its right-hand side is 0) instead of being scaled up into a binding constraint.
+FRAME_ROW_NOISE_ULPS = 16.0
 
 #: A rotation matrix or direction frame given by a user (direction.py, query.py) is accepted when
 #: ``R.T @ R`` equals the identity to this (absolute), and refused otherwise.

@@ -22,7 +22,7 @@ MODE_XY, MODE_XZ, MODE_SPATIAL = 0, 1, 2
 
 def geometry_arrays(robot):
     """Arrays :func:`pose_wrench` takes for ``robot``: ``(mode, anchors3 (m,3), attach3 (m,3),
-    rows (n,), zero_length)``."""
+    rows (n,), limits)``, ``limits = [zero cable length (m), ANGLE_SNAP_ULPS]``."""
     from .. import tolerances as tol
     from ..pose import embed
     from ..wrench_matrix import planar_rows
@@ -35,14 +35,26 @@ def geometry_arrays(robot):
         rows = np.arange(6, dtype=np.int64)
     a3 = np.ascontiguousarray(embed(robot, robot.anchors), dtype=np.float64)
     b3 = np.ascontiguousarray(embed(robot, robot.attachments), dtype=np.float64)
-    zero = float(tol.ZERO_CABLE_LENGTH_RTOL * robot.length_scale)
-    return mode, a3, b3, rows, zero
+    limits = np.array([tol.ZERO_CABLE_LENGTH_RTOL * robot.length_scale, tol.ANGLE_SNAP_ULPS])
+    return mode, a3, b3, rows, limits
 
 
 @njit(cache=True)
-def pose_wrench(mode, pose, a3, b3, rows, we, zero_length, Wp):
+def cos_sin(a, snap_ulps):
+    """``(cos a, sin a)``, exact at multiples of 90 degrees: as :func:`cablewec.pose.cos_sin`."""
+    k = math.floor(a / (math.pi / 2) + 0.5)
+    if abs(a - k * (math.pi / 2)) <= snap_ulps * 2.220446049250313e-16 * abs(a):
+        q = int(k % 4.0)
+        return (1.0, 0.0) if q == 0 else (0.0, 1.0) if q == 1 else (
+            (-1.0, 0.0) if q == 2 else (0.0, -1.0))
+    return math.cos(a), math.sin(a)
+
+
+@njit(cache=True)
+def pose_wrench(mode, pose, a3, b3, rows, we, limits, Wp):
     """Fill ``Wp`` ``(n, m + 1)`` with ``[S w_e]`` at ``pose``; False (and NaN) if a cable has
-    zero length."""
+    zero length (``limits`` as :func:`geometry_arrays` gives it)."""
+    zero_length, snap = limits[0], limits[1]
     m = a3.shape[0]
     n = rows.shape[0]
     q = np.empty((3, 3))
@@ -50,9 +62,9 @@ def pose_wrench(mode, pose, a3, b3, rows, we, zero_length, Wp):
     if mode == MODE_SPATIAL:
         py = pose[1]
         pz = pose[2]
-        cx, sx = math.cos(pose[3]), math.sin(pose[3])
-        cy, sy = math.cos(pose[4]), math.sin(pose[4])
-        cz, sz = math.cos(pose[5]), math.sin(pose[5])
+        cx, sx = cos_sin(pose[3], snap)
+        cy, sy = cos_sin(pose[4], snap)
+        cz, sz = cos_sin(pose[5], snap)
         q[0, 0] = cz * cy
         q[1, 0] = sz * cy
         q[2, 0] = -sy
@@ -63,7 +75,7 @@ def pose_wrench(mode, pose, a3, b3, rows, we, zero_length, Wp):
         q[1, 2] = -cz * sx + sz * sy * cx
         q[2, 2] = cy * cx
     else:
-        c, s = math.cos(pose[2]), math.sin(pose[2])
+        c, s = cos_sin(pose[2], snap)
         for i in range(3):
             for j in range(3):
                 q[i, j] = 0.0
@@ -127,36 +139,46 @@ def pose_wrench(mode, pose, a3, b3, rows, we, zero_length, Wp):
 
 @entry(8)
 @njit(cache=True, parallel=True)
-def wrench_batch(poses, mode, a3, b3, rows, we, zero_length, nchunks, W):
+def wrench_batch(poses, mode, a3, b3, rows, we, limits, nchunks, W):
     """Fill ``W`` ``(P, n, m + 1)`` with the wrench matrices of ``poses`` ``(P, pose_dim)``."""
     P = poses.shape[0]
     for ch in prange(nchunks):
         start = (ch * P) // nchunks
         stop = ((ch + 1) * P) // nchunks
         for p in range(start, stop):
-            pose_wrench(mode, poses[p], a3, b3, rows, we, zero_length, W[p])
+            pose_wrench(mode, poses[p], a3, b3, rows, we, limits, W[p])
 
 
-@entry(3)
+@njit(cache=True)
+def rotate_rows(T, Wp, noise, Mp):
+    """``Mp = T.T @ Wp`` (Eq. 3) for one pose, an entry at most ``noise * sum_j |T_ji| |Wp_jk|``
+    (its rounding bound) set to 0, as :func:`cablewec.query.frame_rows` does."""
+    n, m1 = Wp.shape
+    for i in range(n):
+        for k in range(m1):
+            s = 0.0
+            a = 0.0
+            for j in range(n):
+                s += T[j, i] * Wp[j, k]
+                a += abs(T[j, i] * Wp[j, k])
+            Mp[i, k] = 0.0 if abs(s) <= noise * a else s
+
+
+@entry(4)
 @njit(cache=True, parallel=True)
-def frame_rows_batch(W, T, nchunks, M):
+def frame_rows_batch(W, T, noise, nchunks, M):
     """Fill ``M`` ``(P, n, m + 1)`` with ``T.T @ W[p]`` (Eq. 3) for a frame ``T`` ``(n, n)``."""
-    P, n, m1 = W.shape
+    P = W.shape[0]
     for ch in prange(nchunks):
         start = (ch * P) // nchunks
         stop = ((ch + 1) * P) // nchunks
         for p in range(start, stop):
-            for i in range(n):
-                for k in range(m1):
-                    s = 0.0
-                    for j in range(n):
-                        s += T[j, i] * W[p, j, k]
-                    M[p, i, k] = s
+            rotate_rows(T, W[p], noise, M[p])
 
 
-@entry(9)
+@entry(10)
 @njit(cache=True, parallel=True)
-def frame_wrench_batch(poses, mode, a3, b3, rows, we, zero_length, T, nchunks, M):
+def frame_wrench_batch(poses, mode, a3, b3, rows, we, limits, T, noise, nchunks, M):
     """Fill ``M`` ``(P, n, m + 1)`` with ``T.T @ W`` (Eq. 3) straight from the poses, W being
     built per pose in a local buffer (one pass over memory)."""
     P = poses.shape[0]
@@ -167,10 +189,5 @@ def frame_wrench_batch(poses, mode, a3, b3, rows, we, zero_length, T, nchunks, M
         stop = ((ch + 1) * P) // nchunks
         Wp = np.empty((n, m1))
         for p in range(start, stop):
-            pose_wrench(mode, poses[p], a3, b3, rows, we, zero_length, Wp)
-            for i in range(n):
-                for k in range(m1):
-                    s = 0.0
-                    for j in range(n):
-                        s += T[j, i] * Wp[j, k]
-                    M[p, i, k] = s
+            pose_wrench(mode, poses[p], a3, b3, rows, we, limits, Wp)
+            rotate_rows(T, Wp, noise, M[p])

@@ -278,7 +278,7 @@ def section_extreme(A, b, Q, band, which, samples, out_dir):
 
 @entry(15, 16, 17)
 @njit(cache=True, parallel=True)
-def extremes_from_poses(poses, mode, a3, b3, rows, we, zero_length, subsets, t_lo, t_hi, xi,
+def extremes_from_poses(poses, mode, a3, b3, rows, we, limits, subsets, t_lo, t_hi, xi,
                         which, samples, tols, nchunks, values, dirs, codes):
     """Minimum (``which`` 0) or maximum (1) over all directions of the WEC with every other
     component at 0, at each pose; rank-deficient poses get X_REDUCED."""
@@ -306,7 +306,7 @@ def extremes_from_poses(poses, mode, a3, b3, rows, we, zero_length, subsets, t_l
             for j in range(k):
                 dirs[p, j] = np.nan
             values[p] = np.nan
-            if not pose_wrench(mode, poses[p], a3, b3, rows, we, zero_length, Wp):
+            if not pose_wrench(mode, poses[p], a3, b3, rows, we, limits, Wp):
                 codes[p] = X_INVALID
                 continue
             worst = pose_facets(Wp, subsets, t_lo, t_hi, tols[_NORMAL], C, hp, hm, good, A, perm,

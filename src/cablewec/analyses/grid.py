@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import CablewecError
+from ..numbers import read_float, read_int
 from ..pose import as_poses, parse_pose
 from ..robot import Robot
 
@@ -141,7 +142,7 @@ def _parse_spec(robot: Robot, spec: str) -> tuple[str, np.ndarray]:
     ends = []
     for label, text in zip(("START", "STOP"), parts[:2], strict=True):
         try:
-            v = float(text)
+            v = read_float(text)
         except ValueError:
             raise CablewecError(f"{label} of {spec!r} is not a number: {text!r}",
                                 field="--grid") from None
@@ -150,7 +151,7 @@ def _parse_spec(robot: Robot, spec: str) -> tuple[str, np.ndarray]:
                                 field="--grid")
         ends.append(v)
     try:
-        count = int(parts[2].strip())
+        count = read_int(parts[2])
     except ValueError:
         raise CablewecError(f"COUNT of {spec!r} must be a positive integer, got "
                             f"{parts[2]!r}", field="--grid") from None

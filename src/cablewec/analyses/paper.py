@@ -17,6 +17,7 @@ over the SEW on horizontal slices.
 
 from __future__ import annotations
 
+import contextlib
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -25,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import CablewecError
-from ..io.output import write_table
+from ..io.output import output_transaction, write_failed, write_table
 from ..io.robot_file import load_robot
 from ..query import make_query
 from ..robot import Robot
@@ -634,13 +635,30 @@ def regenerate(out_dir, *, examples=None, grid: int = 101, spatial_grid: int | N
         raise CablewecError(f"--grid must be at least 5 points per axis, got {grid}",
                             field="--grid")
     out = Path(out_dir)
-    if not out.exists():
+    created = not out.exists()
+    if created:
         if not out.parent.is_dir():
             raise CablewecError(f"directory {str(out.parent)!r} does not exist",
                                 source=str(out))
-        out.mkdir()
+        try:
+            out.mkdir()
+        except OSError as e:
+            raise write_failed(out, e) from None
     if not out.is_dir():
         raise CablewecError("is not a directory", source=str(out))
+    try:
+        # every figure, table and index.md, all or none: a run refused or failing half-way
+        # replaces nothing, and leaves no directory it created
+        with output_transaction():
+            return _regenerate(out, examples, grid, spatial_grid, solver, only, progress)
+    except BaseException:
+        if created:
+            with contextlib.suppress(OSError):
+                out.rmdir()  # only if empty
+        raise
+
+
+def _regenerate(out: Path, examples, grid, spatial_grid, solver, only, progress) -> PaperRun:
     ex = examples_dir(examples)
     names = sorted(set(S31) | set(S32) | {"spatial_8"})
     robots = {k: load_robot(ex / f"{k}.toml") for k in names}

@@ -155,8 +155,14 @@ def _exact_min(robot: Robot, pose: np.ndarray, query: Query) -> tuple[dict | Non
               and np.array_equal(query.t_max, robot.t_max))
     tension = None if same_t else (query.t_min, query.t_max)
     extra = None if not np.any(query.extra_wrench) else query.extra_wrench
-    res = min_wec(robot, pose[None], objective=query.objective, tension=tension,
-                  extra_wrench=extra)
+    try:
+        res = min_wec(robot, pose[None], objective=query.objective, tension=tension,
+                      extra_wrench=extra)
+    except CablewecError as e:  # too many cables for the facet enumeration
+        if e.field != "cables":
+            raise
+        return None, f"not computed: {str(e).split(': ', 1)[-1]}; the sampled minimum is an " \
+                     f"upper bound of it"
     status = _status_text(np.asarray(res.status, dtype=object).ravel()[0])
     value = float(np.asarray(res.value, float).ravel()[0])
     direction = np.asarray(res.direction, float).reshape(1, -1)[0]

@@ -22,13 +22,19 @@ from ..errors import CablewecError
 from ..evaluate import evaluate
 from ..io.runs import Checkpoint, run_chunks
 from ..query import Query
-from ..result import SOLVERS, STATUSES, WecBatch
+from ..resources import check_memory
+from ..result import SOLVERS, STATUSES, BatchSummary, WecBatch
 from ..robot import Robot
 from .grid import Grid
 
 #: Poses per chunk of a map (progress, checkpoints and interruption act per chunk).
 DEFAULT_MAP_CHUNK = 16384
 STATUS_NAMES = tuple(s.value for s in STATUSES)
+#: Memory a kept map takes per pose: values, codes, poses and the chunks' concatenation (B).
+KEPT_BYTES_PER_POSE = 120
+#: ... and writing it to a file takes at most (measured: 250 B for a planar map to .mat, the
+#: largest; spatial maps add their coordinate columns).
+WRITTEN_BYTES_PER_POSE = 320
 
 
 @dataclass(frozen=True)
@@ -48,20 +54,28 @@ class WecMap:
     """
 
     grid: Grid
-    batch: WecBatch
+    batch: WecBatch | None
     query: Query
     robot: Robot
     resumed_chunks: int = 0
+    summary: BatchSummary | None = None
+    seconds: float = 0.0
+
+    def _kept(self) -> WecBatch:
+        if self.batch is None:
+            raise CablewecError("this map kept only its summary (wec_map(..., keep=False)); "
+                                "compute it with keep=True for per-pose values", field="keep")
+        return self.batch
 
     @property
     def values(self) -> np.ndarray:
         """WEC values shaped like the grid, ``grid.shape``; NaN where not optimal."""
-        return self.batch.values[:, 0].reshape(self.grid.shape)
+        return self._kept().values[:, 0].reshape(self.grid.shape)
 
     @property
     def status(self) -> np.ndarray:
         """Status codes shaped like the grid (``cablewec.result.STATUSES[code]``)."""
-        return self.batch.status[:, 0].reshape(self.grid.shape)
+        return self._kept().status[:, 0].reshape(self.grid.shape)
 
     def columns(self) -> dict[str, np.ndarray]:
         """Table columns for :func:`cablewec.io.output.write_table`, one row per pose.
@@ -70,6 +84,7 @@ class WecMap:
         (degrees), then ``wec`` (NaN where not optimal), ``status`` and ``solver`` as text.
         """
         g = self.grid
+        batch = self._kept()
         coords = g.coordinates()
         cols: dict[str, np.ndarray] = {}
         for j, name in enumerate(g.pose_names):
@@ -77,20 +92,20 @@ class WecMap:
                 cols[name] = coords[name]
             elif j < g.dim:
                 cols[name] = np.full(g.size, g.base[j])
-        cols["wec"] = self.batch.values[:, 0]
-        cols["status"] = np.array(STATUS_NAMES, dtype=str)[self.batch.status[:, 0]]
-        cols["solver"] = np.array(SOLVERS, dtype=str)[self.batch.solver[:, 0]]
+        cols["wec"] = batch.values[:, 0]
+        cols["status"] = np.array(STATUS_NAMES, dtype=str)[batch.status[:, 0]]
+        cols["solver"] = np.array(SOLVERS, dtype=str)[batch.solver[:, 0]]
         return cols
 
     def meta(self) -> dict:
         """Deterministic metadata for output files: robot, query, grid, unit (no timings)."""
         return {"analysis": "wec_map", "robot": self.robot.to_dict(),
                 "query": self.query.to_dict(), "grid": self.grid.to_dict(),
-                "unit": self.batch.unit}
+                "unit": self.query.unit}
 
     def to_dict(self) -> dict:
         """Summary: :meth:`WecBatch.to_dict` (count, feasible, min, max, mean ...) plus the grid."""
-        d = self.batch.to_dict()
+        d = self.summary.to_dict(self.query.unit, self.seconds)
         d["grid"] = self.grid.to_dict()
         d["query"] = self.query.to_dict()
         d["resumed_chunks"] = int(self.resumed_chunks)
@@ -99,7 +114,8 @@ class WecMap:
 
 def wec_map(robot: Robot, grid: Grid, query: Query, *, solver: str = "auto",
             progress: Callable[[int, int], None] | None = None,
-            chunk_size: int = DEFAULT_MAP_CHUNK, checkpoint: Checkpoint | None = None) -> WecMap:
+            chunk_size: int = DEFAULT_MAP_CHUNK, checkpoint: Checkpoint | None = None,
+            keep: bool = True) -> WecMap:
     """The WEC of ``query`` (Eq. 7, the query's own direction) at every pose of ``grid``.
 
     Parameters
@@ -115,15 +131,23 @@ def wec_map(robot: Robot, grid: Grid, query: Query, *, solver: str = "auto",
         Poses per chunk; memory of the LP work, progress and checkpoints go by chunk.
     checkpoint : Checkpoint, optional
         Resume from / save finished chunks to it (:mod:`cablewec.io.runs`).
+    keep : bool
+        Keep the per-pose values (default). With False only the summary is kept (count,
+        statuses, min, max, mean): memory stays that of one chunk whatever the grid's size.
 
     Returns
     -------
     WecMap
-        Values ``(P, 1)`` in the grid's C order; the result does not depend on ``chunk_size``.
+        Values ``(P, 1)`` in the grid's C order (``batch`` None unless ``keep``); the values do
+        not depend on ``chunk_size``.
     """
     if grid.pose_names != robot.pose_names:
         raise CablewecError(f"the grid is over {', '.join(grid.pose_names)}, not this robot's "
                             f"pose ({', '.join(robot.pose_names)})", field="grid")
+    if keep:
+        check_memory(grid.size * KEPT_BYTES_PER_POSE, f"keeping the values of {grid.size} poses",
+                     field="grid", hint="use a coarser grid, split it, or keep=False (summary "
+                     "only)")
     t0 = time.perf_counter()
 
     def compute(start: int, stop: int) -> dict[str, np.ndarray]:
@@ -131,12 +155,16 @@ def wec_map(robot: Robot, grid: Grid, query: Query, *, solver: str = "auto",
                      chunk_size=stop - start)
         return {"values": b.values, "status": b.status, "solver": b.solver}
 
+    summary = BatchSummary()
     run = run_chunks(grid.size, compute, chunk_size=chunk_size, checkpoint=checkpoint,
-                     progress=progress)
-    a = run.arrays
-    batch = WecBatch(values=a["values"], status=a["status"].astype(np.int8),
-                     solver=a["solver"].astype(np.int8), poses=grid.poses(),
-                     frames=query.frame[None], unit=query.unit,
-                     seconds=time.perf_counter() - t0)
+                     progress=progress, keep=keep,
+                     on_chunk=lambda a: summary.add(a["values"], a["status"], a["solver"]))
+    seconds = time.perf_counter() - t0
+    batch = None
+    if keep:
+        a = run.arrays
+        batch = WecBatch(values=a["values"], status=a["status"].astype(np.int8),
+                         solver=a["solver"].astype(np.int8), poses=grid.poses(),
+                         frames=query.frame[None], unit=query.unit, seconds=seconds)
     return WecMap(grid=grid, batch=batch, query=query, robot=robot,
-                  resumed_chunks=run.resumed_chunks)
+                  resumed_chunks=run.resumed_chunks, summary=summary, seconds=seconds)

@@ -35,15 +35,22 @@ def _quiet_stdout() -> None:
         pass
 
 
+def _one_line(text: str) -> str:
+    """A message as one printable line: control characters (ESC, BEL ... from a robot's name or
+    a file's bytes) shown escaped, never sent to the terminal."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text.replace("\n", " "))
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the CLI; bad input is one line on stderr and exit status 2, never a traceback."""
     from ..errors import CablewecError
 
     try:
         rv = app(args=argv, prog_name="cablewec", standalone_mode=False)
+        sys.stdout.flush()  # a full device (> /dev/full) fails here, while it can be reported
     except CablewecError as e:
-        print(f"cablewec: error: {e}", file=sys.stderr)
-        return 2
+        print(f"cablewec: error: {_one_line(str(e))}", file=sys.stderr)
+        return getattr(e, "exit_code", 2)
     except _cx.NoArgsIsHelpError as e:
         print(e.ctx.get_help() if e.ctx is not None else str(e))
         return 0
@@ -70,6 +77,15 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:
         _quiet_stdout()
         return 0
+    except RecursionError:
+        print("cablewec: error: input nested too deeply to read", file=sys.stderr)
+        return 2
+    except OSError as e:  # standard output on a full device, or another write that failed
+        _quiet_stdout()
+        where = f": {e.filename}" if getattr(e, "filename", None) else " to standard output"
+        print(f"cablewec: error: cannot write{where}: {e.strerror or e} (errno {e.errno})",
+              file=sys.stderr)
+        return 1
     except SystemExit as e:  # rich exits 1 on a broken pipe
         if isinstance(e.__context__, BrokenPipeError):
             _quiet_stdout()

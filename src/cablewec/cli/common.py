@@ -12,6 +12,7 @@ import typer
 
 from ..errors import CablewecError
 from ..io.robot_file import load_robot
+from ..numbers import read_float
 from ..query import Query, make_query
 from ..robot import Robot
 
@@ -54,7 +55,7 @@ def robot_from(path: Path) -> Robot:
 
 def _float(text: str, label: str, allow_inf: bool = False) -> float:
     try:
-        v = float(text)
+        v = read_float(text)
     except ValueError:
         raise CablewecError(f"expected a number, got {text!r}", field=label) from None
     if math.isnan(v) or (not allow_inf and math.isinf(v)):

@@ -12,7 +12,7 @@ from rich.table import Table
 
 from ..analyses.compare import MAP_STATUS_NAMES, compare
 from ..errors import CablewecError
-from ..io.output import check_output_path, write_table
+from ..io.output import check_outputs, output_transaction, write_table
 from .app import app
 from .common import (
     BoundOpt,
@@ -133,9 +133,11 @@ def compare_command(
     robots = [robot_from(p) for p in robot_files]
     spec = query_spec(direction=direction, torque=torque, fix=fix, bound=bound, free=free,
                       tension=tension, external_wrench=external_wrench)
-    figs, tables = split_outs(out)
-    if table is not None:
-        check_output_path(table)
+    if table is not None:  # a data file; distinct from every --out and from the robots
+        check_outputs([table], inputs=robot_files, what="table")
+    figs, tables = split_outs(list(out or []) + ([table] if table is not None else []),
+                              robot_files)
+    tables = [t for t in tables if table is None or t != table]
     with interruptible():
         with progress_bar("compare", progress) as cb:
             comp = compare(robots, query=spec, grid=grid, count=count, base_pose=pose,
@@ -153,11 +155,12 @@ def compare_command(
             fig.tight_layout()
             return fig
 
-        written = write_outputs(figs, tables, figure, comp.columns, meta=comp.meta(),
-                                categories={"status": MAP_STATUS_NAMES})
-        if table is not None:
-            write_table(table, table_columns(comp.rows()), meta=comp.meta())
-            written.append(str(table))
+        with output_transaction():
+            written = write_outputs(figs, tables, figure, comp.columns, meta=comp.meta(),
+                                    categories={"status": MAP_STATUS_NAMES})
+            if table is not None:
+                write_table(table, table_columns(comp.rows()), meta=comp.meta())
+                written.append(str(table))
     d = comp.to_dict()
     if json_out:
         out_d = dict(d)

@@ -9,10 +9,16 @@ from typing import Annotated
 import typer
 
 from ..analyses.grid import parse_grid
-from ..analyses.wec_map import DEFAULT_MAP_CHUNK, STATUS_NAMES, wec_map
+from ..analyses.wec_map import (
+    DEFAULT_MAP_CHUNK,
+    STATUS_NAMES,
+    WRITTEN_BYTES_PER_POSE,
+    wec_map,
+)
 from ..errors import CablewecError
-from ..io.output import check_output_path, write_table
+from ..io.output import check_outputs, output_transaction, write_table
 from ..io.runs import Checkpoint, file_digest, sidecar_path
+from ..resources import check_memory
 from ..result import SOLVERS
 from .app import app
 from .common import (
@@ -39,12 +45,13 @@ GridOpt = Annotated[list[str], typer.Option(
 BasePoseOpt = Annotated[str | None, typer.Option(
     "--pose", help="Base pose for the coordinates not gridded: planar p,q[,angle]; spatial "
     "x,y,z[,rx,ry,rz] (m, degrees). Default all 0.", allow_dash=True, metavar="POSE")]
-OutOpt = Annotated[Path | None, typer.Option(
-    "--out", "-o", help="Write one row per pose to FILE (.csv, .npz, .nc or .mat), atomically.",
+OutOpt = Annotated[list[Path] | None, typer.Option(
+    "--out", "-o", help="Write one row per pose to FILE (.csv, .npz, .nc or .mat), atomically; "
+    "repeat for several formats (all are written, or none is replaced).",
     show_default=False, metavar="FILE")]
 ResumeOpt = Annotated[bool, typer.Option(
     "--resume", help="Checkpoint finished chunks in FILE.partial/ and resume from it if present "
-    "(same robot file, query, grid and solver); needs --out.")]
+    "(same robot file, query, grid and solver); needs --out (the first one).")]
 ChunkOpt = Annotated[int | None, typer.Option(
     "--chunk", min=1, help=f"Poses per chunk (default {DEFAULT_MAP_CHUNK}).", show_default=False,
     metavar="N")]
@@ -67,8 +74,7 @@ def summary_text(d: dict, robot_name: str) -> str:
         f"{d['seconds']:.3g} s, {d['by_highs']} answered by HiGHS"
         + (f", {d['resumed_chunks']} chunks resumed" if d.get("resumed_chunks") else ""),
     ]
-    if d.get("out"):
-        lines.append(f"written: {d['out']}")
+    lines += [f"written: {w}" for w in d.get("written") or ([d["out"]] if d.get("out") else [])]
     return "\n".join(lines) + "\n"
 
 
@@ -112,8 +118,12 @@ def map_command(
     q = query_from(robot, direction=direction, torque=torque, fix=fix, bound=bound, free=free,
                    tension=tension, external_wrench=external_wrench)
     g = parse_grid(robot, grid, pose)
-    if out is not None:
-        check_output_path(out)
+    outs = check_outputs(out or [], inputs=[robot_file])
+    out = outs[0] if outs else None
+    if outs:
+        check_memory(g.size * WRITTEN_BYTES_PER_POSE, f"writing a map of {g.size} poses",
+                     field="--grid", hint="use a coarser grid or split it (without --out a map "
+                     "of any size streams: only its summary is kept)")
     if resume and out is None:
         raise CablewecError("--resume needs --out FILE (the checkpoint lives next to it)",
                             field="--resume")
@@ -132,17 +142,23 @@ def map_command(
         elif out is not None and sidecar_path(out).exists():
             print(f"cablewec: note: {sidecar_path(out)} is left from an interrupted run; use "
                   f"--resume to continue it", file=sys.stderr)
-        with progress_bar("map", progress) as cb:
-            m = wec_map(robot, g, q, solver=solver, progress=cb,
-                        chunk_size=DEFAULT_MAP_CHUNK if chunk is None else chunk,
-                        checkpoint=checkpoint)
-        if out is not None:
-            write_table(out, m.columns(), meta=m.meta(),
-                        categories={"status": STATUS_NAMES, "solver": SOLVERS})
-        if checkpoint is not None:
-            checkpoint.remove()
+        try:
+            with progress_bar("map", progress) as cb:
+                m = wec_map(robot, g, q, solver=solver, progress=cb,
+                            chunk_size=DEFAULT_MAP_CHUNK if chunk is None else chunk,
+                            checkpoint=checkpoint, keep=bool(outs))
+            with output_transaction():
+                for target in outs:
+                    write_table(target, m.columns(), meta=m.meta(),
+                                categories={"status": STATUS_NAMES, "solver": SOLVERS})
+            if checkpoint is not None:
+                checkpoint.remove()
+        finally:
+            if checkpoint is not None:
+                checkpoint.release()
     d = m.to_dict()
     d["out"] = None if out is None else str(out)
+    d["written"] = [str(t) for t in outs]
     d["robot"] = robot.name
     if json_out:
         print_json(d)

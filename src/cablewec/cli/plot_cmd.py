@@ -15,8 +15,8 @@ from typing import Annotated
 import typer
 
 from ..errors import CablewecError
-from ..io.output import SUFFIXES, check_output_path, write_table
-from ..plots import FIGURE_SUFFIXES, check_figure_path, save_figure
+from ..io.output import SUFFIXES, check_outputs, output_transaction, write_table
+from ..plots import FIGURE_SUFFIXES, save_figure
 from ..pose import parse_pose
 from .app import app
 from .common import (
@@ -65,26 +65,24 @@ WorkspaceOpt = Annotated[str, typer.Option(
 
 
 # -- shared helpers (also used by workspace, compare and paper) ----------------------------------
-def split_outs(outs: list[Path] | None) -> tuple[list[Path], list[Path]]:
-    """Figures and data files among ``--out`` paths, validated before any work."""
-    figs, tables = [], []
-    for p in outs or []:
-        suffix = p.suffix.lower()
-        if suffix in FIGURE_SUFFIXES:
-            figs.append(check_figure_path(p))
-        elif suffix in SUFFIXES:
-            tables.append(check_output_path(p))
-        else:
-            raise CablewecError(f"unknown output format {p.suffix or '(no suffix)'!r}; use a "
-                                f"figure ({', '.join(FIGURE_SUFFIXES)}) or data "
-                                f"({', '.join(SUFFIXES)})", source=str(p))
-    return figs, tables
+def split_outs(outs: list[Path] | None, inputs=()) -> tuple[list[Path], list[Path]]:
+    """Figures and data files among ``--out`` paths, validated before any work (distinct, none
+    an input of the command)."""
+    paths = check_outputs(outs or [], inputs=inputs, suffixes=FIGURE_SUFFIXES + SUFFIXES)
+    figs = [p for p in paths if p.suffix.lower() in FIGURE_SUFFIXES]
+    return figs, [p for p in paths if p not in figs]
 
 
 def write_outputs(figs: list[Path], tables: list[Path], figure: Callable[[], object] | None,
                   columns: Callable[[], dict], meta: dict | None = None,
                   categories: dict | None = None) -> list[str]:
-    """Draw (once) and save the figures, write the tables; returns the paths written."""
+    """Draw (once) and save the figures, write the tables, all or none; returns the paths
+    written."""
+    with output_transaction():
+        return _write_outputs(figs, tables, figure, columns, meta, categories)
+
+
+def _write_outputs(figs, tables, figure, columns, meta, categories) -> list[str]:
     written = []
     if tables:
         cols = columns()
@@ -198,7 +196,7 @@ def point_command(
     p = parse_pose(robot, pose)[0]
     q = query_from(robot, direction=direction, torque=torque, fix=fix, bound=bound, free=free,
                    tension=tension, external_wrench=external_wrench)
-    figs, tables = split_outs(out)
+    figs, tables = split_outs(out, [robot_file])
     res = wec(robot, p, q, solver=solver)
     outlines = None
     if workspace is not None:
@@ -275,7 +273,7 @@ def map_command(
     q = query_from(robot, direction=direction, torque=torque, fix=fix, bound=bound, free=free,
                    tension=tension, external_wrench=external_wrench)
     g = grid_for(robot, grid, count, slices, pose)
-    figs, tables = split_outs(out)
+    figs, tables = split_outs(out, [robot_file])
     if style not in ("3d", "panels"):
         raise CablewecError(f"style must be 3d or panels, got {style!r}", field="--style")
     with interruptible():
@@ -342,7 +340,7 @@ def polar_command(
     p = parse_pose(robot, pose)[0]
     q = query_from(robot, direction=None, torque=torque, fix=fix, bound=bound, free=free,
                    tension=tension, external_wrench=external_wrench)
-    figs, tables = split_outs(out)
+    figs, tables = split_outs(out, [robot_file])
     with interruptible():
         with progress_bar("polar", progress) as cb:
             sw = wec_sweep(robot, p, q, step_deg=step, count=directions, solver=solver,
@@ -418,7 +416,7 @@ def index_command(
     q = query_from(robot, direction=None, torque=torque, fix=None, bound=None, free=None,
                    tension=tension, external_wrench=external_wrench)
     g = grid_for(robot, grid, count, 1, pose)
-    figs, tables = split_outs(out)
+    figs, tables = split_outs(out, [robot_file])
     with interruptible():
         with progress_bar("workspace", progress) as cb:
             ws = pick_workspace(robot, g, workspace, tension=(q.t_min, q.t_max),

@@ -9,7 +9,7 @@ from typing import Annotated
 import typer
 
 from ..analyses.sweep import STATUS_NAMES, wec_sweep
-from ..io.output import check_output_path, write_table
+from ..io.output import check_outputs, output_transaction, write_table
 from ..pose import parse_pose
 from .app import app
 from .common import (
@@ -35,9 +35,10 @@ StepOpt = Annotated[float | None, typer.Option(
 CountOpt = Annotated[int | None, typer.Option(
     "--directions", "-n", help="Spatial: number of directions spread evenly over the sphere "
     "(default 1000).", show_default=False, metavar="N")]
-OutOpt = Annotated[Path | None, typer.Option(
+OutOpt = Annotated[list[Path] | None, typer.Option(
     "--out", "-o", help="Write one row per direction to FILE (.csv, .npz, .nc or .mat), "
-    "atomically.", show_default=False, metavar="FILE")]
+    "atomically; repeat for several formats (all are written, or none is replaced).",
+    show_default=False, metavar="FILE")]
 
 
 def _fmt(v) -> str:
@@ -69,8 +70,7 @@ def summary_text(d: dict, robot_name: str) -> str:
     else:
         lines.append(f"exact min: none ({d['exact_min_note']})")
     lines.append(f"{d['seconds']:.3g} s, {d['by_highs']} answered by HiGHS")
-    if d.get("out"):
-        lines.append(f"written: {d['out']}")
+    lines += [f"written: {w}" for w in d.get("written") or ([d["out"]] if d.get("out") else [])]
     return "\n".join(lines) + "\n"
 
 
@@ -108,16 +108,18 @@ def sweep_command(
     p = parse_pose(robot, pose)
     q = query_from(robot, direction=None, torque=torque, fix=fix, bound=bound, free=free,
                    tension=tension, external_wrench=external_wrench)
-    if out is not None:
-        check_output_path(out)
+    outs = check_outputs(out or [], inputs=[robot_file])
     with interruptible():
         with progress_bar("sweep", progress) as cb:
             s = wec_sweep(robot, p[0], q, step_deg=step, count=count, solver=solver,
                           progress=cb)
-        if out is not None:
-            write_table(out, s.columns(), meta=s.meta(), categories={"status": STATUS_NAMES})
+        with output_transaction():
+            for target in outs:
+                write_table(target, s.columns(), meta=s.meta(),
+                            categories={"status": STATUS_NAMES})
     d = s.to_dict()
-    d["out"] = None if out is None else str(out)
+    d["out"] = str(outs[0]) if outs else None
+    d["written"] = [str(t) for t in outs]
     d["robot"] = robot.name
     if json_out:
         print_json(d)

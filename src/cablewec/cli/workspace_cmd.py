@@ -99,7 +99,7 @@ def workspace_command(
     g = grid_for(robot, grid, count, slices, pose)
     t = tension_pair(tension)
     ext = parse_vector(external_wrench, "--external-wrench") if external_wrench else None
-    figs, tables = split_outs(out)
+    figs, tables = split_outs(out, [robot_file])
     with interruptible():
         with progress_bar("workspace", progress) as cb:
             ws = workspace(robot, g, kind=kind, tension=t, extra_wrench=ext, solver=solver,

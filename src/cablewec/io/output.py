@@ -24,6 +24,7 @@ Columns may hold floats, integers, booleans or text (e.g. a status). How each fo
 from __future__ import annotations
 
 import contextlib
+import contextvars
 import io
 import json
 import math
@@ -31,12 +32,13 @@ import os
 import re
 import tempfile
 import zipfile
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from ..errors import CablewecError
+from ..errors import CablewecError, WriteError
 
 SUFFIXES = (".csv", ".npz", ".nc", ".mat")
 #: Name of the metadata entry in ``.npz`` and ``.mat`` files.
@@ -80,14 +82,126 @@ def _check_directory(target: Path) -> Path:
     return directory
 
 
+def write_failed(target, err: OSError) -> WriteError:
+    """The one-line error for an output that could not be written (exit status 1)."""
+    why = err.strerror or str(err)
+    return WriteError(f"cannot write: {why} (errno {err.errno})" if err.errno else
+                      f"cannot write: {why}", source=str(target))
+
+
+def _temp_prefix(target: Path) -> str:
+    return f".{target.name}."
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:  # another user's process: alive
+        return True
+    return True
+
+
+def remove_stale_temporaries(target) -> list[Path]:
+    """Remove the temporary files that an earlier, killed write of ``target`` left behind.
+
+    Temporary files are named ``.NAME.PID.XXXX.tmpSUFFIX`` beside the target; one whose process
+    no longer runs can never be finished (``kill -9`` during the final write) and is deleted.
+    Returns the paths removed.
+    """
+    target = Path(target)
+    prefix, suffix = _temp_prefix(target), f".tmp{target.suffix}"
+    removed = []
+    try:
+        names = os.listdir(target.parent)
+    except OSError:
+        return removed
+    for name in names:
+        if not (name.startswith(prefix) and name.endswith(suffix)):
+            continue
+        pid_text = name[len(prefix):].split(".", 1)[0]
+        if not pid_text.isdigit() or _pid_alive(int(pid_text)):
+            continue
+        with contextlib.suppress(OSError):
+            os.unlink(target.parent / name)
+            removed.append(target.parent / name)
+    return removed
+
+
+@dataclass
+class _Staged:
+    tmp: Path
+    target: Path
+    mode: int
+
+
+#: The staging list of the innermost :func:`output_transaction`, or None.
+_STAGE: contextvars.ContextVar[list[_Staged] | None] = contextvars.ContextVar(
+    "cablewec_output_stage", default=None)
+
+
 @contextlib.contextmanager
-def atomic_path(path) -> Iterator[Path]:
+def output_transaction() -> Iterator[None]:
+    """Write several outputs all or none.
+
+    Inside the block every :func:`atomic_path` (and so every table and figure writer) writes its
+    complete file beside its target but replaces nothing; when the block ends normally every
+    target is replaced in turn, and when it raises every temporary file is removed and every
+    target is untouched. Checkpoint chunks (``defer=False``) are written at once.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> try:
+    ...     with output_transaction():
+    ...         atomic_write_bytes(d / "a.txt", b"new")
+    ...         raise RuntimeError("the second output failed")
+    ... except RuntimeError:
+    ...     pass
+    >>> sorted(p.name for p in d.iterdir())
+    []
+    """
+    outer = _STAGE.get()
+    if outer is not None:  # nested: the outer transaction commits
+        yield
+        return
+    staged: list[_Staged] = []
+    token = _STAGE.set(staged)
+    try:
+        yield
+    except BaseException:
+        for st in staged:
+            with contextlib.suppress(OSError):
+                os.unlink(st.tmp)
+        raise
+    finally:
+        _STAGE.reset(token)
+    for i, st in enumerate(staged):
+        try:
+            os.chmod(st.tmp, st.mode)
+            os.replace(st.tmp, st.target)
+        except OSError as e:
+            for rest in staged[i:]:
+                with contextlib.suppress(OSError):
+                    os.unlink(rest.tmp)
+            raise write_failed(st.target, e) from None
+    for directory in {st.target.parent for st in staged}:
+        _fsync_dir(directory)
+
+
+@contextlib.contextmanager
+def atomic_path(path, *, defer: bool = True) -> Iterator[Path]:
     """A temporary path to write in place of ``path``; it replaces ``path`` only on success.
 
     The temporary file lives in the same directory and keeps the target's suffix (so writers that
     pick a format from the name, like ``matplotlib.figure.Figure.savefig``, work). When the block
-    ends normally the file is fsynced and moved over ``path`` with ``os.replace``; when it raises
-    (including ``KeyboardInterrupt``) the temporary file is removed and ``path`` is untouched.
+    ends normally the file is fsynced and moved over ``path`` with ``os.replace`` -- or, inside an
+    :func:`output_transaction` (and ``defer``), when the transaction ends. When it raises
+    (including ``KeyboardInterrupt``) the temporary file is removed and ``path`` is untouched. An
+    operating-system error (read-only file system, full disk) becomes a :class:`WriteError`
+    naming ``path``.
 
     Examples
     --------
@@ -101,16 +215,28 @@ def atomic_path(path) -> Iterator[Path]:
     target = Path(path)
     directory = _check_directory(target)
     mode = _new_file_mode(target)
-    fd, name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=f".tmp{target.suffix}",
-                                dir=directory)
-    os.close(fd)
+    remove_stale_temporaries(target)
+    try:
+        fd, name = tempfile.mkstemp(prefix=f"{_temp_prefix(target)}{os.getpid()}.",
+                                    suffix=f".tmp{target.suffix}", dir=directory)
+        os.close(fd)
+    except OSError as e:
+        raise write_failed(target, e) from None
     tmp = Path(name)
+    stage = _STAGE.get() if defer else None
     try:
         yield tmp
         with open(tmp, "rb+") as f:
             os.fsync(f.fileno())
+        if stage is not None:
+            stage.append(_Staged(tmp, target, mode))
+            return
         os.chmod(tmp, mode)
         os.replace(tmp, target)
+    except OSError as e:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise write_failed(target, e) from None
     except BaseException:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
@@ -132,9 +258,9 @@ def atomic_open(path, mode: str = "wb", **kwargs) -> Iterator[io.IOBase]:
         f.flush()
 
 
-def atomic_write_bytes(path, data: bytes) -> Path:
+def atomic_write_bytes(path, data: bytes, *, defer: bool = True) -> Path:
     """Write ``data`` to ``path`` atomically (see :func:`atomic_path`); returns the path."""
-    with atomic_open(path, "wb") as f:
+    with atomic_path(path, defer=defer) as tmp, open(tmp, "wb") as f:
         f.write(data)
     return Path(path)
 
@@ -315,6 +441,50 @@ def check_output_path(path) -> Path:
                             f"of {', '.join(SUFFIXES)}", source=str(target))
     _check_directory(target)
     return target
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    """Do ``a`` and ``b`` name one file (also through links)?"""
+    try:
+        if a.exists() and b.exists():
+            return os.path.samefile(a, b)
+    except OSError:
+        pass
+    return os.path.realpath(a) == os.path.realpath(b)
+
+
+def check_outputs(paths: Iterable, *, inputs: Iterable = (),
+                  suffixes: Sequence[str] = SUFFIXES, what: str = "output") -> list[Path]:
+    """Validate every output path of a command before any work.
+
+    Each path needs a suffix among ``suffixes`` and an existing directory; no two may name the
+    same file, and none may be (or link to) one of the ``inputs`` (robot files, task files):
+    writing a map over its own robot file would destroy the robot.
+
+    Raises
+    ------
+    CablewecError
+        Naming the path and the problem; nothing has been written then.
+    """
+    out: list[Path] = []
+    ins = [Path(p) for p in inputs]
+    for p in paths:
+        target = Path(p)
+        if target.suffix.lower() not in suffixes:
+            raise CablewecError(f"unknown {what} format {target.suffix or '(no suffix)'!r}; use "
+                                f"one of {', '.join(suffixes)}", source=str(target))
+        _check_directory(target)
+        for src in ins:
+            if _same_file(target, src):
+                raise CablewecError(f"is an input of this command ({src}); writing it would "
+                                    f"destroy it: choose another output name",
+                                    source=str(target))
+        for prev in out:
+            if _same_file(target, prev):
+                raise CablewecError(f"is given twice as an output (also as {prev})",
+                                    source=str(target))
+        out.append(target)
+    return out
 
 
 def write_table(path, columns: Mapping[str, np.ndarray], *, meta: Mapping | None = None,

@@ -31,7 +31,7 @@ import tomllib
 from pathlib import Path
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, ValidationError
+from pydantic import BaseModel, ConfigDict, ValidationError, field_validator
 
 from .. import tolerances as tol
 from ..errors import CablewecError
@@ -60,6 +60,16 @@ class _Cable(_Strict):
 
 class _RobotFile(_Strict):
     name: str | None = None
+
+    @field_validator("name")
+    @classmethod
+    def _printable(cls, v):
+        """A name is printed on terminals: control characters (ESC, BEL ...) are refused."""
+        if v is not None and not v.isprintable():
+            bad = next(c for c in v if not c.isprintable())
+            raise ValueError(f"contains the control character U+{ord(bad):04X}; a name is "
+                             f"printable text")
+        return v
     model: Literal["planar", "spatial"]
     plane: Literal["xy", "xz"] | None = None
     gravity: float = 9.81
@@ -245,11 +255,14 @@ def load_robot(path) -> Robot:
     except OSError as e:
         raise CablewecError(f"cannot read: {e.strerror}", source=src) from None
     try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as e:
+        text = raw.decode("utf-8-sig")  # a byte-order mark (as some Windows editors write) is
+    except UnicodeDecodeError as e:     # not part of the text
         raise CablewecError(f"not UTF-8 text (byte {e.start})", source=src) from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise CablewecError(f"not valid TOML: {e}", source=src) from None
+    except RecursionError:
+        raise CablewecError("not a robot file: arrays or tables nested too deeply to read",
+                            source=src) from None
     return robot_from_dict(data, source=src)

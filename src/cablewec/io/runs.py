@@ -21,7 +21,9 @@ import hashlib
 import io
 import json
 import shutil
+import sys
 import time
+import zipfile
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -29,7 +31,12 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import CablewecError
-from .output import atomic_write_bytes
+from .output import atomic_write_bytes, write_failed
+
+try:  # POSIX
+    import fcntl
+except ImportError:  # pragma: no cover - Windows: no lock
+    fcntl = None
 
 FORMAT = "cablewec-run-1"
 MANIFEST = "manifest.json"
@@ -66,6 +73,8 @@ class Checkpoint:
     chunk_size: int
     total: int
     resumed: frozenset = field(default_factory=frozenset)
+    #: The open lock file that keeps a second run out of this checkpoint (see :meth:`open`).
+    lock: object = field(default=None, repr=False, compare=False)
 
     @classmethod
     def open(cls, out, *, inputs: Mapping, total: int, chunk_size: int | None,
@@ -92,6 +101,23 @@ class Checkpoint:
         directory = sidecar_path(out)
         digest = fingerprint(inputs)
         manifest = directory / MANIFEST
+        if directory.exists() and not directory.is_dir():
+            raise CablewecError("exists and is not a checkpoint directory", source=str(directory))
+        try:
+            directory.mkdir(exist_ok=True)
+        except OSError as e:
+            raise write_failed(directory, e) from None
+        lock = _lock_directory(directory)
+        try:
+            return cls._open_locked(directory, digest, manifest, lock, inputs, total,
+                                    chunk_size, default_chunk)
+        except BaseException:
+            lock.close()
+            raise
+
+    @classmethod
+    def _open_locked(cls, directory, digest, manifest, lock, inputs, total, chunk_size,
+                     default_chunk) -> Checkpoint:
         if manifest.is_file():
             try:
                 old = json.loads(manifest.read_text())
@@ -113,42 +139,88 @@ class Checkpoint:
                                     source=str(directory))
             done = frozenset(i for i in range(len(chunk_bounds(total, old_chunk)))
                              if (directory / _chunk_name(i)).is_file())
-            return cls(directory, digest, old_chunk, total, done)
-        if directory.exists() and not directory.is_dir():
-            raise CablewecError("exists and is not a checkpoint directory", source=str(directory))
+            return cls(directory, digest, old_chunk, total, done, lock)
         size = default_chunk if chunk_size is None else int(chunk_size)
         if size <= 0:
             raise CablewecError(f"chunk size must be a positive integer, got {size}",
                                 field="--chunk")
-        directory.mkdir(exist_ok=True)
         body = {"format": FORMAT, "fingerprint": digest, "chunk_size": size, "total": total,
                 "inputs": json.loads(json.dumps(dict(inputs), allow_nan=True))}
-        atomic_write_bytes(manifest, json.dumps(body, indent=1, sort_keys=True).encode())
-        return cls(directory, digest, size, total, frozenset())
+        atomic_write_bytes(manifest, json.dumps(body, indent=1, sort_keys=True).encode(),
+                           defer=False)
+        return cls(directory, digest, size, total, frozenset(), lock)
 
     def load(self, i: int, expected: int) -> dict[str, np.ndarray] | None:
-        """The saved arrays of chunk ``i`` (each ``expected`` rows long), or None if absent."""
+        """The saved arrays of chunk ``i`` (each ``expected`` rows long), or None if absent.
+
+        A chunk that cannot be read (truncated, corrupt), has other lengths, or was computed
+        for other inputs (its stored fingerprint differs from the manifest's) is recomputed;
+        a line on stderr says so.
+        """
         path = self.directory / _chunk_name(i)
         if not path.is_file():
             return None
         try:
             with np.load(path, allow_pickle=False) as z:
                 arrays = {k: z[k] for k in z.files}
-        except (OSError, ValueError, EOFError):
-            return None  # unreadable: recompute it
-        if any(a.shape[:1] != (expected,) for a in arrays.values()):
-            return None
+        except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as e:
+            return self._discard(path, f"cannot be read ({type(e).__name__})")
+        stamp = arrays.pop(_DIGEST_KEY, None)
+        if stamp is None or str(stamp) != self.digest:
+            return self._discard(path, "was computed for other inputs")
+        if not arrays or any(a.shape[:1] != (expected,) for a in arrays.values()):
+            return self._discard(path, f"does not hold {expected} rows")
         return arrays
 
+    @staticmethod
+    def _discard(path: Path, why: str) -> None:
+        print(f"cablewec: note: {path} {why}: recomputing it", file=sys.stderr)
+        return None
+
     def save(self, i: int, arrays: Mapping[str, np.ndarray]) -> None:
-        """Save chunk ``i`` atomically."""
+        """Save chunk ``i`` atomically (at once, also inside an output transaction), stamped
+        with the fingerprint of the inputs."""
         buf = io.BytesIO()
-        np.savez(buf, **dict(arrays))
-        atomic_write_bytes(self.directory / _chunk_name(i), buf.getvalue())
+        np.savez(buf, **dict(arrays), **{_DIGEST_KEY: np.array(self.digest)})
+        atomic_write_bytes(self.directory / _chunk_name(i), buf.getvalue(), defer=False)
 
     def remove(self) -> None:
-        """Delete the sidecar directory (after the output is written)."""
+        """Delete the sidecar directory (after the output is written) and release its lock."""
         shutil.rmtree(self.directory, ignore_errors=True)
+        self.release()
+
+    def release(self) -> None:
+        """Release the lock (the directory stays, for a later --resume)."""
+        if self.lock is not None:
+            self.lock.close()
+
+
+#: Entry of each chunk file holding the fingerprint of the inputs it was computed for.
+_DIGEST_KEY = "cablewec_fingerprint"
+LOCK = "lock"
+
+
+def _lock_directory(directory: Path):
+    """Hold an exclusive lock on ``directory/lock`` for as long as the returned file is open.
+
+    Two runs resuming one checkpoint at once would mix their chunks: the second is refused.
+    """
+    path = directory / LOCK
+    try:
+        f = open(path, "a")  # noqa: SIM115  (held until the run ends)
+    except OSError as e:
+        raise write_failed(path, e) from None
+    if fcntl is not None:
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            f.close()
+            raise CablewecError("is in use by another cablewec run (it holds the checkpoint's "
+                                "lock); wait for it to finish or use another --out",
+                                source=str(directory)) from None
+        except OSError:  # a file system without locks: go on unlocked
+            pass
+    return f
 
 
 def _chunk_name(i: int) -> str:
@@ -174,7 +246,9 @@ class RunResult:
 
 def run_chunks(total: int, compute: Callable[[int, int], Mapping[str, np.ndarray]], *,
                chunk_size: int, checkpoint: Checkpoint | None = None,
-               progress: Callable[[int, int], None] | None = None) -> RunResult:
+               progress: Callable[[int, int], None] | None = None,
+               on_chunk: Callable[[Mapping[str, np.ndarray]], None] | None = None,
+               keep: bool = True) -> RunResult:
     """Run ``compute(start, stop)`` over the chunks of ``total`` items and concatenate.
 
     Parameters
@@ -187,11 +261,16 @@ def run_chunks(total: int, compute: Callable[[int, int], Mapping[str, np.ndarray
         Finished chunks are loaded from it, new ones saved to it.
     progress : callable(done, total), optional
         Called with the number of items done after each chunk (also resumed ones).
+    on_chunk : callable(arrays), optional
+        Called with each chunk's arrays, in chunk order (to accumulate a summary).
+    keep : bool
+        Keep and concatenate the chunks' arrays; with False the result holds no arrays and
+        memory stays that of one chunk whatever ``total`` is.
 
     Returns
     -------
     RunResult
-        Arrays concatenated along axis 0, in chunk order.
+        Arrays concatenated along axis 0, in chunk order (empty mapping unless ``keep``).
     """
     t0 = time.perf_counter()
     size = checkpoint.chunk_size if checkpoint is not None else max(1, int(chunk_size))
@@ -206,10 +285,14 @@ def run_chunks(total: int, compute: Callable[[int, int], Mapping[str, np.ndarray
                 checkpoint.save(i, got)
         else:
             resumed += 1
-        parts.append(got)
+        if on_chunk is not None:
+            on_chunk(got)
+        if keep:
+            parts.append(got)
         if progress is not None:
             progress(stop, total)
-    if not parts:
+    if not bounds:
         raise CablewecError("nothing to compute: the run has no items")
-    arrays = {k: np.concatenate([p[k] for p in parts], axis=0) for k in parts[0]}
+    arrays = ({k: np.concatenate([p[k] for p in parts], axis=0) for k in parts[0]}
+              if keep else {})
     return RunResult(arrays, len(bounds), resumed, time.perf_counter() - t0)

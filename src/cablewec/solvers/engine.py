@@ -32,7 +32,9 @@ import numpy as np
 from numba import get_num_threads, set_num_threads
 
 from .. import _kernels  # noqa: F401  (sets the OpenMP wait policy before threads start)
-from ..query import Kind, Query
+from .. import tolerances as tol
+from ..errors import CablewecError
+from ..query import Kind, Query, frame_rows
 from ..result import BY_ENGINE, BY_HIGHS, INFEASIBLE, INVALID_POSE, OPTIMAL
 from .reference import solve_frame_lp
 
@@ -47,6 +49,9 @@ TINY_LP_FIRST_FACETS_PER_DIRECTION: int | None = 200
 #: Batches of at most this many LPs (poses x directions) run on the calling thread only: waking
 #: the worker threads costs tens of microseconds on an idle machine and milliseconds on a busy one.
 SERIAL_LPS = 500
+#: Frame-row entries at most this multiple of ``sum_j |T_ji| |W_jk|`` are exact zeros (as in
+#: :func:`cablewec.query.frame_rows`).
+_FRAME_NOISE = tol.FRAME_ROW_NOISE_ULPS * float(np.finfo(float).eps)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -60,10 +65,23 @@ def facet_subsets(t_min: np.ndarray, t_max: np.ndarray, n: int) -> np.ndarray:
     shifts the centre but spans no facet.
     """
     active = np.flatnonzero(np.asarray(t_max) > np.asarray(t_min))
+    count = facet_count(t_min, t_max, n)
+    if count > tol.MAX_FACETS:
+        raise CablewecError(
+            f"{active.size} cables with a tension range span C({active.size}, {n - 1}) = "
+            f"{count} facet pairs, more than the {tol.MAX_FACETS} the exact facet method "
+            f"enumerates (memory)", field="cables")
     combos = list(itertools.combinations(active.tolist(), n - 1))
     if not combos:
         return np.zeros((0, n - 1), dtype=np.int64)
     return np.ascontiguousarray(np.array(combos, dtype=np.int64))
+
+
+def facet_count(t_min: np.ndarray, t_max: np.ndarray, n: int) -> int:
+    """The number of facet pairs of the zonotope, ``C(m', n - 1)`` for the ``m'`` cables with a
+    tension range."""
+    active = int(np.sum(np.asarray(t_max) > np.asarray(t_min)))
+    return math.comb(active, n - 1) if active >= n - 1 else 0
 
 
 def direction_data(frames: np.ndarray, query: Query) -> tuple[np.ndarray, np.ndarray, float]:
@@ -118,7 +136,7 @@ def _highs_fill(W_of, frames, query, pairs, values, status, who, taus):
             status[p, d] = INVALID_POSE
             values[p, d] = np.nan
             continue
-        M = frames[d].T @ Wp
+        M = frame_rows(Wp[None], query.with_frame(frames[d]))[0]
         st, val, tau = solve_frame_lp(M, query.kind, query.lo, query.hi, query.t_min,
                                       query.t_max)
         status[p, d] = st
@@ -173,11 +191,11 @@ class _Wrenches:
         from .._kernels import geometry
 
         if self._W is not None or self.P == 0:
-            geometry.frame_rows_batch(self.full(), T, _nchunks(self.P), out)
+            geometry.frame_rows_batch(self.full(), T, _FRAME_NOISE, _nchunks(self.P), out)
         else:
             mode, a3, b3, rows, zero = self._geo
             geometry.frame_wrench_batch(self.poses, mode, a3, b3, rows, self._we, zero, T,
-                                        _nchunks(self.P), out)
+                                        _FRAME_NOISE, _nchunks(self.P), out)
 
     def reference(self, p: int) -> np.ndarray:
         """Pose p's W for HiGHS: from :func:`cablewec.wrench_matrix.wrench_matrix` when the
@@ -287,13 +305,14 @@ def tiny_lp_first(query: Query, n: int, D: int) -> bool:
     """
     if TINY_LP_FIRST_FACETS_PER_DIRECTION is None:
         return False
-    active = int(np.sum(np.asarray(query.t_max) > np.asarray(query.t_min)))
-    facets = math.comb(active, n - 1) if active >= n - 1 else 0
+    facets = facet_count(query.t_min, query.t_max, n)
     return facets > TINY_LP_FIRST_FACETS_PER_DIRECTION * D
 
 
 def _solve(src, frames, query, want):
-    if query.all_fixed:
+    if query.all_fixed and facet_count(query.t_min, query.t_max, src.n) > tol.MAX_FACETS:
+        first, second = _tiny_lp, None  # too many facets to enumerate: the simplex, then HiGHS
+    elif query.all_fixed:
         first, second = ((_tiny_lp, _zonotope) if tiny_lp_first(query, src.n, len(frames))
                          else (_zonotope, _tiny_lp))
     else:

@@ -27,6 +27,7 @@ import numpy as np
 from scipy.optimize import linprog
 
 from .. import tolerances as tol
+from ..exact import exact_matvec
 from ..query import Kind
 from ..result import INFEASIBLE, OPTIMAL, SOLVER_ERROR
 
@@ -137,7 +138,10 @@ def _solve_scaled(M, kind, lo, hi, t_min, t_max, tension_range):
     )
     if res.status == 0:
         x = np.asarray(res.x, float)
-        return OPTIMAL, float(A[g] @ x + b[g]), x * ts
+        # the value from the tensions, correctly rounded (a plain dot product of pinned
+        # tensions on a symmetric layout gives 6.7e-16 where the LP's value is exactly 0)
+        value = float(exact_matvec(np.append(A[g], b[g])[None], np.append(x, 1.0))[0])
+        return OPTIMAL, value, x * ts
     if res.status == 2:
         return INFEASIBLE, float("nan"), None
     return SOLVER_ERROR, float("nan"), None
