@@ -599,6 +599,45 @@ def fam_boundary_bound(rng, P, D, scale):
                                       "side": "out" if side < 0 else "in", "bounded": names[j]}
 
 
+def fam_axis_aligned(rng, P, D, scale):
+    """Singular layouts laid on exact axes (issue 9): cables collinear through the centre of
+    mass, or parallel with attachments on a perpendicular axis, along a named world axis; poses
+    moved along that axis and turned by multiples of 90 degrees; directions along named axes. The
+    rows that are zero for every tension must be read as ``0 = v`` (a row of 6e-17 scaled up into
+    a binding constraint gave 0 N for 9 N, and infeasible for 40 N)."""
+    from cablewec.direction import frames_from_directions
+
+    planar = bool(rng.random() < 0.5)
+    dim = 2 if planar else 3
+    m = int(rng.integers(2, 9))
+    ax = int(rng.integers(dim))
+    axis = np.zeros(dim)
+    axis[ax] = 1.0
+    perp = np.zeros(dim)
+    perp[(ax + 1 + int(rng.integers(dim - 1))) % dim] = 1.0
+    length = 2.0 * scale
+    signs = rng.choice([-1.0, 1.0], m)
+    if rng.random() < 0.5:  # collinear through the centre of mass
+        attach = np.zeros((m, dim))
+        layout = "collinear"
+    else:  # parallel, attachments on the perpendicular axis (quarter-scale steps: exact)
+        attach = np.outer(0.25 * scale * rng.integers(-2, 3, m), perp)
+        layout = "parallel"
+    anchors = attach + np.outer(signs * length, axis)
+    robot, tmode = _finish_robot(rng, planar, anchors, attach)
+    q, qk = _query(rng, robot)
+    k = robot.pose_dim - robot.dim
+    poses = np.zeros((P, robot.pose_dim))
+    poses[:, :dim] = np.outer(0.125 * scale * rng.integers(-3, 4, P), axis)
+    if layout == "collinear" or rng.random() < 0.5:
+        poses[:, dim:] = np.radians(90.0 * rng.integers(-4, 5, (P, k)))
+    axes = np.vstack([np.eye(dim), -np.eye(dim)])
+    frames = frames_from_directions(robot, axes[rng.integers(0, len(axes), D)])
+    if robot.planar:
+        frames[rng.random(D) < 0.5, 2, 2] = -1.0
+    return robot, poses, q, frames, {"tension": tmode, "query": qk, "layout": layout}
+
+
 FAMILIES = {
     "random": fam_random,
     "duplicate": fam_duplicate,
@@ -615,6 +654,11 @@ FAMILIES = {
     "boundary_bound": fam_boundary_bound,
 }
 _NAMES = tuple(FAMILIES)
+#: Families added after replay references were published: groups ``EXTRA_BASE + k`` (so that
+#: every earlier ``--seed S --replay G`` still names the same case).
+EXTRA_FAMILIES = {"axis_aligned": fam_axis_aligned}
+EXTRA_BASE = 10**6
+_EXTRA_NAMES = tuple(EXTRA_FAMILIES)
 
 
 def _group_rng(seed: int, index: int) -> np.random.Generator:
@@ -632,9 +676,14 @@ def make_group(seed: int, index: int) -> Group:
     """Group ``index`` of run ``seed``: family ``index mod len(FAMILIES)``."""
     rng = _group_rng(seed, index)
     P, D = SIZES[int(rng.integers(len(SIZES)))]
-    family = _NAMES[index % len(_NAMES)]
+    if index >= EXTRA_BASE:
+        family = _EXTRA_NAMES[(index - EXTRA_BASE) % len(_EXTRA_NAMES)]
+        make = EXTRA_FAMILIES[family]
+    else:
+        family = _NAMES[index % len(_NAMES)]
+        make = FAMILIES[family]
     scale = float(rng.choice(SCALES, p=[0.25, 0.5, 0.25]))
-    robot, poses, q, frames, notes = FAMILIES[family](rng, P, D, scale)
+    robot, poses, q, frames, notes = make(rng, P, D, scale)
     notes = {"scale": scale, **notes}
     return Group(family, seed, index, robot, np.asarray(poses, float), q,
                  np.asarray(frames, float), notes)
@@ -1123,6 +1172,11 @@ def run(cases: int, seed: int, *, workers: int = 2, progress: bool = False) -> R
     while count < cases:
         count += group_size(seed, len(indices))
         indices.append(len(indices))
+    extra, count = [], 0  # each later family gets an earlier family's share of the cases
+    while count < cases * len(EXTRA_FAMILIES) / len(FAMILIES):
+        count += group_size(seed, EXTRA_BASE + len(extra))
+        extra.append(EXTRA_BASE + len(extra))
+    indices += extra
     batch = 40
     jobs = [(seed, indices[i:i + batch]) for i in range(0, len(indices), batch)]
     total = Report()

@@ -98,6 +98,10 @@ def case_command(tmp: Path, args) -> str:
     rc, out, _ = tf.run_checked(args)
     if rc == 0 and "--json" in args:
         json.loads(out)
+    try:
+        tf.assert_inputs_intact(tmp, args)
+    except AssertionError as e:
+        raise ContractViolation(f"an input was overwritten: {e}") from None
     return "evaluated" if rc == 0 else "refused"
 
 

@@ -290,7 +290,8 @@ def robot_files(draw):
     if draw(st.integers(0, 4)) > 0:
         doc = mutate(draw, doc)
     data = toml_text(doc).encode()
-    damage = draw(st.sampled_from(["none"] * 6 + ["truncate", "latin1", "garbage", "bom"]))
+    damage = draw(st.sampled_from(["none"] * 6 + ["truncate", "latin1", "garbage", "bom",
+                                                  "nested", "control"]))
     if damage == "truncate":
         data = data[: draw(st.integers(0, max(0, len(data) - 1)))]
     elif damage == "latin1":
@@ -302,6 +303,13 @@ def robot_files(draw):
                                                 max_size=4))) + data[cut:]
     elif damage == "bom":
         data = b"\xef\xbb\xbf" + data
+    elif damage == "nested":  # an array nested deeper than the parser's recursion (issue 9)
+        depth = draw(st.sampled_from([50, 500, 5000]))
+        data = data + f"deep = {'[' * depth}{']' * depth}\n".encode()
+    elif damage == "control":  # a name that would send ESC / BEL to the terminal
+        escape = draw(st.sampled_from(["\\u001b[31m", "\\u0007", "\\u0000"]))
+        rest = b"\n".join(ln for ln in data.split(b"\n") if not ln.startswith(b"name"))
+        data = f'name = "x{escape}"\n'.encode() + rest
     return data, planar, m
 
 
@@ -418,11 +426,12 @@ SPATIAL = str(EXAMPLES / "spatial_8.toml")
 
 VALUES = {
     "--pose": ["0,0", "-0.2,0.2", "0.2,0.4,0", "0,0,0,5,-5,10", "nan,0", "1e13,0", "a", "",
-               "0,0,0,0"],
+               "0,0,0,0", "1_0,0", "0x1,0", "0,0,90", "0,0,0,90,-90,180"],
     "--direction": ["+x", "-y", "30", "1,1", "1,0,0", "rz:-90", "rz:-90,rx:30", "+z", "0,0",
-                    "nan", "+w", "rq:3", "1,0,0,0,1,0,0,0,2", "1e308,1e308", "1,2,3,4"],
+                    "nan", "+w", "rq:3", "1,0,0,0,1,0,0,0,2", "1e308,1e308", "1,2,3,4",
+                    "rz:1e300", "3_0", "90", "-270"],
     "--fix": ["f_o=0", "f_o1=1", "t=0.5", "t_d=-1", "f_x=0", "f_o=nan", "f_o", "=1",
-              "f_o=1e13", "f_o=1e300", "f_d=1"],
+              "f_o=1e13", "f_o=1e300", "f_d=1", "f_o=1_0"],
     "--bound": ["f_o=0:5", "f_o1=-1:", "t=:1", "t_o2=-inf:inf", "f_o=5:0", "f_o=inf:inf",
                 "f_o=a:b", "f_o=1", "f_q=0:1", "f_o=1:1"],
     "--free": ["t", "f_o", "t_o1", "f_d", "", "torque"],
@@ -431,7 +440,7 @@ VALUES = {
     "--solver": ["auto", "highs", "glpk"],
     "--grid": ["x=-0.5:0.5:3", "y=-0.5:0.5:2", "z=0:0.5:2", "angle=0:30:2", "x=0:1:0",
                "x=0:1:-3", "x=0:1:2.5", "x=0:1", "q=0:1:3", "x=nan:1:3", "x=0:1e308:3", "",
-               "x=1:0:3", "rz=0:90:2"],
+               "x=1:0:3", "rz=0:90:2", "x=-1:1_0:3", "x=0:1:1_0"],
     "--step": ["90", "30", "0", "-1", "7", "nan", "inf", "1e-300", "x"],
     "--directions": ["5", "0", "-1", "100000000000", "x"],
     "--count": ["3", "1", "0", "-4", "x"],
@@ -443,7 +452,7 @@ VALUES = {
     "--style": ["3d", "panels", "flat"],
     "--chunk": ["2", "0", "-5"],
     "--out": ["OUT.csv", "OUT.npz", "OUT.xyz", "/nonexistent/dir/x.csv", "OUTDIR",
-              "/nonexistent/dir/x.png", "OUT.gif"],
+              "/nonexistent/dir/x.png", "OUT.gif", "OUT.png", "ROBOTCOPY", "ROBOTLINK"],
 }
 FLAGS = ["--torque", "--json", "--resume", "--bogus-flag"]
 COMMANDS = {
@@ -467,7 +476,7 @@ COMMANDS = {
                                                    "--bound", "--grid", "--out"]),
 }
 ROBOTS = [CROSSED, SUSP, SPATIAL, str(EXAMPLES / "suspended_2.toml"), "/nonexistent.toml",
-          "BADFILE", str(ROOT)]
+          "BADFILE", str(ROOT), "ROBOTCOPY"]
 
 
 @st.composite
@@ -493,11 +502,20 @@ def _materialise(args, tmp: Path) -> list[str]:
     if not bad.exists():
         bad.write_bytes(b"model = 'planar'\nplane = 'xy'\n[[cable]]\nanchor = [1, \xff]\n")
         (tmp / "outdir").mkdir()
+    copy = tmp / "robot.csv"  # an input that --out may name, directly or through a link
+    copy.write_bytes(Path(CROSSED).read_bytes())
+    link = tmp / "link.csv"
+    if not link.is_symlink():
+        link.symlink_to(copy)
     out = []
     for a in args:
         a = str(a)
         if a == "BADFILE":
             a = str(bad)
+        elif a == "ROBOTCOPY":
+            a = str(copy)
+        elif a == "ROBOTLINK":
+            a = str(link)
         elif a.startswith("OUT."):
             a = str(tmp / ("o" + a[3:]))
         elif a == "OUTDIR":
@@ -517,6 +535,12 @@ def test_generated_command_lines_every_command(tmp_path, args):
     rc, out, err = run_checked(args)
     if rc == 0 and "--json" in args:
         json.loads(out)  # --json prints one JSON object
+    assert_inputs_intact(tmp_path, args)
+
+
+def assert_inputs_intact(tmp: Path, args) -> None:
+    """No command may write over one of its inputs (issue 9): the robot copy is unchanged."""
+    assert (tmp / "robot.csv").read_bytes() == Path(CROSSED).read_bytes(), args
 
 
 # ---------------------------------------------------------------------------------------------

@@ -116,10 +116,9 @@ def test_first_call_of_a_signature_compiles_under_the_lock(monkeypatch):
 def test_compile_lock_excludes_other_processes():
     """While a child holds the lock, this process cannot take it (non-blocking flock)."""
     fcntl = pytest.importorskip("fcntl")
-    import os
-    import tempfile
+    from cablewec._kernels import _lock_path
 
-    path = os.path.join(tempfile.gettempdir(), f"cablewec-numba-{os.getuid()}.lock")
+    path = _lock_path()
     child = subprocess.Popen(
         [sys.executable, "-c", "import sys, time\nfrom cablewec._kernels import _compile_lock\n"
          "with _compile_lock():\n    print('held', flush=True)\n    sys.stdin.readline()\n"],
@@ -134,6 +133,20 @@ def test_compile_lock_excludes_other_processes():
     with open(path, "a") as f:  # released with the child
         fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
         fcntl.flock(f, fcntl.LOCK_UN)
+
+
+def test_compile_lock_is_per_install(monkeypatch, tmp_path):
+    """Two installs (two cache locations) take different locks: one's compile never stalls the
+    other's commands (issue 9); one cache location has one lock."""
+    from cablewec._kernels import _lock_path
+
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "a"))
+    a = _lock_path()
+    assert _lock_path() == a
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "b"))
+    assert _lock_path() != a
+    monkeypatch.delenv("NUMBA_CACHE_DIR")
+    assert _lock_path() not in (a,)
 
 
 CONCURRENT = textwrap.dedent("""

@@ -32,6 +32,17 @@ except ImportError:  # pragma: no cover - Windows: no inter-process lock
     fcntl = None
 
 
+def _lock_path() -> str:
+    """The lock file of this install's compile cache: one per user *and* per cache location
+    (this package's directory, or ``NUMBA_CACHE_DIR``), so that two installs on one machine
+    never wait for each other's compilations."""
+    import hashlib
+
+    where = os.environ.get("NUMBA_CACHE_DIR") or os.path.dirname(os.path.abspath(__file__))
+    key = hashlib.sha256(os.path.realpath(where).encode()).hexdigest()[:16]
+    return os.path.join(tempfile.gettempdir(), f"cablewec-numba-{os.getuid()}-{key}.lock")
+
+
 @contextlib.contextmanager
 def _compile_lock():
     """An inter-process lock (one per user) held while a kernel is compiled or loaded.
@@ -44,7 +55,7 @@ def _compile_lock():
     if fcntl is None:
         yield
         return
-    path = os.path.join(tempfile.gettempdir(), f"cablewec-numba-{os.getuid()}.lock")
+    path = _lock_path()
     try:
         f = open(path, "a")  # noqa: SIM115  (held for the block below)
     except OSError:  # no writable temporary directory: compile unlocked (the race is rare)

@@ -273,9 +273,17 @@ class Workspace:
         return out
 
     @property
+    def thin(self) -> bool:
+        """True when the workspace has no interior at this grid: no grid cell has all its
+        corners inside (a curve such as the 2-cable SFW, or isolated points)."""
+        return bool(self.mask.any()) and not _has_full_cell(self.mask, self.measured_axes)
+
+    @property
     def size(self) -> float:
-        """Area (2 position axes, m^2), volume (3, m^3) ...: member points times the cell."""
-        return float(self.mask.sum()) * self.cell
+        """Area (2 position axes, m^2), volume (3, m^3) ...: member points times the cell; 0
+        for a :attr:`thin` workspace (a line has no area, however many grid points lie on
+        it)."""
+        return 0.0 if self.thin else float(self.mask.sum()) * self.cell
 
     @property
     def unit(self) -> str:
@@ -327,7 +335,8 @@ class Workspace:
         cell = 1.0
         for a in (a0, a1):
             cell *= abs(float(a[-1] - a[0])) / max(a.size - 1, 1)
-        return [float(self.mask[:, :, k].sum()) * cell for k in range(self.mask.shape[2])]
+        return [0.0 if not _has_full_cell(self.mask[:, :, k], (0, 1))
+                else float(self.mask[:, :, k].sum()) * cell for k in range(self.mask.shape[2])]
 
     def bounding_box(self) -> dict[str, list[float]] | None:
         """Per grid axis, the range of member points (None if empty)."""
@@ -351,6 +360,7 @@ class Workspace:
             "fraction": self.fraction,
             "size": self.size,
             "size_unit": self.unit,
+            "thin": self.thin,
             "bounding_box": self.bounding_box(),
             "by_highs": int(np.sum(self.solver == BY_HIGHS)),
             "solver_counts": {s: int(np.sum(self.solver == i)) for i, s in enumerate(SOLVERS)},
@@ -369,6 +379,19 @@ class Workspace:
         cols = dict(self.grid.coordinates())
         cols["inside"] = self.mask.ravel().copy()
         return cols
+
+
+def _has_full_cell(mask: np.ndarray, axes) -> bool:
+    """Does some cell of the grid over ``axes`` have every corner True?"""
+    m = np.asarray(mask, bool)
+    if not m.any():
+        return False
+    for ax in axes:
+        if m.shape[ax] < 2:
+            return False
+        m = np.logical_and(np.take(m, range(m.shape[ax] - 1), axis=ax),
+                           np.take(m, range(1, m.shape[ax]), axis=ax))
+    return bool(m.any())
 
 
 def mask_outline(x: np.ndarray, y: np.ndarray, mask: np.ndarray) -> list[np.ndarray]:

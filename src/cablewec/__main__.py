@@ -1,0 +1,7 @@
+"""``python -m cablewec``: the same as the ``cablewec`` command."""
+
+import sys
+
+from .cli import main
+
+sys.exit(main())
