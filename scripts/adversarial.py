@@ -605,7 +605,8 @@ def fam_axis_aligned(rng, P, D, scale):
     moved along that axis and turned by multiples of 90 degrees; directions along named axes. The
     rows that are zero for every tension must be read as ``0 = v`` (a row of 6e-17 scaled up into
     a binding constraint gave 0 N for 9 N, and infeasible for 40 N)."""
-    from cablewec.direction import frames_from_directions
+    from cablewec.direction import planar_frames, spatial_frames
+    from cablewec.pose import rot_x, rot_y, rot_z
 
     planar = bool(rng.random() < 0.5)
     dim = 2 if planar else 3
@@ -631,10 +632,12 @@ def fam_axis_aligned(rng, P, D, scale):
     poses[:, :dim] = np.outer(0.125 * scale * rng.integers(-3, 4, P), axis)
     if layout == "collinear" or rng.random() < 0.5:
         poses[:, dim:] = np.radians(90.0 * rng.integers(-4, 5, (P, k)))
-    axes = np.vstack([np.eye(dim), -np.eye(dim)])
-    frames = frames_from_directions(robot, axes[rng.integers(0, len(axes), D)])
+    quarter = np.radians(90.0 * rng.integers(-4, 5, (D, 3)))  # as "90" or "rz:90,rx:-180"
     if robot.planar:
+        frames = planar_frames(quarter[:, 0])
         frames[rng.random(D) < 0.5, 2, 2] = -1.0
+    else:
+        frames = spatial_frames(rot_z(quarter[:, 0]) @ rot_y(quarter[:, 1]) @ rot_x(quarter[:, 2]))
     return robot, poses, q, frames, {"tension": tmode, "query": qk, "layout": layout}
 
 
@@ -749,15 +752,34 @@ class Report:
             "worst_abs", "worst_case", "classes", "examples", "families")}
 
 
+def _ideal(A: np.ndarray) -> np.ndarray:
+    """The ideal data of an ``axis_aligned`` group, computed without cablewec's own rules: its
+    numbers are 0, +-1 or of the layout's size (quarter-scale steps), so an entry below 1e-13 of
+    the largest of its matrix is a rounding residue of a 90-degree turn: 0."""
+    A = np.asarray(A, float)
+    big = np.max(np.abs(A), axis=(-2, -1), keepdims=True)
+    return np.where(np.abs(A) <= 1e-13 * big, 0.0, A)
+
+
+def _ideal_rows(T, Wp):
+    """``T.T @ Wp`` on the ideal data: named-axis frames are signed permutations (entries
+    rounded to integers), then residues set to 0 (:func:`_ideal`)."""
+    return _ideal(np.rint(T).T @ Wp)
+
+
 def reference(group: Group):
     """HiGHS on every case, from the public ``wrench_matrix``: ``W``, values and status
-    ``(P, D)``, tensions ``(P, D, m)``."""
+    ``(P, D)``, tensions ``(P, D, m)``. The ``axis_aligned`` family is solved on its ideal data
+    (:func:`_ideal_rows`), independently of the library's exact-zero rules."""
     from cablewec.result import INVALID_POSE
     from cablewec.solvers.reference import solve_frame_lp
     from cablewec.wrench_matrix import wrench_matrix
 
     q = group.query
     W = wrench_matrix(group.robot, group.poses, extra_wrench=q.extra_wrench, strict=False)
+    rows = rotate_rows
+    if group.family == "axis_aligned":
+        W, rows = _ideal(W), _ideal_rows
     P, D = group.poses.shape[0], group.frames.shape[0]
     values = np.full((P, D), np.nan)
     status = np.full((P, D), INVALID_POSE, dtype=np.int8)
@@ -766,7 +788,7 @@ def reference(group: Group):
         if not np.all(np.isfinite(W[p])):
             continue
         for d in range(D):
-            st, v, tau = solve_frame_lp(rotate_rows(group.frames[d], W[p]), q.kind, q.lo,
+            st, v, tau = solve_frame_lp(rows(group.frames[d], W[p]), q.kind, q.lo,
                                         q.hi, q.t_min, q.t_max)
             status[p, d], values[p, d] = st, v
             if tau is not None:
@@ -1260,7 +1282,7 @@ def summary_text(rep: Report, seed: int, seconds: float) -> str:
                      f"replay: --seed {w['seed']} --replay {w['group']}, pose {w['pose']} "
                      f"direction {w['direction']})")
     lines.append("per family (cases / bad / handed to HiGHS):")
-    for fam in _NAMES:
+    for fam in _NAMES + _EXTRA_NAMES:
         t = rep.families.get(fam)
         if t:
             lines.append(f"  {fam:15s} {t['cases']:7d} {t['bad']:5d} {t['by_highs']:7d}")
