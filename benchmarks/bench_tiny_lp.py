@@ -24,7 +24,7 @@ import numpy as np
 from cablewec import load_robot
 from cablewec.query import frame_rows, make_query
 from cablewec.result import OPTIMAL
-from cablewec.solvers.reference import solve_frame_lp
+from cablewec.solvers.highs import solve_frame_lp
 from cablewec.solvers.tiny_lp import solve_tiny_lps
 from cablewec.wrench_matrix import wrench_matrix
 

@@ -772,7 +772,7 @@ def reference(group: Group):
     ``(P, D)``, tensions ``(P, D, m)``. The ``axis_aligned`` family is solved on its ideal data
     (:func:`_ideal_rows`), independently of the library's exact-zero rules."""
     from cablewec.result import INVALID_POSE
-    from cablewec.solvers.reference import solve_frame_lp
+    from cablewec.solvers.highs import solve_frame_lp
     from cablewec.wrench_matrix import wrench_matrix
 
     q = group.query
@@ -1333,7 +1333,7 @@ def limits(highs_sample: int = 60) -> str:
     from cablewec import tolerances as tol
     from cablewec.evaluate import evaluate
     from cablewec.result import BY_HIGHS, OPTIMAL
-    from cablewec.solvers.reference import solve_frame_lp
+    from cablewec.solvers.highs import solve_frame_lp
     from cablewec.wrench_matrix import wrench_matrix
 
     lines = ["engine vs per-LP HiGHS loop on the same inputs, generic robots; 'differ' counts "

@@ -2,7 +2,7 @@
 
 Each case is one (robot, pose, direction, query): the engine (``solver="auto"``,
 :func:`cablewec.solvers.engine.solve_batch`) and one HiGHS LP per case
-(:func:`cablewec.evaluate.reference_batch`) on the same wrench matrices, from
+(:func:`cablewec.solvers.highs.reference_batch`) on the same wrench matrices, from
 :func:`cablewec.wrench_matrix.wrench_matrix`. Families: random planar and spatial robots with 2 to
 12 cables, gravity on and off, rotated platforms, random directions, queries with every other
 component fixed (zero or random values) or with bounded and free components; the paper's robots;
@@ -31,10 +31,10 @@ import numpy as np
 from cablewec import load_robot, make_query
 from cablewec import tolerances as tol
 from cablewec.direction import component_names, frames_from_directions
-from cablewec.evaluate import reference_batch
 from cablewec.result import BY_HIGHS, STATUSES
 from cablewec.robot import Robot
 from cablewec.solvers.engine import solve_batch
+from cablewec.solvers.highs import reference_batch
 from cablewec.wrench_matrix import wrench_matrix
 
 EX = Path(__file__).resolve().parents[1] / "examples"

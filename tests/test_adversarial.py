@@ -26,7 +26,7 @@ from cablewec import tolerances as tol
 from cablewec.query import Kind, rotate_rows
 from cablewec.result import INFEASIBLE, INVALID_POSE, OPTIMAL
 from cablewec.robot import Robot
-from cablewec.solvers.reference import solve_frame_lp
+from cablewec.solvers.highs import solve_frame_lp
 from cablewec.wrench_matrix import structure_matrix, wrench_matrix
 from conftest import ROOT
 
@@ -343,5 +343,5 @@ def test_former_reference_knife_edges_now_agree(case):
     """A bound exactly at its extreme value with tensions up to 1e6 N: the engine's tensions meet
     every constraint to 1e-15 relative, but HiGHS, given absolute feasibility tolerances of 1e-10
     on tensions of 1e6 N (below the data's rounding), said infeasible or failed. The reference now
-    scales the tensions by a power of two (solvers/reference.py) and agrees."""
+    scales the tensions by a power of two (solvers/highs.py) and agrees."""
     assert_case_agrees(*case)

@@ -1,7 +1,8 @@
 """The exact engine (solvers/engine.py) against the HiGHS reference, status for status.
 
 Every case is compared with an independent computation: one HiGHS LP per case
-(:func:`cablewec.evaluate.reference_batch` on W from the public :func:`wrench_matrix`), or a value
+(:func:`cablewec.solvers.highs.reference_batch` on W from the public
+:func:`wrench_matrix`), or a value
 worked out by hand. Random robots are seeded; each test keeps its HiGHS budget small.
 """
 
@@ -17,12 +18,12 @@ import pytest
 from cablewec import evaluate, load_robot, make_query, wrench_matrix
 from cablewec import tolerances as tol
 from cablewec.direction import component_names, frames_from_directions, planar_frames
-from cablewec.evaluate import reference_batch
 from cablewec.query import Kind
 from cablewec.result import BY_ENGINE, BY_HIGHS, INFEASIBLE, INVALID_POSE, OPTIMAL
 from cablewec.robot import Robot
 from cablewec.solvers import engine
 from cablewec.solvers.engine import solve_batch, solve_poses
+from cablewec.solvers.highs import reference_batch
 from conftest import EXAMPLES, ROOT
 
 _spec = importlib.util.spec_from_file_location("agreement", ROOT / "scripts" / "agreement.py")

@@ -37,7 +37,7 @@ from cablewec.io.robot_file import load_robot
 from cablewec.pose import parse_pose
 from cablewec.query import make_query, rotate_rows
 from cablewec.result import OPTIMAL, STATUSES
-from cablewec.solvers.reference import solve_frame_lp
+from cablewec.solvers.highs import solve_frame_lp
 from cablewec.wrench_matrix import wrench_matrix
 from conftest import EXAMPLES, ROOT
 

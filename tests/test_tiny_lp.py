@@ -10,7 +10,7 @@ from cablewec.errors import CablewecError
 from cablewec.query import Kind, frame_rows, make_query
 from cablewec.result import INFEASIBLE, INVALID_POSE, OPTIMAL, SOLVER_ERROR
 from cablewec.robot import Robot
-from cablewec.solvers.reference import solve_frame_lp
+from cablewec.solvers.highs import solve_frame_lp
 from cablewec.solvers.tiny_lp import solve_tiny_lps
 from cablewec.wrench_matrix import wrench_matrix
 from conftest import EXAMPLES

@@ -2,7 +2,7 @@
 
 Pipeline: robot model (:mod:`robot`, :mod:`io.robot_file`) -> poses (:mod:`pose`) -> structure and
 wrench matrices S, W (:mod:`wrench_matrix`, Eq. 1-2) -> direction frame (:mod:`direction`, Eq. 3)
--> query (:mod:`query`, Eq. 4-7) -> solvers (:mod:`solvers.reference` HiGHS, :mod:`solvers.engine`)
+-> query (:mod:`query`, Eq. 4-7) -> solvers (:mod:`solvers.highs` HiGHS, :mod:`solvers.engine`)
 -> results (:mod:`result`) -> analyses, plots, io, cli.
 
 Boschetti, G.; Trevisani, A. Cable Robot Performance Evaluation by Wrench Exertion Capability.

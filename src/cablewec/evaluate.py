@@ -1,7 +1,7 @@
 """Public entry points: the WEC at one pose (:func:`wec`) and over poses x directions
 (:func:`evaluate`), with the solver chosen by name.
 
-``solver="highs"`` runs the reference (:mod:`cablewec.solvers.reference`), one HiGHS LP per pose
+``solver="highs"`` runs the reference (:mod:`cablewec.solvers.highs`), one HiGHS LP per pose
 and direction. ``solver="auto"`` runs the exact engine (:mod:`cablewec.solvers.engine`), which
 hands any case it cannot answer exactly to HiGHS and marks it (``WecBatch.solver``).
 """
@@ -20,7 +20,6 @@ from .pose import as_poses, pose_to_degrees
 from .query import Query, frame_rows
 from .result import (
     BY_HIGHS,
-    INVALID_POSE,
     OPTIMAL,
     SOLVERS,
     STATUSES,
@@ -28,7 +27,7 @@ from .result import (
     WecResult,
 )
 from .robot import Robot
-from .solvers.reference import solve_frame_lp
+from .solvers.highs import reference_batch
 from .wrench_matrix import structure_rank, wrench_matrix
 
 SOLVER_NAMES = ("auto", "highs")
@@ -40,30 +39,6 @@ def _check_solver(solver: str) -> None:
     if solver not in SOLVER_NAMES:
         raise CablewecError(f"solver must be one of {', '.join(SOLVER_NAMES)}, got {solver!r}",
                             field="--solver")
-
-
-def reference_batch(W: np.ndarray, frames: np.ndarray, query: Query, *,
-                    want_tensions: bool = False):
-    """Per-LP HiGHS loop over wrench matrices ``(P, n, m+1)`` and frames ``(D, n, n)``.
-
-    Returns values ``(P, D)``, status codes ``(P, D)`` and tensions ``(P, D, m)`` or None. Poses
-    whose W holds NaN (zero-length cable) get status ``invalid_pose``.
-    """
-    P, D, m = W.shape[0], frames.shape[0], W.shape[2] - 1
-    values = np.full((P, D), np.nan)
-    status = np.full((P, D), INVALID_POSE, dtype=np.int8)
-    tens = np.full((P, D, m), np.nan) if want_tensions else None
-    valid = np.all(np.isfinite(W), axis=(1, 2))
-    for d in range(D):
-        M = frame_rows(W, query.with_frame(frames[d]))
-        for p in np.flatnonzero(valid):
-            st, val, tau = solve_frame_lp(M[p], query.kind, query.lo, query.hi, query.t_min,
-                                          query.t_max)
-            status[p, d] = st
-            values[p, d] = val
-            if want_tensions and tau is not None:
-                tens[p, d] = tau
-    return values, status, tens
 
 
 def _check_query(robot: Robot, query: Query) -> None:

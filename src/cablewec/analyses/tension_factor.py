@@ -37,7 +37,6 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import linprog
 
 from .. import tolerances as tol
 from ..errors import CablewecError
@@ -53,6 +52,7 @@ from ..result import (
     STATUSES,
 )
 from ..robot import Robot
+from ..solvers import highs
 from ..wrench_matrix import external_wrench, structure_matrix, structure_rank
 
 SOLVER_NAMES = ("auto", "highs")
@@ -158,13 +158,13 @@ def _lp(S, we, t_min, t_max, bounded):
         rows.append(np.hstack([-np.eye(m), t_min[:, None], np.zeros((m, 1))]))  # lam tmin - z
         rows.append(np.hstack([np.eye(m), -t_max[:, None], np.zeros((m, 1))]))  # z - lam tmax
         rhs += [np.zeros(m), np.zeros(m)]
-    bounds = [(0.0, 1.0)] * m + [(0.0, None), (None, 1.0)]
-    res = linprog(c, A_ub=np.vstack(rows), b_ub=np.concatenate(rhs), A_eq=A_eq,
-                  b_eq=np.zeros(n), bounds=bounds, method="highs",
-                  options=dict(tol.HIGHS_OPTIONS))
-    if res.status != 0:
+    lo = np.concatenate([np.zeros(m), [0.0, -np.inf]])
+    hi = np.concatenate([np.ones(m), [np.inf, 1.0]])
+    st, x, _, _ = highs.solve_lp(c, A_ub=np.vstack(rows), b_ub=np.concatenate(rhs), A_eq=A_eq,
+                                 b_eq=np.zeros(n), lo=lo, hi=hi)
+    if st != OPTIMAL:
         return SOLVER_ERROR, np.nan, None
-    z, lam, r = res.x[:m], res.x[m], float(res.x[-1])
+    z, lam, r = x[:m], x[m], float(x[-1])
     r = max(r, 0.0)
     if not bounded:
         zmax = np.max(z)
@@ -172,13 +172,9 @@ def _lp(S, we, t_min, t_max, bounded):
     if lam > 0 and r > 0:
         return OPTIMAL, r, z / lam
     # r = 0: either no equilibrium within bounds, or one with a slack cable (tau_min = 0)
-    feas = linprog(np.zeros(m), A_eq=S, b_eq=-we, bounds=np.column_stack([t_min, t_max]),
-                   method="highs", options=dict(tol.HIGHS_OPTIONS))
-    if feas.status == 2:
-        return INFEASIBLE, np.nan, None
-    if feas.status != 0:
-        return SOLVER_ERROR, np.nan, None
-    tau = np.asarray(feas.x, float)
+    st, tau = highs.static_feasibility(S, we, t_min, t_max)
+    if st != OPTIMAL:
+        return st, np.nan, None
     return OPTIMAL, float(np.min(tau) / np.max(tau)) if np.max(tau) > 0 else 0.0, tau
 
 

@@ -39,15 +39,15 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import linprog
 
 from .. import tolerances as tol
 from ..errors import CablewecError
 from ..evaluate import evaluate
 from ..pose import as_poses
 from ..query import make_query
-from ..result import BY_ENGINE, BY_HIGHS, OPTIMAL, SOLVERS
+from ..result import BY_ENGINE, BY_HIGHS, INFEASIBLE, OPTIMAL, SOLVERS
 from ..robot import Robot
+from ..solvers import highs
 from ..wrench_matrix import external_wrench, structure_matrix, structure_rank
 from .grid import Grid, parse_grid
 from .tension_factor import _tension_bounds, tension_factor_raw
@@ -150,16 +150,14 @@ def _sfw_highs(robot, poses, t_min, t_max, extra, progress):
     we = external_wrench(robot, P, extra)
     invalid = ~np.all(np.isfinite(S), axis=(1, 2))
     inside = np.zeros(P, bool)
-    bounds = np.column_stack([t_min, t_max])
     todo = np.flatnonzero(~invalid)
     step = max(1, todo.size // 50)
     for j, p in enumerate(todo):
-        res = linprog(np.zeros(robot.m), A_eq=S[p], b_eq=-we[p], bounds=bounds, method="highs",
-                      options=dict(tol.HIGHS_OPTIONS))
-        if res.status not in (0, 2):
-            raise CablewecError(f"HiGHS could not decide static feasibility at pose {p} "
-                                f"(status {res.status}: {res.message})", field="workspace")
-        inside[p] = res.status == 0
+        st, _ = highs.static_feasibility(S[p], we[p], t_min, t_max)
+        if st not in (OPTIMAL, INFEASIBLE):
+            raise CablewecError(f"HiGHS could not decide static feasibility at pose {p}",
+                                field="workspace")
+        inside[p] = st == OPTIMAL
         if progress is not None and (j + 1) % step == 0:
             progress(j + 1 + int(invalid.sum()), P)
     return inside, invalid, np.full(P, BY_HIGHS, np.int8)

@@ -2,7 +2,7 @@
 
 It answers the LP of Eq. 7 for many poses and directions at once, in compiled code on every core,
 and certifies every answer it gives; a case it cannot certify is handed to the HiGHS reference
-(:mod:`cablewec.solvers.reference`) and marked ``BY_HIGHS``. Two paths:
+(:mod:`cablewec.solvers.highs`) and marked ``BY_HIGHS``. Two paths:
 
 * **all else fixed** (Eq. 4-5, ``query.all_fixed``, the paper's default): ray shooting in the
   available wrench set, a zonotope whose facets follow in closed form from (n-1)-subsets of the
@@ -34,9 +34,9 @@ from numba import get_num_threads, set_num_threads
 from .. import _kernels  # noqa: F401  (sets the OpenMP wait policy before threads start)
 from .. import tolerances as tol
 from ..errors import CablewecError
-from ..query import Kind, Query, frame_rows
+from ..query import Kind, Query
 from ..result import BY_ENGINE, BY_HIGHS, INFEASIBLE, INVALID_POSE, OPTIMAL
-from .reference import solve_frame_lp
+from .highs import solve_pairs
 
 #: Kernel codes of :mod:`cablewec._kernels.zonotope` -> :mod:`cablewec.result` status codes
 #: (the last, HANDOFF, is replaced by HiGHS's answer).
@@ -118,31 +118,6 @@ def _validate(frames: np.ndarray, n: int) -> np.ndarray:
     if frames.ndim != 3 or frames.shape[1:] != (n, n):
         raise ValueError(f"frames must have shape (D, {n}, {n}), got {frames.shape}")
     return frames
-
-
-# ---------------------------------------------------------------------------------------------
-# the HiGHS hand-over
-
-
-def _highs_fill(W_of, frames, query, pairs, values, status, who, taus):
-    """Answer the (pose, direction) ``pairs`` with HiGHS; ``W_of(p)`` gives pose p's W."""
-    cache: dict[int, np.ndarray] = {}
-    for p, d in pairs:
-        if p not in cache:
-            cache[p] = W_of(p)
-        Wp = cache[p]
-        who[p, d] = BY_HIGHS
-        if not np.all(np.isfinite(Wp)):
-            status[p, d] = INVALID_POSE
-            values[p, d] = np.nan
-            continue
-        M = frame_rows(Wp[None], query.with_frame(frames[d]))[0]
-        st, val, tau = solve_frame_lp(M, query.kind, query.lo, query.hi, query.t_min,
-                                      query.t_max)
-        status[p, d] = st
-        values[p, d] = val
-        if taus is not None:
-            taus[p, d] = np.nan if tau is None else tau
 
 
 # ---------------------------------------------------------------------------------------------
@@ -324,8 +299,9 @@ def _solve(src, frames, query, want):
     who = np.full(codes.shape, BY_ENGINE, dtype=np.int8)
     hand = np.argwhere(status < 0)
     if hand.size:
-        _highs_fill(src.reference, frames, query, [tuple(x) for x in hand.tolist()], values,
-                    status, who, taus)
+        pairs = [tuple(x) for x in hand.tolist()]
+        who[tuple(hand.T)] = BY_HIGHS
+        solve_pairs(src.reference, frames, query, pairs, values, status, taus)
     values[status != OPTIMAL] = np.nan
     if taus is not None:
         taus[status != OPTIMAL] = np.nan

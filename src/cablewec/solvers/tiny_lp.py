@@ -10,7 +10,7 @@ For every pose of a batch, in the direction frame (``M = T.T @ W``, Eq. 3), it s
 the LP of Eq. 7, with ``M_j = [a_j, b_j]``. The kernel (:mod:`cablewec._kernels.tiny_lp`) returns
 with each answer whether it could certify it -- an optimum by a recomputed, well-conditioned,
 primal- and dual-feasible basis, an infeasibility by a Farkas vector with a clear margin. Where it
-could not (``certified`` False) the caller must ask HiGHS (:mod:`cablewec.solvers.reference`).
+could not (``certified`` False) the caller must ask HiGHS (:mod:`cablewec.solvers.highs`).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The HiGHS reference (solvers/reference.py) against independent formulations of Eq. 7, and
+"""The HiGHS reference (solvers/highs.py) against independent formulations of Eq. 7, and
 closed-form WEC values worked by hand.
 
 Independent formulations (this module's helpers, also used by test_properties.py):
@@ -25,8 +25,8 @@ from cablewec.evaluate import wec
 from cablewec.query import Kind, make_query, rotate_rows
 from cablewec.result import INFEASIBLE, OPTIMAL, SOLVER_ERROR
 from cablewec.robot import Robot
-from cablewec.solvers import reference
-from cablewec.solvers.reference import solve_frame_lp
+from cablewec.solvers import highs as reference
+from cablewec.solvers.highs import solve_frame_lp
 
 RTOL, ATOL = tol.AGREEMENT_RTOL, tol.AGREEMENT_ATOL
 SOLVERS = ("highs", "auto")
@@ -238,7 +238,7 @@ def test_solver_failure_is_a_status_not_a_number(monkeypatch):
         status, x, message = 4, None, "numerical difficulties"
 
     calls = []
-    monkeypatch.setattr(reference, "linprog", lambda *a, **k: calls.append(1) or Fake())
+    monkeypatch.setattr(reference, "_linprog", lambda *a, **k: calls.append(1) or Fake())
     inst = random_instance(np.random.default_rng(1), 3, 4)
     st, val, tau = solve_frame_lp(*inst)
     assert st == SOLVER_ERROR and math.isnan(val) and tau is None
@@ -252,6 +252,7 @@ def test_numerical_failure_is_retried_in_another_tension_unit(monkeypatch):
     want = solve_frame_lp(*inst)
     assert want[0] == OPTIMAL
     calls = []
+    real = reference._linprog
 
     def flaky(*a, **k):
         calls.append(k["bounds"].max())
@@ -259,9 +260,9 @@ def test_numerical_failure_is_retried_in_another_tension_unit(monkeypatch):
             class Fake:
                 status, x, message = 4, None, "numerical difficulties"
             return Fake()
-        return linprog(*a, **k)
+        return real(*a, **k)
 
-    monkeypatch.setattr(reference, "linprog", flaky)
+    monkeypatch.setattr(reference, "_linprog", flaky)
     st, val, tau = solve_frame_lp(*inst)
     assert len(calls) == 2 and calls[0] >= tol.HIGHS_TENSION_RANGES[0] / 2 and calls[1] < 1.0
     assert st == OPTIMAL and close(val, want[1]) and np.allclose(tau, want[2], rtol=1e-9)
@@ -273,15 +274,16 @@ def test_optimum_off_its_bounds_is_not_accepted(monkeypatch):
     inst = random_instance(np.random.default_rng(1), 3, 4)
     M, kind, lo, hi, t_min, t_max = inst
     calls = []
+    real = reference._linprog
 
     def off(*a, **k):
-        res = linprog(*a, **k)
+        res = real(*a, **k)
         calls.append(1)
         res.x = res.x.copy()
         res.x[0] = k["bounds"][0, 0] - 1e-6 * k["bounds"].max()
         return res
 
-    monkeypatch.setattr(reference, "linprog", off)
+    monkeypatch.setattr(reference, "_linprog", off)
     st, val, tau = solve_frame_lp(*inst)
     assert st == SOLVER_ERROR and math.isnan(val) and tau is None
     assert len(calls) == len(tol.HIGHS_TENSION_RANGES)
