@@ -101,7 +101,7 @@ def test_pose_chunks_equal_the_full_enumeration():
 def test_bad_specs_are_one_line_errors(spec, match):
     with pytest.raises(CablewecError, match=match) as e:
         parse_grid(_planar(), [spec])
-    assert "\n" not in str(e.value) and "--grid" in str(e.value)
+    assert "\n" not in str(e.value) and "field 'grid'" in str(e.value)
 
 
 def test_bad_grids():
@@ -113,7 +113,7 @@ def test_bad_grids():
         parse_grid(_planar(), [])
     with pytest.raises(CablewecError, match="rx"):
         parse_grid(_planar(), ["rx=0:1:3"])
-    with pytest.raises(CablewecError, match="--pose"):
+    with pytest.raises(CablewecError, match="field 'pose'"):
         parse_grid(_planar(), ["x=0:1:3"], "1,2,3,4")
 
 
@@ -127,7 +127,7 @@ def test_step_directions():
 
 @pytest.mark.parametrize("step", [0, -1, 7, 361, float("nan"), float("inf"), "x"])
 def test_bad_steps(step):
-    with pytest.raises(CablewecError, match="--step"):
+    with pytest.raises(CablewecError, match="field 'step_deg'"):
         step_directions(step)
 
 
@@ -152,5 +152,5 @@ def test_sphere_directions_are_unit_even_and_deterministic():
 
 @pytest.mark.parametrize("n", [0, -5, 1.5, True, "10", 10**8])
 def test_bad_sphere_counts(n):
-    with pytest.raises(CablewecError, match="--directions"):
+    with pytest.raises(CablewecError, match="field 'count'"):
         sphere_directions(n)

@@ -149,7 +149,7 @@ def test_parse_pose_refuses(text, match):
     rp = _robot("planar", "xy")
     with pytest.raises(CablewecError, match=match) as ei:
         parse_pose(rp, text)
-    assert ei.value.field == "--pose" and "\n" not in str(ei.value)
+    assert ei.value.field == "pose" and "\n" not in str(ei.value)
 
 
 def test_parse_pose_spatial_counts():

@@ -18,7 +18,7 @@ from cablewec.evaluate import evaluate, wec
 from cablewec.query import Kind, make_query, rotate_rows
 from cablewec.result import INFEASIBLE, OPTIMAL
 from cablewec.robot import Robot
-from test_reference import close, dual_wec
+from test_highs import close, dual_wec
 
 SOLVERS = ("highs", "auto")
 HYP = settings(derandomize=True, max_examples=25, deadline=None, database=None)

@@ -186,7 +186,7 @@ def check_frames(robot: Robot, T, *, label: str = "directions") -> np.ndarray:
 
 
 def parse_direction(robot: Robot, text: str | None, *, torque: bool = False,
-                    label: str = "--direction") -> np.ndarray:
+                    label: str = "direction") -> np.ndarray:
     """Direction frame ``T`` ``(n, n)`` from how people write a direction.
 
     Accepted forms

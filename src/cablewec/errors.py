@@ -13,13 +13,20 @@ class CablewecError(ValueError):
     def __init__(self, message: str, *, source: str | None = None, field: str | None = None):
         self.source = source
         self.field = field
+        self.message = message
+        super().__init__(self.render())
+
+    def render(self, field: str | None = None) -> str:
+        """The one-line message, the field named ``field`` if given (the command line names
+        the library's parameters by their flags: ``fix`` -> ``--fix``)."""
         parts = []
-        if source:
-            parts.append(str(source))
-        if field:
-            parts.append(f"field '{field}'")
+        if self.source:
+            parts.append(str(self.source))
+        name = field or self.field
+        if name:
+            parts.append(f"field '{name}'")
         prefix = ": ".join(parts)
-        super().__init__(f"{prefix}: {message}" if prefix else message)
+        return f"{prefix}: {self.message}" if prefix else self.message
 
 
 class InvalidPoseError(CablewecError):

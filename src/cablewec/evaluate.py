@@ -38,7 +38,7 @@ DEFAULT_CHUNK = 65536
 def _check_solver(solver: str) -> None:
     if solver not in SOLVER_NAMES:
         raise CablewecError(f"solver must be one of {', '.join(SOLVER_NAMES)}, got {solver!r}",
-                            field="--solver")
+                            field="solver")
 
 
 def _check_query(robot: Robot, query: Query) -> None:

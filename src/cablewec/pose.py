@@ -151,16 +151,16 @@ def parse_pose(robot: Robot, text: str) -> np.ndarray:
         vals = [read_float(v) for v in parts]
     except ValueError:
         raise CablewecError(f"expected comma-separated numbers, got {text!r}",
-                            field="--pose") from None
+                            field="pose") from None
     if len(vals) not in (robot.dim, robot.pose_dim):
         names = ",".join(robot.pose_names)
         raise CablewecError(f"a {robot.model} pose takes {robot.dim} or {robot.pose_dim} numbers "
-                            f"({names}; angles in degrees), got {len(vals)}", field="--pose")
+                            f"({names}; angles in degrees), got {len(vals)}", field="pose")
     if not all(math.isfinite(v) for v in vals):
-        raise CablewecError("pose values must be finite numbers", field="--pose")
+        raise CablewecError("pose values must be finite numbers", field="pose")
     if any(abs(v) > tol.MAX_INPUT_MAGNITUDE for v in vals):
         raise CablewecError(f"pose values must be at most {tol.MAX_INPUT_MAGNITUDE:g} in "
-                            f"magnitude (m, degrees)", field="--pose")
+                            f"magnitude (m, degrees)", field="pose")
     vals += [0.0] * (robot.pose_dim - len(vals))
     pose = np.array(vals, float)
     pose[robot.dim:] = np.radians(pose[robot.dim:])

@@ -226,14 +226,14 @@ def make_query(robot: Robot, *, objective: str = "force", direction=None,
     seen: dict[int, str] = {}
 
     def claim(name: str, how: str) -> int:
-        j = _check_name(robot, name, f"--{how}")
+        j = _check_name(robot, name, how)
         if j == obj:
             done = {"fix": "fixed", "bound": "bounded", "free": "free"}[how]
             raise CablewecError(f"'{name}' is the objective of this query; it cannot also be "
-                                f"{done}", field=f"--{how}")
+                                f"{done}", field=how)
         if j in seen:
-            raise CablewecError(f"component '{name}' is given twice (--{seen[j]} and --{how})",
-                                field=f"--{how}")
+            raise CablewecError(f"component '{name}' is given twice (in {seen[j]} and in {how})",
+                                field=how)
         seen[j] = how
         return j
 
@@ -241,28 +241,28 @@ def make_query(robot: Robot, *, objective: str = "force", direction=None,
         free = [free]
     for name, val in (fix or {}).items():
         j = claim(name, "fix")
-        v = _as_float(val, f"fixed value of '{name}'", "--fix")
+        v = _as_float(val, f"fixed value of '{name}'", "fix")
         if not math.isfinite(v):
             raise CablewecError(f"fixed value of '{name}' must be finite, got {val}",
-                                field="--fix")
-        _limit(v, f"fixed value of '{name}'", "--fix")
+                                field="fix")
+        _limit(v, f"fixed value of '{name}'", "fix")
         lo[j] = hi[j] = v
     for name, (a, b) in (bound or {}).items():
         j = claim(name, "bound")
-        a = _as_float(a, f"lower bound of '{name}'", "--bound")
-        b = _as_float(b, f"upper bound of '{name}'", "--bound")
+        a = _as_float(a, f"lower bound of '{name}'", "bound")
+        b = _as_float(b, f"upper bound of '{name}'", "bound")
         if math.isnan(a) or math.isnan(b):
-            raise CablewecError(f"bounds of '{name}' must be numbers", field="--bound")
+            raise CablewecError(f"bounds of '{name}' must be numbers", field="bound")
         if a == math.inf or b == -math.inf:
             raise CablewecError(f"bounds of '{name}' ({a:g}, {b:g}) admit no value: the lower "
                                 f"bound must be below +inf and the upper above -inf",
-                                field="--bound")
-        _limit([a, b], f"bounds of '{name}'", "--bound")
+                                field="bound")
+        _limit([a, b], f"bounds of '{name}'", "bound")
         if a > b:
-            raise CablewecError(f"bounds of '{name}': lower {a} > upper {b}", field="--bound")
+            raise CablewecError(f"bounds of '{name}': lower {a} > upper {b}", field="bound")
         if a == b and math.isfinite(a):
             raise CablewecError(f"bounds of '{name}' are equal ({a}); use --fix {name}={a}",
-                                field="--bound")
+                                field="bound")
         kind[j] = Kind.BOUNDED if (math.isfinite(a) or math.isfinite(b)) else Kind.FREE
         lo[j], hi[j] = (a, b) if kind[j] == Kind.BOUNDED else (np.nan, np.nan)
     for name in free:
@@ -288,25 +288,25 @@ def make_query(robot: Robot, *, objective: str = "force", direction=None,
             t_max = np.broadcast_to(np.asarray(hi_t, float), (robot.m,)).copy()
         except (TypeError, ValueError):
             raise CablewecError(f"tension bounds are (t_min, t_max), each a number or one per "
-                                f"cable ({robot.m})", field="--tension") from None
+                                f"cable ({robot.m})", field="tension") from None
         if not (np.all(np.isfinite(t_min)) and np.all(np.isfinite(t_max))):
-            raise CablewecError("tension bounds must be finite numbers", field="--tension")
-        _limit(np.concatenate([t_min, t_max]), "tension bounds", "--tension")
+            raise CablewecError("tension bounds must be finite numbers", field="tension")
+        _limit(np.concatenate([t_min, t_max]), "tension bounds", "tension")
         if np.any(t_min < 0):
-            raise CablewecError("tension min must be >= 0", field="--tension")
+            raise CablewecError("tension min must be >= 0", field="tension")
         if np.any(t_min > t_max):
-            raise CablewecError("tension min > max", field="--tension")
+            raise CablewecError("tension min > max", field="tension")
     try:
         ext = np.zeros(n) if extra_wrench is None else np.asarray(extra_wrench, float).ravel()
     except (TypeError, ValueError):
         raise CablewecError(f"cannot read {extra_wrench!r} as a wrench",
-                            field="--external-wrench") from None
+                            field="extra_wrench") from None
     if ext.shape != (n,):
         raise CablewecError(f"the extra external wrench has {n} components for a {robot.model} "
-                            f"robot, got {ext.size}", field="--external-wrench")
+                            f"robot, got {ext.size}", field="extra_wrench")
     if not np.all(np.isfinite(ext)):
-        raise CablewecError("external wrench values must be finite", field="--external-wrench")
-    _limit(ext, "external wrench values", "--external-wrench")
+        raise CablewecError("external wrench values must be finite", field="extra_wrench")
+    _limit(ext, "external wrench values", "extra_wrench")
     for a in (T, kind, lo, hi, t_min, t_max, ext):
         a.setflags(write=False)
     return Query(objective, T, kind, lo, hi, t_min, t_max, ext, names)

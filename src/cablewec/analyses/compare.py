@@ -42,7 +42,7 @@ def pick_workspace(robot: Robot, grid: Grid, kind: str, *, tension=None, extra_w
     """:func:`workspace` for ``"sew"`` / ``"sfw"``, :func:`whole_grid` for ``"grid"``."""
     if kind not in WORKSPACE_CHOICES:
         raise CablewecError(f"workspace must be one of {', '.join(WORKSPACE_CHOICES)}, got "
-                            f"{kind!r}", field="--workspace")
+                            f"{kind!r}", field="kind")
     if kind == "grid":
         return whole_grid(robot, grid)
     return workspace(robot, grid, kind=kind, tension=tension, extra_wrench=extra_wrench,

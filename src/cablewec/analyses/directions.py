@@ -37,18 +37,18 @@ def step_directions(step_deg: float) -> np.ndarray:
         step = float(step_deg)
     except (TypeError, ValueError):
         raise CablewecError(f"the angle step must be a number, got {step_deg!r}",
-                            field="--step") from None
+                            field="step_deg") from None
     if not math.isfinite(step) or step <= 0 or step > 360:
         raise CablewecError(f"the angle step must be > 0 and <= 360 degrees, got {step_deg}",
-                            field="--step")
+                            field="step_deg")
     ratio = 360.0 / step
     count = round(ratio)
     if abs(ratio - count) > tol.ANGLE_STEP_RTOL * ratio:
         raise CablewecError(f"the angle step {step:g} does not divide 360 degrees (360/step = "
-                            f"{ratio:.6g}); use e.g. {360 / max(count, 1):.6g}", field="--step")
+                            f"{ratio:.6g}); use e.g. {360 / max(count, 1):.6g}", field="step_deg")
     if count > MAX_DIRECTIONS:
         raise CablewecError(f"the angle step {step:g} gives {count:.3g} directions, more than "
-                            f"{MAX_DIRECTIONS}", field="--step")
+                            f"{MAX_DIRECTIONS}", field="step_deg")
     return np.arange(count) * (360.0 / count)
 
 
@@ -67,11 +67,11 @@ def sphere_directions(count: int) -> np.ndarray:
     """
     if isinstance(count, bool) or not isinstance(count, int | np.integer):
         raise CablewecError(f"the number of directions must be an integer, got {count!r}",
-                            field="--directions")
+                            field="count")
     n = int(count)
     if n <= 0 or n > MAX_DIRECTIONS:
         raise CablewecError(f"the number of directions must be between 1 and {MAX_DIRECTIONS}, "
-                            f"got {n}", field="--directions")
+                            f"got {n}", field="count")
     k = np.arange(n, dtype=float)
     z = 1.0 - (2.0 * k + 1.0) / n
     r = np.sqrt(np.maximum(0.0, 1.0 - z * z))

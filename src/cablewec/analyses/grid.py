@@ -125,7 +125,7 @@ def _unknown_axis(robot: Robot, name: str, spec: str) -> CablewecError:
     hint = f"; did you mean '{close[0]}'?" if close else ""
     where = f"planar robot in plane {robot.plane}" if robot.planar else "spatial robot"
     return CablewecError(f"unknown axis {name!r} in {spec!r} for a {where} (axes: "
-                         f"{', '.join(names)}){hint}", field="--grid")
+                         f"{', '.join(names)}){hint}", field="grid")
 
 
 def _parse_spec(robot: Robot, spec: str) -> tuple[str, np.ndarray]:
@@ -133,37 +133,37 @@ def _parse_spec(robot: Robot, spec: str) -> tuple[str, np.ndarray]:
     name, eq, rng = spec.partition("=")
     name = name.strip().lower()
     if not eq or not name:
-        raise CablewecError(f"{form}, got {spec!r}", field="--grid")
+        raise CablewecError(f"{form}, got {spec!r}", field="grid")
     if name not in robot.pose_names:
         raise _unknown_axis(robot, name, spec)
     parts = rng.split(":")
     if len(parts) != 3:
-        raise CablewecError(f"{form}, got {spec!r}", field="--grid")
+        raise CablewecError(f"{form}, got {spec!r}", field="grid")
     ends = []
     for label, text in zip(("START", "STOP"), parts[:2], strict=True):
         try:
             v = read_float(text)
         except ValueError:
             raise CablewecError(f"{label} of {spec!r} is not a number: {text!r}",
-                                field="--grid") from None
+                                field="grid") from None
         if not math.isfinite(v):
             raise CablewecError(f"{label} of {spec!r} must be finite, got {text!r}",
-                                field="--grid")
+                                field="grid")
         ends.append(v)
     try:
         count = read_int(parts[2])
     except ValueError:
         raise CablewecError(f"COUNT of {spec!r} must be a positive integer, got "
-                            f"{parts[2]!r}", field="--grid") from None
+                            f"{parts[2]!r}", field="grid") from None
     if count <= 0:
         raise CablewecError(f"COUNT of {spec!r} must be a positive integer, got {count}",
-                            field="--grid")
+                            field="grid")
     if count > MAX_GRID_POINTS:
         raise CablewecError(f"COUNT of {spec!r} is {count}, more than {MAX_GRID_POINTS} points",
-                            field="--grid")
+                            field="grid")
     if count == 1 and ends[0] != ends[1]:
         raise CablewecError(f"{spec!r} has COUNT 1 but START != STOP; give START == STOP for a "
-                            f"single value", field="--grid")
+                            f"single value", field="grid")
     return name, np.linspace(ends[0], ends[1], count)
 
 
@@ -174,7 +174,7 @@ def _base(robot: Robot, base_pose) -> np.ndarray:
         return parse_pose(robot, base_pose)[0].copy()
     arr = as_poses(robot, base_pose)
     if arr.shape[0] != 1:
-        raise CablewecError(f"the base pose is one pose, got {arr.shape[0]}", field="--pose")
+        raise CablewecError(f"the base pose is one pose, got {arr.shape[0]}", field="pose")
     return np.array(arr[0], float, copy=True)
 
 
@@ -212,20 +212,20 @@ def parse_grid(robot: Robot, specs: list[str], base_pose=None) -> Grid:
     if isinstance(specs, str):
         specs = [specs]
     if not specs:
-        raise CablewecError("give at least one --grid AXIS=START:STOP:COUNT", field="--grid")
+        raise CablewecError("give at least one --grid AXIS=START:STOP:COUNT", field="grid")
     base = _base(robot, base_pose)
     names: list[str] = []
     axes: list[np.ndarray] = []
     for spec in specs:
         name, values = _parse_spec(robot, spec)
         if name in names:
-            raise CablewecError(f"axis {name!r} is gridded twice", field="--grid")
+            raise CablewecError(f"axis {name!r} is gridded twice", field="grid")
         names.append(name)
         axes.append(values)
     total = math.prod(a.size for a in axes)
     if total > MAX_GRID_POINTS:
         raise CablewecError(f"the grid has {total} points, more than {MAX_GRID_POINTS}",
-                            field="--grid")
+                            field="grid")
     for a in axes:
         a.setflags(write=False)
     base.setflags(write=False)

@@ -214,7 +214,7 @@ def direction_extremes(robot: Robot, poses, *, objective: str = "force", tension
     """
     if method not in METHODS:
         raise CablewecError(f"method must be one of {', '.join(METHODS)}, got {method!r}",
-                            field="--method")
+                            field="method")
     if objective not in ("force", "torque"):
         raise CablewecError(f"objective must be 'force' or 'torque', got {objective!r}",
                             field="objective")
@@ -226,7 +226,7 @@ def direction_extremes(robot: Robot, poses, *, objective: str = "force", tension
     if method == "exact":
         if not exact_available():
             raise CablewecError("exact direction extremes need cablewec.extremes, which is not "
-                                "installed; use method 'sweep'", field="--method")
+                                "installed; use method 'sweep'", field="method")
         vmin, vmax, dmin, dmax, status, ex_lo, ex_hi = _exact(robot, poses, objective, tens,
                                                               query.extra_wrench)
         ndir = 0

@@ -208,17 +208,17 @@ def wec_sweep(robot: Robot, pose, query: Query, *, step_deg: float | None = None
     """
     p = as_poses(robot, pose)
     if p.shape[0] != 1:
-        raise CablewecError("a sweep is at one pose", field="--pose")
+        raise CablewecError("a sweep is at one pose", field="pose")
     if robot.planar:
         if count is not None:
             raise CablewecError("a planar sweep takes an angle step (--step), not a number of "
-                                "directions", field="--directions")
+                                "directions", field="count")
         dirs = step_directions(DEFAULT_STEP_DEG if step_deg is None else step_deg)
         lp_dirs = np.radians(dirs)
     else:
         if step_deg is not None:
             raise CablewecError("a spatial sweep takes a number of directions (--directions), "
-                                "not an angle step", field="--step")
+                                "not an angle step", field="step_deg")
         dirs = sphere_directions(DEFAULT_SPHERE_COUNT if count is None else count)
         lp_dirs = dirs
     t0 = time.perf_counter()

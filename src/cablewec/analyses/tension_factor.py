@@ -215,7 +215,7 @@ def tension_factor(robot: Robot, poses, *, tension=None, extra_wrench=None,
     """
     if solver not in SOLVER_NAMES:
         raise CablewecError(f"solver must be one of {', '.join(SOLVER_NAMES)}, got {solver!r}",
-                            field="--solver")
+                            field="solver")
     poses = as_poses(robot, poses)
     t_min, t_max = _tension_bounds(robot, tension)
     S = structure_matrix(robot, poses, strict=False)
@@ -273,9 +273,9 @@ def _tension_bounds(robot: Robot, tension) -> tuple[np.ndarray, np.ndarray]:
     lo = np.broadcast_to(np.asarray(tension[0], float), (robot.m,)).copy()
     hi = np.broadcast_to(np.asarray(tension[1], float), (robot.m,)).copy()
     if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
-        raise CablewecError("tension bounds must be finite numbers", field="--tension")
+        raise CablewecError("tension bounds must be finite numbers", field="tension")
     if np.any(lo < 0) or np.any(lo > hi):
-        raise CablewecError("tension bounds must satisfy 0 <= min <= max", field="--tension")
+        raise CablewecError("tension bounds must satisfy 0 <= min <= max", field="tension")
     return lo, hi
 
 

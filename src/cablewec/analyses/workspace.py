@@ -89,10 +89,10 @@ class Membership:
 def _check(kind: str, solver: str) -> None:
     if kind not in KINDS:
         raise CablewecError(f"workspace must be one of {', '.join(KINDS)}, got {kind!r}",
-                            field="--workspace")
+                            field="kind")
     if solver not in SOLVER_NAMES:
         raise CablewecError(f"solver must be one of {', '.join(SOLVER_NAMES)}, got {solver!r}",
-                            field="--solver")
+                            field="solver")
 
 
 def positive_kernel_2d(S: np.ndarray) -> np.ndarray:
@@ -221,7 +221,7 @@ def membership(robot: Robot, poses, *, kind: str = "sew", tension=None, extra_wr
         extra = None if extra_wrench is None else np.asarray(extra_wrench, float)
         if extra is not None and extra.shape != (robot.n,):
             raise CablewecError(f"the extra external wrench has {robot.n} components, got "
-                                f"{extra.size}", field="--external-wrench")
+                                f"{extra.size}", field="extra_wrench")
         if solver == "auto" and robot.m >= robot.n:
             inside, invalid, who = _sfw_engine(robot, poses, t_min, t_max, extra, progress)
         else:
@@ -317,7 +317,7 @@ class Workspace:
         """
         mask = self.mask
         if mask.ndim < 2:
-            raise CablewecError("an outline needs a grid of at least two axes", field="--grid")
+            raise CablewecError("an outline needs a grid of at least two axes", field="grid")
         if mask.ndim > 2:
             if index is None:
                 raise CablewecError("give the slice index of the outline of a 3-axis grid",
@@ -328,7 +328,7 @@ class Workspace:
     def slice_sizes(self) -> list[float]:
         """Area (first two axes) of each slice along the third axis (3-axis grids)."""
         if self.mask.ndim != 3:
-            raise CablewecError("slice sizes need a grid of three axes", field="--grid")
+            raise CablewecError("slice sizes need a grid of three axes", field="grid")
         a0, a1 = self.grid.axes[0], self.grid.axes[1]
         cell = 1.0
         for a in (a0, a1):
@@ -458,7 +458,7 @@ def default_grid(robot: Robot, *, count: int = 101, slices: int = 3, base_pose=N
     """
     if int(count) < 2:
         raise CablewecError(f"a grid needs at least 2 points per axis, got {count}",
-                            field="--grid")
+                            field="grid")
     box = anchor_box(robot)
     names = robot.axis_names
     specs = [f"{names[j]}={box[j][0]!r}:{box[j][1]!r}:{int(count)}" for j in range(2)]

@@ -17,6 +17,7 @@ from . import (  # noqa: F401  (each module registers its command)
     workspace_cmd,
 )
 from .app import app
+from .flags import flag_for
 
 try:  # typer >= 0.20 ships its own copy of click
     from typer._click import exceptions as _cx
@@ -49,7 +50,10 @@ def main(argv: list[str] | None = None) -> int:
         rv = app(args=argv, prog_name="cablewec", standalone_mode=False)
         sys.stdout.flush()  # a full device (> /dev/full) fails here, while it can be reported
     except CablewecError as e:
-        print(f"cablewec: error: {_one_line(str(e))}", file=sys.stderr)
+        command = next((a for a in (argv if argv is not None else sys.argv[1:])
+                        if not a.startswith("-")), None)
+        text = e.render(flag_for(e.field, command))
+        print(f"cablewec: error: {_one_line(text)}", file=sys.stderr)
         return getattr(e, "exit_code", 2)
     except _cx.NoArgsIsHelpError as e:
         print(e.ctx.get_help() if e.ctx is not None else str(e))

@@ -143,7 +143,7 @@ class Checkpoint:
         size = default_chunk if chunk_size is None else int(chunk_size)
         if size <= 0:
             raise CablewecError(f"chunk size must be a positive integer, got {size}",
-                                field="--chunk")
+                                field="chunk_size")
         body = {"format": FORMAT, "fingerprint": digest, "chunk_size": size, "total": total,
                 "inputs": json.loads(json.dumps(dict(inputs), allow_nan=True))}
         atomic_write_bytes(manifest, json.dumps(body, indent=1, sort_keys=True).encode(),

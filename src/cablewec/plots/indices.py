@@ -26,7 +26,7 @@ def index_values(imaps: IndexMaps, which: str) -> np.ndarray:
     """The grid of one index: ``"min"``, ``"max"``, ``"isotropy"`` or ``"tf"``."""
     if which not in INDEX_NAMES:
         raise CablewecError(f"index must be one of {', '.join(INDICES)}, got {which!r}",
-                            field="--index")
+                            field="index")
     return {"min": imaps.min_value, "max": imaps.max_value, "isotropy": imaps.isotropy,
             "tf": imaps.tf}[which]
 
@@ -55,7 +55,7 @@ def plot_index_map(imaps: IndexMaps, which: str, *, robot=None, ax=None, levels=
     g = imaps.workspace.grid
     if v.ndim != 2:
         raise CablewecError("index maps are drawn over a 2-axis grid (planar robots, or one "
-                            "spatial slice)", field="--grid")
+                            "spatial slice)", field="grid")
     if ax is None:
         _, ax = plt.subplots(figsize=(6.0, 5.5))
     x, y = g.axes[0], g.axes[1]

@@ -84,7 +84,7 @@ def scatter_values(ax, x, y, values, *, vmin=None, vmax=None, cmap: str = DEFAUL
 def _axes_of(wmap: WorkspaceMap):
     g = wmap.grid
     if len(g.axes) < 2:
-        raise CablewecError("a map figure needs a grid of at least two axes", field="--grid")
+        raise CablewecError("a map figure needs a grid of at least two axes", field="grid")
     return g.axes[0], g.axes[1]
 
 
@@ -131,7 +131,7 @@ def plot_map(wmap: WorkspaceMap, *, ax=None, levels=None, vmin=None, vmax=None,
         mask = mask[:, :, int(slice_index)]
     elif values.ndim != 2:
         raise CablewecError("a map figure needs a grid of two axes (planar) or x, y, z "
-                            "(spatial slices)", field="--grid")
+                            "(spatial slices)", field="grid")
     if ax is None:
         _, ax = plt.subplots(figsize=(6.0, 5.5))
     if sketch:
@@ -168,7 +168,7 @@ def plot_slices(wmap: WorkspaceMap, *, ax=None, levels=None, vmin=None, vmax=Non
     g = wmap.grid
     if wmap.values.ndim != 3 or g.names[:3] != ("x", "y", "z"):
         raise CablewecError("slices need a spatial grid over x, y, z (z: the slice heights)",
-                            field="--grid")
+                            field="grid")
     x, y, zs = g.axes
     finite = wmap.values[np.isfinite(wmap.values)]
     lo = float(finite.min()) if vmin is None and finite.size else vmin
@@ -259,7 +259,7 @@ def plot_workspace(ws, robot, *, ax=None, pose=None, title: str | None = None):
     else:
         if ws.mask.ndim != 2:
             raise CablewecError("a workspace figure needs a grid of two axes (planar) or x, y, "
-                                "z (spatial slices)", field="--grid")
+                                "z (spatial slices)", field="grid")
         if ax is None:
             _, ax = plt.subplots(figsize=(6.0, 5.5))
         x, y = g.axes[0], g.axes[1]
