@@ -405,6 +405,16 @@ def test_corrupt_and_foreign_chunks_are_recomputed(tmp_path, capsys, monkeypatch
 
 
 # -- 7. memory ------------------------------------------------------------------------------------
+def run_limited(args, *, gib: int, timeout: float) -> subprocess.CompletedProcess:
+    """``cablewec ARGS`` in a process whose address space is limited to ``gib`` GiB."""
+    code = ("import resource, sys\n"
+            f"resource.setrlimit(resource.RLIMIT_AS, ({gib} * 2**30, {gib} * 2**30))\n"
+            "from cablewec.cli import main\n"
+            f"sys.exit(main({[str(a) for a in args]!r}))\n")
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=timeout)
+
+
 def random_spatial(path: Path, m: int, seed: int = 0) -> Path:
     rng = np.random.default_rng(seed)
     return robot_toml(path, anchors=rng.uniform(-1, 1, (m, 3)),
@@ -416,12 +426,8 @@ def test_many_cable_sweeps_stay_small(tmp_path):
     against HiGHS) in bounded memory, and says why there is no exact minimum."""
 
     path = random_spatial(tmp_path / "s200.toml", 200)
-    code = ("import resource, sys\n"
-            "resource.setrlimit(resource.RLIMIT_AS, (6 * 2**30, 6 * 2**30))\n"
-            "from cablewec.cli import main\n"
-            f"sys.exit(main(['sweep', {str(path)!r}, '--pose', '0,0,0', '--directions', '20',"
-            f" '--json', '--out', {str(tmp_path / 's.csv')!r}]))\n")
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
+    r = run_limited(["sweep", path, "--pose", "0,0,0", "--directions", "20", "--json",
+                     "--out", tmp_path / "s.csv"], gib=6, timeout=600)
     assert r.returncode == 0, r.stderr
     d = json.loads(r.stdout)
     assert d["exact_min"] is None and "C(200, 5) = 2535650040" in d["exact_min_note"]
@@ -479,12 +485,8 @@ def test_maps_without_out_stream_and_huge_written_maps_are_refused(tmp_path, cap
 
 
 def test_huge_map_under_an_address_space_limit_is_refused_not_crashed(tmp_path):
-    code = ("import resource, sys\n"
-            "resource.setrlimit(resource.RLIMIT_AS, (10 * 2**30, 10 * 2**30))\n"
-            "from cablewec.cli import main\n"
-            f"sys.exit(main(['map', {str(CROSSED)!r}, '-g', 'x=-1:1:31622', '-g',"
-            f" 'y=-1:1:31622', '--out', {str(tmp_path / 'm.csv')!r}]))\n")
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    r = run_limited(["map", CROSSED, "-g", "x=-1:1:31622", "-g", "y=-1:1:31622", "--out",
+                     tmp_path / "m.csv"], gib=10, timeout=120)
     assert r.returncode == 2 and "GiB of memory" in r.stderr, r.stderr
 
 
