@@ -8,9 +8,9 @@ import pytest
 from scipy.optimize import linprog
 
 from cablewec import load_robot
-from cablewec.analyses.paper import CAPTIONS, FIGURE_KEYS, FIGURES
 from cablewec.cli import main
 from cablewec.io.output import read_table
+from cablewec.paper import CAPTIONS, FIGURE_KEYS, FIGURES
 from cablewec.wrench_matrix import structure_matrix
 from conftest import EXAMPLES
 

@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from ..analyses.paper import regenerate
+from ..paper import regenerate
 from .app import app
 from .common import JsonOpt, SolverOpt, print_json
 from .progress import ProgressOpt, interruptible, progress_bar

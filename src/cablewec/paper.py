@@ -1,6 +1,7 @@
 """Every figure of the paper's section 3 regenerated from the shipped example robots
 (``examples/``): the figure list, the paper's captions, the queries, and the checks of what the
-text says each figure shows.
+text says each figure shows. An application: it sits above :mod:`cablewec.analyses` and
+:mod:`cablewec.plots` and draws on both.
 
 :func:`regenerate` writes, into one directory, a PNG per (sub)figure -- 3a-d, 4a-d, 6a-d, 8a-c --
 beside the CSV data behind it, and ``index.md`` listing each figure with the paper's caption, the
@@ -25,11 +26,22 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import CablewecError
-from ..io.output import output_transaction, write_failed, write_table
-from ..io.robot_file import load_robot
-from ..query import make_query
-from ..robot import Robot
+from .analyses.compare import compare, point_columns, workspace_map
+from .analyses.indices import index_maps
+from .analyses.sweep import wec_sweep
+from .analyses.workspace import default_grid, workspace
+from .errors import CablewecError
+from .evaluate import wec
+from .io.output import atomic_write_bytes, output_transaction, write_failed, write_table
+from .io.robot_file import load_robot
+from .plots import save_figure
+from .plots.indices import plot_index_map
+from .plots.maps import nice_levels, plot_comparison, plot_map
+from .plots.point import force_scale, plot_point
+from .plots.polar import plot_polar
+from .query import make_query
+from .robot import Robot
+from .wrench_matrix import structure_matrix
 
 CAPTIONS = {
     "3": ("Wrench Exertion Capability (WEC) comparison for the two redundant cable robots "
@@ -193,7 +205,7 @@ def examples_dir(path=None) -> Path:
     """The directory of the example robots: ``path``, else ``./examples``, else the repository's
     ``examples/`` next to the package source."""
     cands = [Path(path)] if path is not None else [
-        Path("examples"), Path(__file__).resolve().parents[3] / "examples"]
+        Path("examples"), Path(__file__).resolve().parents[2] / "examples"]
     for c in cands:
         if (c / "planar_crossed.toml").is_file():
             return c
@@ -218,10 +230,6 @@ def _g(v, unit="") -> str:
     return "none" if v is None else f"{v:.4g}{(' ' + unit) if unit else ''}"
 
 
-def _cols(prefix: str, cols: dict) -> dict:
-    return {f"{prefix}{k}" if prefix else k: v for k, v in cols.items()}
-
-
 class _Figures:
     """Creates figures and writes them with their data; collects results."""
 
@@ -238,8 +246,6 @@ class _Figures:
     def save(self, spec: FigureSpec, fig, tables: dict[str, dict], numbers: dict,
              checks: list[Check], t0: float) -> None:
         import matplotlib.pyplot as plt
-
-        from ..plots import save_figure
 
         png = self.out / f"fig{spec.key}.png"
         fig.tight_layout()
@@ -261,12 +267,6 @@ def _spec(key: str) -> FigureSpec:
     return next(f for f in FIGURES if f.key == key)
 
 
-def _point_cols(robot: Robot, res, query) -> dict:
-    from .compare import point_columns
-
-    return point_columns(robot, res, query)
-
-
 def _inside_frame_area(robot: Robot, ws) -> float:
     """Area of the workspace's member points whose platform (attachment box) lies inside the
     frame's anchor box."""
@@ -283,12 +283,6 @@ def _inside_frame_area(robot: Robot, ws) -> float:
 def _fig3(F: _Figures, robots: dict[str, Robot]) -> None:
     import matplotlib.pyplot as plt
 
-    from ..evaluate import wec
-    from ..plots.maps import plot_comparison
-    from ..plots.point import force_scale, plot_point
-    from .compare import compare
-    from .workspace import default_grid, workspace
-
     rs = [robots[k] for k in S31]
     t0 = time.perf_counter()
     # 3a: point figures, one force scale
@@ -303,7 +297,7 @@ def _fig3(F: _Figures, robots: dict[str, Robot]) -> None:
         plot_point(robots[k], pose, q[k], result=res[k], ax=ax, outlines=sews[k].outline(),
                    scale=scale, title=f"{robots[k].name}: WEC_x^f at P(-0.2, 0.2)")
     cols = {}
-    parts = [_point_cols(robots[k], res[k], q[k]) for k in S31]
+    parts = [point_columns(robots[k], res[k], q[k]) for k in S31]
     cols["robot"] = np.concatenate([np.full(robots[k].m, i + 1) for i, k in enumerate(S31)])
     for c in parts[0]:
         cols[c] = np.concatenate([p[c] for p in parts])
@@ -365,12 +359,6 @@ def _fig3(F: _Figures, robots: dict[str, Robot]) -> None:
 
 def _fig4(F: _Figures, robots: dict[str, Robot]) -> None:
     import matplotlib.pyplot as plt
-
-    from ..plots.indices import plot_index_map
-    from ..plots.polar import plot_polar
-    from .indices import index_maps
-    from .sweep import wec_sweep
-    from .workspace import default_grid, workspace
 
     r = robots["planar_crossed"]
     t0 = time.perf_counter()
@@ -454,18 +442,11 @@ def _fig4(F: _Figures, robots: dict[str, Robot]) -> None:
 def _fig6(F: _Figures, robots: dict[str, Robot]) -> None:
     import matplotlib.pyplot as plt
 
-    from ..evaluate import wec
-    from ..plots.maps import plot_map
-    from ..plots.point import force_scale, plot_point
-    from .compare import compare
-
     rs = [robots[k] for k in S32]
     t0 = time.perf_counter()
     comp = compare(rs, query=EQ9, grid=[f"x=-1:1:{F.n}", f"z=-1:1:{F.n}"],
                    workspace_kind="sfw", solver=F.solver)
     lo, hi = comp.value_range()
-    from ..plots.maps import nice_levels
-
     levels = nice_levels(lo, hi)
     pose = np.array([*P32, 0.0])
     qs = [make_query(r, **EQ9) for r in rs]
@@ -498,8 +479,6 @@ def _fig6(F: _Figures, robots: dict[str, Robot]) -> None:
                 "positive_points": positive, "colour_range": [lo, hi]}
         checks = []
         if key == "6a":
-            from ..wrench_matrix import structure_matrix
-
             where = np.argwhere(m.workspace.mask & (np.nan_to_num(m.values) > 1e-6 * hi))
             pts = [[float(m.grid.axes[0][a]), float(m.grid.axes[1][b])] for a, b in where]
             xs = sorted({float(m.grid.axes[0][a]) for a, _ in np.argwhere(m.workspace.mask)})
@@ -546,19 +525,13 @@ def _fig6(F: _Figures, robots: dict[str, Robot]) -> None:
                 f"m^2; mean WEC over the SFW {' / '.join(_g(x) for x in means)} N; max "
                 f"{' / '.join(_g(x) for x in maxes)} N{note}",
                 sizes[3] > max(sizes[1], sizes[2]) and means[3] > max(means[1], means[2])))
-        F.save(_spec(key), fig, {"": m.columns(), "_point": _point_cols(r, x, q)}, nums, checks,
+        F.save(_spec(key), fig, {"": m.columns(), "_point": point_columns(r, x, q)}, nums, checks,
                t0 - (shared if i == 0 else 0.0))
 
 
 # -- section 3.3 ---------------------------------------------------------------------------------
 def _fig8(F: _Figures, robots: dict[str, Robot]) -> None:
     import matplotlib.pyplot as plt
-
-    from ..evaluate import wec
-    from ..plots.maps import plot_map
-    from ..plots.point import plot_point
-    from .compare import workspace_map
-    from .workspace import default_grid, workspace
 
     r = robots["spatial_8"]
     t0 = time.perf_counter()
@@ -594,7 +567,7 @@ def _fig8(F: _Figures, robots: dict[str, Robot]) -> None:
             f"points feasible within 0.5..10 N, {neg} of them negative (the platform cannot "
             f"even be held against gravity with the other components at 0: outside the SFW); "
             f"SEW slice areas {', '.join(f'{a:.3g}' for a in ws.slice_sizes())} m^2", None)]
-        F.save(_spec(key), fig, {"": wm.columns(), "_point": _point_cols(r, x, q)}, nums,
+        F.save(_spec(key), fig, {"": wm.columns(), "_point": point_columns(r, x, q)}, nums,
                checks, t0 - (shared if i == 0 else 0.0))
 
 
@@ -693,8 +666,6 @@ def _regenerate(out: Path, examples, grid, spatial_grid, solver, only, progress)
 
 def write_index(run: PaperRun, examples: Path) -> Path:
     """Write ``index.md``: each figure, the paper's caption, the command, the checks."""
-    from ..io.output import atomic_write_bytes
-
     lines = ["# Boschetti & Trevisani (Robotics 2018) section 3, regenerated by cablewec", "",
              f"Grid: {run.grid} points per axis (spatial slices: {run.spatial_grid} per axis, 3 "
              f"slices). Robots: `{examples}/*.toml`. Total {run.seconds:.1f} s.", ""]
