@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import dataclasses
+import functools
+import inspect
 import json
 import math
 import sys
@@ -89,28 +92,106 @@ def parse_vector(text: str, label: str) -> list[float]:
     return [_float(v, label) for v in text.split(",")]
 
 
-def query_from(robot: Robot, *, direction, torque, fix, bound, free, tension,
-               external_wrench) -> Query:
-    fixes = parse_assignments(fix, "--fix")
-    bounds = parse_assignments(bound, "--bound")
-    seen: dict[str, str] = {}
-    for k, how in [(k, "--fix") for k, _ in fixes] + [(k, "--bound") for k, _ in bounds]:
-        if k in seen:
-            raise CablewecError(f"component '{k}' is given twice ({seen[k]} and {how})",
-                                field=how)
-        seen[k] = how
-    fixd = {k: _float(v, "--fix") for k, v in fixes}
-    boundd = {k: parse_range(v, "--bound") for k, v in bounds}
-    t = None
-    if tension is not None:
-        lo, hi = parse_range(tension, "--tension")
+@dataclasses.dataclass(frozen=True)
+class QueryOptions:
+    """The query options of a command as typed (see :func:`query_options`); an option the command
+    does not take keeps its default here."""
+
+    direction: str | None = None
+    torque: bool = False
+    fix: list[str] | None = None
+    bound: list[str] | None = None
+    free: list[str] | None = None
+    tension: str | None = None
+    external_wrench: str | None = None
+
+    def spec(self) -> dict:
+        """The keyword arguments of :func:`cablewec.query.make_query` (``tension`` and
+        ``extra_wrench`` only when given), validated as far as they go without a robot."""
+        fixes = parse_assignments(self.fix, "--fix")
+        bounds = parse_assignments(self.bound, "--bound")
+        seen: dict[str, str] = {}
+        for k, how in [(k, "--fix") for k, _ in fixes] + [(k, "--bound") for k, _ in bounds]:
+            if k in seen:
+                raise CablewecError(f"component '{k}' is given twice ({seen[k]} and {how})",
+                                    field=how)
+            seen[k] = how
+        spec: dict = {"objective": "torque" if self.torque else "force",
+                      "direction": self.direction,
+                      "fix": {k: _float(v, "--fix") for k, v in fixes},
+                      "bound": {k: parse_range(v, "--bound") for k, v in bounds},
+                      "free": [f.strip() for f in self.free or []]}
+        tension = self.tension_bounds()
+        if tension is not None:
+            spec["tension"] = tension
+        extra = self.extra_wrench()
+        if extra is not None:
+            spec["extra_wrench"] = extra
+        return spec
+
+    def query(self, robot: Robot) -> Query:
+        """The query for ``robot``."""
+        return make_query(robot, **self.spec())
+
+    def tension_bounds(self) -> tuple[float, float] | None:
+        """``--tension LO:HI``, both finite, or None."""
+        if self.tension is None:
+            return None
+        lo, hi = parse_range(self.tension, "--tension")
         if not (math.isfinite(lo) and math.isfinite(hi)):
             raise CablewecError("tension bounds must be finite", field="--tension")
-        t = (lo, hi)
-    ext = parse_vector(external_wrench, "--external-wrench") if external_wrench else None
-    return make_query(robot, objective="torque" if torque else "force", direction=direction,
-                      fix=fixd, bound=boundd, free=[f.strip() for f in free or []], tension=t,
-                      extra_wrench=ext)
+        return lo, hi
+
+    def extra_wrench(self) -> list[float] | None:
+        """``--external-wrench`` as numbers, or None."""
+        if not self.external_wrench:
+            return None
+        return parse_vector(self.external_wrench, "--external-wrench")
+
+
+#: The placeholder default of a command's :class:`QueryOptions` parameter.
+QUERY_DEFAULTS = QueryOptions()
+
+_QUERY_OPTION_TYPES = {"direction": DirectionOpt, "torque": TorqueOpt, "fix": FixOpt,
+                       "bound": BoundOpt, "free": FreeOpt, "tension": TensionOpt,
+                       "external_wrench": ExtWrenchOpt}
+
+
+def query_options(*names: str):
+    """Give a command the query options ``names`` (default all), declared once here.
+
+    The command has one parameter annotated :class:`QueryOptions`; in its place (so the options
+    keep their place in ``--help``) the command line gets the options, in the order of
+    :class:`QueryOptions`, and the command is called with them gathered into that parameter.
+    """
+    order = [f.name for f in dataclasses.fields(QueryOptions)]
+    unknown = sorted(set(names) - set(order))
+    if unknown:
+        raise ValueError(f"unknown query options {unknown}")
+    chosen = [n for n in order if n in names] if names else order
+    defaults = {f.name: f.default for f in dataclasses.fields(QueryOptions)}
+
+    def add(command):
+        sig = inspect.signature(command, eval_str=True)
+        (slot,) = [p.name for p in sig.parameters.values() if p.annotation is QueryOptions]
+        params = []
+        for p in sig.parameters.values():
+            if p.name == slot:
+                params += [inspect.Parameter(n, p.kind, default=defaults[n],
+                                             annotation=_QUERY_OPTION_TYPES[n]) for n in chosen]
+            else:
+                params.append(p)
+
+        @functools.wraps(command)
+        def run(**kwargs):
+            opts = QueryOptions(**{n: kwargs.pop(n) for n in chosen})
+            return command(**kwargs, **{slot: opts})
+
+        run.__signature__ = sig.replace(parameters=params)
+        run.__annotations__ = {p.name: p.annotation for p in params}
+        return run
+
+    return add
 
 
 def print_json(obj) -> None:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Annotated
 
@@ -11,24 +10,15 @@ from rich.console import Console
 from rich.table import Table
 
 from ..analyses.compare import MAP_STATUS_NAMES, compare
-from ..errors import CablewecError
 from ..io.output import check_outputs, output_transaction, write_table
 from .app import app
 from .common import (
-    BoundOpt,
-    DirectionOpt,
-    ExtWrenchOpt,
-    FixOpt,
-    FreeOpt,
+    QUERY_DEFAULTS,
     JsonOpt,
+    QueryOptions,
     SolverOpt,
-    TensionOpt,
-    TorqueOpt,
-    _float,
-    parse_assignments,
-    parse_range,
-    parse_vector,
     print_json,
+    query_options,
     robot_from,
 )
 from .plot_cmd import (
@@ -50,31 +40,6 @@ TableOpt = Annotated[Path | None, typer.Option(
     ".mat).", show_default=False, metavar="FILE")]
 
 
-def query_spec(*, direction, torque, fix, bound, free, tension, external_wrench) -> dict:
-    """The keyword arguments of :func:`cablewec.query.make_query` from the command's options
-    (validated per robot when each query is built)."""
-    fixes = parse_assignments(fix, "--fix")
-    bounds = parse_assignments(bound, "--bound")
-    seen: dict[str, str] = {}
-    for k, how in [(k, "--fix") for k, _ in fixes] + [(k, "--bound") for k, _ in bounds]:
-        if k in seen:
-            raise CablewecError(f"component '{k}' is given twice ({seen[k]} and {how})",
-                                field=how)
-        seen[k] = how
-    spec: dict = {"objective": "torque" if torque else "force", "direction": direction,
-                  "fix": {k: _float(v, "--fix") for k, v in fixes},
-                  "bound": {k: parse_range(v, "--bound") for k, v in bounds},
-                  "free": [f.strip() for f in free or []]}
-    if tension is not None:
-        lo, hi = parse_range(tension, "--tension")
-        if not (math.isfinite(lo) and math.isfinite(hi)):
-            raise CablewecError("tension bounds must be finite", field="--tension")
-        spec["tension"] = (lo, hi)
-    if external_wrench:
-        spec["extra_wrench"] = parse_vector(external_wrench, "--external-wrench")
-    return spec
-
-
 def _fmt(v) -> str:
     return "-" if v is None else f"{v:.5g}"
 
@@ -94,19 +59,14 @@ def table_columns(rows: list[dict]) -> dict:
 
 
 @app.command("compare")
+@query_options()
 def compare_command(
     robot_files: RobotsArg,
     grid: GridSpecOpt = None,
     count: CountOpt = 81,
     pose: BasePoseOpt = None,
     workspace: WorkspaceOpt = "sew",
-    direction: DirectionOpt = None,
-    torque: TorqueOpt = False,
-    fix: FixOpt = None,
-    bound: BoundOpt = None,
-    free: FreeOpt = None,
-    tension: TensionOpt = None,
-    external_wrench: ExtWrenchOpt = None,
+    query_opts: QueryOptions = QUERY_DEFAULTS,
     solver: SolverOpt = "auto",
     out: OutsOpt = None,
     table: TableOpt = None,
@@ -131,8 +91,7 @@ def compare_command(
     from ..plots.maps import plot_comparison
 
     robots = [robot_from(p) for p in robot_files]
-    spec = query_spec(direction=direction, torque=torque, fix=fix, bound=bound, free=free,
-                      tension=tension, external_wrench=external_wrench)
+    spec = query_opts.spec()
     if table is not None:  # a data file; distinct from every --out and from the robots
         check_outputs([table], inputs=robot_files, what="table")
     figs, tables = split_outs(list(out or []) + ([table] if table is not None else []),

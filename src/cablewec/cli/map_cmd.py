@@ -22,18 +22,13 @@ from ..resources import check_memory
 from ..result import SOLVERS
 from .app import app
 from .common import (
-    BoundOpt,
-    DirectionOpt,
-    ExtWrenchOpt,
-    FixOpt,
-    FreeOpt,
+    QUERY_DEFAULTS,
     JsonOpt,
+    QueryOptions,
     RobotArg,
     SolverOpt,
-    TensionOpt,
-    TorqueOpt,
     print_json,
-    query_from,
+    query_options,
     robot_from,
 )
 from .progress import ProgressOpt, interruptible, progress_bar
@@ -79,17 +74,12 @@ def summary_text(d: dict, robot_name: str) -> str:
 
 
 @app.command("map")
+@query_options()
 def map_command(
     robot_file: RobotArg,
     grid: GridOpt,
     pose: BasePoseOpt = None,
-    direction: DirectionOpt = None,
-    torque: TorqueOpt = False,
-    fix: FixOpt = None,
-    bound: BoundOpt = None,
-    free: FreeOpt = None,
-    tension: TensionOpt = None,
-    external_wrench: ExtWrenchOpt = None,
+    query_opts: QueryOptions = QUERY_DEFAULTS,
     solver: SolverOpt = "auto",
     out: OutOpt = None,
     json_out: JsonOpt = False,
@@ -115,8 +105,7 @@ def map_command(
           --pose 0,0,0 --direction -y --out spatial_map.nc --resume
     """
     robot = robot_from(robot_file)
-    q = query_from(robot, direction=direction, torque=torque, fix=fix, bound=bound, free=free,
-                   tension=tension, external_wrench=external_wrench)
+    q = query_opts.query(robot)
     g = parse_grid(robot, grid, pose)
     outs = check_outputs(out or [], inputs=[robot_file])
     out = outs[0] if outs else None

@@ -20,19 +20,14 @@ from ..plots import FIGURE_SUFFIXES, save_figure
 from ..pose import parse_pose
 from .app import app
 from .common import (
-    BoundOpt,
-    DirectionOpt,
-    ExtWrenchOpt,
-    FixOpt,
-    FreeOpt,
+    QUERY_DEFAULTS,
     JsonOpt,
     PoseOpt,
+    QueryOptions,
     RobotArg,
     SolverOpt,
-    TensionOpt,
-    TorqueOpt,
     print_json,
-    query_from,
+    query_options,
     robot_from,
 )
 from .progress import ProgressOpt, interruptible, progress_bar
@@ -154,16 +149,11 @@ def _figure(fn):
 
 # -- point ---------------------------------------------------------------------------------------
 @plot_app.command("point")
+@query_options()
 def point_command(
     robot_file: RobotArg,
     pose: PoseOpt,
-    direction: DirectionOpt = None,
-    torque: TorqueOpt = False,
-    fix: FixOpt = None,
-    bound: BoundOpt = None,
-    free: FreeOpt = None,
-    tension: TensionOpt = None,
-    external_wrench: ExtWrenchOpt = None,
+    query_opts: QueryOptions = QUERY_DEFAULTS,
     workspace: Annotated[str | None, typer.Option(
         "--workspace", "-w", help="Also draw this workspace's outline (sew or sfw), computed "
         "on the default grid.", metavar="sew|sfw")] = None,
@@ -194,8 +184,7 @@ def point_command(
 
     robot = robot_from(robot_file)
     p = parse_pose(robot, pose)[0]
-    q = query_from(robot, direction=direction, torque=torque, fix=fix, bound=bound, free=free,
-                   tension=tension, external_wrench=external_wrench)
+    q = query_opts.query(robot)
     figs, tables = split_outs(out, [robot_file])
     res = wec(robot, p, q, solver=solver)
     outlines = None
@@ -231,6 +220,7 @@ def map_text(d: dict) -> str:
 
 
 @plot_app.command("map")
+@query_options()
 def map_command(
     robot_file: RobotArg,
     grid: GridSpecOpt = None,
@@ -238,13 +228,7 @@ def map_command(
     slices: SlicesOpt = 3,
     pose: BasePoseOpt = None,
     workspace: WorkspaceOpt = "sew",
-    direction: DirectionOpt = None,
-    torque: TorqueOpt = False,
-    fix: FixOpt = None,
-    bound: BoundOpt = None,
-    free: FreeOpt = None,
-    tension: TensionOpt = None,
-    external_wrench: ExtWrenchOpt = None,
+    query_opts: QueryOptions = QUERY_DEFAULTS,
     style: Annotated[str, typer.Option("--style", help="Spatial slices: 3d (stacked, as Fig. 8) "
                                        "or panels (side by side).", metavar="3d|panels")] = "3d",
     solver: SolverOpt = "auto",
@@ -270,8 +254,7 @@ def map_command(
     from ..plots.maps import plot_map
 
     robot = robot_from(robot_file)
-    q = query_from(robot, direction=direction, torque=torque, fix=fix, bound=bound, free=free,
-                   tension=tension, external_wrench=external_wrench)
+    q = query_opts.query(robot)
     g = grid_for(robot, grid, count, slices, pose)
     figs, tables = split_outs(out, [robot_file])
     if style not in ("3d", "panels"):
@@ -302,6 +285,7 @@ def map_command(
 
 # -- polar ---------------------------------------------------------------------------------------
 @plot_app.command("polar")
+@query_options("torque", "fix", "bound", "free", "tension", "external_wrench")
 def polar_command(
     robot_file: RobotArg,
     pose: PoseOpt,
@@ -311,12 +295,7 @@ def polar_command(
     directions: Annotated[int | None, typer.Option(
         "--directions", "-n", help="Spatial: number of directions over the sphere (default "
         "1000).", show_default=False, metavar="N")] = None,
-    torque: TorqueOpt = False,
-    fix: FixOpt = None,
-    bound: BoundOpt = None,
-    free: FreeOpt = None,
-    tension: TensionOpt = None,
-    external_wrench: ExtWrenchOpt = None,
+    query_opts: QueryOptions = QUERY_DEFAULTS,
     solver: SolverOpt = "auto",
     out: OutsOpt = None,
     json_out: JsonOpt = False,
@@ -338,8 +317,7 @@ def polar_command(
 
     robot = robot_from(robot_file)
     p = parse_pose(robot, pose)[0]
-    q = query_from(robot, direction=None, torque=torque, fix=fix, bound=bound, free=free,
-                   tension=tension, external_wrench=external_wrench)
+    q = query_opts.query(robot)
     figs, tables = split_outs(out, [robot_file])
     with interruptible():
         with progress_bar("polar", progress) as cb:
@@ -363,6 +341,7 @@ def polar_command(
 
 # -- index ---------------------------------------------------------------------------------------
 @plot_app.command("index")
+@query_options("torque", "tension", "external_wrench")
 def index_command(
     robot_file: RobotArg,
     index: Annotated[str, typer.Option(
@@ -373,9 +352,7 @@ def index_command(
     count: CountOpt = 81,
     pose: BasePoseOpt = None,
     workspace: WorkspaceOpt = "sew",
-    torque: TorqueOpt = False,
-    tension: TensionOpt = None,
-    external_wrench: ExtWrenchOpt = None,
+    query_opts: QueryOptions = QUERY_DEFAULTS,
     method: Annotated[str, typer.Option(
         "--method", help="Extremes over directions: auto (exact when cablewec.extremes is "
         "available, else sweep), exact, or sweep.", metavar="auto|exact|sweep")] = "auto",
@@ -413,8 +390,7 @@ def index_command(
     if index not in (*INDICES, "all"):
         raise CablewecError(f"index must be one of {', '.join(INDICES)}, all; got {index!r}",
                             field="--index")
-    q = query_from(robot, direction=None, torque=torque, fix=None, bound=None, free=None,
-                   tension=tension, external_wrench=external_wrench)
+    q = query_opts.query(robot)
     g = grid_for(robot, grid, count, 1, pose)
     figs, tables = split_outs(out, [robot_file])
     with interruptible():

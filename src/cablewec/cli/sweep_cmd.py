@@ -13,18 +13,14 @@ from ..io.output import check_outputs, output_transaction, write_table
 from ..pose import parse_pose
 from .app import app
 from .common import (
-    BoundOpt,
-    ExtWrenchOpt,
-    FixOpt,
-    FreeOpt,
+    QUERY_DEFAULTS,
     JsonOpt,
     PoseOpt,
+    QueryOptions,
     RobotArg,
     SolverOpt,
-    TensionOpt,
-    TorqueOpt,
     print_json,
-    query_from,
+    query_options,
     robot_from,
 )
 from .progress import ProgressOpt, interruptible, progress_bar
@@ -75,17 +71,13 @@ def summary_text(d: dict, robot_name: str) -> str:
 
 
 @app.command("sweep")
+@query_options("torque", "fix", "bound", "free", "tension", "external_wrench")
 def sweep_command(
     robot_file: RobotArg,
     pose: PoseOpt,
     step: StepOpt = None,
     count: CountOpt = None,
-    torque: TorqueOpt = False,
-    fix: FixOpt = None,
-    bound: BoundOpt = None,
-    free: FreeOpt = None,
-    tension: TensionOpt = None,
-    external_wrench: ExtWrenchOpt = None,
+    query_opts: QueryOptions = QUERY_DEFAULTS,
     solver: SolverOpt = "auto",
     out: OutOpt = None,
     json_out: JsonOpt = False,
@@ -106,8 +98,7 @@ def sweep_command(
     """
     robot = robot_from(robot_file)
     p = parse_pose(robot, pose)
-    q = query_from(robot, direction=None, torque=torque, fix=fix, bound=bound, free=free,
-                   tension=tension, external_wrench=external_wrench)
+    q = query_opts.query(robot)
     outs = check_outputs(out or [], inputs=[robot_file])
     with interruptible():
         with progress_bar("sweep", progress) as cb:

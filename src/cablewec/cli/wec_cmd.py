@@ -10,19 +10,14 @@ from ..evaluate import wec
 from ..pose import parse_pose
 from .app import app
 from .common import (
-    BoundOpt,
-    DirectionOpt,
-    ExtWrenchOpt,
-    FixOpt,
-    FreeOpt,
+    QUERY_DEFAULTS,
     JsonOpt,
     PoseOpt,
+    QueryOptions,
     RobotArg,
     SolverOpt,
-    TensionOpt,
-    TorqueOpt,
     print_json,
-    query_from,
+    query_options,
     robot_from,
 )
 
@@ -33,16 +28,11 @@ def _fmt(v: float) -> str:
 
 
 @app.command("wec", short_help="The WEC at one pose, with the cable tensions that achieve it.")
+@query_options()
 def wec_command(
     robot_file: RobotArg,
     pose: PoseOpt,
-    direction: DirectionOpt = None,
-    torque: TorqueOpt = False,
-    fix: FixOpt = None,
-    bound: BoundOpt = None,
-    free: FreeOpt = None,
-    tension: TensionOpt = None,
-    external_wrench: ExtWrenchOpt = None,
+    query_opts: QueryOptions = QUERY_DEFAULTS,
     solver: SolverOpt = "auto",
     json_out: JsonOpt = False,
 ) -> None:
@@ -62,8 +52,7 @@ def wec_command(
     """
     robot = robot_from(robot_file)
     p = parse_pose(robot, pose)
-    q = query_from(robot, direction=direction, torque=torque, fix=fix, bound=bound, free=free,
-                   tension=tension, external_wrench=external_wrench)
+    q = query_opts.query(robot)
     res = wec(robot, p[0], q, solver=solver)
     if json_out:
         print_json(res.to_dict())

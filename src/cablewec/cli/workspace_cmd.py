@@ -9,13 +9,12 @@ import typer
 from ..analyses.workspace import workspace
 from .app import app
 from .common import (
-    ExtWrenchOpt,
+    QUERY_DEFAULTS,
     JsonOpt,
+    QueryOptions,
     RobotArg,
     SolverOpt,
-    TensionOpt,
-    parse_range,
-    parse_vector,
+    query_options,
     robot_from,
 )
 from .plot_cmd import (
@@ -39,17 +38,6 @@ KindOpt = Annotated[str, typer.Option(
     "tensions within bounds).", metavar="sew|sfw")]
 
 
-def tension_pair(tension: str | None):
-    if tension is None:
-        return None
-    lo, hi = parse_range(tension, "--tension")
-    from ..errors import CablewecError
-
-    if not (abs(lo) < float("inf") and abs(hi) < float("inf")):
-        raise CablewecError("tension bounds must be finite", field="--tension")
-    return (lo, hi)
-
-
 def text_summary(d: dict) -> str:
     lines = [f"{d['robot']}: {d['name']} ({d['kind']}): {d['inside']} of {d['points']} grid "
              f"points, size {d['size']:.6g} {d['size_unit']}"]
@@ -65,6 +53,7 @@ def text_summary(d: dict) -> str:
 
 
 @app.command("workspace")
+@query_options("tension", "external_wrench")
 def workspace_command(
     robot_file: RobotArg,
     kind: KindOpt = "sew",
@@ -72,8 +61,7 @@ def workspace_command(
     count: CountOpt = 101,
     slices: SlicesOpt = 3,
     pose: BasePoseOpt = None,
-    tension: TensionOpt = None,
-    external_wrench: ExtWrenchOpt = None,
+    query_opts: QueryOptions = QUERY_DEFAULTS,
     solver: SolverOpt = "auto",
     out: OutsOpt = None,
     json_out: JsonOpt = False,
@@ -97,8 +85,8 @@ def workspace_command(
 
     robot = robot_from(robot_file)
     g = grid_for(robot, grid, count, slices, pose)
-    t = tension_pair(tension)
-    ext = parse_vector(external_wrench, "--external-wrench") if external_wrench else None
+    t = query_opts.tension_bounds()
+    ext = query_opts.extra_wrench()
     figs, tables = split_outs(out, [robot_file])
     with interruptible():
         with progress_bar("workspace", progress) as cb:
