@@ -110,12 +110,14 @@ class QueryOptions:
         ``extra_wrench`` only when given), validated as far as they go without a robot."""
         fixes = parse_assignments(self.fix, "--fix")
         bounds = parse_assignments(self.bound, "--bound")
-        seen: dict[str, str] = {}
-        for k, how in [(k, "--fix") for k, _ in fixes] + [(k, "--bound") for k, _ in bounds]:
-            if k in seen:
-                raise CablewecError(f"component '{k}' is given twice ({seen[k]} and {how})",
-                                    field=how)
-            seen[k] = how
+        # make_query refuses a component given to two options; one given twice to the same
+        # option would be lost in its mapping, so that is refused here
+        for pairs, how in ((fixes, "--fix"), (bounds, "--bound")):
+            names = [k for k, _ in pairs]
+            for i, k in enumerate(names):
+                if k in names[:i]:
+                    raise CablewecError(f"component '{k}' is given twice ({how} and {how})",
+                                        field=how)
         spec: dict = {"objective": "torque" if self.torque else "force",
                       "direction": self.direction,
                       "fix": {k: _float(v, "--fix") for k, v in fixes},
