@@ -196,5 +196,10 @@ def query_options(*names: str):
     return add
 
 
+def fmt(v: float | None, digits: int = 6, none: str = "none") -> str:
+    """A number in a printed summary: ``digits`` significant digits, ``none`` for no value."""
+    return none if v is None else f"{v:.{digits}g}"
+
+
 def print_json(obj) -> None:
     sys.stdout.write(json.dumps(obj, indent=2, allow_nan=False) + "\n")

@@ -17,6 +17,7 @@ from .common import (
     JsonOpt,
     QueryOptions,
     SolverOpt,
+    fmt,
     print_json,
     query_options,
     robot_from,
@@ -38,10 +39,6 @@ RobotsArg = Annotated[list[Path], typer.Argument(
 TableOpt = Annotated[Path | None, typer.Option(
     "--table", help="Write the comparison table (one row per robot) to FILE (.csv, .npz, .nc, "
     ".mat).", show_default=False, metavar="FILE")]
-
-
-def _fmt(v) -> str:
-    return "-" if v is None else f"{v:.5g}"
 
 
 def table_columns(rows: list[dict]) -> dict:
@@ -134,8 +131,8 @@ def compare_command(
         t.add_column(col, justify="left" if col == "robot" else "right", no_wrap=True)
     for r in comp.rows():
         t.add_row(r["robot"], r["workspace"], str(r["workspace_points"]),
-                  f"{r['workspace_size']:.4g} {r['workspace_size_unit']}", _fmt(r["wec_min"]),
-                  _fmt(r["wec_mean"]), _fmt(r["wec_max"]))
+                  f"{r['workspace_size']:.4g} {r['workspace_size_unit']}",
+                  *(fmt(r[k], 5, none="-") for k in ("wec_min", "wec_mean", "wec_max")))
     con.print(t)
     for w in written:
         con.print(f"written: {w}")

@@ -27,6 +27,7 @@ from .common import (
     QueryOptions,
     RobotArg,
     SolverOpt,
+    fmt,
     print_json,
     query_options,
     robot_from,
@@ -52,10 +53,6 @@ ChunkOpt = Annotated[int | None, typer.Option(
     metavar="N")]
 
 
-def _fmt(v) -> str:
-    return "none" if v is None else f"{v:.6g}"
-
-
 def summary_text(d: dict, robot_name: str) -> str:
     """Human-readable summary of a map's :meth:`WecMap.to_dict` (plus ``out``)."""
     g = d["grid"]
@@ -65,7 +62,7 @@ def summary_text(d: dict, robot_name: str) -> str:
     lines = [
         f"{robot_name}: WEC map over {g['points']} poses ({axes})",
         f"feasible {d['feasible']} of {d['count']} ({counts})",
-        f"WEC min {_fmt(d['min'])}, max {_fmt(d['max'])}, mean {_fmt(d['mean'])} {d['unit']}",
+        f"WEC min {fmt(d['min'])}, max {fmt(d['max'])}, mean {fmt(d['mean'])} {d['unit']}",
         f"{d['seconds']:.3g} s, {d['by_highs']} answered by HiGHS"
         + (f", {d['resumed_chunks']} chunks resumed" if d.get("resumed_chunks") else ""),
     ]

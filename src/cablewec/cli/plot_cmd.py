@@ -26,6 +26,7 @@ from .common import (
     QueryOptions,
     RobotArg,
     SolverOpt,
+    fmt,
     print_json,
     query_options,
     robot_from,
@@ -130,10 +131,6 @@ def empty_note(ws, robot) -> None:
               f"{hint}", file=sys.stderr)
 
 
-def _fmt(v) -> str:
-    return "none" if v is None else f"{v:.6g}"
-
-
 def _figure(fn):
     """Call ``fn(fig)`` on a new figure and return the figure (tight layout)."""
     import matplotlib.pyplot as plt
@@ -205,7 +202,7 @@ def point_command(
     written = write_outputs(figs, tables, _figure(draw), lambda: point_columns(robot, res, q),
                             meta={"analysis": "point", "robot": robot.to_dict(),
                                   "result": res.to_dict()})
-    text = (f"{robot.name}: WEC {_fmt(res.value)} {res.unit} ({res.status.value}) at "
+    text = (f"{robot.name}: WEC {fmt(res.value)} {res.unit} ({res.status.value}) at "
             f"({', '.join(f'{v:g}' for v in res.pose)})")
     emit(res.to_dict(), written, json_out, text)
 
@@ -215,8 +212,8 @@ def map_text(d: dict) -> str:
     w = d["wec"]
     return (f"{d['robot']}: WEC over the {d['workspace_name']} ({d['workspace_points']} grid "
             f"points, {d['workspace_size']:.4g} {d['workspace_size_unit']}); feasible "
-            f"{d['feasible']}\nWEC min {_fmt(w['min'])}, mean {_fmt(w['mean'])}, max "
-            f"{_fmt(w['max'])} {d['unit']}; {d['by_highs']} answered by HiGHS")
+            f"{d['feasible']}\nWEC min {fmt(w['min'])}, mean {fmt(w['mean'])}, max "
+            f"{fmt(w['max'])} {d['unit']}; {d['by_highs']} answered by HiGHS")
 
 
 @plot_app.command("map")
@@ -333,9 +330,9 @@ def polar_command(
     d = sw.to_dict()
     lo, hi = d["sampled_min"], d["sampled_max"]
     text = (f"{robot.name}: WEC along {d['directions']} directions; min "
-            f"{_fmt(lo and lo['value'])}, max {_fmt(hi and hi['value'])} {d['unit']}")
+            f"{fmt(lo and lo['value'])}, max {fmt(hi and hi['value'])} {d['unit']}")
     if d["exact_min"] is not None:
-        text += f"; exact min {_fmt(d['exact_min']['value'])}"
+        text += f"; exact min {fmt(d['exact_min']['value'])}"
     emit(d, written, json_out, text)
 
 
@@ -417,7 +414,7 @@ def index_command(
     d = im.to_dict()
     text = (f"{robot.name}: indices over the {ws.kind.upper()} ({d['workspace_points']} "
             f"points), method {d['method']}\nminimum guaranteed {d['unit']}: "
-            f"{_fmt(d['min_guaranteed']['min'])}..{_fmt(d['min_guaranteed']['max'])}; "
-            f"isotropy {_fmt(d['isotropy']['min'])}..{_fmt(d['isotropy']['max'])}; TF "
-            f"{_fmt(d['tension_factor']['min'])}..{_fmt(d['tension_factor']['max'])}")
+            f"{fmt(d['min_guaranteed']['min'])}..{fmt(d['min_guaranteed']['max'])}; "
+            f"isotropy {fmt(d['isotropy']['min'])}..{fmt(d['isotropy']['max'])}; TF "
+            f"{fmt(d['tension_factor']['min'])}..{fmt(d['tension_factor']['max'])}")
     emit(d, written, json_out, text)

@@ -19,6 +19,7 @@ from .common import (
     QueryOptions,
     RobotArg,
     SolverOpt,
+    fmt,
     print_json,
     query_options,
     robot_from,
@@ -37,10 +38,6 @@ OutOpt = Annotated[list[Path] | None, typer.Option(
     show_default=False, metavar="FILE")]
 
 
-def _fmt(v) -> str:
-    return "none" if v is None else f"{v:.6g}"
-
-
 def _where(e: dict | None) -> str:
     if e is None or e.get("direction") is None:
         return ""
@@ -57,11 +54,11 @@ def summary_text(d: dict, robot_name: str) -> str:
         f"{robot_name}: WEC sweep over {d['directions']} directions at pose "
         f"({', '.join(f'{v:g}' for v in d['pose'])})",
         f"feasible {d['feasible']} of {d['count']}",
-        f"sampled min {_fmt(lo and lo['value'])} {u}{_where(lo)}, "
-        f"max {_fmt(hi and hi['value'])} {u}{_where(hi)}",
+        f"sampled min {fmt(lo and lo['value'])} {u}{_where(lo)}, "
+        f"max {fmt(hi and hi['value'])} {u}{_where(hi)}",
     ]
     if ex is not None:
-        lines.append(f"exact min over all directions {_fmt(ex['value'])} {u}{_where(ex)} "
+        lines.append(f"exact min over all directions {fmt(ex['value'])} {u}{_where(ex)} "
                      f"({ex['status']})")
     else:
         lines.append(f"exact min: none ({d['exact_min_note']})")

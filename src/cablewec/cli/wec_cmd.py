@@ -16,15 +16,15 @@ from .common import (
     QueryOptions,
     RobotArg,
     SolverOpt,
+    fmt,
     print_json,
     query_options,
     robot_from,
 )
 
-
-def _fmt(v: float) -> str:
-    # 10 significant digits: the printed number is the computed one to better than 1e-9 relative
-    return f"{v:.10g}"
+#: Significant digits printed: the printed number is the computed one to better than 1e-9
+#: relative.
+DIGITS = 10
 
 
 @app.command("wec", short_help="The WEC at one pose, with the cable tensions that achieve it.")
@@ -70,7 +70,7 @@ def wec_command(
         con.print(f"WEC ({what}): none -- status {res.status.value}: no cable tensions within "
                   f"bounds satisfy the query")
     else:
-        con.print(f"WEC ({what}): {_fmt(res.value)} {res.unit}   status {res.status.value}, "
+        con.print(f"WEC ({what}): {fmt(res.value, DIGITS)} {res.unit}   status {res.status.value}, "
                   f"solver {res.solver}")
     if res.singular:
         con.print(f"note: singular pose: the structure matrix has rank {res.rank} < "
@@ -84,8 +84,8 @@ def wec_command(
         for i in range(robot.m):
             t.add_row(str(i + 1), "(" + ", ".join(f"{x:g}" for x in robot.anchors[i]) + ")",
                       "(" + ", ".join(f"{x:g}" for x in robot.attachments[i]) + ")",
-                      _fmt(res.tensions[i]), f"{q.t_min[i]:g}..{q.t_max[i]:g}")
+                      fmt(res.tensions[i], DIGITS), f"{q.t_min[i]:g}..{q.t_max[i]:g}")
         con.print(t)
-        comps = "  ".join(f"{n}={_fmt(v + 0.0)}" for n, v in
+        comps = "  ".join(f"{n}={fmt(v + 0.0, DIGITS)}" for n, v in
                           zip(q.names, np.round(res.components, 12), strict=True))
         con.print(f"wrench in the direction frame: {comps}")
