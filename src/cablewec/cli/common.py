@@ -1,4 +1,4 @@
-"""Option types and parsing shared by the commands."""
+"""Option types, parsing and the query options shared by the commands."""
 
 from __future__ import annotations
 
@@ -13,6 +13,8 @@ from typing import Annotated
 
 import typer
 
+from ..analyses.grid import parse_grid
+from ..analyses.workspace import default_grid
 from ..errors import CablewecError
 from ..io.robot_file import load_robot
 from ..numbers import read_float
@@ -51,9 +53,37 @@ SolverOpt = Annotated[str, typer.Option("--solver", help="auto (the exact engine
                                         metavar="auto|highs")]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object.")]
 
+# options of the figure commands (plot, workspace, compare)
+OutsOpt = Annotated[list[Path] | None, typer.Option(
+    "--out", "-o", help="Write a figure (.png, .svg, .pdf) and/or the data behind it (.csv, "
+    ".npz, .nc, .mat), by suffix, atomically; repeat for several files.", show_default=False,
+    metavar="FILE")]
+GridSpecOpt = Annotated[list[str] | None, typer.Option(
+    "--grid", "-g", help="A gridded pose coordinate AXIS=START:STOP:COUNT; repeat per axis "
+    "(default: the anchors' box, --count points per axis; spatial: x, y and --slices "
+    "horizontal slices).", show_default=False, metavar="AXIS=START:STOP:COUNT")]
+CountOpt = Annotated[int, typer.Option("--count", min=2, help="Points per axis of the default "
+                                       "grid.", metavar="N")]
+SlicesOpt = Annotated[int, typer.Option("--slices", min=1, help="Spatial default grid: number "
+                                        "of horizontal slices.", metavar="K")]
+BasePoseOpt = Annotated[str | None, typer.Option(
+    "--pose", help="Base pose of the grid (the fixed orientation, and the coordinates not "
+    "gridded): planar p,q[,angle]; spatial x,y,z[,rx,ry,rz] (m, degrees).", allow_dash=True,
+    metavar="POSE")]
+WorkspaceOpt = Annotated[str, typer.Option(
+    "--workspace", "-w", help="Where the map is evaluated: sew (wrench closure), sfw (static "
+    "equilibrium within the tension bounds) or grid (everywhere).", metavar="sew|sfw|grid")]
+
 
 def robot_from(path: Path) -> Robot:
     return load_robot(path)
+
+
+def grid_for(robot, grid: list[str] | None, count: int, slices: int, pose: str | None):
+    """The grid of a command: the ``--grid`` specs, or the default over the anchors' box."""
+    if grid:
+        return parse_grid(robot, grid, pose)
+    return default_grid(robot, count=count, slices=slices, base_pose=pose)
 
 
 def _float(text: str, label: str, allow_inf: bool = False) -> float:

@@ -14,23 +14,20 @@ from ..io.output import check_outputs, output_transaction, write_table
 from .app import app
 from .common import (
     QUERY_DEFAULTS,
+    BasePoseOpt,
+    CountOpt,
+    GridSpecOpt,
     JsonOpt,
+    OutsOpt,
     QueryOptions,
     SolverOpt,
+    WorkspaceOpt,
     fmt,
     print_json,
     query_options,
     robot_from,
 )
-from .plot_cmd import (
-    BasePoseOpt,
-    CountOpt,
-    GridSpecOpt,
-    OutsOpt,
-    WorkspaceOpt,
-    split_outs,
-    write_outputs,
-)
+from .outputs import figure_from, split_outs, write_outputs
 from .progress import ProgressOpt, interruptible, progress_bar
 
 RobotsArg = Annotated[list[Path], typer.Argument(
@@ -99,20 +96,17 @@ def compare_command(
             comp = compare(robots, query=spec, grid=grid, count=count, base_pose=pose,
                            workspace_kind=workspace, solver=solver, progress=cb)
 
-        def figure():
-            import matplotlib.pyplot as plt
+        k = len(comp.maps)
 
-            k = len(comp.maps)
+        def draw(fig):
             spatial = not robots[0].planar
-            fig = plt.figure(figsize=(5.0 * k, 5.2))
             axes = [fig.add_subplot(1, k, i + 1, **({"projection": "3d"} if spatial else {}))
                     for i in range(k)]
             plot_comparison(comp, axes=axes)
-            fig.tight_layout()
-            return fig
 
         with output_transaction():
-            written = write_outputs(figs, tables, figure, comp.columns, meta=comp.meta(),
+            written = write_outputs(figs, tables, figure_from(draw, size=(5.0 * k, 5.2)),
+                                    comp.columns, meta=comp.meta(),
                                     categories={"status": MAP_STATUS_NAMES})
             if table is not None:
                 write_table(table, table_columns(comp.rows()), meta=comp.meta())

@@ -7,30 +7,32 @@ written atomically. ``--json`` prints the analysis' ``to_dict()`` (plus ``writte
 
 from __future__ import annotations
 
-import sys
-from collections.abc import Callable
-from pathlib import Path
 from typing import Annotated
 
 import typer
 
 from ..errors import CablewecError
-from ..io.output import SUFFIXES, check_outputs, output_transaction, write_table
-from ..plots import FIGURE_SUFFIXES, save_figure
 from ..pose import parse_pose
 from .app import app
 from .common import (
     QUERY_DEFAULTS,
+    BasePoseOpt,
+    CountOpt,
+    GridSpecOpt,
     JsonOpt,
+    OutsOpt,
     PoseOpt,
     QueryOptions,
     RobotArg,
+    SlicesOpt,
     SolverOpt,
+    WorkspaceOpt,
     fmt,
-    print_json,
+    grid_for,
     query_options,
     robot_from,
 )
+from .outputs import emit, empty_note, figure_from, split_outs, write_outputs
 from .progress import ProgressOpt, interruptible, progress_bar
 
 plot_app = typer.Typer(
@@ -38,111 +40,6 @@ plot_app = typer.Typer(
     "the data behind them).", no_args_is_help=True, add_completion=False,
     rich_markup_mode=None)
 app.add_typer(plot_app, name="plot")
-
-OutsOpt = Annotated[list[Path] | None, typer.Option(
-    "--out", "-o", help="Write a figure (.png, .svg, .pdf) and/or the data behind it (.csv, "
-    ".npz, .nc, .mat), by suffix, atomically; repeat for several files.", show_default=False,
-    metavar="FILE")]
-GridSpecOpt = Annotated[list[str] | None, typer.Option(
-    "--grid", "-g", help="A gridded pose coordinate AXIS=START:STOP:COUNT; repeat per axis "
-    "(default: the anchors' box, --count points per axis; spatial: x, y and --slices "
-    "horizontal slices).", show_default=False, metavar="AXIS=START:STOP:COUNT")]
-CountOpt = Annotated[int, typer.Option("--count", min=2, help="Points per axis of the default "
-                                       "grid.", metavar="N")]
-SlicesOpt = Annotated[int, typer.Option("--slices", min=1, help="Spatial default grid: number "
-                                        "of horizontal slices.", metavar="K")]
-BasePoseOpt = Annotated[str | None, typer.Option(
-    "--pose", help="Base pose of the grid (the fixed orientation, and the coordinates not "
-    "gridded): planar p,q[,angle]; spatial x,y,z[,rx,ry,rz] (m, degrees).", allow_dash=True,
-    metavar="POSE")]
-WorkspaceOpt = Annotated[str, typer.Option(
-    "--workspace", "-w", help="Where the map is evaluated: sew (wrench closure), sfw (static "
-    "equilibrium within the tension bounds) or grid (everywhere).", metavar="sew|sfw|grid")]
-
-
-# -- shared helpers (also used by workspace, compare and paper) ----------------------------------
-def split_outs(outs: list[Path] | None, inputs=()) -> tuple[list[Path], list[Path]]:
-    """Figures and data files among ``--out`` paths, validated before any work (distinct, none
-    an input of the command)."""
-    paths = check_outputs(outs or [], inputs=inputs, suffixes=FIGURE_SUFFIXES + SUFFIXES)
-    figs = [p for p in paths if p.suffix.lower() in FIGURE_SUFFIXES]
-    return figs, [p for p in paths if p not in figs]
-
-
-def write_outputs(figs: list[Path], tables: list[Path], figure: Callable[[], object] | None,
-                  columns: Callable[[], dict], meta: dict | None = None,
-                  categories: dict | None = None) -> list[str]:
-    """Draw (once) and save the figures, write the tables, all or none; returns the paths
-    written."""
-    with output_transaction():
-        return _write_outputs(figs, tables, figure, columns, meta, categories)
-
-
-def _write_outputs(figs, tables, figure, columns, meta, categories) -> list[str]:
-    written = []
-    if tables:
-        cols = columns()
-        for p in tables:
-            write_table(p, cols, meta=meta, categories=categories)
-            written.append(str(p))
-    if figs and figure is not None:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        fig = figure()
-        try:
-            for p in figs:
-                save_figure(fig, p)
-                written.append(str(p))
-        finally:
-            plt.close(fig)
-    return written
-
-
-def emit(d: dict, written: list[str], json_out: bool, text: str) -> None:
-    """Print the JSON summary (``to_dict()`` plus ``written``) or the text summary."""
-    if json_out:
-        out = dict(d)
-        out["written"] = written
-        print_json(out)
-        return
-    sys.stdout.write(text.rstrip("\n") + "\n")
-    for w in written:
-        sys.stdout.write(f"written: {w}\n")
-
-
-def grid_for(robot, grid: list[str] | None, count: int, slices: int, pose: str | None):
-    """The grid of a command: the ``--grid`` specs, or the default over the anchors' box."""
-    from ..analyses.grid import parse_grid
-    from ..analyses.workspace import default_grid
-
-    if grid:
-        return parse_grid(robot, grid, pose)
-    return default_grid(robot, count=count, slices=slices, base_pose=pose)
-
-
-def empty_note(ws, robot) -> None:
-    if ws.kind != "grid" and not ws.mask.any():
-        hint = (" (a robot with m <= n cables has no wrench closure: try --workspace sfw)"
-                if ws.kind == "sew" else "")
-        print(f"cablewec: note: the {ws.kind.upper()} of {robot.name} is empty on this grid"
-              f"{hint}", file=sys.stderr)
-
-
-def _figure(fn):
-    """Call ``fn(fig)`` on a new figure and return the figure (tight layout)."""
-    import matplotlib.pyplot as plt
-
-    def make():
-        fig = plt.figure(figsize=(6.4, 5.8))
-        fn(fig)
-        fig.tight_layout()
-        return fig
-
-    return make
-
 
 # -- point ---------------------------------------------------------------------------------------
 @plot_app.command("point")
@@ -199,7 +96,7 @@ def point_command(
         ax = fig.add_subplot(1, 1, 1, **({} if robot.planar else {"projection": "3d"}))
         plot_point(robot, p, q, result=res, ax=ax, outlines=outlines)
 
-    written = write_outputs(figs, tables, _figure(draw), lambda: point_columns(robot, res, q),
+    written = write_outputs(figs, tables, figure_from(draw), lambda: point_columns(robot, res, q),
                             meta={"analysis": "point", "robot": robot.to_dict(),
                                   "result": res.to_dict()})
     text = (f"{robot.name}: WEC {fmt(res.value)} {res.unit} ({res.status.value}) at "
@@ -218,7 +115,7 @@ def map_text(d: dict) -> str:
 
 @plot_app.command("map")
 @query_options()
-def map_command(
+def plot_map_command(
     robot_file: RobotArg,
     grid: GridSpecOpt = None,
     count: CountOpt = 81,
@@ -274,7 +171,7 @@ def map_command(
                 proj = {"projection": "3d"} if wm.values.ndim == 3 else {}
                 plot_map(wm, ax=fig.add_subplot(1, 1, 1, **proj))
 
-        written = write_outputs(figs, tables, _figure(draw), wm.columns, meta=wm.meta(),
+        written = write_outputs(figs, tables, figure_from(draw), wm.columns, meta=wm.meta(),
                                 categories={"status": MAP_STATUS_NAMES})
     d = wm.to_dict()
     emit(d, written, json_out, map_text(d))
@@ -325,7 +222,7 @@ def polar_command(
             ax = fig.add_subplot(1, 1, 1, **({} if robot.planar else {"projection": "3d"}))
             plot_polar(sw, ax=ax)
 
-        written = write_outputs(figs, tables, _figure(draw), sw.columns, meta=sw.meta(),
+        written = write_outputs(figs, tables, figure_from(draw), sw.columns, meta=sw.meta(),
                                 categories={"status": STATUS_NAMES})
     d = sw.to_dict()
     lo, hi = d["sampled_min"], d["sampled_max"]
@@ -408,7 +305,7 @@ def index_command(
                 ax = fig.add_subplot(2, 2, k + 1) if len(which) > 1 else fig.add_subplot(1, 1, 1)
                 plot_index_map(im, w, robot=robot, ax=ax)
 
-        written = write_outputs(figs, tables, _figure(draw), im.columns,
+        written = write_outputs(figs, tables, figure_from(draw), im.columns,
                                 meta={"analysis": "index_maps", "robot": robot.to_dict(),
                                       "summary": im.to_dict()})
     d = im.to_dict()

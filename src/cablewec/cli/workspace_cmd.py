@@ -10,26 +10,20 @@ from ..analyses.workspace import workspace
 from .app import app
 from .common import (
     QUERY_DEFAULTS,
-    JsonOpt,
-    QueryOptions,
-    RobotArg,
-    SolverOpt,
-    query_options,
-    robot_from,
-)
-from .plot_cmd import (
     BasePoseOpt,
     CountOpt,
     GridSpecOpt,
+    JsonOpt,
     OutsOpt,
+    QueryOptions,
+    RobotArg,
     SlicesOpt,
-    _figure,
-    emit,
-    empty_note,
+    SolverOpt,
     grid_for,
-    split_outs,
-    write_outputs,
+    query_options,
+    robot_from,
 )
+from .outputs import emit, empty_note, figure_from, split_outs, write_outputs
 from .progress import ProgressOpt, interruptible, progress_bar
 
 KindOpt = Annotated[str, typer.Option(
@@ -98,7 +92,7 @@ def workspace_command(
             proj = {"projection": "3d"} if ws.mask.ndim == 3 else {}
             plot_workspace(ws, robot, ax=fig.add_subplot(1, 1, 1, **proj))
 
-        written = write_outputs(figs, tables, _figure(draw), ws.table,
+        written = write_outputs(figs, tables, figure_from(draw), ws.table,
                                 meta={"analysis": "workspace", "robot": robot.to_dict(),
                                       "summary": ws.to_dict()})
     d = ws.to_dict()

@@ -1,0 +1,88 @@
+"""What the figure commands (plot, workspace, compare) write and print: ``--out`` split into
+figures and data files, both written all or none, and the summary (text or ``--json``)."""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+from ..io.output import SUFFIXES, check_outputs, output_transaction, write_table
+from ..plots import FIGURE_SUFFIXES, save_figure
+from .common import print_json
+
+
+def split_outs(outs: list[Path] | None, inputs=()) -> tuple[list[Path], list[Path]]:
+    """Figures and data files among ``--out`` paths, validated before any work (distinct, none
+    an input of the command)."""
+    paths = check_outputs(outs or [], inputs=inputs, suffixes=FIGURE_SUFFIXES + SUFFIXES)
+    figs = [p for p in paths if p.suffix.lower() in FIGURE_SUFFIXES]
+    return figs, [p for p in paths if p not in figs]
+
+
+def figure_from(draw: Callable[[object], None], size: tuple[float, float] = (6.4, 5.8)):
+    """The maker, for :func:`write_outputs`, of a new figure of ``size`` inches that
+    ``draw(fig)`` fills (tight layout)."""
+
+    def make():
+        import matplotlib.pyplot as plt
+
+        fig = plt.figure(figsize=size)
+        draw(fig)
+        fig.tight_layout()
+        return fig
+
+    return make
+
+
+def write_outputs(figs: list[Path], tables: list[Path], figure: Callable[[], object] | None,
+                  columns: Callable[[], dict], meta: dict | None = None,
+                  categories: dict | None = None) -> list[str]:
+    """Draw (once) and save the figures, write the tables, all or none; returns the paths
+    written."""
+    with output_transaction():
+        return _write_outputs(figs, tables, figure, columns, meta, categories)
+
+
+def _write_outputs(figs, tables, figure, columns, meta, categories) -> list[str]:
+    written = []
+    if tables:
+        cols = columns()
+        for p in tables:
+            write_table(p, cols, meta=meta, categories=categories)
+            written.append(str(p))
+    if figs and figure is not None:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig = figure()
+        try:
+            for p in figs:
+                save_figure(fig, p)
+                written.append(str(p))
+        finally:
+            plt.close(fig)
+    return written
+
+
+def emit(d: dict, written: list[str], json_out: bool, text: str) -> None:
+    """Print the JSON summary (``to_dict()`` plus ``written``) or the text summary."""
+    if json_out:
+        out = dict(d)
+        out["written"] = written
+        print_json(out)
+        return
+    sys.stdout.write(text.rstrip("\n") + "\n")
+    for w in written:
+        sys.stdout.write(f"written: {w}\n")
+
+
+def empty_note(ws, robot) -> None:
+    """A note on stderr when the workspace a map is evaluated over is empty."""
+    if ws.kind != "grid" and not ws.mask.any():
+        hint = (" (a robot with m <= n cables has no wrench closure: try --workspace sfw)"
+                if ws.kind == "sew" else "")
+        print(f"cablewec: note: the {ws.kind.upper()} of {robot.name} is empty on this grid"
+              f"{hint}", file=sys.stderr)
