@@ -28,10 +28,10 @@ from .common import (
     RobotArg,
     SolverOpt,
     fmt,
-    print_json,
     query_options,
     robot_from,
 )
+from .outputs import report
 from .progress import ProgressOpt, interruptible, progress_bar
 
 GridOpt = Annotated[list[str], typer.Option(
@@ -142,11 +142,4 @@ def map_command(
         finally:
             if checkpoint is not None:
                 checkpoint.release()
-    d = m.to_dict()
-    d["out"] = None if out is None else str(out)
-    d["written"] = [str(t) for t in outs]
-    d["robot"] = robot.name
-    if json_out:
-        print_json(d)
-    else:
-        sys.stdout.write(summary_text(d, robot.name))
+    report(m.to_dict(), outs, robot, json_out, summary_text)

@@ -1,5 +1,5 @@
-"""What the figure commands (plot, workspace, compare) write and print: ``--out`` split into
-figures and data files, both written all or none, and the summary (text or ``--json``)."""
+"""What the commands write and print: ``--out`` split into figures and data files, both written
+all or none (plot, workspace, compare), and the summary, as text or ``--json``."""
 
 from __future__ import annotations
 
@@ -77,6 +77,20 @@ def emit(d: dict, written: list[str], json_out: bool, text: str) -> None:
     sys.stdout.write(text.rstrip("\n") + "\n")
     for w in written:
         sys.stdout.write(f"written: {w}\n")
+
+
+def report(d: dict, outs: list[Path], robot, json_out: bool,
+           summary: Callable[[dict, str], str]) -> None:
+    """Print the ``to_dict()`` of a map or sweep written to ``outs`` (``out``: the first,
+    ``written``: all, and ``robot``: its name, added): as JSON, or as
+    ``summary(d, robot.name)``."""
+    d["out"] = str(outs[0]) if outs else None
+    d["written"] = [str(t) for t in outs]
+    d["robot"] = robot.name
+    if json_out:
+        print_json(d)
+    else:
+        sys.stdout.write(summary(d, robot.name))
 
 
 def empty_note(ws, robot) -> None:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 from typing import Annotated
 
@@ -20,10 +19,10 @@ from .common import (
     RobotArg,
     SolverOpt,
     fmt,
-    print_json,
     query_options,
     robot_from,
 )
+from .outputs import report
 from .progress import ProgressOpt, interruptible, progress_bar
 
 StepOpt = Annotated[float | None, typer.Option(
@@ -105,11 +104,4 @@ def sweep_command(
             for target in outs:
                 write_table(target, s.columns(), meta=s.meta(),
                             categories={"status": STATUS_NAMES})
-    d = s.to_dict()
-    d["out"] = str(outs[0]) if outs else None
-    d["written"] = [str(t) for t in outs]
-    d["robot"] = robot.name
-    if json_out:
-        print_json(d)
-    else:
-        sys.stdout.write(summary_text(d, robot.name))
+    report(s.to_dict(), outs, robot, json_out, summary_text)
