@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Annotated
 
@@ -11,35 +10,24 @@ from rich.console import Console
 from rich.table import Table
 
 from ..analyses.compare import MAP_STATUS_NAMES, compare
-from ..errors import CablewecError
 from ..io.output import check_outputs, output_transaction, write_table
 from .app import app
 from .common import (
-    BoundOpt,
-    DirectionOpt,
-    ExtWrenchOpt,
-    FixOpt,
-    FreeOpt,
-    JsonOpt,
-    SolverOpt,
-    TensionOpt,
-    TorqueOpt,
-    _float,
-    parse_assignments,
-    parse_range,
-    parse_vector,
-    print_json,
-    robot_from,
-)
-from .plot_cmd import (
+    QUERY_DEFAULTS,
     BasePoseOpt,
     CountOpt,
     GridSpecOpt,
+    JsonOpt,
     OutsOpt,
+    QueryOptions,
+    SolverOpt,
     WorkspaceOpt,
-    split_outs,
-    write_outputs,
+    fmt,
+    print_json,
+    query_options,
+    robot_from,
 )
+from .outputs import figure_from, split_outs, write_outputs
 from .progress import ProgressOpt, interruptible, progress_bar
 
 RobotsArg = Annotated[list[Path], typer.Argument(
@@ -48,35 +36,6 @@ RobotsArg = Annotated[list[Path], typer.Argument(
 TableOpt = Annotated[Path | None, typer.Option(
     "--table", help="Write the comparison table (one row per robot) to FILE (.csv, .npz, .nc, "
     ".mat).", show_default=False, metavar="FILE")]
-
-
-def query_spec(*, direction, torque, fix, bound, free, tension, external_wrench) -> dict:
-    """The keyword arguments of :func:`cablewec.query.make_query` from the command's options
-    (validated per robot when each query is built)."""
-    fixes = parse_assignments(fix, "--fix")
-    bounds = parse_assignments(bound, "--bound")
-    seen: dict[str, str] = {}
-    for k, how in [(k, "--fix") for k, _ in fixes] + [(k, "--bound") for k, _ in bounds]:
-        if k in seen:
-            raise CablewecError(f"component '{k}' is given twice ({seen[k]} and {how})",
-                                field=how)
-        seen[k] = how
-    spec: dict = {"objective": "torque" if torque else "force", "direction": direction,
-                  "fix": {k: _float(v, "--fix") for k, v in fixes},
-                  "bound": {k: parse_range(v, "--bound") for k, v in bounds},
-                  "free": [f.strip() for f in free or []]}
-    if tension is not None:
-        lo, hi = parse_range(tension, "--tension")
-        if not (math.isfinite(lo) and math.isfinite(hi)):
-            raise CablewecError("tension bounds must be finite", field="--tension")
-        spec["tension"] = (lo, hi)
-    if external_wrench:
-        spec["extra_wrench"] = parse_vector(external_wrench, "--external-wrench")
-    return spec
-
-
-def _fmt(v) -> str:
-    return "-" if v is None else f"{v:.5g}"
 
 
 def table_columns(rows: list[dict]) -> dict:
@@ -94,19 +53,14 @@ def table_columns(rows: list[dict]) -> dict:
 
 
 @app.command("compare")
+@query_options()
 def compare_command(
     robot_files: RobotsArg,
     grid: GridSpecOpt = None,
     count: CountOpt = 81,
     pose: BasePoseOpt = None,
     workspace: WorkspaceOpt = "sew",
-    direction: DirectionOpt = None,
-    torque: TorqueOpt = False,
-    fix: FixOpt = None,
-    bound: BoundOpt = None,
-    free: FreeOpt = None,
-    tension: TensionOpt = None,
-    external_wrench: ExtWrenchOpt = None,
+    query_opts: QueryOptions = QUERY_DEFAULTS,
     solver: SolverOpt = "auto",
     out: OutsOpt = None,
     table: TableOpt = None,
@@ -131,8 +85,7 @@ def compare_command(
     from ..plots.maps import plot_comparison
 
     robots = [robot_from(p) for p in robot_files]
-    spec = query_spec(direction=direction, torque=torque, fix=fix, bound=bound, free=free,
-                      tension=tension, external_wrench=external_wrench)
+    spec = query_opts.spec()
     if table is not None:  # a data file; distinct from every --out and from the robots
         check_outputs([table], inputs=robot_files, what="table")
     figs, tables = split_outs(list(out or []) + ([table] if table is not None else []),
@@ -143,20 +96,17 @@ def compare_command(
             comp = compare(robots, query=spec, grid=grid, count=count, base_pose=pose,
                            workspace_kind=workspace, solver=solver, progress=cb)
 
-        def figure():
-            import matplotlib.pyplot as plt
+        k = len(comp.maps)
 
-            k = len(comp.maps)
+        def draw(fig):
             spatial = not robots[0].planar
-            fig = plt.figure(figsize=(5.0 * k, 5.2))
             axes = [fig.add_subplot(1, k, i + 1, **({"projection": "3d"} if spatial else {}))
                     for i in range(k)]
             plot_comparison(comp, axes=axes)
-            fig.tight_layout()
-            return fig
 
         with output_transaction():
-            written = write_outputs(figs, tables, figure, comp.columns, meta=comp.meta(),
+            written = write_outputs(figs, tables, figure_from(draw, size=(5.0 * k, 5.2)),
+                                    comp.columns, meta=comp.meta(),
                                     categories={"status": MAP_STATUS_NAMES})
             if table is not None:
                 write_table(table, table_columns(comp.rows()), meta=comp.meta())
@@ -175,8 +125,8 @@ def compare_command(
         t.add_column(col, justify="left" if col == "robot" else "right", no_wrap=True)
     for r in comp.rows():
         t.add_row(r["robot"], r["workspace"], str(r["workspace_points"]),
-                  f"{r['workspace_size']:.4g} {r['workspace_size_unit']}", _fmt(r["wec_min"]),
-                  _fmt(r["wec_mean"]), _fmt(r["wec_max"]))
+                  f"{r['workspace_size']:.4g} {r['workspace_size_unit']}",
+                  *(fmt(r[k], 5, none="-") for k in ("wec_min", "wec_mean", "wec_max")))
     con.print(t)
     for w in written:
         con.print(f"written: {w}")

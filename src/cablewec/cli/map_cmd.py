@@ -22,20 +22,16 @@ from ..resources import check_memory
 from ..result import SOLVERS
 from .app import app
 from .common import (
-    BoundOpt,
-    DirectionOpt,
-    ExtWrenchOpt,
-    FixOpt,
-    FreeOpt,
+    QUERY_DEFAULTS,
     JsonOpt,
+    QueryOptions,
     RobotArg,
     SolverOpt,
-    TensionOpt,
-    TorqueOpt,
-    print_json,
-    query_from,
+    fmt,
+    query_options,
     robot_from,
 )
+from .outputs import report
 from .progress import ProgressOpt, interruptible, progress_bar
 
 GridOpt = Annotated[list[str], typer.Option(
@@ -57,10 +53,6 @@ ChunkOpt = Annotated[int | None, typer.Option(
     metavar="N")]
 
 
-def _fmt(v) -> str:
-    return "none" if v is None else f"{v:.6g}"
-
-
 def summary_text(d: dict, robot_name: str) -> str:
     """Human-readable summary of a map's :meth:`WecMap.to_dict` (plus ``out``)."""
     g = d["grid"]
@@ -70,7 +62,7 @@ def summary_text(d: dict, robot_name: str) -> str:
     lines = [
         f"{robot_name}: WEC map over {g['points']} poses ({axes})",
         f"feasible {d['feasible']} of {d['count']} ({counts})",
-        f"WEC min {_fmt(d['min'])}, max {_fmt(d['max'])}, mean {_fmt(d['mean'])} {d['unit']}",
+        f"WEC min {fmt(d['min'])}, max {fmt(d['max'])}, mean {fmt(d['mean'])} {d['unit']}",
         f"{d['seconds']:.3g} s, {d['by_highs']} answered by HiGHS"
         + (f", {d['resumed_chunks']} chunks resumed" if d.get("resumed_chunks") else ""),
     ]
@@ -79,17 +71,12 @@ def summary_text(d: dict, robot_name: str) -> str:
 
 
 @app.command("map")
+@query_options()
 def map_command(
     robot_file: RobotArg,
     grid: GridOpt,
     pose: BasePoseOpt = None,
-    direction: DirectionOpt = None,
-    torque: TorqueOpt = False,
-    fix: FixOpt = None,
-    bound: BoundOpt = None,
-    free: FreeOpt = None,
-    tension: TensionOpt = None,
-    external_wrench: ExtWrenchOpt = None,
+    query_opts: QueryOptions = QUERY_DEFAULTS,
     solver: SolverOpt = "auto",
     out: OutOpt = None,
     json_out: JsonOpt = False,
@@ -115,8 +102,7 @@ def map_command(
           --pose 0,0,0 --direction -y --out spatial_map.nc --resume
     """
     robot = robot_from(robot_file)
-    q = query_from(robot, direction=direction, torque=torque, fix=fix, bound=bound, free=free,
-                   tension=tension, external_wrench=external_wrench)
+    q = query_opts.query(robot)
     g = parse_grid(robot, grid, pose)
     outs = check_outputs(out or [], inputs=[robot_file])
     out = outs[0] if outs else None
@@ -156,11 +142,4 @@ def map_command(
         finally:
             if checkpoint is not None:
                 checkpoint.release()
-    d = m.to_dict()
-    d["out"] = None if out is None else str(out)
-    d["written"] = [str(t) for t in outs]
-    d["robot"] = robot.name
-    if json_out:
-        print_json(d)
-    else:
-        sys.stdout.write(summary_text(d, robot.name))
+    report(m.to_dict(), outs, robot, json_out, summary_text)

@@ -7,34 +7,32 @@ written atomically. ``--json`` prints the analysis' ``to_dict()`` (plus ``writte
 
 from __future__ import annotations
 
-import sys
-from collections.abc import Callable
-from pathlib import Path
 from typing import Annotated
 
 import typer
 
 from ..errors import CablewecError
-from ..io.output import SUFFIXES, check_outputs, output_transaction, write_table
-from ..plots import FIGURE_SUFFIXES, save_figure
 from ..pose import parse_pose
 from .app import app
 from .common import (
-    BoundOpt,
-    DirectionOpt,
-    ExtWrenchOpt,
-    FixOpt,
-    FreeOpt,
+    QUERY_DEFAULTS,
+    BasePoseOpt,
+    CountOpt,
+    GridSpecOpt,
     JsonOpt,
+    OutsOpt,
     PoseOpt,
+    QueryOptions,
     RobotArg,
+    SlicesOpt,
     SolverOpt,
-    TensionOpt,
-    TorqueOpt,
-    print_json,
-    query_from,
+    WorkspaceOpt,
+    fmt,
+    grid_for,
+    query_options,
     robot_from,
 )
+from .outputs import emit, empty_note, figure_from, split_outs, write_outputs
 from .progress import ProgressOpt, interruptible, progress_bar
 
 plot_app = typer.Typer(
@@ -43,127 +41,13 @@ plot_app = typer.Typer(
     rich_markup_mode=None)
 app.add_typer(plot_app, name="plot")
 
-OutsOpt = Annotated[list[Path] | None, typer.Option(
-    "--out", "-o", help="Write a figure (.png, .svg, .pdf) and/or the data behind it (.csv, "
-    ".npz, .nc, .mat), by suffix, atomically; repeat for several files.", show_default=False,
-    metavar="FILE")]
-GridSpecOpt = Annotated[list[str] | None, typer.Option(
-    "--grid", "-g", help="A gridded pose coordinate AXIS=START:STOP:COUNT; repeat per axis "
-    "(default: the anchors' box, --count points per axis; spatial: x, y and --slices "
-    "horizontal slices).", show_default=False, metavar="AXIS=START:STOP:COUNT")]
-CountOpt = Annotated[int, typer.Option("--count", min=2, help="Points per axis of the default "
-                                       "grid.", metavar="N")]
-SlicesOpt = Annotated[int, typer.Option("--slices", min=1, help="Spatial default grid: number "
-                                        "of horizontal slices.", metavar="K")]
-BasePoseOpt = Annotated[str | None, typer.Option(
-    "--pose", help="Base pose of the grid (the fixed orientation, and the coordinates not "
-    "gridded): planar p,q[,angle]; spatial x,y,z[,rx,ry,rz] (m, degrees).", allow_dash=True,
-    metavar="POSE")]
-WorkspaceOpt = Annotated[str, typer.Option(
-    "--workspace", "-w", help="Where the map is evaluated: sew (wrench closure), sfw (static "
-    "equilibrium within the tension bounds) or grid (everywhere).", metavar="sew|sfw|grid")]
-
-
-# -- shared helpers (also used by workspace, compare and paper) ----------------------------------
-def split_outs(outs: list[Path] | None, inputs=()) -> tuple[list[Path], list[Path]]:
-    """Figures and data files among ``--out`` paths, validated before any work (distinct, none
-    an input of the command)."""
-    paths = check_outputs(outs or [], inputs=inputs, suffixes=FIGURE_SUFFIXES + SUFFIXES)
-    figs = [p for p in paths if p.suffix.lower() in FIGURE_SUFFIXES]
-    return figs, [p for p in paths if p not in figs]
-
-
-def write_outputs(figs: list[Path], tables: list[Path], figure: Callable[[], object] | None,
-                  columns: Callable[[], dict], meta: dict | None = None,
-                  categories: dict | None = None) -> list[str]:
-    """Draw (once) and save the figures, write the tables, all or none; returns the paths
-    written."""
-    with output_transaction():
-        return _write_outputs(figs, tables, figure, columns, meta, categories)
-
-
-def _write_outputs(figs, tables, figure, columns, meta, categories) -> list[str]:
-    written = []
-    if tables:
-        cols = columns()
-        for p in tables:
-            write_table(p, cols, meta=meta, categories=categories)
-            written.append(str(p))
-    if figs and figure is not None:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        fig = figure()
-        try:
-            for p in figs:
-                save_figure(fig, p)
-                written.append(str(p))
-        finally:
-            plt.close(fig)
-    return written
-
-
-def emit(d: dict, written: list[str], json_out: bool, text: str) -> None:
-    """Print the JSON summary (``to_dict()`` plus ``written``) or the text summary."""
-    if json_out:
-        out = dict(d)
-        out["written"] = written
-        print_json(out)
-        return
-    sys.stdout.write(text.rstrip("\n") + "\n")
-    for w in written:
-        sys.stdout.write(f"written: {w}\n")
-
-
-def grid_for(robot, grid: list[str] | None, count: int, slices: int, pose: str | None):
-    """The grid of a command: the ``--grid`` specs, or the default over the anchors' box."""
-    from ..analyses.grid import parse_grid
-    from ..analyses.workspace import default_grid
-
-    if grid:
-        return parse_grid(robot, grid, pose)
-    return default_grid(robot, count=count, slices=slices, base_pose=pose)
-
-
-def empty_note(ws, robot) -> None:
-    if ws.kind != "grid" and not ws.mask.any():
-        hint = (" (a robot with m <= n cables has no wrench closure: try --workspace sfw)"
-                if ws.kind == "sew" else "")
-        print(f"cablewec: note: the {ws.kind.upper()} of {robot.name} is empty on this grid"
-              f"{hint}", file=sys.stderr)
-
-
-def _fmt(v) -> str:
-    return "none" if v is None else f"{v:.6g}"
-
-
-def _figure(fn):
-    """Call ``fn(fig)`` on a new figure and return the figure (tight layout)."""
-    import matplotlib.pyplot as plt
-
-    def make():
-        fig = plt.figure(figsize=(6.4, 5.8))
-        fn(fig)
-        fig.tight_layout()
-        return fig
-
-    return make
-
-
 # -- point ---------------------------------------------------------------------------------------
 @plot_app.command("point")
+@query_options()
 def point_command(
     robot_file: RobotArg,
     pose: PoseOpt,
-    direction: DirectionOpt = None,
-    torque: TorqueOpt = False,
-    fix: FixOpt = None,
-    bound: BoundOpt = None,
-    free: FreeOpt = None,
-    tension: TensionOpt = None,
-    external_wrench: ExtWrenchOpt = None,
+    query_opts: QueryOptions = QUERY_DEFAULTS,
     workspace: Annotated[str | None, typer.Option(
         "--workspace", "-w", help="Also draw this workspace's outline (sew or sfw), computed "
         "on the default grid.", metavar="sew|sfw")] = None,
@@ -194,8 +78,7 @@ def point_command(
 
     robot = robot_from(robot_file)
     p = parse_pose(robot, pose)[0]
-    q = query_from(robot, direction=direction, torque=torque, fix=fix, bound=bound, free=free,
-                   tension=tension, external_wrench=external_wrench)
+    q = query_opts.query(robot)
     figs, tables = split_outs(out, [robot_file])
     res = wec(robot, p, q, solver=solver)
     outlines = None
@@ -213,10 +96,10 @@ def point_command(
         ax = fig.add_subplot(1, 1, 1, **({} if robot.planar else {"projection": "3d"}))
         plot_point(robot, p, q, result=res, ax=ax, outlines=outlines)
 
-    written = write_outputs(figs, tables, _figure(draw), lambda: point_columns(robot, res, q),
+    written = write_outputs(figs, tables, figure_from(draw), lambda: point_columns(robot, res, q),
                             meta={"analysis": "point", "robot": robot.to_dict(),
                                   "result": res.to_dict()})
-    text = (f"{robot.name}: WEC {_fmt(res.value)} {res.unit} ({res.status.value}) at "
+    text = (f"{robot.name}: WEC {fmt(res.value)} {res.unit} ({res.status.value}) at "
             f"({', '.join(f'{v:g}' for v in res.pose)})")
     emit(res.to_dict(), written, json_out, text)
 
@@ -226,25 +109,20 @@ def map_text(d: dict) -> str:
     w = d["wec"]
     return (f"{d['robot']}: WEC over the {d['workspace_name']} ({d['workspace_points']} grid "
             f"points, {d['workspace_size']:.4g} {d['workspace_size_unit']}); feasible "
-            f"{d['feasible']}\nWEC min {_fmt(w['min'])}, mean {_fmt(w['mean'])}, max "
-            f"{_fmt(w['max'])} {d['unit']}; {d['by_highs']} answered by HiGHS")
+            f"{d['feasible']}\nWEC min {fmt(w['min'])}, mean {fmt(w['mean'])}, max "
+            f"{fmt(w['max'])} {d['unit']}; {d['by_highs']} answered by HiGHS")
 
 
 @plot_app.command("map")
-def map_command(
+@query_options()
+def plot_map_command(
     robot_file: RobotArg,
     grid: GridSpecOpt = None,
     count: CountOpt = 81,
     slices: SlicesOpt = 3,
     pose: BasePoseOpt = None,
     workspace: WorkspaceOpt = "sew",
-    direction: DirectionOpt = None,
-    torque: TorqueOpt = False,
-    fix: FixOpt = None,
-    bound: BoundOpt = None,
-    free: FreeOpt = None,
-    tension: TensionOpt = None,
-    external_wrench: ExtWrenchOpt = None,
+    query_opts: QueryOptions = QUERY_DEFAULTS,
     style: Annotated[str, typer.Option("--style", help="Spatial slices: 3d (stacked, as Fig. 8) "
                                        "or panels (side by side).", metavar="3d|panels")] = "3d",
     solver: SolverOpt = "auto",
@@ -270,8 +148,7 @@ def map_command(
     from ..plots.maps import plot_map
 
     robot = robot_from(robot_file)
-    q = query_from(robot, direction=direction, torque=torque, fix=fix, bound=bound, free=free,
-                   tension=tension, external_wrench=external_wrench)
+    q = query_opts.query(robot)
     g = grid_for(robot, grid, count, slices, pose)
     figs, tables = split_outs(out, [robot_file])
     if style not in ("3d", "panels"):
@@ -294,7 +171,7 @@ def map_command(
                 proj = {"projection": "3d"} if wm.values.ndim == 3 else {}
                 plot_map(wm, ax=fig.add_subplot(1, 1, 1, **proj))
 
-        written = write_outputs(figs, tables, _figure(draw), wm.columns, meta=wm.meta(),
+        written = write_outputs(figs, tables, figure_from(draw), wm.columns, meta=wm.meta(),
                                 categories={"status": MAP_STATUS_NAMES})
     d = wm.to_dict()
     emit(d, written, json_out, map_text(d))
@@ -302,6 +179,7 @@ def map_command(
 
 # -- polar ---------------------------------------------------------------------------------------
 @plot_app.command("polar")
+@query_options("torque", "fix", "bound", "free", "tension", "external_wrench")
 def polar_command(
     robot_file: RobotArg,
     pose: PoseOpt,
@@ -311,12 +189,7 @@ def polar_command(
     directions: Annotated[int | None, typer.Option(
         "--directions", "-n", help="Spatial: number of directions over the sphere (default "
         "1000).", show_default=False, metavar="N")] = None,
-    torque: TorqueOpt = False,
-    fix: FixOpt = None,
-    bound: BoundOpt = None,
-    free: FreeOpt = None,
-    tension: TensionOpt = None,
-    external_wrench: ExtWrenchOpt = None,
+    query_opts: QueryOptions = QUERY_DEFAULTS,
     solver: SolverOpt = "auto",
     out: OutsOpt = None,
     json_out: JsonOpt = False,
@@ -338,8 +211,7 @@ def polar_command(
 
     robot = robot_from(robot_file)
     p = parse_pose(robot, pose)[0]
-    q = query_from(robot, direction=None, torque=torque, fix=fix, bound=bound, free=free,
-                   tension=tension, external_wrench=external_wrench)
+    q = query_opts.query(robot)
     figs, tables = split_outs(out, [robot_file])
     with interruptible():
         with progress_bar("polar", progress) as cb:
@@ -350,19 +222,20 @@ def polar_command(
             ax = fig.add_subplot(1, 1, 1, **({} if robot.planar else {"projection": "3d"}))
             plot_polar(sw, ax=ax)
 
-        written = write_outputs(figs, tables, _figure(draw), sw.columns, meta=sw.meta(),
+        written = write_outputs(figs, tables, figure_from(draw), sw.columns, meta=sw.meta(),
                                 categories={"status": STATUS_NAMES})
     d = sw.to_dict()
     lo, hi = d["sampled_min"], d["sampled_max"]
     text = (f"{robot.name}: WEC along {d['directions']} directions; min "
-            f"{_fmt(lo and lo['value'])}, max {_fmt(hi and hi['value'])} {d['unit']}")
+            f"{fmt(lo and lo['value'])}, max {fmt(hi and hi['value'])} {d['unit']}")
     if d["exact_min"] is not None:
-        text += f"; exact min {_fmt(d['exact_min']['value'])}"
+        text += f"; exact min {fmt(d['exact_min']['value'])}"
     emit(d, written, json_out, text)
 
 
 # -- index ---------------------------------------------------------------------------------------
 @plot_app.command("index")
+@query_options("torque", "tension", "external_wrench")
 def index_command(
     robot_file: RobotArg,
     index: Annotated[str, typer.Option(
@@ -373,9 +246,7 @@ def index_command(
     count: CountOpt = 81,
     pose: BasePoseOpt = None,
     workspace: WorkspaceOpt = "sew",
-    torque: TorqueOpt = False,
-    tension: TensionOpt = None,
-    external_wrench: ExtWrenchOpt = None,
+    query_opts: QueryOptions = QUERY_DEFAULTS,
     method: Annotated[str, typer.Option(
         "--method", help="Extremes over directions: auto (exact when cablewec.extremes is "
         "available, else sweep), exact, or sweep.", metavar="auto|exact|sweep")] = "auto",
@@ -413,8 +284,7 @@ def index_command(
     if index not in (*INDICES, "all"):
         raise CablewecError(f"index must be one of {', '.join(INDICES)}, all; got {index!r}",
                             field="--index")
-    q = query_from(robot, direction=None, torque=torque, fix=None, bound=None, free=None,
-                   tension=tension, external_wrench=external_wrench)
+    q = query_opts.query(robot)
     g = grid_for(robot, grid, count, 1, pose)
     figs, tables = split_outs(out, [robot_file])
     with interruptible():
@@ -435,13 +305,13 @@ def index_command(
                 ax = fig.add_subplot(2, 2, k + 1) if len(which) > 1 else fig.add_subplot(1, 1, 1)
                 plot_index_map(im, w, robot=robot, ax=ax)
 
-        written = write_outputs(figs, tables, _figure(draw), im.columns,
+        written = write_outputs(figs, tables, figure_from(draw), im.columns,
                                 meta={"analysis": "index_maps", "robot": robot.to_dict(),
                                       "summary": im.to_dict()})
     d = im.to_dict()
     text = (f"{robot.name}: indices over the {ws.kind.upper()} ({d['workspace_points']} "
             f"points), method {d['method']}\nminimum guaranteed {d['unit']}: "
-            f"{_fmt(d['min_guaranteed']['min'])}..{_fmt(d['min_guaranteed']['max'])}; "
-            f"isotropy {_fmt(d['isotropy']['min'])}..{_fmt(d['isotropy']['max'])}; TF "
-            f"{_fmt(d['tension_factor']['min'])}..{_fmt(d['tension_factor']['max'])}")
+            f"{fmt(d['min_guaranteed']['min'])}..{fmt(d['min_guaranteed']['max'])}; "
+            f"isotropy {fmt(d['isotropy']['min'])}..{fmt(d['isotropy']['max'])}; TF "
+            f"{fmt(d['tension_factor']['min'])}..{fmt(d['tension_factor']['max'])}")
     emit(d, written, json_out, text)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 from typing import Annotated
 
@@ -13,20 +12,17 @@ from ..io.output import check_outputs, output_transaction, write_table
 from ..pose import parse_pose
 from .app import app
 from .common import (
-    BoundOpt,
-    ExtWrenchOpt,
-    FixOpt,
-    FreeOpt,
+    QUERY_DEFAULTS,
     JsonOpt,
     PoseOpt,
+    QueryOptions,
     RobotArg,
     SolverOpt,
-    TensionOpt,
-    TorqueOpt,
-    print_json,
-    query_from,
+    fmt,
+    query_options,
     robot_from,
 )
+from .outputs import report
 from .progress import ProgressOpt, interruptible, progress_bar
 
 StepOpt = Annotated[float | None, typer.Option(
@@ -39,10 +35,6 @@ OutOpt = Annotated[list[Path] | None, typer.Option(
     "--out", "-o", help="Write one row per direction to FILE (.csv, .npz, .nc or .mat), "
     "atomically; repeat for several formats (all are written, or none is replaced).",
     show_default=False, metavar="FILE")]
-
-
-def _fmt(v) -> str:
-    return "none" if v is None else f"{v:.6g}"
 
 
 def _where(e: dict | None) -> str:
@@ -61,11 +53,11 @@ def summary_text(d: dict, robot_name: str) -> str:
         f"{robot_name}: WEC sweep over {d['directions']} directions at pose "
         f"({', '.join(f'{v:g}' for v in d['pose'])})",
         f"feasible {d['feasible']} of {d['count']}",
-        f"sampled min {_fmt(lo and lo['value'])} {u}{_where(lo)}, "
-        f"max {_fmt(hi and hi['value'])} {u}{_where(hi)}",
+        f"sampled min {fmt(lo and lo['value'])} {u}{_where(lo)}, "
+        f"max {fmt(hi and hi['value'])} {u}{_where(hi)}",
     ]
     if ex is not None:
-        lines.append(f"exact min over all directions {_fmt(ex['value'])} {u}{_where(ex)} "
+        lines.append(f"exact min over all directions {fmt(ex['value'])} {u}{_where(ex)} "
                      f"({ex['status']})")
     else:
         lines.append(f"exact min: none ({d['exact_min_note']})")
@@ -75,17 +67,13 @@ def summary_text(d: dict, robot_name: str) -> str:
 
 
 @app.command("sweep")
+@query_options("torque", "fix", "bound", "free", "tension", "external_wrench")
 def sweep_command(
     robot_file: RobotArg,
     pose: PoseOpt,
     step: StepOpt = None,
     count: CountOpt = None,
-    torque: TorqueOpt = False,
-    fix: FixOpt = None,
-    bound: BoundOpt = None,
-    free: FreeOpt = None,
-    tension: TensionOpt = None,
-    external_wrench: ExtWrenchOpt = None,
+    query_opts: QueryOptions = QUERY_DEFAULTS,
     solver: SolverOpt = "auto",
     out: OutOpt = None,
     json_out: JsonOpt = False,
@@ -106,8 +94,7 @@ def sweep_command(
     """
     robot = robot_from(robot_file)
     p = parse_pose(robot, pose)
-    q = query_from(robot, direction=None, torque=torque, fix=fix, bound=bound, free=free,
-                   tension=tension, external_wrench=external_wrench)
+    q = query_opts.query(robot)
     outs = check_outputs(out or [], inputs=[robot_file])
     with interruptible():
         with progress_bar("sweep", progress) as cb:
@@ -117,11 +104,4 @@ def sweep_command(
             for target in outs:
                 write_table(target, s.columns(), meta=s.meta(),
                             categories={"status": STATUS_NAMES})
-    d = s.to_dict()
-    d["out"] = str(outs[0]) if outs else None
-    d["written"] = [str(t) for t in outs]
-    d["robot"] = robot.name
-    if json_out:
-        print_json(d)
-    else:
-        sys.stdout.write(summary_text(d, robot.name))
+    report(s.to_dict(), outs, robot, json_out, summary_text)

@@ -10,39 +10,29 @@ from ..evaluate import wec
 from ..pose import parse_pose
 from .app import app
 from .common import (
-    BoundOpt,
-    DirectionOpt,
-    ExtWrenchOpt,
-    FixOpt,
-    FreeOpt,
+    QUERY_DEFAULTS,
     JsonOpt,
     PoseOpt,
+    QueryOptions,
     RobotArg,
     SolverOpt,
-    TensionOpt,
-    TorqueOpt,
+    fmt,
     print_json,
-    query_from,
+    query_options,
     robot_from,
 )
 
-
-def _fmt(v: float) -> str:
-    # 10 significant digits: the printed number is the computed one to better than 1e-9 relative
-    return f"{v:.10g}"
+#: Significant digits printed: the printed number is the computed one to better than 1e-9
+#: relative.
+DIGITS = 10
 
 
 @app.command("wec", short_help="The WEC at one pose, with the cable tensions that achieve it.")
+@query_options()
 def wec_command(
     robot_file: RobotArg,
     pose: PoseOpt,
-    direction: DirectionOpt = None,
-    torque: TorqueOpt = False,
-    fix: FixOpt = None,
-    bound: BoundOpt = None,
-    free: FreeOpt = None,
-    tension: TensionOpt = None,
-    external_wrench: ExtWrenchOpt = None,
+    query_opts: QueryOptions = QUERY_DEFAULTS,
     solver: SolverOpt = "auto",
     json_out: JsonOpt = False,
 ) -> None:
@@ -62,8 +52,7 @@ def wec_command(
     """
     robot = robot_from(robot_file)
     p = parse_pose(robot, pose)
-    q = query_from(robot, direction=direction, torque=torque, fix=fix, bound=bound, free=free,
-                   tension=tension, external_wrench=external_wrench)
+    q = query_opts.query(robot)
     res = wec(robot, p[0], q, solver=solver)
     if json_out:
         print_json(res.to_dict())
@@ -81,7 +70,7 @@ def wec_command(
         con.print(f"WEC ({what}): none -- status {res.status.value}: no cable tensions within "
                   f"bounds satisfy the query")
     else:
-        con.print(f"WEC ({what}): {_fmt(res.value)} {res.unit}   status {res.status.value}, "
+        con.print(f"WEC ({what}): {fmt(res.value, DIGITS)} {res.unit}   status {res.status.value}, "
                   f"solver {res.solver}")
     if res.singular:
         con.print(f"note: singular pose: the structure matrix has rank {res.rank} < "
@@ -95,8 +84,8 @@ def wec_command(
         for i in range(robot.m):
             t.add_row(str(i + 1), "(" + ", ".join(f"{x:g}" for x in robot.anchors[i]) + ")",
                       "(" + ", ".join(f"{x:g}" for x in robot.attachments[i]) + ")",
-                      _fmt(res.tensions[i]), f"{q.t_min[i]:g}..{q.t_max[i]:g}")
+                      fmt(res.tensions[i], DIGITS), f"{q.t_min[i]:g}..{q.t_max[i]:g}")
         con.print(t)
-        comps = "  ".join(f"{n}={_fmt(v + 0.0)}" for n, v in
+        comps = "  ".join(f"{n}={fmt(v + 0.0, DIGITS)}" for n, v in
                           zip(q.names, np.round(res.components, 12), strict=True))
         con.print(f"wrench in the direction frame: {comps}")

@@ -9,45 +9,27 @@ import typer
 from ..analyses.workspace import workspace
 from .app import app
 from .common import (
-    ExtWrenchOpt,
-    JsonOpt,
-    RobotArg,
-    SolverOpt,
-    TensionOpt,
-    parse_range,
-    parse_vector,
-    robot_from,
-)
-from .plot_cmd import (
+    QUERY_DEFAULTS,
     BasePoseOpt,
     CountOpt,
     GridSpecOpt,
+    JsonOpt,
     OutsOpt,
+    QueryOptions,
+    RobotArg,
     SlicesOpt,
-    _figure,
-    emit,
-    empty_note,
+    SolverOpt,
     grid_for,
-    split_outs,
-    write_outputs,
+    query_options,
+    robot_from,
 )
+from .outputs import emit, empty_note, figure_from, split_outs, write_outputs
 from .progress import ProgressOpt, interruptible, progress_bar
 
 KindOpt = Annotated[str, typer.Option(
     "--kind", "-k", help="sew: Static Equilibrium Workspace (wrench closure: S tau = 0 with "
     "every tau > 0, rank S = n); sfw: Statically Feasible Workspace (S tau + w_e = 0 with "
     "tensions within bounds).", metavar="sew|sfw")]
-
-
-def tension_pair(tension: str | None):
-    if tension is None:
-        return None
-    lo, hi = parse_range(tension, "--tension")
-    from ..errors import CablewecError
-
-    if not (abs(lo) < float("inf") and abs(hi) < float("inf")):
-        raise CablewecError("tension bounds must be finite", field="--tension")
-    return (lo, hi)
 
 
 def text_summary(d: dict) -> str:
@@ -65,6 +47,7 @@ def text_summary(d: dict) -> str:
 
 
 @app.command("workspace")
+@query_options("tension", "external_wrench")
 def workspace_command(
     robot_file: RobotArg,
     kind: KindOpt = "sew",
@@ -72,8 +55,7 @@ def workspace_command(
     count: CountOpt = 101,
     slices: SlicesOpt = 3,
     pose: BasePoseOpt = None,
-    tension: TensionOpt = None,
-    external_wrench: ExtWrenchOpt = None,
+    query_opts: QueryOptions = QUERY_DEFAULTS,
     solver: SolverOpt = "auto",
     out: OutsOpt = None,
     json_out: JsonOpt = False,
@@ -97,8 +79,8 @@ def workspace_command(
 
     robot = robot_from(robot_file)
     g = grid_for(robot, grid, count, slices, pose)
-    t = tension_pair(tension)
-    ext = parse_vector(external_wrench, "--external-wrench") if external_wrench else None
+    t = query_opts.tension_bounds()
+    ext = query_opts.extra_wrench()
     figs, tables = split_outs(out, [robot_file])
     with interruptible():
         with progress_bar("workspace", progress) as cb:
@@ -110,7 +92,7 @@ def workspace_command(
             proj = {"projection": "3d"} if ws.mask.ndim == 3 else {}
             plot_workspace(ws, robot, ax=fig.add_subplot(1, 1, 1, **proj))
 
-        written = write_outputs(figs, tables, _figure(draw), ws.table,
+        written = write_outputs(figs, tables, figure_from(draw), ws.table,
                                 meta={"analysis": "workspace", "robot": robot.to_dict(),
                                       "summary": ws.to_dict()})
     d = ws.to_dict()
