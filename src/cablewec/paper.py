@@ -211,7 +211,7 @@ def examples_dir(path=None) -> Path:
             return c
     where = ", ".join(str(c) for c in cands)
     raise CablewecError(f"cannot find the example robots (planar_crossed.toml ...) in {where}",
-                        field="--examples")
+                        field="examples")
 
 
 def _num(v) -> float | None:
@@ -606,7 +606,7 @@ def regenerate(out_dir, *, examples=None, grid: int = 101, spatial_grid: int | N
     matplotlib.use("Agg")
     if int(grid) < 5:
         raise CablewecError(f"--grid must be at least 5 points per axis, got {grid}",
-                            field="--grid")
+                            field="grid")
     out = Path(out_dir)
     created = not out.exists()
     if created:
@@ -639,7 +639,7 @@ def _regenerate(out: Path, examples, grid, spatial_grid, solver, only, progress)
     bad = [g for g in groups if g not in ("3", "4", "6", "8")]
     if bad:
         raise CablewecError(f"unknown figure group {bad[0]!r} (groups: 3, 4, 6, 8)",
-                            field="--only")
+                            field="only")
     ns = int(spatial_grid) if spatial_grid is not None else min(int(grid), 61)
     total = sum(1 for f in FIGURES if f.key[0] in groups)
     t0 = time.perf_counter()
