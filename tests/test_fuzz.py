@@ -737,7 +737,6 @@ def test_out_of_memory_is_one_line(monkeypatch):
         raise MemoryError("simulated")
 
     monkeypatch.setattr(wec_map_mod, "wec_map", no_memory)
-    monkeypatch.setattr(sys.modules["cablewec.cli.map_cmd"], "wec_map", no_memory)
     rc, out, err = run_checked(["map", CROSSED, "-g", "x=0:1:3"])
     assert rc == 2 and "out of memory" in err
 

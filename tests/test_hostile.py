@@ -381,14 +381,14 @@ def test_concurrent_resume_runs_never_mix(tmp_path):
 def test_corrupt_and_foreign_chunks_are_recomputed(tmp_path, capsys, monkeypatch):
     """A truncated chunk (BadZipFile) and a chunk stamped for other inputs are recomputed, said
     on stderr, and the file is byte for byte that of a clean run."""
-    from cablewec.cli import map_cmd
+    from cablewec.io import runs
 
     out = tmp_path / "c.csv"
     args = ["map", CROSSED, "-g", "x=-1:1:30", "-g", "y=-1:1:30", "--out", out, "--chunk",
             "200"]
     assert run(capsys, args)[0] == 0
     want = out.read_bytes()
-    monkeypatch.setattr(map_cmd.Checkpoint, "remove", lambda self: self.release())
+    monkeypatch.setattr(runs.Checkpoint, "remove", lambda self: self.release())
     assert run(capsys, [*args, "--resume"])[0] == 0  # leaves its checkpoint
     monkeypatch.undo()
     part = tmp_path / "c.csv.partial"

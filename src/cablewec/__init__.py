@@ -9,14 +9,57 @@ Boschetti, G.; Trevisani, A. Cable Robot Performance Evaluation by Wrench Exerti
 Robotics 2018, 7, 15.
 """
 
+import sys
+import types
+
 from .errors import CablewecError, InvalidPoseError
-from .evaluate import evaluate, wec
-from .io.robot_file import load_robot, robot_from_dict
-from .pose import parse_pose
-from .query import Kind, Query, make_query
-from .result import Status, WecBatch, WecResult
-from .robot import Robot
-from .wrench_matrix import structure_matrix, wrench_matrix
+
+#: Public names and the modules they live in: imported on first use (PEP 562), so that
+#: ``import cablewec`` -- and the command line's start-up -- does not load numpy, scipy,
+#: pydantic or numba before they are needed.
+_LAZY = {
+    "evaluate": "evaluate", "wec": "evaluate",
+    "load_robot": "io.robot_file", "robot_from_dict": "io.robot_file",
+    "parse_pose": "pose",
+    "Kind": "query", "Query": "query", "make_query": "query",
+    "Status": "result", "WecBatch": "result", "WecResult": "result",
+    "Robot": "robot",
+    "structure_matrix": "wrench_matrix", "wrench_matrix": "wrench_matrix",
+}
+
+
+def _load(name: str):
+    import importlib
+
+    return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+
+
+def __getattr__(name: str):
+    if name not in _LAZY:
+        raise AttributeError(f"module 'cablewec' has no attribute {name!r}")
+    value = _load(name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))
+
+
+def _function_named_like_its_module(name: str) -> property:
+    """``cablewec.evaluate`` and ``cablewec.wrench_matrix`` are the functions, as they were when
+    this package imported them eagerly: importing the submodule of the same name sets the
+    package's attribute to the module, which this property ignores (the module stays in
+    ``sys.modules``)."""
+    return property(lambda self: _load(name), lambda self, value: None)
+
+
+class _Package(types.ModuleType):
+    evaluate = _function_named_like_its_module("evaluate")
+    wrench_matrix = _function_named_like_its_module("wrench_matrix")
+
+
+sys.modules[__name__].__class__ = _Package
 
 __version__ = "0.1.0"
 

@@ -12,6 +12,8 @@ import os
 
 from .errors import CablewecError
 
+#: Poses per chunk of a map (progress, checkpoints, interruption and streaming act per chunk).
+MAP_CHUNK = 16384
 #: Share of the available memory a run may plan to use.
 MEMORY_SHARE = 0.8
 

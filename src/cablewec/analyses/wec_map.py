@@ -22,13 +22,13 @@ from ..errors import CablewecError
 from ..evaluate import evaluate
 from ..io.runs import Checkpoint, run_chunks
 from ..query import Query
-from ..resources import check_memory
+from ..resources import MAP_CHUNK, check_memory
 from ..result import SOLVERS, STATUSES, BatchSummary, WecBatch
 from ..robot import Robot
 from .grid import Grid
 
-#: Poses per chunk of a map (progress, checkpoints and interruption act per chunk).
-DEFAULT_MAP_CHUNK = 16384
+#: Poses per chunk of a map (:data:`cablewec.resources.MAP_CHUNK`).
+DEFAULT_MAP_CHUNK = MAP_CHUNK
 STATUS_NAMES = tuple(s.value for s in STATUSES)
 #: Memory a kept map takes per pose: values, codes, poses and the chunks' concatenation (B).
 KEPT_BYTES_PER_POSE = 120

@@ -9,17 +9,15 @@ import json
 import math
 import sys
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from ..analyses.grid import parse_grid
-from ..analyses.workspace import default_grid
+if TYPE_CHECKING:  # the library loads when a command runs, not for --help
+    from ..query import Query
+    from ..robot import Robot
+
 from ..errors import CablewecError
-from ..io.robot_file import load_robot
-from ..numbers import read_float
-from ..query import Query, make_query
-from ..robot import Robot
 
 RobotArg = Annotated[Path, typer.Argument(
     help="Robot file (TOML), e.g. examples/planar_crossed.toml", show_default=False,
@@ -76,17 +74,24 @@ WorkspaceOpt = Annotated[str, typer.Option(
 
 
 def robot_from(path: Path) -> Robot:
+    from ..io.robot_file import load_robot
+
     return load_robot(path)
 
 
 def grid_for(robot, grid: list[str] | None, count: int, slices: int, pose: str | None):
     """The grid of a command: the ``--grid`` specs, or the default over the anchors' box."""
+    from ..analyses.grid import parse_grid
+    from ..analyses.workspace import default_grid
+
     if grid:
         return parse_grid(robot, grid, pose)
     return default_grid(robot, count=count, slices=slices, base_pose=pose)
 
 
 def _float(text: str, label: str, allow_inf: bool = False) -> float:
+    from ..numbers import read_float
+
     try:
         v = read_float(text)
     except ValueError:
@@ -163,6 +168,8 @@ class QueryOptions:
 
     def query(self, robot: Robot) -> Query:
         """The query for ``robot``."""
+        from ..query import make_query
+
         return make_query(robot, **self.spec())
 
     def tension_bounds(self) -> tuple[float, float] | None:

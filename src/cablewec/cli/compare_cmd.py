@@ -6,11 +6,7 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.console import Console
-from rich.table import Table
 
-from ..analyses.compare import MAP_STATUS_NAMES, compare
-from ..io.output import check_outputs, output_transaction, write_table
 from .app import app
 from .common import (
     QUERY_DEFAULTS,
@@ -82,6 +78,8 @@ def compare_command(
       cablewec compare examples/suspended_*.toml -w sfw --bound f_o=0:5 \\
           -g x=-1:1:81 -g z=-1:1:81 -o fig6.png --table fig6.csv
     """
+    from ..analyses.compare import MAP_STATUS_NAMES, compare
+    from ..io.output import check_outputs, output_transaction, write_table
     from ..plots.maps import plot_comparison
 
     robots = [robot_from(p) for p in robot_files]
@@ -117,6 +115,9 @@ def compare_command(
         out_d["written"] = written
         print_json(out_d)
         return
+    from rich.console import Console
+    from rich.table import Table
+
     con = Console(highlight=False, soft_wrap=True, width=160)
     t = Table(show_header=True, header_style="bold", box=None)
     unit = comp.unit

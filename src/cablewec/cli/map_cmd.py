@@ -8,18 +8,7 @@ from typing import Annotated
 
 import typer
 
-from ..analyses.grid import parse_grid
-from ..analyses.wec_map import (
-    DEFAULT_MAP_CHUNK,
-    STATUS_NAMES,
-    WRITTEN_BYTES_PER_POSE,
-    wec_map,
-)
-from ..errors import CablewecError
-from ..io.output import check_outputs, output_transaction, write_table
-from ..io.runs import Checkpoint, file_digest, sidecar_path
-from ..resources import check_memory
-from ..result import SOLVERS
+from ..resources import MAP_CHUNK as DEFAULT_MAP_CHUNK
 from .app import app
 from .common import (
     QUERY_DEFAULTS,
@@ -101,6 +90,14 @@ def map_command(
       cablewec map examples/spatial_8.toml -g x=-0.5:0.5:21 -g y=-0.5:0.5:21 \\
           --pose 0,0,0 --direction -y --out spatial_map.nc --resume
     """
+    from ..analyses.grid import parse_grid
+    from ..analyses.wec_map import STATUS_NAMES, WRITTEN_BYTES_PER_POSE, wec_map
+    from ..errors import CablewecError
+    from ..io.output import check_outputs, output_transaction, write_table
+    from ..io.runs import Checkpoint, file_digest, sidecar_path
+    from ..resources import check_memory
+    from ..result import SOLVERS
+
     robot = robot_from(robot_file)
     q = query_opts.query(robot)
     g = parse_grid(robot, grid, pose)

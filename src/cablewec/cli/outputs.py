@@ -7,14 +7,15 @@ import sys
 from collections.abc import Callable
 from pathlib import Path
 
-from ..io.output import SUFFIXES, check_outputs, output_transaction, write_table
-from ..plots import FIGURE_SUFFIXES, save_figure
 from .common import print_json
 
 
 def split_outs(outs: list[Path] | None, inputs=()) -> tuple[list[Path], list[Path]]:
     """Figures and data files among ``--out`` paths, validated before any work (distinct, none
     an input of the command)."""
+    from ..io.output import SUFFIXES, check_outputs
+    from ..plots import FIGURE_SUFFIXES
+
     paths = check_outputs(outs or [], inputs=inputs, suffixes=FIGURE_SUFFIXES + SUFFIXES)
     figs = [p for p in paths if p.suffix.lower() in FIGURE_SUFFIXES]
     return figs, [p for p in paths if p not in figs]
@@ -40,11 +41,16 @@ def write_outputs(figs: list[Path], tables: list[Path], figure: Callable[[], obj
                   categories: dict | None = None) -> list[str]:
     """Draw (once) and save the figures, write the tables, all or none; returns the paths
     written."""
+    from ..io.output import output_transaction
+
     with output_transaction():
         return _write_outputs(figs, tables, figure, columns, meta, categories)
 
 
 def _write_outputs(figs, tables, figure, columns, meta, categories) -> list[str]:
+    from ..io.output import write_table
+    from ..plots import save_figure
+
     written = []
     if tables:
         cols = columns()

@@ -8,7 +8,6 @@ from typing import Annotated
 
 import typer
 
-from ..paper import regenerate
 from .app import app
 from .common import JsonOpt, SolverOpt, print_json
 from .progress import ProgressOpt, interruptible, progress_bar
@@ -47,6 +46,8 @@ def paper_command(
       cablewec paper --out paper_figures
       cablewec paper --out /tmp/coarse --grid 21 --json
     """
+    from ..paper import regenerate
+
     with interruptible():
         with progress_bar("paper figures", progress) as cb:
             run = regenerate(out, examples=examples, grid=grid, spatial_grid=spatial_grid,

@@ -11,8 +11,6 @@ from typing import Annotated
 
 import typer
 
-from ..errors import CablewecError
-from ..pose import parse_pose
 from .app import app
 from .common import (
     QUERY_DEFAULTS,
@@ -73,8 +71,10 @@ def point_command(
     from ..analyses.compare import point_columns
     from ..analyses.workspace import default_grid
     from ..analyses.workspace import workspace as ws_fn
+    from ..errors import CablewecError
     from ..evaluate import wec
     from ..plots.point import plot_point
+    from ..pose import parse_pose
 
     robot = robot_from(robot_file)
     p = parse_pose(robot, pose)[0]
@@ -145,6 +145,7 @@ def plot_map_command(
       cablewec plot map examples/spatial_8.toml -d rz:-90 --count 41 -o s8.png
     """
     from ..analyses.compare import MAP_STATUS_NAMES, pick_workspace, workspace_map
+    from ..errors import CablewecError
     from ..plots.maps import plot_map
 
     robot = robot_from(robot_file)
@@ -208,6 +209,7 @@ def polar_command(
     """
     from ..analyses.sweep import STATUS_NAMES, wec_sweep
     from ..plots.polar import plot_polar
+    from ..pose import parse_pose
 
     robot = robot_from(robot_file)
     p = parse_pose(robot, pose)[0]
@@ -275,6 +277,7 @@ def index_command(
     """
     from ..analyses.compare import pick_workspace
     from ..analyses.indices import index_maps
+    from ..errors import CablewecError
     from ..plots.indices import INDICES, plot_index_map
 
     robot = robot_from(robot_file)

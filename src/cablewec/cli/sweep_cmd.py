@@ -7,9 +7,6 @@ from typing import Annotated
 
 import typer
 
-from ..analyses.sweep import STATUS_NAMES, wec_sweep
-from ..io.output import check_outputs, output_transaction, write_table
-from ..pose import parse_pose
 from .app import app
 from .common import (
     QUERY_DEFAULTS,
@@ -92,6 +89,10 @@ def sweep_command(
       cablewec sweep examples/planar_crossed.toml --pose -0.2,0.2 --step 1 --out polar.csv
       cablewec sweep examples/spatial_8.toml --pose 0.2,0.4,0 --directions 2000 --json
     """
+    from ..analyses.sweep import STATUS_NAMES, wec_sweep
+    from ..io.output import check_outputs, output_transaction, write_table
+    from ..pose import parse_pose
+
     robot = robot_from(robot_file)
     p = parse_pose(robot, pose)
     q = query_opts.query(robot)

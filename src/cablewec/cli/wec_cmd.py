@@ -2,12 +2,6 @@
 
 from __future__ import annotations
 
-import numpy as np
-from rich.console import Console
-from rich.table import Table
-
-from ..evaluate import wec
-from ..pose import parse_pose
 from .app import app
 from .common import (
     QUERY_DEFAULTS,
@@ -50,6 +44,9 @@ def wec_command(
       cablewec wec examples/spatial_8.toml --pose 0.2,0.4,0 --direction rz:-90 \\
           --torque
     """
+    from ..evaluate import wec
+    from ..pose import parse_pose
+
     robot = robot_from(robot_file)
     p = parse_pose(robot, pose)
     q = query_opts.query(robot)
@@ -57,6 +54,10 @@ def wec_command(
     if json_out:
         print_json(res.to_dict())
         return
+    import numpy as np
+    from rich.console import Console
+    from rich.table import Table
+
     con = Console(highlight=False, soft_wrap=True, markup=False)  # names may hold [brackets]
     poses = ", ".join(f"{n}={v:g}" for n, v in zip(robot.pose_names, res.pose, strict=True))
     d = np.round(q.frame[: robot.dim, 0], 6) + 0.0

@@ -6,7 +6,6 @@ from typing import Annotated
 
 import typer
 
-from ..analyses.workspace import workspace
 from .app import app
 from .common import (
     QUERY_DEFAULTS,
@@ -75,6 +74,7 @@ def workspace_command(
       cablewec workspace examples/suspended_4.toml --kind sfw -g x=-1:1:101 -g z=-1:1:101 --json
       cablewec workspace examples/spatial_8.toml --count 41 --slices 5 -o sew8.csv
     """
+    from ..analyses.workspace import workspace
     from ..plots.maps import plot_workspace
 
     robot = robot_from(robot_file)

@@ -1,0 +1,140 @@
+"""What a user waits for: README commands as real processes, cold and warm (issue 15).
+
+    python benchmarks/bench_startup.py [--repeat 3] [--no-cold] [--quick]
+
+Each command runs as a fresh process (the installed ``cablewec`` script, as a user types it):
+
+* **cold** -- an empty numba cache (``NUMBA_CACHE_DIR`` pointed at a new empty directory), as on
+  a fresh install, a new container or CI job;
+* **warm** -- the same cache again, already filled.
+
+Printed per command: the median of ``--repeat`` runs, cold and warm, beside the issue's target.
+For the two big maps the end-to-end ratio to a per-LP HiGHS loop on the same poses is printed
+too: HiGHS is timed on a seeded sample of the poses (``HIGHS_SAMPLE``) and its per-LP time
+multiplied by the number of poses (a loop over all 10^6 poses would take half an hour).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+EX = ROOT / "examples"
+#: Poses of each big map's HiGHS sample.
+HIGHS_SAMPLE = 400
+
+#: (label, arguments, cold target s, warm target s); None: no target for that column.
+COMMANDS = [
+    ("--help", ["--help"], None, 0.25),
+    ("wec planar", ["wec", EX / "planar_crossed.toml", "--pose", "-0.2,0.2", "--direction",
+                    "+x"], 2.0, 0.5),
+    ("wec Eq. 9 (bounded)", ["wec", EX / "suspended_4.toml", "--pose", "-0.2,0.2",
+                             "--direction", "+x", "--bound", "f_o=0:5"], 2.0, 0.5),
+    ("wec spatial torque", ["wec", EX / "spatial_8.toml", "--pose", "0.2,0.4,0", "--direction",
+                            "-y", "--torque", "--json"], 2.0, 0.5),
+    ("map spatial 21x21", ["map", EX / "spatial_8.toml", "-g", "x=-.5:.5:21", "-g",
+                           "y=-.5:.5:21", "--pose", "0,0,0", "--direction", "-y"], 4.0, None),
+    ("sweep spatial 1000", ["sweep", EX / "spatial_8.toml", "--pose", "0.2,0.4,0",
+                            "--directions", "1000", "--json"], 4.0, None),
+    ("workspace sfw 101x101", ["workspace", EX / "suspended_2.toml", "--kind", "sfw", "-g",
+                               "x=-1:1:101", "-g", "z=-1:1:101"], 4.0, None),
+    ("map planar 1001^2 csv", ["map", EX / "planar_crossed.toml", "-g", "x=-1:1:1001", "-g",
+                               "y=-1:1:1001", "--out", "OUT/m.csv"], 4.0, 1.5),
+    ("map spatial 101^2x21 csv", ["map", EX / "spatial_8.toml", "-g", "x=-.5:.5:101", "-g",
+                                  "y=-.5:.5:101", "-g", "z=-.5:.5:21", "--direction", "-y",
+                                  "--out", "OUT/s.csv"], None, None),
+]
+RATIOS = {"map planar 1001^2 csv": (EX / "planar_crossed.toml", "+x", (1001, 1001), (300, 500)),
+          "map spatial 101^2x21 csv": (EX / "spatial_8.toml", "-y", (101, 101, 21), (100, 200))}
+
+
+def exe() -> list[str]:
+    found = shutil.which("cablewec")
+    return [found] if found else [sys.executable, "-m", "cablewec"]
+
+
+def run(args, cache: Path, out: Path) -> float:
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(cache), MPLBACKEND="Agg")
+    argv = [*exe(), *[str(a).replace("OUT", str(out)) for a in args]]
+    t0 = time.perf_counter()
+    r = subprocess.run(argv, env=env, capture_output=True, text=True)
+    dt = time.perf_counter() - t0
+    if r.returncode != 0:
+        raise SystemExit(f"failed: {' '.join(argv)}\n{r.stderr}")
+    return dt
+
+
+def highs_per_lp(robot_file: Path, direction: str, shape) -> float:
+    """Seconds per LP of a per-LP HiGHS loop on a seeded sample of the map's poses."""
+    import cablewec as cw
+    from cablewec.analyses.grid import parse_grid
+
+    robot = cw.load_robot(robot_file)
+    names = ("x", "y", "z")[: len(shape)]
+    lim = 1.0 if robot.planar else 0.5
+    g = parse_grid(robot, [f"{n}=-{lim}:{lim}:{k}" for n, k in zip(names, shape, strict=True)])
+    idx = np.random.default_rng(0).choice(g.size, HIGHS_SAMPLE, replace=False)
+    poses = np.vstack([g.pose_chunk(int(i), int(i) + 1) for i in np.sort(idx)])
+    q = cw.make_query(robot, direction=direction)
+    t0 = time.perf_counter()
+    cw.evaluate(robot, poses, q, solver="highs")
+    return (time.perf_counter() - t0) / HIGHS_SAMPLE
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--no-cold", action="store_true", help="warm runs only")
+    ap.add_argument("--quick", action="store_true", help="skip the two big maps")
+    args = ap.parse_args(argv)
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    print(f"cablewec start-up, {os.cpu_count()} cores, load {load:.2f}, {args.repeat} runs "
+          f"each, medians (command: {' '.join(exe())})")
+    print(f"{'command':28s} {'cold s':>8s} {'target':>7s} {'warm s':>8s} {'target':>7s}")
+    results = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "out"
+        out.mkdir()
+        warm_cache = Path(tmp) / "warm"
+        for label, cmd, cold_t, warm_t in COMMANDS:
+            if args.quick and label in RATIOS:
+                continue
+            cold = []
+            if not args.no_cold:
+                for k in range(args.repeat):
+                    cold.append(run(cmd, Path(tmp) / f"cold-{label}-{k}".replace(" ", "_"),
+                                    out))
+            run(cmd, warm_cache, out)  # fill the warm cache
+            warm = [run(cmd, warm_cache, out) for _ in range(args.repeat)]
+            c = statistics.median(cold) if cold else float("nan")
+            w = statistics.median(warm)
+            results[label] = (c, w)
+
+            def t(x):
+                return "--" if x is None else f"<={x:g}"
+
+            print(f"{label:28s} {c:8.2f} {t(cold_t):>7s} {w:8.2f} {t(warm_t):>7s}", flush=True)
+    for label, (robot_file, direction, shape, targets) in RATIOS.items():
+        if label not in results:
+            continue
+        per_lp = highs_per_lp(robot_file, direction, shape)
+        total = per_lp * int(np.prod(shape))
+        c, w = results[label]
+        print(f"end to end vs a per-LP HiGHS loop, {label}: HiGHS {per_lp * 1e6:.0f} us/LP "
+              f"({total:.0f} s for {int(np.prod(shape))} poses); ratio cold {total / c:.0f}x "
+              f"(target >= {targets[0]}x), warm {total / w:.0f}x (target >= {targets[1]}x)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
