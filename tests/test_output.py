@@ -232,3 +232,41 @@ def test_matplotlib_figure_through_atomic_path(tmp_path):
         fig.savefig(tmp)
     plt.close(fig)
     assert (tmp_path / "f.svg").read_text().lstrip().startswith("<?xml")
+
+
+def naive_csv(cols: dict) -> bytes:
+    """The CSV bytes as written cell by cell (the writer before issue 15's vectorised one)."""
+    def cell(v):
+        if isinstance(v, float):
+            return "" if v != v else repr(v)
+        if isinstance(v, bool):
+            return "true" if v else "false"
+        if isinstance(v, int):
+            return str(v)
+        return '"' + v.replace('"', '""') + '"' if any(c in v for c in ',"\n\r') else v
+
+    names = list(cols)
+    lines = [",".join(names)]
+    for row in zip(*(np.asarray(cols[n]).tolist() for n in names), strict=True):
+        lines.append(",".join(cell(v) for v in row))
+    return ("\n".join(lines) + "\n").encode("utf-8")
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_fast_csv_writer_writes_the_naive_bytes(tmp_path, monkeypatch, seed):
+    """The vectorised CSV writer (few-valued columns formatted once per value, rows joined in
+    one numpy pass) gives the bytes of a cell-by-cell writer, across chunk boundaries."""
+    rng = np.random.default_rng(seed)
+    n = 3000
+    grid = np.repeat(np.linspace(-0.93, 0.93, 31), 100)[:n]
+    wide = 10.0 ** rng.uniform(-300, 300, n) * rng.choice([-1, 1], n)
+    wide[rng.random(n) < 0.1] = np.nan
+    wide[:4] = [0.0, -0.0, 5e-324, 1e16]
+    words = np.array(["optimal", "a,b", 'say "x"', "line\nbreak", "é ü ∑", ""])
+    cols = {"x": grid, "wec": wide, "k": rng.integers(-5, 5, n), "ok": rng.random(n) < 0.5,
+            "status": words[rng.integers(0, len(words), n)], "few": np.where(
+                rng.random(n) < 0.5, np.nan, 0.1)}
+    monkeypatch.setattr(output, "_CSV_CHUNK", 257)
+    p = tmp_path / "t.csv"
+    write_table(p, cols)
+    assert p.read_bytes() == naive_csv(cols)

@@ -318,32 +318,61 @@ def _jsonable(meta: Mapping) -> dict:
         raise CablewecError(f"metadata is not JSON-serialisable: {e}") from None
 
 
-def _csv_cells(arr: np.ndarray) -> list[str]:
+def _cell_bytes(cells: list[str]) -> np.ndarray:
+    return np.array([c.encode("utf-8") for c in cells], dtype=bytes)
+
+
+def _quoted(v: str) -> str:
+    return '"' + v.replace('"', '""') + '"' if any(c in v for c in ',"\n\r') else v
+
+
+def _csv_cells(arr: np.ndarray) -> np.ndarray:
+    """The CSV text of a column as a fixed-width byte array ``(R,)`` (NUL-padded): floats as
+    the shortest text that reads back to the same double (``repr``), NaN as an empty cell,
+    booleans ``true`` / ``false``, text quoted where it holds a comma, quote or line break.
+    A column with few distinct values is formatted once per value."""
     kind = arr.dtype.kind
-    if kind == "f":
-        return ["" if v != v else repr(v) for v in arr.astype(float).tolist()]
     if kind == "b":
-        return ["true" if v else "false" for v in arr.tolist()]
+        return np.array([b"false", b"true"])[arr.astype(np.int8)]
+    if kind == "f":
+        arr = arr.astype(float)
+        if arr.size > 64:
+            uniq, inverse = np.unique(arr, return_inverse=True)  # NaNs sort last, one or many
+            if uniq.size * 4 <= arr.size:
+                return _cell_bytes(["" if v != v else repr(v) for v in uniq.tolist()])[inverse]
+        return _cell_bytes(["" if v != v else repr(v) for v in arr.tolist()])
     if kind in "iu":
-        return [str(v) for v in arr.tolist()]
+        return _cell_bytes([str(v) for v in arr.tolist()])
     uniq, inverse = np.unique(arr, return_inverse=True)
-    cells = []
-    for v in uniq.tolist():
-        if any(c in v for c in ',"\n\r'):
-            v = '"' + v.replace('"', '""') + '"'
-        cells.append(v)
-    return [cells[i] for i in inverse.tolist()]
+    return _cell_bytes([_quoted(v) for v in uniq.tolist()])[inverse]
+
+
+def _csv_rows(columns: list[np.ndarray]) -> bytes:
+    """Rows ``cell,cell,...\n`` of byte columns ``(R,)`` (from :func:`_csv_cells`), joined
+    in one vectorised pass: the NUL padding of the fixed-width cells is dropped."""
+    R = columns[0].shape[0]
+    sep = np.full((R, 1), ord(","), np.uint8)
+    parts = []
+    for j, col in enumerate(columns):
+        width = max(col.dtype.itemsize, 1)
+        parts.append(np.ascontiguousarray(col).view(np.uint8).reshape(R, width)
+                     if col.dtype.itemsize else np.zeros((R, 1), np.uint8))
+        parts.append(sep if j + 1 < len(columns) else np.full((R, 1), ord("\n"), np.uint8))
+    flat = np.concatenate(parts, axis=1).ravel()
+    return flat[flat != 0].tobytes()
 
 
 def _write_csv(target: Path, cols: dict[str, np.ndarray]) -> None:
     names = list(cols)
     rows = next(iter(cols.values())).shape[0]
-    with atomic_open(target, "w", encoding="utf-8", newline="") as f:
-        f.write(",".join(names) + "\n")
+    for name, col in cols.items():  # a NUL would be lost with the padding: refused
+        if col.dtype.kind == "U" and any("\x00" in v for v in np.unique(col).tolist()):
+            raise CablewecError(f"column {name!r} holds a NUL character", source=str(target))
+    with atomic_open(target, "wb") as f:
+        f.write((",".join(names) + "\n").encode("utf-8"))
         for start in range(0, rows, _CSV_CHUNK):
             stop = min(rows, start + _CSV_CHUNK)
-            cells = [_csv_cells(cols[n][start:stop]) for n in names]
-            f.write("".join(",".join(r) + "\n" for r in zip(*cells, strict=True)))
+            f.write(_csv_rows([_csv_cells(cols[n][start:stop]) for n in names]))
 
 
 def _npy_bytes(arr: np.ndarray) -> bytes:
