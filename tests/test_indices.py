@@ -9,7 +9,6 @@ from scipy.optimize import linprog
 from cablewec import CablewecError, load_robot
 from cablewec.analyses.indices import (
     direction_extremes,
-    exact_available,
     isotropy,
     min_guaranteed,
 )
@@ -106,7 +105,6 @@ def test_helpers_and_bad_input():
         direction_extremes(robot, pose, method="sweep", step=7)
 
 
-@pytest.mark.skipif(not exact_available(), reason="cablewec.extremes not installed")
 def test_exact_is_below_the_sweep_and_close_to_it():
     robot = load_robot(EXAMPLES / "planar_crossed.toml")
     rng = np.random.default_rng(21)

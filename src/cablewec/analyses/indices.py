@@ -16,20 +16,20 @@ Method: ``"exact"`` asks :mod:`cablewec.extremes` (``min_wec`` / ``max_wec``: th
 over the continuum of directions, from the available-wrench zonotope); ``"sweep"`` evaluates the
 WEC along a dense set of directions (planar: every ``step`` degrees; spatial: ``count`` Fibonacci
 directions) and returns the smallest and largest of those exact values -- the sampled minimum is an
-upper bound of the true one. ``"auto"`` uses ``"exact"`` when :mod:`cablewec.extremes` is
-installed, else ``"sweep"``; the result says which (``method``). A pose at which some direction's
-query is infeasible (no tensions give a pure force along it) has status ``infeasible``: nothing is
-guaranteed there.
+upper bound of the true one. ``"auto"`` uses ``"exact"`` unless the robot has more facet pairs
+than the exact method enumerates (``MAX_FACETS``), else ``"sweep"``; the result says which
+(``method``). A pose at which some direction's query is infeasible (no tensions give a pure
+force along it) has status ``infeasible``: nothing is guaranteed there.
 """
 
 from __future__ import annotations
 
-import importlib.util
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
+from .. import tolerances as tol
 from ..direction import frames_from_directions, planar_frames
 from ..errors import CablewecError
 from ..evaluate import evaluate
@@ -42,9 +42,13 @@ from .directions import sphere_directions, step_directions
 METHODS = ("auto", "exact", "sweep")
 
 
-def exact_available() -> bool:
-    """True when :mod:`cablewec.extremes` (exact direction extremes) is installed."""
-    return importlib.util.find_spec("cablewec.extremes") is not None
+def exact_fits(robot: Robot, tension=None) -> bool:
+    """Can the exact extremes enumerate this robot's facets (at most ``MAX_FACETS`` pairs)?"""
+    from ..solvers.engine import facet_count
+
+    t_min = robot.t_min if tension is None else np.broadcast_to(tension[0], (robot.m,))
+    t_max = robot.t_max if tension is None else np.broadcast_to(tension[1], (robot.m,))
+    return facet_count(t_min, t_max, robot.n) <= tol.MAX_FACETS
 
 
 @dataclass(frozen=True)
@@ -150,7 +154,7 @@ def _sweep(robot, poses, query, frames, dirs, solver, progress):
 
 
 def _exact(robot, poses, objective, tension, extra):
-    from .. import extremes  # type: ignore[attr-defined]
+    from .. import extremes
 
     lo = extremes.min_wec(robot, poses, objective=objective, tension=tension, extra_wrench=extra)
     hi = extremes.max_wec(robot, poses, objective=objective, tension=tension, extra_wrench=extra)
@@ -222,11 +226,8 @@ def direction_extremes(robot: Robot, poses, *, objective: str = "force", tension
     query = make_query(robot, objective=objective, tension=tension, extra_wrench=extra_wrench)
     tens = (query.t_min, query.t_max)
     if method == "auto":
-        method = "exact" if exact_available() else "sweep"
+        method = "exact" if exact_fits(robot, tens) else "sweep"
     if method == "exact":
-        if not exact_available():
-            raise CablewecError("exact direction extremes need cablewec.extremes, which is not "
-                                "installed; use method 'sweep'", field="method")
         vmin, vmax, dmin, dmax, status, ex_lo, ex_hi = _exact(robot, poses, objective, tens,
                                                               query.extra_wrench)
         ndir = 0

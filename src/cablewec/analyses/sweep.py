@@ -147,10 +147,8 @@ def _exact_min(robot: Robot, pose: np.ndarray, query: Query) -> tuple[dict | Non
     if not is_paper_default(query):
         return None, ("the exact minimum applies only to the paper-default query (every "
                       "component but the objective fixed at 0)")
-    try:
-        from ..extremes import min_wec
-    except ImportError:
-        return None, "cablewec.extremes.min_wec is not available in this version"
+    from ..extremes import min_wec
+
     same_t = (np.array_equal(query.t_min, robot.t_min)
               and np.array_equal(query.t_max, robot.t_max))
     tension = None if same_t else (query.t_min, query.t_max)
