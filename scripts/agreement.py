@@ -15,12 +15,13 @@ with pinned tensions.
 Prints the case counts (by family and status), status mismatches, the worst disagreement
 (relative, and absolute near zero) with the case that produced it, and how many cases the engine
 handed to HiGHS. Exit status 1 if any case disagrees beyond AGREEMENT_RTOL / AGREEMENT_ATOL.
+
+The families are :func:`families` of ``tests/cases.py`` (shared with the test suite).
 """
 
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 import time
 from collections import Counter
@@ -28,122 +29,14 @@ from pathlib import Path
 
 import numpy as np
 
-from cablewec import load_robot, make_query
 from cablewec import tolerances as tol
-from cablewec.direction import component_names, frames_from_directions
 from cablewec.result import BY_HIGHS, STATUSES
-from cablewec.robot import Robot
 from cablewec.solvers.engine import solve_batch
 from cablewec.solvers.highs import reference_batch
 from cablewec.wrench_matrix import wrench_matrix
 
-EX = Path(__file__).resolve().parents[1] / "examples"
-PAPER = ("planar_crossed", "planar_straight", "spatial_8", "suspended_2", "suspended_3a",
-         "suspended_3b", "suspended_4")
-
-
-def random_robot(rng, planar: bool, m: int, *, gravity: bool | None = None, scale=1.0,
-                 pinned: int = 0, twins: int = 0, near_twin: float = 0.0) -> Robot:
-    """Anchors spread around the workspace, attachments on a small platform (``scale``), random
-    tensions (the first ``pinned`` cables with t_min = t_max); cables ``m-1-t`` for
-    ``t < twins`` duplicate cable t (anchors ``near_twin`` apart); gravity (xz plane) on, off or
-    (``None``) drawn. Also the generator of ``tests/test_engine.py``."""
-    k = 2 if planar else 3
-    if planar:
-        phi = np.sort(rng.uniform(0, 2 * np.pi, m)) + rng.uniform(0, 0.3, m)
-        anchors = 1.5 * np.column_stack([np.cos(phi), np.sin(phi)])
-    else:
-        v = rng.normal(size=(m, 3))
-        anchors = 1.5 * v / np.linalg.norm(v, axis=1, keepdims=True)
-    attach = scale * rng.uniform(-0.3, 0.3, (m, k))
-    for t in range(min(twins, m - 1)):  # cable m-1-t duplicates (or nearly) cable t
-        anchors[m - 1 - t] = anchors[t] + near_twin * rng.normal(size=k)
-        attach[m - 1 - t] = attach[t]
-    t_min = rng.uniform(0, 5, m) * (rng.random(m) < 0.8)
-    t_max = t_min + rng.uniform(5, 100, m)
-    t_max[:pinned] = t_min[:pinned]
-    if gravity is None:
-        gravity = bool(rng.random() < 0.5)
-    mass = float(rng.uniform(0.5, 5)) if gravity else 0.0
-    plane = ("xz" if gravity else str(rng.choice(["xy", "xz"]))) if planar else None
-    return Robot(model="planar" if planar else "spatial", plane=plane, anchors=anchors,
-                 attachments=attach, t_min=t_min, t_max=t_max, mass=mass)
-
-
-def random_poses(rng, robot, P: int, tilt: float = 0.5) -> np.ndarray:
-    """Poses ``(P, pose_dim)``: positions in [-0.5, 0.5], angles in [-tilt, tilt] rad."""
-    if robot.planar:
-        return np.column_stack([rng.uniform(-0.5, 0.5, (P, 2)), rng.uniform(-tilt, tilt, P)])
-    return np.column_stack([rng.uniform(-0.5, 0.5, (P, 3)), rng.uniform(-tilt, tilt, (P, 3))])
-
-
-def random_query(rng, robot, mixed):
-    objective = "torque" if rng.random() < 0.3 else "force"
-    names = component_names(robot)
-    g = 0 if objective == "force" else (2 if robot.planar else 3)
-    others = [nm for j, nm in enumerate(names) if j != g]
-    scale = 0.05 * float(np.mean(robot.t_max))
-    kmax = min(robot.n - 1, robot.m - 1)
-    if not mixed and kmax == len(others):
-        if rng.random() < 0.5:
-            return make_query(robot, objective=objective)
-        return make_query(robot, objective=objective,
-                          fix={nm: float(rng.normal(0, scale)) for nm in others})
-    fix, bound, free = {}, {}, []
-    for nm in rng.permutation(others):
-        r = rng.random()
-        if r < 0.4 and len(fix) < kmax:
-            fix[nm] = 0.0 if rng.random() < 0.5 else float(rng.normal(0, scale))
-        elif r < 0.8:
-            lo = float(rng.normal(0, 2 * scale)) - abs(float(rng.normal(0, 2 * scale)))
-            hi = lo + float(rng.uniform(0.1, 3) * 2 * scale)
-            side = rng.random()
-            lo = -math.inf if side < 0.15 else lo
-            hi = math.inf if 0.15 <= side < 0.3 else hi
-            bound[nm] = (lo, hi)
-        else:
-            free.append(str(nm))
-    if len(fix) == len(others):
-        nm = next(iter(fix))
-        del fix[nm]
-        free.append(str(nm))
-    return make_query(robot, objective=objective, fix=fix, bound=bound, free=free)
-
-
-def families(rng):
-    """Yield (family, robot, poses, frames, query) batches forever."""
-    while True:
-        planar = bool(rng.random() < 0.5)
-        n = 3 if planar else 6
-        fam = rng.choice(["random", "random", "random", "paper", "tiny", "twins", "pinned"])
-        gravity = bool(rng.random() < 0.5)
-        tilt = 0.5
-        if fam == "paper":
-            robot = load_robot(EX / f"{rng.choice(PAPER)}.toml")
-            tilt = 0.2
-        elif fam == "tiny":
-            scale = float(rng.choice([1e-4, 1e-7, 1e-10, 0.0]))
-            robot = random_robot(rng, planar, int(rng.integers(n, 13)), gravity=False,
-                                 scale=scale)
-        elif fam == "twins":
-            robot = random_robot(rng, planar, int(rng.integers(n + 1, 13)), gravity=gravity,
-                                 twins=int(rng.integers(1, 3)),
-                                 near_twin=float(rng.choice([0.0, 1e-9, 1e-6, 1e-3])))
-        elif fam == "pinned":
-            robot = random_robot(rng, planar, int(rng.integers(n + 1, 13)), gravity=gravity,
-                                 pinned=int(rng.integers(1, 3)))
-        else:
-            robot = random_robot(rng, planar, int(rng.integers(2, 13)), gravity=gravity)
-        mixed = bool(rng.random() < 0.4) or robot.m < robot.n
-        q = random_query(rng, robot, mixed)
-        P = int(rng.integers(4, 16))
-        D = int(rng.integers(1, 8))
-        frames = frames_from_directions(robot, rng.normal(size=(D, robot.dim)))
-        if robot.planar:
-            frames[rng.random(D) < 0.5, 2, 2] = -1.0
-        poses = random_poses(rng, robot, P, tilt)
-        yield (f"{fam}/{'mixed' if not q.all_fixed else 'fixed'}/{robot.model}", robot, poses,
-               frames, q)
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # the shared case code
+from cases import families  # noqa: E402
 
 
 def main(argv=None) -> int:

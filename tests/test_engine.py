@@ -8,89 +8,22 @@ worked out by hand. Random robots are seeded; each test keeps its HiGHS budget s
 
 from __future__ import annotations
 
-import importlib.util
 import math
-import sys
 
 import numpy as np
 import pytest
 
 from cablewec import evaluate, load_robot, make_query, wrench_matrix
 from cablewec import tolerances as tol
-from cablewec.direction import component_names, frames_from_directions, planar_frames
+from cablewec.direction import frames_from_directions, planar_frames
 from cablewec.query import Kind
 from cablewec.result import BY_ENGINE, BY_HIGHS, INFEASIBLE, INVALID_POSE, OPTIMAL
 from cablewec.robot import Robot
 from cablewec.solvers import engine
 from cablewec.solvers.engine import solve_batch, solve_poses
 from cablewec.solvers.highs import reference_batch
-from conftest import EXAMPLES, ROOT
-
-_spec = importlib.util.spec_from_file_location("agreement", ROOT / "scripts" / "agreement.py")
-agreement = importlib.util.module_from_spec(_spec)
-sys.modules.setdefault("agreement", agreement)
-_spec.loader.exec_module(agreement)
-
-# ---------------------------------------------------------------------------------------------
-# random robots, poses, queries
-
-
-# the generators of scripts/agreement.py (the same seeded cases, one copy)
-random_robot = agreement.random_robot
-random_poses = agreement.random_poses
-
-
-def random_frames(rng, robot: Robot, D: int) -> np.ndarray:
-    fr = frames_from_directions(robot, rng.normal(size=(D, robot.dim)))
-    if robot.planar:
-        fr[rng.random(D) < 0.5, 2, 2] = -1.0  # torque about the negative normal
-    return fr
-
-
-def fixed_query(rng, robot: Robot, *, zero: bool | None = None):
-    """An all-else-fixed query (Eq. 4-5) with zero or random fixed values."""
-    objective = "torque" if rng.random() < 0.3 else "force"
-    q = make_query(robot, objective=objective)
-    if zero is None:
-        zero = bool(rng.random() < 0.5)
-    if zero:
-        return q
-    names = [nm for j, nm in enumerate(q.names) if q.kind[j] == Kind.FIXED]
-    scale = 0.05 * float(np.mean(robot.t_max))
-    return make_query(robot, objective=objective,
-                      fix={nm: float(rng.normal(0, scale)) for nm in names})
-
-
-def mixed_query(rng, robot: Robot):
-    """A query with bounded and free components (Eq. 6-7), k <= min(n-1, m-1) fixed."""
-    objective = "torque" if rng.random() < 0.3 else "force"
-    names = component_names(robot)
-    g = 0 if objective == "force" else (2 if robot.planar else 3)
-    others = [nm for j, nm in enumerate(names) if j != g]
-    kmax = min(robot.n - 1, robot.m - 1)
-    scale = 0.1 * float(np.mean(robot.t_max))
-    fix, bound, free = {}, {}, []
-    for nm in rng.permutation(others):
-        r = rng.random()
-        if r < 0.4 and len(fix) < kmax:
-            fix[nm] = 0.0 if rng.random() < 0.5 else float(rng.normal(0, scale))
-        elif r < 0.8:
-            lo = float(rng.normal(0, scale)) - abs(float(rng.normal(0, scale)))
-            hi = lo + float(rng.uniform(0.1, 3) * scale)
-            side = rng.random()
-            if side < 0.15:
-                lo = -math.inf
-            elif side < 0.3:
-                hi = math.inf
-            bound[nm] = (lo, hi)
-        else:
-            free.append(nm)
-    if len(fix) == len(others):  # keep it a non-all-fixed query
-        nm = next(iter(fix))
-        del fix[nm]
-        free.append(nm)
-    return make_query(robot, objective=objective, fix=fix, bound=bound, free=free)
-
+from cases import cross_robot, fixed_query, mixed_query, random_frames, random_poses, random_robot
+from conftest import EXAMPLES
 
 # ---------------------------------------------------------------------------------------------
 # agreement
@@ -295,13 +228,6 @@ def test_zero_length_cable_is_invalid_pose():
 
 # ---------------------------------------------------------------------------------------------
 # hand cases
-
-
-def cross_robot(b=0.1, lo=5.0, hi=60.0):
-    """Planar 'cross' platform: S = [[1,-1,0,0],[0,0,1,-1],[-b,-b,b,b]] at the origin."""
-    return Robot(model="planar", plane="xy",
-                 anchors=[[2, b], [-2, -b], [b, 2], [-b, -2]],
-                 attachments=[[0, b], [0, -b], [b, 0], [-b, 0]], t_min=lo, t_max=hi)
 
 
 def test_hand_case_cross_platform(route):

@@ -15,8 +15,8 @@ from cablewec.result import INFEASIBLE, INVALID_POSE, OPTIMAL
 from cablewec.robot import Robot
 from cablewec.solvers.highs import reference_batch
 from cablewec.wrench_matrix import wrench_matrix
+from cases import cross_robot, random_poses
 from conftest import EXAMPLES
-from test_engine import cross_robot, random_poses
 
 
 def highs_along(robot, poses, directions, objective="force"):
