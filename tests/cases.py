@@ -1,5 +1,5 @@
 """Seeded case generators shared by the tests, ``scripts/`` and ``benchmarks/``: random robots,
-poses, direction frames and queries, and the case families of
+poses, direction frames, queries and frame-row LP instances, and the case families of
 ``scripts/agreement.py``.
 
 Every generator draws from the ``numpy.random.Generator`` it is given, in a fixed order, so a seed
@@ -58,6 +58,28 @@ def random_robot(rng, planar: bool, m: int, *, gravity: bool | None = None, scal
                  attachments=attach, t_min=t_min, t_max=t_max, mass=mass)
 
 
+def spatial_robot(rng, m, mass=0.0) -> Robot:
+    """Anchors near the corners of the cube [-1, 1]^3, attachments near the matching corners of a
+    0.3 m platform (an ordinary, well-conditioned spatial robot)."""
+    signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float)
+    idx = rng.permutation(8)[:m] if m <= 8 else rng.integers(0, 8, m)
+    anchors = signs[idx] + rng.uniform(-0.2, 0.2, (m, 3))
+    attach = 0.15 * signs[idx] * rng.uniform(0.3, 1.0, (m, 3)) + rng.uniform(-0.03, 0.03, (m, 3))
+    t_min = rng.uniform(0.0, 1.0, m)
+    return Robot(model="spatial", anchors=anchors, attachments=attach, t_min=t_min,
+                 t_max=t_min + rng.uniform(2, 10, m), mass=mass)
+
+
+def planar_robot(rng, m, plane="xy", mass=0.0) -> Robot:
+    """Anchors on a circle about the origin (plane xy) or on its upper arc (xz: suspended)."""
+    ang = np.sort(rng.uniform(0, 2 * np.pi, m)) if plane == "xy" else rng.uniform(0.2, 2.9, m)
+    anchors = np.column_stack([np.cos(ang), np.sin(ang)]) * rng.uniform(0.8, 1.2, (m, 1))
+    attach = rng.uniform(-0.2, 0.2, (m, 2))
+    t_min = rng.uniform(0.0, 5.0, m)
+    return Robot(model="planar", plane=plane, anchors=anchors, attachments=attach, t_min=t_min,
+                 t_max=t_min + rng.uniform(20, 100, m), mass=mass)
+
+
 def cross_robot(b=0.1, lo=5.0, hi=60.0) -> Robot:
     """Planar 'cross' platform: S = [[1,-1,0,0],[0,0,1,-1],[-b,-b,b,b]] at the origin."""
     return Robot(model="planar", plane="xy",
@@ -74,6 +96,13 @@ def random_poses(rng, robot, P: int, tilt: float = 0.5) -> np.ndarray:
     if robot.planar:
         return np.column_stack([rng.uniform(-0.5, 0.5, (P, 2)), rng.uniform(-tilt, tilt, P)])
     return np.column_stack([rng.uniform(-0.5, 0.5, (P, 3)), rng.uniform(-tilt, tilt, (P, 3))])
+
+
+def random_pose(rng, robot, spread=0.3) -> np.ndarray:
+    """One pose: position in [-spread, spread], angles in [-0.5, 0.5] rad."""
+    if robot.planar:
+        return np.array([*rng.uniform(-spread, spread, 2), rng.uniform(-0.5, 0.5)])
+    return np.concatenate([rng.uniform(-spread, spread, 3), rng.uniform(-0.5, 0.5, 3)])
 
 
 def random_frames(rng, robot: Robot, D: int) -> np.ndarray:
@@ -158,6 +187,70 @@ def random_query(rng, robot, mixed: bool):
     if not mixed and min(robot.n - 1, robot.m - 1) == robot.n - 1:
         return fixed_query(rng, robot)
     return mixed_query(rng, robot, fix_scale=0.05)
+
+
+def query_around(rng, robot, W0, *, around=True, objective=None, direction=None):
+    """A random query for ``robot``: random roles (k <= min(n-1, m-1)), values and bounds taken
+    around the wrench of a random admissible tension vector at W0 (``around``) or at random."""
+    n, m = robot.n, robot.m
+    names = ("f_d", "f_o", "t") if robot.planar else ("f_d", "f_o1", "f_o2", "t_d", "t_o1",
+                                                      "t_o2")
+    objective = objective or ("torque" if rng.random() < 0.3 else "force")
+    if direction is None:
+        direction = rng.normal(size=robot.dim)
+    q0 = make_query(robot, objective=objective, direction=direction,
+                    free=[x for x in names if x != names[0 if objective == "force" else
+                                                           (2 if robot.planar else 3)]])
+    obj = q0.objective_index
+    comps = q0.frame.T @ (W0 @ np.append(rng.uniform(robot.t_min, robot.t_max), 1.0))
+    others = [j for j in rng.permutation(n) if j != obj]
+    nfix = int(rng.integers(0, min(n - 1, m - 1) + 1))
+    fix, bound, free = {}, {}, []
+    for i, j in enumerate(others):
+        centre = comps[j] if around else rng.normal() * 5
+        if i < nfix:
+            fix[names[j]] = centre
+        elif rng.random() < 0.75:
+            a, b = centre - rng.uniform(0, 3), centre + rng.uniform(0, 3)
+            bound[names[j]] = (a if rng.random() > 0.1 else -math.inf,
+                               b if rng.random() > 0.1 else math.inf)
+        else:
+            free.append(names[j])
+    return make_query(robot, objective=objective, direction=q0.frame, fix=fix, bound=bound,
+                      free=free)
+
+
+# ---------------------------------------------------------------------------------------------
+# LP instances in frame rows (Eq. 7), without a robot
+
+
+def random_instance(rng, n, m, *, feasible_bias=0.7):
+    """Random frame rows M (n, m+1), roles with k <= min(n-1, m-1), values and bounds, tension
+    bounds. With probability ``feasible_bias`` the fixed values and bounds are taken around the
+    wrench of a random admissible tension vector (so the query is feasible)."""
+    M = rng.normal(size=(n, m + 1))
+    kind = np.full(n, Kind.FIXED, dtype=np.int8)
+    obj = rng.integers(n)
+    kind[obj] = Kind.OBJECTIVE
+    others = [j for j in rng.permutation(n) if j != obj]
+    nfix = rng.integers(0, min(n - 1, m - 1) + 1)
+    for j in others[nfix:]:
+        kind[j] = Kind.BOUNDED if rng.random() < 0.7 else Kind.FREE
+    t_min = rng.uniform(0, 2, m)
+    t_max = t_min + rng.uniform(0.5, 5, m)
+    w0 = M @ np.append(rng.uniform(t_min, t_max), 1.0)
+    around = rng.random() < feasible_bias
+    lo, hi = np.full(n, np.nan), np.full(n, np.nan)
+    for j in range(n):
+        if kind[j] == Kind.FIXED:
+            lo[j] = hi[j] = w0[j] if around else 3 * rng.normal()
+        elif kind[j] == Kind.BOUNDED:
+            centre = w0[j] if around else 3 * rng.normal()
+            a, b = centre - rng.uniform(0, 2), centre + rng.uniform(0, 2)
+            side = rng.random()
+            lo[j] = -math.inf if side < 0.15 else a
+            hi[j] = math.inf if 0.15 <= side < 0.3 else b
+    return M, kind, lo, hi, t_min, t_max
 
 
 # ---------------------------------------------------------------------------------------------

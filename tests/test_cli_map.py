@@ -1,6 +1,6 @@
-"""``cablewec map`` and analyses.wec_map: values against an independent LP per pose (own structure
-matrix, own linprog call), --json against the library's to_dict(), auto vs highs, output columns,
-determinism across chunk sizes and thread counts, bad input."""
+"""``cablewec map`` and analyses.wec_map: values against an independent LP per pose (structure
+matrix and LP of ``tests/oracles.py``), --json against the library's to_dict(), auto vs highs,
+output columns, determinism across chunk sizes and thread counts, bad input."""
 
 import csv
 import json
@@ -11,7 +11,6 @@ import sys
 
 import numpy as np
 import pytest
-from scipy.optimize import linprog
 
 from cablewec import load_robot, make_query
 from cablewec.analyses.grid import parse_grid
@@ -19,47 +18,11 @@ from cablewec.analyses.wec_map import wec_map
 from cablewec.cli import main
 from cablewec.io.output import read_table
 from conftest import EXAMPLES, ROOT
+from oracles import force_wec
 
 CROSSED = str(EXAMPLES / "planar_crossed.toml")
 SUSP4 = str(EXAMPLES / "suspended_4.toml")
 SPATIAL = str(EXAMPLES / "spatial_8.toml")
-
-
-def planar_lp(robot, p, q, angle, d_angle, bound_fo=None):
-    """Independent WEC: max f.d s.t. f.o = 0 (or bounded), t = 0, tensions in bounds; d at
-    d_angle (rad) in the plane, o = d turned +90 deg; gravity along -z in plane xz."""
-    c, s = math.cos(angle), math.sin(angle)
-    cols = []
-    for a, b in zip(robot.anchors, robot.attachments, strict=True):
-        if robot.plane == "xy":
-            r = np.array([c * b[0] - s * b[1], s * b[0] + c * b[1]])
-        else:  # rotation about +y seen in (x, z)
-            r = np.array([c * b[0] + s * b[1], -s * b[0] + c * b[1]])
-        u = a - (np.array([p, q]) + r)
-        u = u / np.linalg.norm(u)
-        tq = r[0] * u[1] - r[1] * u[0] if robot.plane == "xy" else r[1] * u[0] - r[0] * u[1]
-        cols.append([u[0], u[1], tq])
-    S = np.array(cols).T
-    we = np.array([0.0, -robot.mass * robot.gravity if robot.plane == "xz" else 0.0, 0.0])
-    d = np.array([math.cos(d_angle), math.sin(d_angle), 0.0])
-    o = np.array([-math.sin(d_angle), math.cos(d_angle), 0.0])
-    tz = np.array([0.0, 0.0, 1.0])
-    a_eq, b_eq, a_ub, b_ub = [tz @ S], [-tz @ we], [], []
-    if bound_fo is None:
-        a_eq.append(o @ S)
-        b_eq.append(-o @ we)
-    else:
-        a_ub += [o @ S, -(o @ S)]
-        b_ub += [bound_fo[1] - o @ we, -(bound_fo[0] - o @ we)]
-    res = linprog(-(d @ S), A_eq=np.array(a_eq), b_eq=np.array(b_eq),
-                  A_ub=np.array(a_ub) if a_ub else None, b_ub=np.array(b_ub) if b_ub else None,
-                  bounds=list(zip(robot.t_min, robot.t_max, strict=True)), method="highs",
-                  options={"primal_feasibility_tolerance": 1e-10,
-                           "dual_feasibility_tolerance": 1e-10})
-    if res.status == 2:
-        return None
-    assert res.status == 0
-    return float(d @ (S @ res.x + we))
 
 
 def _run(capsys, args):
@@ -91,7 +54,7 @@ def test_crossed_map_matches_independent_lp(tmp_path, capsys):
     for k, r in enumerate(rows):
         i, j = divmod(k, 4)
         assert float(r["x"]) == xs[i] and float(r["y"]) == ys[j]
-        ref = planar_lp(robot, xs[i], ys[j], 0.0, 0.0)
+        ref = force_wec(robot, [xs[i], ys[j], 0.0], [1.0, 0.0])
         assert r["status"] == "optimal" and r["solver"] == "highs"
         assert _close(float(r["wec"]), ref)
 
@@ -107,7 +70,8 @@ def test_bounded_suspended_map_has_empty_wec_where_infeasible(tmp_path, capsys):
     robot = load_robot(SUSP4)
     statuses = set()
     for r in rows:
-        ref = planar_lp(robot, float(r["x"]), float(r["z"]), 0.0, 0.0, bound_fo=(0.0, 5.0))
+        ref = force_wec(robot, [float(r["x"]), float(r["z"]), 0.0], [1.0, 0.0],
+                        bound_o=(0.0, 5.0))
         statuses.add(r["status"])
         if ref is None:
             assert r["status"] == "infeasible" and r["wec"] == ""
@@ -126,8 +90,9 @@ def test_gridded_angle_column_and_values(tmp_path, capsys):
     robot = load_robot(CROSSED)
     for r in rows:
         assert float(r["y"]) == 0.1
-        ref = planar_lp(robot, float(r["x"]), 0.1, math.radians(float(r["angle"])),
-                        math.radians(30))
+        d = math.radians(30)
+        ref = force_wec(robot, [float(r["x"]), 0.1, math.radians(float(r["angle"]))],
+                        [math.cos(d), math.sin(d)])
         assert _close(float(r["wec"]), ref)
     assert [float(r["angle"]) for r in rows] == [-20, -20, 0, 0, 20, 20]
 

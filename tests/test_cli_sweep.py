@@ -1,6 +1,6 @@
-"""``cablewec sweep`` and analyses.sweep: values against an independent LP per direction (own
-structure matrix, own frame completion, own linprog call), columns, --json against to_dict(),
-auto vs highs, the exact minimum (or its documented absence), bad input."""
+"""``cablewec sweep`` and analyses.sweep: values against an independent LP per direction
+(structure matrix, frame completion and LP of ``tests/oracles.py``), columns, --json against
+to_dict(), auto vs highs, the exact minimum (or its documented absence), bad input."""
 
 import csv
 import json
@@ -10,60 +10,22 @@ import sys
 
 import numpy as np
 import pytest
-from scipy.optimize import linprog
 
 from cablewec import evaluate, load_robot, make_query
 from cablewec.analyses.sweep import wec_sweep
 from cablewec.cli import main
 from conftest import EXAMPLES, ROOT
+from oracles import force_wec
 
 CROSSED = str(EXAMPLES / "planar_crossed.toml")
 SUSP4 = str(EXAMPLES / "suspended_4.toml")
 SUSP3B = str(EXAMPLES / "suspended_3b.toml")
 SPATIAL = str(EXAMPLES / "spatial_8.toml")
-OPTS = {"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10}
-
-
-def _lp(S, we, d_rows, zero_rows, bounds):
-    """max d.w s.t. zero_rows.w = 0, tensions in bounds, w = S tau + we (None if infeasible)."""
-    d = d_rows
-    res = linprog(-(d @ S), A_eq=zero_rows @ S, b_eq=-(zero_rows @ we), bounds=bounds,
-                  method="highs", options=OPTS)
-    if res.status == 2:
-        return None
-    assert res.status == 0
-    return float(d @ (S @ res.x + we))
 
 
 def planar_wec(robot, p, q, d_angle):
-    cols = []
-    for a, b in zip(robot.anchors, robot.attachments, strict=True):
-        u = a - (np.array([p, q]) + b)
-        u = u / np.linalg.norm(u)
-        tq = b[0] * u[1] - b[1] * u[0] if robot.plane == "xy" else b[1] * u[0] - b[0] * u[1]
-        cols.append([u[0], u[1], tq])
-    S = np.array(cols).T
-    we = np.array([0.0, -robot.mass * robot.gravity if robot.plane == "xz" else 0.0, 0.0])
-    c, s = math.cos(d_angle), math.sin(d_angle)
-    zero = np.array([[-s, c, 0.0], [0.0, 0.0, 1.0]])
-    return _lp(S, we, np.array([c, s, 0.0]), zero, list(zip(robot.t_min, robot.t_max,
-                                                             strict=True)))
-
-
-def spatial_wec(robot, pos, d):
-    cols = []
-    for a, b in zip(robot.anchors, robot.attachments, strict=True):
-        u = a - (pos + b)
-        u = u / np.linalg.norm(u)
-        cols.append(np.concatenate([u, np.cross(b, u)]))
-    S = np.array(cols).T
-    we = np.array([0, 0, -robot.mass * robot.gravity, 0, 0, 0.0])
-    null = np.linalg.svd(d[None, :])[2][1:]  # any orthonormal completion of d
-    zero = np.zeros((5, 6))
-    zero[:2, :3] = null
-    zero[2:, 3:] = np.eye(3)
-    return _lp(S, we, np.concatenate([d, np.zeros(3)]), zero,
-               list(zip(robot.t_min, robot.t_max, strict=True)))
+    """The WEC at (p, q), angle 0, along d_angle (rad), every other component 0."""
+    return force_wec(robot, [p, q, 0.0], [math.cos(d_angle), math.sin(d_angle)])
 
 
 def _run(capsys, args):
@@ -124,7 +86,7 @@ def test_spatial_sweep_matches_independent_lp(tmp_path, capsys):
     for r in rows:
         d = np.array([float(r["dx"]), float(r["dy"]), float(r["dz"])])
         assert abs(np.linalg.norm(d) - 1) < 1e-12
-        ref = spatial_wec(robot, np.array([0.2, 0.4, 0.0]), d)
+        ref = force_wec(robot, [0.2, 0.4, 0.0, 0.0, 0.0, 0.0], d)
         if ref is None:
             assert r["status"] == "infeasible" and r["wec"] == ""
         else:

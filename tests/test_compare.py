@@ -5,7 +5,6 @@ import json
 
 import numpy as np
 import pytest
-from scipy.optimize import linprog
 
 from cablewec import CablewecError, load_robot, make_query
 from cablewec.analyses.compare import (
@@ -20,19 +19,11 @@ from cablewec.analyses.workspace import workspace
 from cablewec.result import OPTIMAL
 from cablewec.wrench_matrix import external_wrench, structure_matrix
 from conftest import EXAMPLES
+from oracles import eq9_wec
 
 
 def _load(name):
     return load_robot(EXAMPLES / f"{name}.toml")
-
-
-def _eq9(S, we, lo, hi):
-    """Independent Eq. 9 (plane xz): max f_x s.t. t_y = 0, 0 <= f_z <= 5, lo <= tau <= hi."""
-    A_ub = np.vstack([S[1], -S[1]])
-    b_ub = np.array([5 - we[1], we[1] - 0])
-    res = linprog(-S[0], A_ub=A_ub, b_ub=b_ub, A_eq=S[2:3], b_eq=[-we[2]],
-                  bounds=list(zip(lo, hi, strict=True)), method="highs")
-    return (-res.fun + we[0]) if res.status == 0 else None
 
 
 def test_map_over_sfw_evaluates_only_inside_and_matches_eq9():
@@ -52,7 +43,7 @@ def test_map_over_sfw_evaluates_only_inside_and_matches_eq9():
         p = poses[i, j]
         S = structure_matrix(robot, p)[0]
         we = external_wrench(robot, 1)[0]
-        want = _eq9(S, we, robot.t_min, robot.t_max)
+        want = eq9_wec(S, we, robot.t_min, robot.t_max)
         if want is None:
             assert wm.status[i, j] != OPTIMAL
         else:

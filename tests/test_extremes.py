@@ -6,7 +6,6 @@ import math
 
 import numpy as np
 import pytest
-from scipy.optimize import linprog
 
 from cablewec import evaluate, load_robot, make_query
 from cablewec.errors import CablewecError
@@ -17,6 +16,7 @@ from cablewec.solvers.highs import reference_batch
 from cablewec.wrench_matrix import wrench_matrix
 from cases import cross_robot, random_poses
 from conftest import EXAMPLES
+from oracles import statically_feasible
 
 
 def highs_along(robot, poses, directions, objective="force"):
@@ -170,9 +170,8 @@ def test_infeasible_exactly_where_zero_wrench_is_out_of_reach():
     poses = np.array([[x, z, 0.0] for x in g for z in g])
     mn = min_wec(robot, poses)
     W = wrench_matrix(robot, poses)
-    reach = np.array([linprog(np.zeros(robot.m), A_eq=W[p, :, :-1], b_eq=-W[p, :, -1],
-                              bounds=np.column_stack([robot.t_min, robot.t_max]),
-                              method="highs").status == 0 for p in range(len(poses))])
+    reach = np.array([statically_feasible(W[p, :, :-1], W[p, :, -1], robot.t_min, robot.t_max)
+                      for p in range(len(poses))])
     assert reach.any() and not reach.all()
     np.testing.assert_array_equal(mn.status == OPTIMAL, reach)
     assert np.all(mn.status[~reach] == INFEASIBLE)

@@ -1,24 +1,19 @@
 """The HiGHS reference (solvers/highs.py) against independent formulations of Eq. 7, and
 closed-form WEC values worked by hand.
 
-Independent formulations (this module's helpers, also used by test_properties.py):
-
-* :func:`dual_wec` -- the LP dual of Eq. 7, solved by HiGHS: strong duality gives the same value;
-  an infeasible query has an unbounded dual (the dual is always feasible);
-* :func:`scaled_wec` -- tensions shifted and scaled, ``tau = t_min + (t_max - t_min) x`` with
-  ``x in [0, 1]``, every constraint (equalities too) as ``A_ub x <= b_ub``, solved by HiGHS'
-  interior-point method;
-* :func:`vertex_wec` -- no LP solver at all: every vertex of the feasible polytope, for tiny cases.
+The independent formulations are those of ``tests/oracles.py``: :func:`dual_wec` (the LP dual:
+strong duality gives the same value; an infeasible query has an unbounded dual),
+:func:`scaled_wec` (tensions shifted and scaled into [0, 1], inequalities only, HiGHS'
+interior-point method) and :func:`vertex_wec` (no LP solver: every vertex of the feasible
+polytope, tiny cases), on random frame-row instances (:func:`cases.random_instance`).
 """
 
 from __future__ import annotations
 
-import itertools
 import math
 
 import numpy as np
 import pytest
-from scipy.optimize import linprog
 
 from cablewec import tolerances as tol
 from cablewec.evaluate import wec
@@ -27,124 +22,10 @@ from cablewec.result import INFEASIBLE, OPTIMAL, SOLVER_ERROR
 from cablewec.robot import Robot
 from cablewec.solvers import highs as reference
 from cablewec.solvers.highs import solve_frame_lp
+from cases import random_instance
+from oracles import ATOL, close, dual_wec, scaled_wec, vertex_wec
 
-RTOL, ATOL = tol.AGREEMENT_RTOL, tol.AGREEMENT_ATOL
 SOLVERS = ("highs", "auto")
-
-
-def close(a: float, b: float, rtol: float = RTOL, atol: float = ATOL) -> bool:
-    return abs(a - b) <= max(atol, rtol * max(abs(a), abs(b)))
-
-
-# -- independent formulations -------------------------------------------------------------------
-
-def lp_data(M, kind, lo, hi):
-    """Eq. 7 written out from the frame rows M ``(n, m+1)``: objective (c, c0), equalities
-    ``Aeq tau = beq`` and inequalities ``Aub tau <= bub`` (each finite bound one row)."""
-    A, b = M[:, :-1], M[:, -1]
-    g = [j for j, kd in enumerate(kind) if kd == Kind.OBJECTIVE]
-    assert len(g) == 1
-    eq = [j for j, kd in enumerate(kind) if kd == Kind.FIXED]
-    rows, rhs = [], []
-    for j, kd in enumerate(kind):
-        if kd != Kind.BOUNDED:
-            continue
-        if math.isfinite(hi[j]):  # a_j tau + b_j <= hi_j
-            rows.append(A[j])
-            rhs.append(hi[j] - b[j])
-        if math.isfinite(lo[j]):  # a_j tau + b_j >= lo_j
-            rows.append(-A[j])
-            rhs.append(b[j] - lo[j])
-    m = A.shape[1]
-    Aeq = A[eq].reshape(len(eq), m)
-    beq = np.array([lo[j] - b[j] for j in eq])
-    Aub = np.array(rows).reshape(len(rows), m)
-    return A[g[0]], b[g[0]], Aeq, beq, Aub, np.array(rhs)
-
-
-def dual_wec(M, kind, lo, hi, t_min, t_max):
-    """(optimal?, value) from the dual LP: min beq.y + bub.z + t_max.p - t_min.q + c0 subject to
-    Aeq^T y + Aub^T z + p - q = c, z, p, q >= 0 (y free)."""
-    c, c0, Aeq, beq, Aub, bub = lp_data(M, kind, lo, hi)
-    m, k, nb = c.size, beq.size, bub.size
-    res = linprog(np.concatenate([beq, bub, t_max, -t_min]),
-                  A_eq=np.hstack([Aeq.T, Aub.T, np.eye(m), -np.eye(m)]), b_eq=c,
-                  bounds=[(None, None)] * k + [(0, None)] * (nb + 2 * m), method="highs")
-    if res.status == 0:
-        return True, float(res.fun + c0)
-    assert res.status == 3, res.message  # the dual is feasible: only "unbounded" is possible
-    return False, math.nan
-
-
-def scaled_wec(M, kind, lo, hi, t_min, t_max):
-    """(optimal?, value) in x = (tau - t_min) / (t_max - t_min) in [0, 1], inequalities only."""
-    c, c0, Aeq, beq, Aub, bub = lp_data(M, kind, lo, hi)
-    span = t_max - t_min
-    r_eq = beq - Aeq @ t_min
-    A_all = np.vstack([Aeq * span, -Aeq * span, Aub * span])
-    b_all = np.concatenate([r_eq, -r_eq, bub - Aub @ t_min])
-    res = linprog(-(c * span), A_ub=A_all if b_all.size else None,
-                  b_ub=b_all if b_all.size else None, bounds=[(0, 1)] * c.size,
-                  method="highs-ipm")
-    if res.status == 0:
-        return True, float(-res.fun + c @ t_min + c0)
-    assert res.status == 2, res.message
-    return False, math.nan
-
-
-def vertex_wec(M, kind, lo, hi, t_min, t_max, feas_tol=1e-9):
-    """(optimal?, value) by enumerating the vertices of {tau : Aeq tau = beq, Aub tau <= bub,
-    t_min <= tau <= t_max}: each is the solution of the equalities and m - k active inequalities.
-    The polytope is bounded, so it is empty exactly when it has no vertex. Tiny cases only."""
-    c, c0, Aeq, beq, Aub, bub = lp_data(M, kind, lo, hi)
-    m, k = c.size, beq.size
-    G = np.vstack([Aub, np.eye(m), -np.eye(m)])
-    h = np.concatenate([bub, t_max, -t_min])
-    subsets = np.array(list(itertools.combinations(range(G.shape[0]), m - k)), int)
-    if subsets.size == 0:
-        subsets = subsets.reshape(1, 0)
-    Asys = np.concatenate([np.broadcast_to(Aeq, (len(subsets), k, m)), G[subsets]], axis=1)
-    bsys = np.concatenate([np.broadcast_to(beq, (len(subsets), k)), h[subsets]], axis=1)
-    ok = np.abs(np.linalg.det(Asys)) > 1e-12 * np.prod(np.linalg.norm(Asys, axis=2), axis=1)
-    tau = np.linalg.solve(Asys[ok], bsys[ok][..., None])[..., 0]
-    scale = 1.0 + np.abs(h).max()
-    feasible = np.all(tau @ G.T <= h + feas_tol * scale, axis=1)
-    if k:
-        feasible &= np.all(np.abs(tau @ Aeq.T - beq) <= feas_tol * scale, axis=1)
-    if not feasible.any():
-        return False, math.nan
-    return True, float((tau[feasible] @ c).max() + c0)
-
-
-# -- random LP instances (Eq. 7 in frame rows) --------------------------------------------------
-
-def random_instance(rng, n, m, *, feasible_bias=0.7):
-    """Random frame rows M (n, m+1), roles with k <= min(n-1, m-1), values and bounds, tension
-    bounds. With probability ``feasible_bias`` the fixed values and bounds are taken around the
-    wrench of a random admissible tension vector (so the query is feasible)."""
-    M = rng.normal(size=(n, m + 1))
-    kind = np.full(n, Kind.FIXED, dtype=np.int8)
-    obj = rng.integers(n)
-    kind[obj] = Kind.OBJECTIVE
-    others = [j for j in rng.permutation(n) if j != obj]
-    nfix = rng.integers(0, min(n - 1, m - 1) + 1)
-    for j in others[nfix:]:
-        kind[j] = Kind.BOUNDED if rng.random() < 0.7 else Kind.FREE
-    t_min = rng.uniform(0, 2, m)
-    t_max = t_min + rng.uniform(0.5, 5, m)
-    w0 = M @ np.append(rng.uniform(t_min, t_max), 1.0)
-    around = rng.random() < feasible_bias
-    lo, hi = np.full(n, np.nan), np.full(n, np.nan)
-    for j in range(n):
-        if kind[j] == Kind.FIXED:
-            lo[j] = hi[j] = w0[j] if around else 3 * rng.normal()
-        elif kind[j] == Kind.BOUNDED:
-            centre = w0[j] if around else 3 * rng.normal()
-            a, b = centre - rng.uniform(0, 2), centre + rng.uniform(0, 2)
-            side = rng.random()
-            lo[j] = -math.inf if side < 0.15 else a
-            hi[j] = math.inf if 0.15 <= side < 0.3 else b
-    return M, kind, lo, hi, t_min, t_max
 
 
 def _check_tensions(M, kind, lo, hi, t_min, t_max, value, tau):

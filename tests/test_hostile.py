@@ -20,7 +20,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from scipy.optimize import linprog
 
 from cablewec import tolerances as tol
 from cablewec.cli import main
@@ -33,6 +32,7 @@ from cablewec.query import make_query, rotate_rows
 from cablewec.robot import Robot
 from cablewec.wrench_matrix import wrench_matrix
 from conftest import EXAMPLES, ROOT
+from oracles import independent_W, primal_wec
 
 CROSSED = EXAMPLES / "planar_crossed.toml"
 SPATIAL = EXAMPLES / "spatial_8.toml"
@@ -121,19 +121,14 @@ def test_issue_cases_singular_robots(tmp_path, capsys, solver):
 
 def rotation_reference(robot_fn, angle, direction_offset, free):
     """Independent value: the same robot laid along +x (every number exact), same LP by HiGHS
-    on hand-built rows (no cablewec code)."""
+    on hand-built rows (``tests/oracles.py``, no cablewec code)."""
     r0, _ = robot_fn(0.0)
-    S = np.zeros((3, r0.m))
-    for i, (a, b) in enumerate(zip(r0.anchors, r0.attachments, strict=True)):
-        u = (a - b) / np.linalg.norm(a - b)
-        S[:, i] = [u[0], u[1], b[0] * u[1] - b[1] * u[0]]
+    S = independent_W(r0, np.zeros(3))[:, :-1]
     phi = math.radians(direction_offset)  # exact only at multiples of 90 degrees
     c, s = round(math.cos(phi), 15), round(math.sin(phi), 15)
-    d, o = np.array([c, s, 0.0]), np.array([-s, c, 0.0])
-    rows = [o @ S] + ([] if free else [S[2]])
-    res = linprog(-(d @ S), A_eq=np.array(rows), b_eq=np.zeros(len(rows)),
-                  bounds=list(zip(r0.t_min, r0.t_max, strict=True)), method="highs")
-    return None if res.status == 2 else float(d @ S @ res.x)
+    o = [-s, c, 0.0]
+    return primal_wec(S, np.zeros(3), [c, s], r0.t_min, r0.t_max,
+                      fix=[(o, 0.0)] if free else None)
 
 
 @pytest.mark.parametrize("seed", [0, 1])

@@ -4,7 +4,6 @@ import json
 
 import numpy as np
 import pytest
-from scipy.optimize import linprog
 
 from cablewec import CablewecError, load_robot
 from cablewec.analyses.indices import (
@@ -16,17 +15,7 @@ from cablewec.analyses.indices import (
 from cablewec.result import INFEASIBLE, OPTIMAL
 from cablewec.wrench_matrix import external_wrench, structure_matrix
 from conftest import EXAMPLES
-
-
-def _pure_force_max(S, we, d, lo, hi):
-    """Independent LP: max Gamma with S tau + we = Gamma [d; 0], lo <= tau <= hi (HiGHS)."""
-    n, m = S.shape
-    e = np.zeros(n)
-    e[: d.size] = d
-    # variables [tau, Gamma]
-    res = linprog(np.r_[np.zeros(m), -1.0], A_eq=np.hstack([S, -e[:, None]]), b_eq=-we,
-                  bounds=list(zip(lo, hi, strict=True)) + [(None, None)], method="highs")
-    return -res.fun if res.status == 0 else None
+from oracles import primal_wec
 
 
 def test_sweep_matches_independent_lps_crossed_at_p():
@@ -36,7 +25,7 @@ def test_sweep_matches_independent_lps_crossed_at_p():
     S = structure_matrix(robot, pose)[0]
     we = external_wrench(robot, 1)[0]
     ang = np.radians(np.arange(0, 360, 15))
-    vals = np.array([_pure_force_max(S, we, np.array([np.cos(a), np.sin(a)]), robot.t_min,
+    vals = np.array([primal_wec(S, we, np.array([np.cos(a), np.sin(a)]), robot.t_min,
                                      robot.t_max) for a in ang])
     assert ext.status[0] == OPTIMAL and ext.method == "sweep" and ext.directions == 24
     assert ext.min_value[0] == pytest.approx(vals.min(), rel=1e-9)
@@ -54,8 +43,8 @@ def test_planar_torque_extremes_are_the_two_senses():
     ext = direction_extremes(robot, pose, objective="torque", method="sweep")
     S = structure_matrix(robot, pose)[0]
     we = np.zeros(3)
-    plus = _pure_force_max(S[[2, 0, 1]], we, np.array([1.0]), robot.t_min, robot.t_max)
-    minus = _pure_force_max(-S[[2, 0, 1]], we, np.array([1.0]), robot.t_min, robot.t_max)
+    plus = primal_wec(S[[2, 0, 1]], we, np.array([1.0]), robot.t_min, robot.t_max)
+    minus = primal_wec(-S[[2, 0, 1]], we, np.array([1.0]), robot.t_min, robot.t_max)
     assert ext.directions == 2 and ext.unit == "N·m"
     assert ext.min_value[0] == pytest.approx(min(plus, minus), rel=1e-9)
     assert ext.max_value[0] == pytest.approx(max(plus, minus), rel=1e-9)
@@ -69,7 +58,7 @@ def test_spatial_sweep_against_lps():
 
     S = structure_matrix(robot, pose)[0]
     we = external_wrench(robot, 1)[0]
-    vals = [_pure_force_max(S, we, d, robot.t_min, robot.t_max) for d in sphere_directions(30)]
+    vals = [primal_wec(S, we, d, robot.t_min, robot.t_max) for d in sphere_directions(30)]
     assert ext.min_value[0] == pytest.approx(min(vals), rel=1e-9)
     assert ext.max_value[0] == pytest.approx(max(vals), rel=1e-9)
 
@@ -82,7 +71,7 @@ def test_infeasible_direction_marks_the_pose():
     S = structure_matrix(robot, poses)
     we = external_wrench(robot, 2)
     for p in range(2):
-        vals = [_pure_force_max(S[p], we[p], np.array([np.cos(a), np.sin(a)]), robot.t_min,
+        vals = [primal_wec(S[p], we[p], np.array([np.cos(a), np.sin(a)]), robot.t_min,
                                 robot.t_max) for a in np.radians(np.arange(0, 360, 30))]
         if any(v is None for v in vals):
             assert ext.status[p] == INFEASIBLE and np.isnan(ext.min_value[p])
@@ -121,5 +110,5 @@ def test_exact_is_below_the_sweep_and_close_to_it():
     assert np.allclose(ex.min_value[ok], sw.min_value[ok], rtol=2e-3)
     S = structure_matrix(robot, poses)
     for p in np.flatnonzero(ok):
-        v = _pure_force_max(S[p], np.zeros(3), ex.min_direction[p], robot.t_min, robot.t_max)
+        v = primal_wec(S[p], np.zeros(3), ex.min_direction[p], robot.t_min, robot.t_max)
         assert v == pytest.approx(ex.min_value[p], rel=1e-9, abs=1e-9)

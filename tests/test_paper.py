@@ -5,7 +5,6 @@ import json
 
 import numpy as np
 import pytest
-from scipy.optimize import linprog
 
 from cablewec import load_robot
 from cablewec.cli import main
@@ -13,6 +12,7 @@ from cablewec.io.output import read_table
 from cablewec.paper import CAPTIONS, FIGURE_KEYS, FIGURES
 from cablewec.wrench_matrix import structure_matrix
 from conftest import EXAMPLES
+from oracles import eq9_wec
 
 EXPECTED = ("3a", "3b", "3c", "3d", "4a", "4b", "4c", "4d", "6a", "6b", "6c", "6d", "8a", "8b",
             "8c")
@@ -62,13 +62,6 @@ def test_paper_statements_hold_on_the_coarse_grid(run):
     assert listed == {k for k, cs in checks.items() if any(c["agrees"] is False for c in cs)}
 
 
-def _wec_x_eq9(S, we, lo, hi):
-    res = linprog(-S[0], A_ub=np.vstack([S[1], -S[1]]), b_ub=[5 - we[1], we[1]],
-                  A_eq=S[2:3], b_eq=[-we[2]], bounds=list(zip(lo, hi, strict=True)),
-                  method="highs")
-    return (-res.fun + we[0]) if res.status == 0 else None
-
-
 def test_fig6_data_against_independent_eq9(run):
     out, d = run
     robot = load_robot(EXAMPLES / "suspended_2.toml")
@@ -78,7 +71,7 @@ def test_fig6_data_against_independent_eq9(run):
     we = np.array([0.0, -robot.mass * robot.gravity, 0.0])
     for x, z, v in zip(t["x"][inside], t["z"][inside], t["wec"][inside], strict=True):
         S = structure_matrix(robot, [x, z, 0.0])[0]
-        want = _wec_x_eq9(S, we, robot.t_min, robot.t_max)
+        want = eq9_wec(S, we, robot.t_min, robot.t_max)
         assert want is not None and v == pytest.approx(want, rel=1e-9, abs=1e-9)
     # exactly one point with a positive WEC: the pose where both cables aim at the centre
     assert np.sum(t["wec"][inside] > 1e-6) == 1

@@ -1,7 +1,8 @@
 """Properties the WEC must have, through the public API (``evaluate``, ``wec``) with both solvers,
 and a seeded comparison of the whole pipeline against an independent computation: wrench
-matrices built here from the geometry (scipy's rotations, not cablewec's) and the LP dual of
-Eq. 7 (``test_reference.dual_wec``), on random robots and queries, underactuated ones included."""
+matrices built from the geometry (``oracles.independent_W``: scipy's rotations, not cablewec's) and
+the LP dual of Eq. 7 (``oracles.dual_wec``), on random robots and queries (``tests/cases.py``),
+underactuated ones included."""
 
 from __future__ import annotations
 
@@ -18,92 +19,11 @@ from cablewec.evaluate import evaluate, wec
 from cablewec.query import Kind, make_query, rotate_rows
 from cablewec.result import INFEASIBLE, OPTIMAL
 from cablewec.robot import Robot
-from test_highs import close, dual_wec
+from cases import planar_robot, query_around, random_pose, spatial_robot
+from oracles import close, dual_wec, independent_W
 
 SOLVERS = ("highs", "auto")
 HYP = settings(derandomize=True, max_examples=25, deadline=None, database=None)
-
-
-# -- random robots and an independent wrench matrix ---------------------------------------------
-
-def spatial_robot(rng, m, mass=0.0):
-    signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float)
-    idx = rng.permutation(8)[:m] if m <= 8 else rng.integers(0, 8, m)
-    anchors = signs[idx] + rng.uniform(-0.2, 0.2, (m, 3))
-    attach = 0.15 * signs[idx] * rng.uniform(0.3, 1.0, (m, 3)) + rng.uniform(-0.03, 0.03, (m, 3))
-    t_min = rng.uniform(0.0, 1.0, m)
-    return Robot(model="spatial", anchors=anchors, attachments=attach, t_min=t_min,
-                 t_max=t_min + rng.uniform(2, 10, m), mass=mass)
-
-
-def planar_robot(rng, m, plane="xy", mass=0.0):
-    ang = np.sort(rng.uniform(0, 2 * np.pi, m)) if plane == "xy" else rng.uniform(0.2, 2.9, m)
-    anchors = np.column_stack([np.cos(ang), np.sin(ang)]) * rng.uniform(0.8, 1.2, (m, 1))
-    attach = rng.uniform(-0.2, 0.2, (m, 2))
-    t_min = rng.uniform(0.0, 5.0, m)
-    return Robot(model="planar", plane=plane, anchors=anchors, attachments=attach, t_min=t_min,
-                 t_max=t_min + rng.uniform(20, 100, m), mass=mass)
-
-
-def random_pose(rng, robot, spread=0.3):
-    if robot.planar:
-        return np.array([*rng.uniform(-spread, spread, 2), rng.uniform(-0.5, 0.5)])
-    return np.concatenate([rng.uniform(-spread, spread, 3), rng.uniform(-0.5, 0.5, 3)])
-
-
-def independent_W(robot, pose):
-    """W = [S w_e] (n, m+1) from the geometry, with scipy's extrinsic x-y-z rotation (= Rz Ry Rx)
-    and the planar conventions of the README (t about +z for "xy", +y for "xz")."""
-    if robot.planar:
-        c, s = math.cos(pose[2]), math.sin(pose[2])
-        R2 = np.array([[c, -s], [s, c]]) if robot.plane == "xy" else np.array([[c, s], [-s, c]])
-        r = robot.attachments @ R2.T
-        v = robot.anchors - pose[:2] - r
-        u = v / np.linalg.norm(v, axis=1, keepdims=True)
-        # torque about the normal axis: +z for xy (p x q), +y for xz: r_z u_x - r_x u_z = -(p x q)
-        sgn = 1.0 if robot.plane == "xy" else -1.0
-        t = sgn * (r[:, 0] * u[:, 1] - r[:, 1] * u[:, 0])
-        S = np.vstack([u.T, t])
-        we = np.array([0.0, 0.0 if robot.plane == "xy" else -robot.mass * robot.gravity, 0.0])
-    else:
-        Q = Rotation.from_euler("xyz", pose[3:]).as_matrix()
-        r = robot.attachments @ Q.T
-        v = robot.anchors - pose[:3] - r
-        u = v / np.linalg.norm(v, axis=1, keepdims=True)
-        S = np.vstack([u.T, np.cross(r, u).T])
-        we = np.array([0, 0, -robot.mass * robot.gravity, 0, 0, 0], float)
-    return np.column_stack([S, we + robot.external_wrench])
-
-
-def random_query(rng, robot, W0, *, around=True, objective=None, direction=None):
-    """A random query for ``robot``: random roles (k <= min(n-1, m-1)), values and bounds taken
-    around the wrench of a random admissible tension vector at W0 (``around``) or at random."""
-    n, m = robot.n, robot.m
-    names = ("f_d", "f_o", "t") if robot.planar else ("f_d", "f_o1", "f_o2", "t_d", "t_o1",
-                                                      "t_o2")
-    objective = objective or ("torque" if rng.random() < 0.3 else "force")
-    if direction is None:
-        direction = rng.normal(size=robot.dim)
-    q0 = make_query(robot, objective=objective, direction=direction,
-                    free=[x for x in names if x != names[0 if objective == "force" else
-                                                           (2 if robot.planar else 3)]])
-    obj = q0.objective_index
-    comps = q0.frame.T @ (W0 @ np.append(rng.uniform(robot.t_min, robot.t_max), 1.0))
-    others = [j for j in rng.permutation(n) if j != obj]
-    nfix = int(rng.integers(0, min(n - 1, m - 1) + 1))
-    fix, bound, free = {}, {}, []
-    for i, j in enumerate(others):
-        centre = comps[j] if around else rng.normal() * 5
-        if i < nfix:
-            fix[names[j]] = centre
-        elif rng.random() < 0.75:
-            a, b = centre - rng.uniform(0, 3), centre + rng.uniform(0, 3)
-            bound[names[j]] = (a if rng.random() > 0.1 else -math.inf,
-                               b if rng.random() > 0.1 else math.inf)
-        else:
-            free.append(names[j])
-    return make_query(robot, objective=objective, direction=q0.frame, fix=fix, bound=bound,
-                      free=free)
 
 
 # -- the pipeline against an independent computation --------------------------------------------
@@ -124,7 +44,7 @@ def test_evaluate_matches_independent_dual(model, m, solver):
         poses = pose0 + np.vstack([np.zeros(robot.pose_dim),
                                    rng.uniform(-0.05, 0.05, (3, robot.pose_dim))])
         W = [independent_W(robot, p) for p in poses]
-        q = random_query(rng, robot, W[0], around=trial % 3 != 2)
+        q = query_around(rng, robot, W[0], around=trial % 3 != 2)
         # the query's own frame (its values were drawn around a wrench in it) and two more
         b = evaluate(robot, poses, q, solver=solver)
         dirs = rng.normal(size=(2, robot.dim))
@@ -238,7 +158,7 @@ def test_tightening_bounds_keeps_infeasible_and_never_raises_the_wec():
         planar = trial % 2 == 0
         robot = planar_robot(rng, 4, "xz", mass=2.0) if planar else spatial_robot(rng, 7, 0.3)
         pose = random_pose(rng, robot, spread=0.3)
-        q = random_query(rng, robot, independent_W(robot, pose), around=(trial // 2) % 2 == 0)
+        q = query_around(rng, robot, independent_W(robot, pose), around=(trial // 2) % 2 == 0)
         # tighter: tension range shrunk from both sides, every bounded interval shrunk
         f = rng.uniform(0.05, 0.45, robot.m)
         span = q.t_max - q.t_min

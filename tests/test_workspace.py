@@ -4,7 +4,6 @@ import json
 
 import numpy as np
 import pytest
-from scipy.optimize import linprog
 
 from cablewec import CablewecError, load_robot
 from cablewec.analyses.grid import parse_grid
@@ -18,17 +17,11 @@ from cablewec.result import BY_HIGHS
 from cablewec.robot import Robot
 from cablewec.wrench_matrix import external_wrench, structure_matrix
 from conftest import EXAMPLES
+from oracles import positive_self_stress, statically_feasible
 
 
 def _load(name):
     return load_robot(EXAMPLES / f"{name}.toml")
-
-
-def _feasible(S, we, lo, hi):
-    """Independent static feasibility: lo <= tau <= hi with S tau = -we (HiGHS, no options)."""
-    res = linprog(np.zeros(S.shape[1]), A_eq=S, b_eq=-we, bounds=list(zip(lo, hi, strict=True)),
-                  method="highs")
-    return res.status == 0
 
 
 def test_sew_hand_checked_poses():
@@ -66,12 +59,7 @@ def test_sew_spatial_highs_lp_agrees_with_a_direct_lp():
     S = structure_matrix(robot, poses)
     for p in range(len(poses)):
         # independent: maximise the smallest tension of a self-stress with tau <= 1
-        m = robot.m
-        c = np.r_[np.zeros(m), -1.0]
-        A_ub = np.hstack([-np.eye(m), np.ones((m, 1))])
-        res = linprog(c, A_ub=A_ub, b_ub=np.zeros(m), A_eq=np.hstack([S[p], np.zeros((6, 1))]),
-                      b_eq=np.zeros(6), bounds=[(0, 1)] * m + [(None, None)], method="highs")
-        assert got[p] == (res.status == 0 and -res.fun > 1e-7)
+        assert got[p] == positive_self_stress(S[p])
     assert 0 < got.sum() < 12
     assert membership(robot, [[0, 0, 0]]).inside[0]
 
@@ -124,7 +112,8 @@ def test_sfw_engine_route_equals_highs_and_a_direct_lp(name):
     high = membership(robot, poses, kind="sfw", solver="highs").inside
     S = structure_matrix(robot, poses)
     we = external_wrench(robot, len(poses))
-    want = [_feasible(S[p], we[p], robot.t_min, robot.t_max) for p in range(len(poses))]
+    want = [statically_feasible(S[p], we[p], robot.t_min, robot.t_max)
+            for p in range(len(poses))]
     assert auto.tolist() == want and high.tolist() == want
     assert 0 < sum(want) < 40
 

@@ -1,0 +1,246 @@
+"""Independent answers the tests and scripts check cablewec against: one naive oracle file (as
+stumpy's ``tests/naive.py``). Nothing here calls cablewec's solvers or its wrench matrix.
+
+Each formulation is a genuinely different cross-check of Eq. 7 (max c_G(tau) s.t. the fixed and
+bounded components, t_min <= tau <= t_max), each written once:
+
+* :func:`independent_W` -- the wrench matrix from the geometry, with scipy's rotations;
+* :func:`primal_wec` -- the LP on hand-built rows of ``w = S tau + w_e`` (HiGHS simplex, tight
+  tolerances), with :func:`force_wec` (a robot at a pose, from :func:`independent_W`) and
+  :func:`eq9_wec` (the paper's Eq. 9) on top;
+* :func:`dual_wec` -- the LP dual of Eq. 7 in frame rows: strong duality gives the same value;
+  an infeasible query has an unbounded dual (the dual is always feasible);
+* :func:`scaled_wec` -- tensions shifted and scaled, ``tau = t_min + (t_max - t_min) x`` with
+  ``x in [0, 1]``, every constraint (equalities too) as ``A_ub x <= b_ub``, solved by HiGHS'
+  interior-point method;
+* :func:`vertex_wec` -- no LP solver at all: every vertex of the feasible polytope, tiny cases;
+* :func:`statically_feasible`, :func:`positive_self_stress` -- the workspace LPs (SFW, SEW).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+from scipy.optimize import linprog
+from scipy.spatial.transform import Rotation
+
+from cablewec import tolerances as tol
+from cablewec.query import Kind
+
+RTOL, ATOL = tol.AGREEMENT_RTOL, tol.AGREEMENT_ATOL
+#: HiGHS options of :func:`primal_wec`: feasibility to 1e-10 (the defaults are 1e-7).
+TIGHT = {"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10}
+
+
+def close(a: float, b: float, rtol: float = RTOL, atol: float = ATOL) -> bool:
+    return abs(a - b) <= max(atol, rtol * max(abs(a), abs(b)))
+
+
+# ---------------------------------------------------------------------------------------------
+# the wrench matrix from the geometry
+
+
+def independent_W(robot, pose):
+    """W = [S w_e] (n, m+1) from the geometry, with scipy's extrinsic x-y-z rotation (= Rz Ry Rx)
+    and the planar conventions of the README (t about +z for "xy", +y for "xz")."""
+    if robot.planar:
+        c, s = math.cos(pose[2]), math.sin(pose[2])
+        R2 = np.array([[c, -s], [s, c]]) if robot.plane == "xy" else np.array([[c, s], [-s, c]])
+        r = robot.attachments @ R2.T
+        v = robot.anchors - pose[:2] - r
+        u = v / np.linalg.norm(v, axis=1, keepdims=True)
+        # torque about the normal axis: +z for xy (p x q), +y for xz: r_z u_x - r_x u_z = -(p x q)
+        sgn = 1.0 if robot.plane == "xy" else -1.0
+        t = sgn * (r[:, 0] * u[:, 1] - r[:, 1] * u[:, 0])
+        S = np.vstack([u.T, t])
+        we = np.array([0.0, 0.0 if robot.plane == "xy" else -robot.mass * robot.gravity, 0.0])
+    else:
+        Q = Rotation.from_euler("xyz", pose[3:]).as_matrix()
+        r = robot.attachments @ Q.T
+        v = robot.anchors - pose[:3] - r
+        u = v / np.linalg.norm(v, axis=1, keepdims=True)
+        S = np.vstack([u.T, np.cross(r, u).T])
+        we = np.array([0, 0, -robot.mass * robot.gravity, 0, 0, 0], float)
+    return np.column_stack([S, we + robot.external_wrench])
+
+
+# ---------------------------------------------------------------------------------------------
+# the primal LP on hand-built rows
+
+
+def orthogonal_rows(e) -> list[np.ndarray]:
+    """Rows spanning the directions orthogonal to ``e`` (unit rows for a unit ``e``): ``w`` is
+    parallel to ``e`` exactly when these rows of ``w`` are 0. The axes ``e`` has no part along are
+    exact unit rows; in a coordinate plane the other row is ``e`` turned by 90 degrees, exactly."""
+    e = np.asarray(e, float)
+    on = np.flatnonzero(e)
+    rows = [np.eye(e.size)[j] for j in np.flatnonzero(e == 0)]
+    if on.size == 2:
+        r = np.zeros(e.size)
+        r[on] = [-e[on[1]], e[on[0]]]
+        rows.append(r)
+    elif on.size > 2:
+        for v in np.linalg.svd(e[None, on])[2][1:]:
+            r = np.zeros(e.size)
+            r[on] = v
+            rows.append(r)
+    return rows
+
+
+def primal_wec(S, we, d, t_min, t_max, *, fix=None, bound=()):
+    """max d.w over w = S tau + we, t_min <= tau <= t_max, subject to ``r.w = v`` for each
+    ``(r, v)`` of ``fix`` (default: every direction orthogonal to d at 0, i.e. w parallel to d:
+    Eq. 4-5 with zero fixed values) and ``lo <= r.w <= hi`` for each ``(r, lo, hi)`` of ``bound``
+    (an infinite side left out). ``d`` (a unit vector) is padded with zeros to the n rows of S, so
+    a force direction will do. HiGHS simplex with :data:`TIGHT` tolerances; None when infeasible.
+    """
+    S, we = np.asarray(S, float), np.asarray(we, float)
+    e = np.zeros(S.shape[0])
+    e[: len(d)] = d
+    if fix is None:
+        fix = [(r, 0.0) for r in orthogonal_rows(e)]
+    a_eq = [np.asarray(r, float) @ S for r, _ in fix]
+    b_eq = [v - np.asarray(r, float) @ we for r, v in fix]
+    a_ub, b_ub = [], []
+    for r, lo, hi in bound:
+        r = np.asarray(r, float)
+        if math.isfinite(hi):
+            a_ub.append(r @ S)
+            b_ub.append(hi - r @ we)
+        if math.isfinite(lo):
+            a_ub.append(-(r @ S))
+            b_ub.append(-(lo - r @ we))
+    res = linprog(-(e @ S), A_eq=np.array(a_eq) if a_eq else None,
+                  b_eq=np.array(b_eq) if b_eq else None, A_ub=np.array(a_ub) if a_ub else None,
+                  b_ub=np.array(b_ub) if b_ub else None,
+                  bounds=list(zip(t_min, t_max, strict=True)), method="highs", options=TIGHT)
+    if res.status == 2:
+        return None
+    assert res.status == 0, res.message
+    return float(e @ (S @ res.x + we))
+
+
+def force_wec(robot, pose, d, *, bound_o=None):
+    """The WEC of ``robot`` at ``pose`` along the unit force direction ``d``, from
+    :func:`independent_W`: every other component 0, or (planar) the torque 0 and f_o, along d
+    turned +90 degrees, within ``bound_o = (lo, hi)``."""
+    W = independent_W(robot, np.asarray(pose, float))
+    S, we = W[:, :-1], W[:, -1]
+    if bound_o is None:
+        return primal_wec(S, we, d, robot.t_min, robot.t_max)
+    o = np.array([-d[1], d[0], 0.0])
+    return primal_wec(S, we, d, robot.t_min, robot.t_max, fix=[([0.0, 0.0, 1.0], 0.0)],
+                      bound=[(o, *bound_o)])
+
+
+def eq9_wec(S, we, t_min, t_max):
+    """The paper's Eq. 9 (plane xz): max f_x s.t. t_y = 0, 0 <= f_z <= 5 N."""
+    return primal_wec(S, we, [1.0], t_min, t_max, fix=[([0.0, 0.0, 1.0], 0.0)],
+                      bound=[([0.0, 1.0, 0.0], 0.0, 5.0)])
+
+
+# ---------------------------------------------------------------------------------------------
+# Eq. 7 in frame rows: dual, scaled interior point, vertices
+
+
+def lp_data(M, kind, lo, hi):
+    """Eq. 7 written out from the frame rows M ``(n, m+1)``: objective (c, c0), equalities
+    ``Aeq tau = beq`` and inequalities ``Aub tau <= bub`` (each finite bound one row)."""
+    A, b = M[:, :-1], M[:, -1]
+    g = [j for j, kd in enumerate(kind) if kd == Kind.OBJECTIVE]
+    assert len(g) == 1
+    eq = [j for j, kd in enumerate(kind) if kd == Kind.FIXED]
+    rows, rhs = [], []
+    for j, kd in enumerate(kind):
+        if kd != Kind.BOUNDED:
+            continue
+        if math.isfinite(hi[j]):  # a_j tau + b_j <= hi_j
+            rows.append(A[j])
+            rhs.append(hi[j] - b[j])
+        if math.isfinite(lo[j]):  # a_j tau + b_j >= lo_j
+            rows.append(-A[j])
+            rhs.append(b[j] - lo[j])
+    m = A.shape[1]
+    Aeq = A[eq].reshape(len(eq), m)
+    beq = np.array([lo[j] - b[j] for j in eq])
+    Aub = np.array(rows).reshape(len(rows), m)
+    return A[g[0]], b[g[0]], Aeq, beq, Aub, np.array(rhs)
+
+
+def dual_wec(M, kind, lo, hi, t_min, t_max):
+    """(optimal?, value) from the dual LP: min beq.y + bub.z + t_max.p - t_min.q + c0 subject to
+    Aeq^T y + Aub^T z + p - q = c, z, p, q >= 0 (y free)."""
+    c, c0, Aeq, beq, Aub, bub = lp_data(M, kind, lo, hi)
+    m, k, nb = c.size, beq.size, bub.size
+    res = linprog(np.concatenate([beq, bub, t_max, -t_min]),
+                  A_eq=np.hstack([Aeq.T, Aub.T, np.eye(m), -np.eye(m)]), b_eq=c,
+                  bounds=[(None, None)] * k + [(0, None)] * (nb + 2 * m), method="highs")
+    if res.status == 0:
+        return True, float(res.fun + c0)
+    assert res.status == 3, res.message  # the dual is feasible: only "unbounded" is possible
+    return False, math.nan
+
+
+def scaled_wec(M, kind, lo, hi, t_min, t_max):
+    """(optimal?, value) in x = (tau - t_min) / (t_max - t_min) in [0, 1], inequalities only."""
+    c, c0, Aeq, beq, Aub, bub = lp_data(M, kind, lo, hi)
+    span = t_max - t_min
+    r_eq = beq - Aeq @ t_min
+    A_all = np.vstack([Aeq * span, -Aeq * span, Aub * span])
+    b_all = np.concatenate([r_eq, -r_eq, bub - Aub @ t_min])
+    res = linprog(-(c * span), A_ub=A_all if b_all.size else None,
+                  b_ub=b_all if b_all.size else None, bounds=[(0, 1)] * c.size,
+                  method="highs-ipm")
+    if res.status == 0:
+        return True, float(-res.fun + c @ t_min + c0)
+    assert res.status == 2, res.message
+    return False, math.nan
+
+
+def vertex_wec(M, kind, lo, hi, t_min, t_max, feas_tol=1e-9):
+    """(optimal?, value) by enumerating the vertices of {tau : Aeq tau = beq, Aub tau <= bub,
+    t_min <= tau <= t_max}: each is the solution of the equalities and m - k active inequalities.
+    The polytope is bounded, so it is empty exactly when it has no vertex. Tiny cases only."""
+    c, c0, Aeq, beq, Aub, bub = lp_data(M, kind, lo, hi)
+    m, k = c.size, beq.size
+    G = np.vstack([Aub, np.eye(m), -np.eye(m)])
+    h = np.concatenate([bub, t_max, -t_min])
+    subsets = np.array(list(itertools.combinations(range(G.shape[0]), m - k)), int)
+    if subsets.size == 0:
+        subsets = subsets.reshape(1, 0)
+    Asys = np.concatenate([np.broadcast_to(Aeq, (len(subsets), k, m)), G[subsets]], axis=1)
+    bsys = np.concatenate([np.broadcast_to(beq, (len(subsets), k)), h[subsets]], axis=1)
+    ok = np.abs(np.linalg.det(Asys)) > 1e-12 * np.prod(np.linalg.norm(Asys, axis=2), axis=1)
+    tau = np.linalg.solve(Asys[ok], bsys[ok][..., None])[..., 0]
+    scale = 1.0 + np.abs(h).max()
+    feasible = np.all(tau @ G.T <= h + feas_tol * scale, axis=1)
+    if k:
+        feasible &= np.all(np.abs(tau @ Aeq.T - beq) <= feas_tol * scale, axis=1)
+    if not feasible.any():
+        return False, math.nan
+    return True, float((tau[feasible] @ c).max() + c0)
+
+
+# ---------------------------------------------------------------------------------------------
+# workspaces
+
+
+def statically_feasible(S, we, t_min, t_max) -> bool:
+    """Static feasibility (SFW): t_min <= tau <= t_max with S tau = -we (HiGHS, its default
+    tolerances)."""
+    res = linprog(np.zeros(S.shape[1]), A_eq=S, b_eq=-we,
+                  bounds=np.column_stack([t_min, t_max]), method="highs")
+    return res.status == 0
+
+
+def positive_self_stress(S, margin=1e-7) -> bool:
+    """Wrench closure (SEW): a self-stress S tau = 0 with every 0 <= tau <= 1 and its smallest
+    tension above ``margin`` (maximise that smallest tension)."""
+    n, m = S.shape
+    c = np.r_[np.zeros(m), -1.0]
+    A_ub = np.hstack([-np.eye(m), np.ones((m, 1))])
+    res = linprog(c, A_ub=A_ub, b_ub=np.zeros(m), A_eq=np.hstack([S, np.zeros((n, 1))]),
+                  b_eq=np.zeros(n), bounds=[(0, 1)] * m + [(None, None)], method="highs")
+    return res.status == 0 and -res.fun > margin
