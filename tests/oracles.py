@@ -14,6 +14,9 @@ bounded components, t_min <= tau <= t_max), each written once:
   ``x in [0, 1]``, every constraint (equalities too) as ``A_ub x <= b_ub``, solved by HiGHS'
   interior-point method;
 * :func:`vertex_wec` -- no LP solver at all: every vertex of the feasible polytope, tiny cases;
+* :func:`exact_vertex_value`, :func:`exact_dual_bound`, :func:`proven_exact` -- rational
+  arithmetic on an LP's floating-point data (a proven lower and upper bound of the maximum), with
+  :func:`infeasibility` (how far a query is from feasible);
 * :func:`statically_feasible`, :func:`positive_self_stress` -- the workspace LPs (SFW, SEW).
 """
 
@@ -221,6 +224,210 @@ def vertex_wec(M, kind, lo, hi, t_min, t_max, feas_tol=1e-9):
     if not feasible.any():
         return False, math.nan
     return True, float((tau[feasible] @ c).max() + c0)
+
+
+# ---------------------------------------------------------------------------------------------
+# exact checks: rational arithmetic on the floating-point data of one LP (frame rows M, query q)
+
+
+def wrench_scale(W: np.ndarray, q) -> float:
+    """The scale of the wrenches at a pose (N, N·m): ``max_i |s_i| max|tau_i| + |w_e| + |v|``.
+
+    Values are compared to ``max(AGREEMENT_ATOL, AGREEMENT_SCALE_RTOL * scale)`` in absolute
+    terms: below that they are at the rounding resolution of the LP's own data.
+    """
+    cols = np.linalg.norm(W[:, :-1], axis=0) * np.maximum(np.abs(q.t_min), np.abs(q.t_max))
+    fixed = np.where(np.isfinite(q.lo), np.abs(q.lo), 0.0)
+    return float(np.max(cols, initial=0.0) + np.linalg.norm(W[:, -1]) + np.sum(fixed))
+
+
+def _row_scale(A: np.ndarray, b: np.ndarray, j: int, ts: float) -> float:
+    return float(np.max(np.abs(A[j]))) * ts + abs(b[j]) + 1e-300
+
+
+def violation(M: np.ndarray, q, tau) -> float:
+    """Largest relative violation of the query's constraints by the tensions ``tau`` (clipped to
+    their bounds), each row relative to its scale (largest |coefficient| x largest tension +
+    |external part|); inf without tensions."""
+    if tau is None or not np.all(np.isfinite(tau)):
+        return float("inf")
+    A, b = M[:, :-1], M[:, -1]
+    ts = float(np.max(np.abs(q.t_max))) or 1.0
+    c = M @ np.append(np.clip(tau, q.t_min, q.t_max), 1.0)
+    worst = 0.0
+    for j in range(len(q.kind)):
+        if q.kind[j] in (Kind.FIXED, Kind.BOUNDED):
+            over = max(c[j] - q.hi[j] if np.isfinite(q.hi[j]) else 0.0,
+                       q.lo[j] - c[j] if np.isfinite(q.lo[j]) else 0.0, 0.0)
+            worst = max(worst, over / _row_scale(A, b, j, ts))
+    return worst
+
+
+def infeasibility(M: np.ndarray, q, *witnesses) -> float:
+    """Smallest relative violation of the query's constraints over tensions within bounds (an LP
+    with one slack s: ``|row_j(tau) - v_j| <= s * scale_j``, row scales as :func:`violation`),
+    or less if one of the ``witnesses`` (tension vectors) does better -- HiGHS's own LP can stop
+    short on a knife-edge. 0 if feasible, tiny on a knife-edge."""
+    best = min([violation(M, q, w) for w in witnesses] + [float("inf")])
+    A, b = M[:, :-1], M[:, -1]
+    m = A.shape[1]
+    ts = float(np.max(np.abs(q.t_max))) or 1.0
+    rows, rhs = [], []
+    for j in range(len(q.kind)):
+        sc = _row_scale(A, b, j, ts)
+        if q.kind[j] in (Kind.FIXED, Kind.BOUNDED):
+            if np.isfinite(q.hi[j]):
+                rows.append(np.append(A[j] / sc, -1.0))
+                rhs.append((q.hi[j] - b[j]) / sc)
+            if np.isfinite(q.lo[j]):
+                rows.append(np.append(-A[j] / sc, -1.0))
+                rhs.append((b[j] - q.lo[j]) / sc)
+    if not rows:
+        return 0.0
+    c = np.zeros(m + 1)
+    c[-1] = 1.0
+    bounds = [*zip(q.t_min, q.t_max, strict=True), (0, None)]
+    res = linprog(c, A_ub=np.array(rows), b_ub=np.array(rhs), bounds=bounds, method="highs",
+                  options=dict(tol.HIGHS_OPTIONS))
+    if res.status == 0:
+        best = min(best, float(res.x[-1]), violation(M, q, res.x[:-1]))
+    return best
+
+
+def exact_vertex_value(M: np.ndarray, q, tau: np.ndarray):
+    """The objective at the vertex the tensions ``tau`` sit on, in exact rational arithmetic on
+    the floating-point data ``M`` (tensions at a bound within 1e-9 of the tension scale are on
+    it; the others solve the active rows exactly), if that vertex meets every constraint exactly;
+    None if the vertex cannot be identified (not a vertex) or is not exactly feasible. A value
+    returned is therefore a proven lower bound of the true maximum."""
+    from fractions import Fraction
+
+    if tau is None or not np.all(np.isfinite(tau)):
+        return None
+    A, b = M[:, :-1], M[:, -1]
+    ts = float(np.max(np.abs(q.t_max))) or 1.0
+    at = {}
+    for i, t in enumerate(tau):
+        if abs(t - q.t_min[i]) <= 1e-9 * ts:
+            at[i] = Fraction(float(q.t_min[i]))
+        elif abs(t - q.t_max[i]) <= 1e-9 * ts:
+            at[i] = Fraction(float(q.t_max[i]))
+    free = [i for i in range(len(tau)) if i not in at]
+    comps = M @ np.append(tau, 1.0)
+    active = []
+    for j in range(len(q.kind)):
+        sc = float(np.max(np.abs(A[j]))) * ts + abs(b[j])
+        if q.kind[j] == Kind.FIXED:
+            active.append((j, q.lo[j]))
+        elif q.kind[j] == Kind.BOUNDED:
+            for v in (q.lo[j], q.hi[j]):
+                if np.isfinite(v) and abs(comps[j] - v) <= 1e-9 * sc:
+                    active.append((j, v))
+                    break
+    if len(active) < len(free):
+        return None
+    k = len(free)
+    rows = []
+    for j, v in active:
+        r = [Fraction(float(A[j, i])) for i in free]
+        rhs = Fraction(float(v)) - Fraction(float(b[j])) - sum(
+            Fraction(float(A[j, i])) * t for i, t in at.items())
+        rows.append(r + [rhs])
+    for c in range(k):  # Gaussian elimination, exact; extra rows (a degenerate vertex) left over
+        piv = next((r for r in range(c, len(rows)) if rows[r][c] != 0), None)
+        if piv is None:
+            return None
+        rows[c], rows[piv] = rows[piv], rows[c]
+        for r in range(len(rows)):
+            if r != c and rows[r][c] != 0:
+                f = rows[r][c] / rows[c][c]
+                rows[r] = [x - f * y for x, y in zip(rows[r], rows[c], strict=True)]
+    x = {i: rows[c][k] / rows[c][c] for c, i in enumerate(free)}
+    if any(not (Fraction(float(q.t_min[i])) <= x[i] <= Fraction(float(q.t_max[i])))
+           for i in free):
+        return None
+    full = {**at, **x}
+
+    def row(j):
+        return Fraction(float(b[j])) + sum(Fraction(float(A[j, i])) * t for i, t in full.items())
+
+    for j in range(len(q.kind)):  # every constraint met exactly, not only the active ones
+        if q.kind[j] == Kind.FIXED and row(j) != Fraction(float(q.lo[j])):
+            return None
+        if q.kind[j] == Kind.BOUNDED:
+            v = row(j)
+            if (np.isfinite(q.lo[j]) and v < Fraction(float(q.lo[j]))) or (
+                    np.isfinite(q.hi[j]) and v > Fraction(float(q.hi[j]))):
+                return None
+    return float(row(q.objective_index))
+
+
+def exact_dual_bound(M: np.ndarray, q, tau: np.ndarray):
+    """A proven upper bound of the maximum, in exact rational arithmetic on the floating-point
+    data ``M``, from multipliers fitted to the vertex the tensions ``tau`` sit on; None without
+    tensions or multipliers.
+
+    For multipliers ``y`` of the constrained rows (any sign for a fixed row, ``y >= 0`` paired with
+    a bounded row's upper bound, ``y <= 0`` with its lower bound) every feasible tau has
+    ``c.tau = y.(A tau) + d.tau <= y.(v - b) + sum_i max(d_i t_min_i, d_i t_max_i)``, where
+    ``d = c - A^T y``. ``y`` is the least-squares solution of ``A_F^T y = c_F`` over the tensions
+    strictly inside their bounds (floating point, then taken as exact): its rounding only
+    loosens the bound. With :func:`exact_vertex_value` (a lower bound) it pins the optimum.
+    """
+    from fractions import Fraction
+
+    if tau is None or not np.all(np.isfinite(tau)):
+        return None
+    A, b = M[:, :-1], M[:, -1]
+    g = q.objective_index
+    ts = float(np.max(np.abs(q.t_max))) or 1.0
+    comps = M @ np.append(tau, 1.0)
+    rows, side = [], []  # (row, value paired with it, sign allowed: 0 any, +1, -1)
+    for j in range(len(q.kind)):
+        sc = float(np.max(np.abs(A[j]))) * ts + abs(b[j])
+        if q.kind[j] == Kind.FIXED:
+            rows.append(j)
+            side.append((float(q.lo[j]), 0))
+        elif q.kind[j] == Kind.BOUNDED:
+            if np.isfinite(q.hi[j]) and abs(comps[j] - q.hi[j]) <= 1e-9 * sc:
+                rows.append(j)
+                side.append((float(q.hi[j]), 1))
+            elif np.isfinite(q.lo[j]) and abs(comps[j] - q.lo[j]) <= 1e-9 * sc:
+                rows.append(j)
+                side.append((float(q.lo[j]), -1))
+    inside = [i for i in range(len(tau)) if q.t_min[i] + 1e-9 * ts < tau[i] < q.t_max[i]
+              - 1e-9 * ts]
+    if rows and inside:
+        y = np.linalg.lstsq(A[np.ix_(rows, inside)].T, A[g, inside], rcond=None)[0]
+    else:
+        y = np.zeros(len(rows))
+    y = [0.0 if (sg > 0 and yj < 0) or (sg < 0 and yj > 0) or not np.isfinite(yj) else float(yj)
+         for yj, (_, sg) in zip(y, side, strict=True)]
+    bound = Fraction(float(b[g]))
+    d = [Fraction(float(A[g, i])) for i in range(len(tau))]
+    for yj, j, (v, _) in zip(y, rows, side, strict=True):
+        if yj == 0.0:
+            continue
+        fy = Fraction(yj)
+        bound += fy * (Fraction(v) - Fraction(float(b[j])))
+        for i in range(len(tau)):
+            d[i] -= fy * Fraction(float(A[j, i]))
+    for i, di in enumerate(d):
+        bound += max(di * Fraction(float(q.t_min[i])), di * Fraction(float(q.t_max[i])))
+    return float(bound)
+
+
+def proven_exact(M: np.ndarray, q, tau, value: float, Wp: np.ndarray) -> bool:
+    """Is ``value`` the exact optimum of the LP, within the agreement tolerance? True when the
+    vertex ``tau`` sits on is exactly feasible (a lower bound), the multipliers fitted there give
+    an upper bound within the tolerance of it, and ``value`` lies within the tolerance too."""
+    lower = exact_vertex_value(M, q, tau)
+    upper = exact_dual_bound(M, q, tau)
+    if lower is None or upper is None or not np.isfinite(value):
+        return False
+    allowed = max(tol.AGREEMENT_ATOL, tol.AGREEMENT_SCALE_RTOL * wrench_scale(Wp, q),
+                  tol.AGREEMENT_RTOL * abs(value))
+    return upper - lower <= allowed and abs(value - lower) <= allowed
 
 
 # ---------------------------------------------------------------------------------------------

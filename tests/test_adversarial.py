@@ -1,5 +1,6 @@
 """Degenerate geometry (issue 5): the engine (``evaluate(..., solver="auto")``) against the HiGHS
-reference on adversarial cases -- a seeded sample of ``scripts/adversarial.py``.
+reference on adversarial cases -- a seeded sample of ``scripts/adversarial.py`` (its families:
+``tests/adversarial_cases.py``, its checker: ``tests/adversarial_check.py``).
 
 Each case is one LP of Eq. 7 (robot, pose, query, direction frame); the reference side is built
 independently of the engine (``wrench_matrix`` + one ``solve_frame_lp`` per case). Families that
@@ -13,14 +14,14 @@ hand-built LPs.
 
 from __future__ import annotations
 
-import importlib.util
 import math
 import sys
 
 import numpy as np
 import pytest
-from scipy.optimize import linprog
 
+import adversarial_cases as adv
+from adversarial_check import Report, check_group, classify, reference
 from cablewec import evaluate, make_query
 from cablewec import tolerances as tol
 from cablewec.query import Kind, rotate_rows
@@ -28,12 +29,14 @@ from cablewec.result import INFEASIBLE, INVALID_POSE, OPTIMAL
 from cablewec.robot import Robot
 from cablewec.solvers.highs import solve_frame_lp
 from cablewec.wrench_matrix import structure_matrix, wrench_matrix
-from conftest import ROOT
-
-_spec = importlib.util.spec_from_file_location("adversarial", ROOT / "scripts" / "adversarial.py")
-adv = importlib.util.module_from_spec(_spec)
-sys.modules["adversarial"] = adv
-_spec.loader.exec_module(adv)
+from oracles import (
+    exact_dual_bound,
+    exact_vertex_value,
+    infeasibility,
+    primal_wec,
+    proven_exact,
+    wrench_scale,
+)
 
 SEED = 20240605
 #: Families the engine answers exactly like HiGHS (every case agrees).
@@ -47,14 +50,14 @@ def family_groups(family: str, seed: int, count: int) -> list[int]:
     return [k + len(adv._NAMES) * i for i in range(count)]
 
 
-def check(seed: int, groups) -> adv.Report:
-    rep = adv.Report()
+def check(seed: int, groups) -> Report:
+    rep = Report()
     for g in groups:
-        rep.add(adv.check_group(adv.make_group(seed, g)))
+        rep.add(check_group(adv.make_group(seed, g)))
     return rep
 
 
-def assert_clean(rep: adv.Report) -> None:
+def assert_clean(rep: Report) -> None:
     assert rep.crashes == 0, rep.examples[:3]
     assert rep.status_disagreements == 0, rep.examples[:3]
     assert rep.value_disagreements == 0, rep.examples[:3]
@@ -141,23 +144,23 @@ def test_exact_vertex_value_and_infeasibility_by_hand():
     M = q.frame.T @ wrench_matrix(r, [0, 0, 0])[0]
     st, val, tau = solve_frame_lp(M, q.kind, q.lo, q.hi, q.t_min, q.t_max)
     assert st == OPTIMAL and val == pytest.approx(10.0, abs=1e-12)
-    assert adv.exact_vertex_value(M, q, tau) == 10.0
+    assert exact_vertex_value(M, q, tau) == 10.0
     # upper bound from multipliers fitted at that vertex: the optimum is pinned at 10 exactly;
     # a claim above it is then proven off, one below it too
-    assert adv.exact_dual_bound(M, q, tau) == 10.0
-    assert adv.classify(10.0, 10.5, [10.0], 1e-9, [10.0]) == "highs_off"
-    assert adv.classify(10.0, 10.5, [10.0], 1e-9, []) == "unresolved"  # not pinned
-    assert adv.classify(10.0, 9.5, [10.0], 1e-9) == "highs_off"
-    assert adv.classify(10.5, 10.0, [10.0], 1e-9, [10.0]) == "engine_off"
+    assert exact_dual_bound(M, q, tau) == 10.0
+    assert classify(10.0, 10.5, [10.0], 1e-9, [10.0]) == "highs_off"
+    assert classify(10.0, 10.5, [10.0], 1e-9, []) == "unresolved"  # not pinned
+    assert classify(10.0, 9.5, [10.0], 1e-9) == "highs_off"
+    assert classify(10.5, 10.0, [10.0], 1e-9, [10.0]) == "engine_off"
     # at a non-optimal feasible point the bound still holds (>= 10), it just need not be tight
-    assert adv.exact_dual_bound(M, q, np.array([5.0, 5.0, 0.0])) >= 10.0
+    assert exact_dual_bound(M, q, np.array([5.0, 5.0, 0.0])) >= 10.0
     W = wrench_matrix(r, [0, 0, 0])[0]
-    assert adv.proven_exact(M, q, tau, 10.0, W) and not adv.proven_exact(M, q, tau, 10.5, W)
-    assert not adv.proven_exact(M, q, np.array([5.0, 5.0, 0.0]), 0.0, W)  # not pinned there
-    assert adv.infeasibility(M, q) == 0.0
+    assert proven_exact(M, q, tau, 10.0, W) and not proven_exact(M, q, tau, 10.5, W)
+    assert not proven_exact(M, q, np.array([5.0, 5.0, 0.0]), 0.0, W)  # not pinned there
+    assert infeasibility(M, q) == 0.0
     q2 = make_query(r, direction="+x", fix={"f_o": 20.0}, free=["t"])
     M2 = q2.frame.T @ wrench_matrix(r, [0, 0, 0])[0]
-    assert adv.infeasibility(M2, q2) == pytest.approx(1.0, rel=1e-9)
+    assert infeasibility(M2, q2) == pytest.approx(1.0, rel=1e-9)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -167,7 +170,7 @@ def test_exact_vertex_value_and_infeasibility_by_hand():
 def test_reference_keeps_the_rows_of_a_tiny_platform():
     """A 1e-9 m platform: its torque row has coefficients ~1e-10, which HiGHS drops (its
     small_matrix_value is 1e-9) unless the reference scales the row. Independent answer: the
-    same LP with the torque row multiplied by 1e10, solved by linprog directly."""
+    same LP with the torque row multiplied by 1e10, solved directly (``primal_wec``)."""
     rng = np.random.default_rng(3)
     phi = np.sort(rng.uniform(0, 2 * np.pi, 6))
     r = Robot(model="planar", plane="xy", anchors=1.5 * np.column_stack([np.cos(phi),
@@ -177,11 +180,11 @@ def test_reference_keeps_the_rows_of_a_tiny_platform():
     M = q.frame.T @ wrench_matrix(r, [0.1, -0.1, 0.2])[0]
     assert np.max(np.abs(M[2, :-1])) < 1e-9
     st, val, _ = solve_frame_lp(M, q.kind, q.lo, q.hi, q.t_min, q.t_max)
-    A = M[:, :-1]
-    res = linprog(-A[0], A_ub=np.vstack([A[1], -A[1]]), b_ub=[50.0, 50.0],
-                  A_eq=1e10 * A[2:3], b_eq=[0.0], bounds=[(1.0, 1e3)] * 6, method="highs")
-    assert st == OPTIMAL and res.status == 0
-    assert val == pytest.approx(-res.fun, rel=1e-9)
+    A = M[:, :-1] * [[1.0], [1.0], [1e10]]
+    want = primal_wec(A, np.zeros(3), [1.0], np.full(6, 1.0), np.full(6, 1e3),
+                      fix=[([0, 0, 1], 0.0)], bound=[([0, 1, 0], -50.0, 50.0)])
+    assert st == OPTIMAL and want is not None
+    assert val == pytest.approx(want, rel=1e-9)
     b = evaluate(r, [[0.1, -0.1, 0.2]], q)
     assert b.status[0, 0] == OPTIMAL and b.values[0, 0] == pytest.approx(val, rel=1e-9)
 
@@ -226,10 +229,10 @@ def test_reference_answer_does_not_depend_on_the_tension_unit():
         # the smallest achievable bounded component, then that as its upper bound
         A, b = M[:, :-1], M[:, -1]
         fx = [0, 3, 4]
-        res = linprog(A[1], A_eq=A[fx], b_eq=lo[fx] - b[fx],
-                      bounds=np.column_stack([t_min, t_max]), method="highs")
-        assert res.status == 0
-        hi[1] = float(A[1] @ res.x + b[1])
+        least = primal_wec(A, b, [0.0, -1.0], t_min, t_max,
+                           fix=[(np.eye(n)[j], lo[j]) for j in fx])
+        assert least is not None
+        hi[1] = -least
         answers = []
         for k in (0, 1):
             s = unit ** k
@@ -261,10 +264,9 @@ def test_cables_through_the_centre_of_mass_give_exact_zero_torque_rows():
     W = wrench_matrix(r, pose)[0]
     M = rotate_rows(q.frame, W)
     st, val, _ = solve_frame_lp(M, q.kind, q.lo, q.hi, q.t_min, q.t_max)
-    F = M[:3, :-1]
-    res = linprog(-F[0], A_eq=F[1:], b_eq=-M[1:3, -1], bounds=[(0.5, 10)] * 9, method="highs")
-    assert st == OPTIMAL and res.status == 0
-    assert val == pytest.approx(-res.fun + M[0, -1], rel=1e-9)
+    want = primal_wec(M[:3, :-1], M[:3, -1], [1.0], np.full(9, 0.5), np.full(9, 10.0))
+    assert st == OPTIMAL and want is not None
+    assert val == pytest.approx(want, rel=1e-9)
 
 
 def test_zero_length_threshold():
@@ -292,14 +294,14 @@ def test_zero_length_threshold():
 
 def assert_case_agrees(seed, group, pose, direction):
     g = adv.make_group(seed, group)
-    W, vr, sr, _ = adv.reference(g)
+    W, vr, sr, _ = reference(g)
     b = evaluate(g.robot, g.poses[pose:pose + 1], g.query,
                  directions=g.frames[direction:direction + 1], solver="auto")
     assert b.status[0, 0] == sr[pose, direction]
     if sr[pose, direction] == OPTIMAL:
         big = max(abs(b.values[0, 0]), abs(vr[pose, direction]))
         floor = max(tol.AGREEMENT_ATOL,
-                    tol.AGREEMENT_SCALE_RTOL * adv.wrench_scale(W[pose], g.query))
+                    tol.AGREEMENT_SCALE_RTOL * wrench_scale(W[pose], g.query))
         assert abs(b.values[0, 0] - vr[pose, direction]) <= max(floor, tol.AGREEMENT_RTOL * big)
 
 
@@ -330,7 +332,7 @@ def test_former_engine_bugs_now_agree(case):
 def test_highs_without_verdict_and_engine_proven_exact_is_reported_apart():
     """Seed 2, group 96, pose 4, direction 1: HiGHS fails in every unit; the engine's 7.4084e-5 N
     lies between an exactly feasible vertex and a proven upper bound 3e-10 apart."""
-    rep = adv.check_group(adv.make_group(2, 96))
+    rep = check_group(adv.make_group(2, 96))
     assert rep.highs_failed >= 1 and rep.status_disagreements == 0
 
 

@@ -3,12 +3,10 @@ replaces for n = 3: bit for bit the same codes, values and tensions, on generic 
 degenerate planar cases of scripts/adversarial.py (parallel, collinear, duplicated cables,
 boundary queries, pinned tensions...). Through the engine, it agrees with HiGHS."""
 
-import importlib.util
-import sys
-
 import numpy as np
 import pytest
 
+import adversarial_cases as adv
 from cablewec import evaluate, make_query
 from cablewec._kernels import zonotope as zk
 from cablewec._kernels.planar import all_fixed_planar
@@ -16,12 +14,6 @@ from cablewec.result import OPTIMAL
 from cablewec.robot import Robot
 from cablewec.solvers.engine import direction_data, facet_subsets
 from cablewec.wrench_matrix import wrench_matrix
-from conftest import ROOT
-
-_spec = importlib.util.spec_from_file_location("adversarial", ROOT / "scripts" / "adversarial.py")
-adv = importlib.util.module_from_spec(_spec)
-sys.modules.setdefault("adversarial", adv)
-_spec.loader.exec_module(adv)
 
 
 def both(W, frames, q):
