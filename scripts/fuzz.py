@@ -1,8 +1,9 @@
 """Input fuzzing at scale: generated robot files and command lines through the real CLI.
 
-The generators are those of ``tests/test_fuzz.py`` (hypothesis strategies; the suite runs a
-seeded sample of them), here run for as many cases as asked, with a seed of your choice, and
-tallied instead of stopping at the first failure::
+The generators and checks are those of ``tests/fuzzing.py`` (hypothesis strategies;
+``tests/test_fuzz.py`` runs a seeded sample of them), here run for as many cases as asked, with a
+seed of your choice, and tallied (:func:`fuzzing.drive`) instead of stopping at the first
+failure::
 
     python scripts/fuzz.py [--files 2000] [--commands 3000] [--scales 100] [--seed 0]
 
@@ -31,131 +32,12 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-import tempfile
 import time
-import traceback
 from collections import Counter
 from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent / "tests"))
-
-import numpy as np  # noqa: E402
-from hypothesis import HealthCheck, Phase, given, settings  # noqa: E402
-from hypothesis import seed as hypothesis_seed  # noqa: E402
-from hypothesis import strategies as st  # noqa: E402
-
-import test_fuzz as tf  # noqa: E402  (the generators and the contract checks of the suite)
-
-MAX_EXAMPLES_SHOWN = 10
-
-
-class Mismatch(Exception):
-    """A printed number or status that differs from the independent solve."""
-
-
-class ContractViolation(Exception):
-    """Output a shell user must never see (see the module docstring): a crash."""
-
-
-_run_checked = tf.run_checked
-
-
-def _run_checked_strict(args):
-    try:
-        return _run_checked(args)
-    except AssertionError as e:
-        raise ContractViolation(str(e)) from None
-
-
-# the suite's contract check, raising ContractViolation: every AssertionError left is a mismatch
-tf.run_checked = _run_checked_strict
-
-
-def case_file(tmp: Path, case) -> str:
-    (data, planar, m), pose_i = case
-    path = tmp / "robot.toml"
-    path.write_bytes(data)
-    poses = tf.POSES_PLANAR if planar else tf.POSES_SPATIAL
-    pose = poses[pose_i % len(poses)]
-    free = tf.under_actuated_free(planar, m)
-    rc, out, _ = tf.run_checked(["wec", path, "--pose", pose, *free, "--json"])
-    if rc == 2:
-        return "refused"
-    got = json.loads(out)
-    st_ref, v_ref = tf.reference_value(path, pose, free=free[1::2])
-    if got["status"] != tf.STATUSES[st_ref].value:
-        raise Mismatch(f"status {got['status']} vs HiGHS {tf.STATUSES[st_ref].value}")
-    if st_ref == tf.OPTIMAL:
-        scale = float(np.sum(np.abs(got["tensions"]))) + 1.0
-        if not tf.agree(got["value"], v_ref, scale):
-            raise Mismatch(f"value {got['value']!r} vs HiGHS {v_ref!r}")
-    return "evaluated"
-
-
-def case_command(tmp: Path, args) -> str:
-    args = tf._materialise(args, tmp)
-    rc, out, _ = tf.run_checked(args)
-    if rc == 0 and "--json" in args:
-        json.loads(out)
-    try:
-        tf.assert_inputs_intact(tmp, args)
-    except AssertionError as e:
-        raise ContractViolation(f"an input was overwritten: {e}") from None
-    return "evaluated" if rc == 0 else "refused"
-
-
-def case_scale(tmp: Path, case) -> str:
-    seed, planar, m, torque, unit = case
-    try:
-        tf.test_scale_invariance_mm_m_km.hypothesis.inner_test(tmp, seed, planar, m, torque,
-                                                               unit)
-    except AssertionError as e:
-        raise Mismatch(f"mm / m / km or HiGHS: {str(e)[:300]}") from None
-    return "evaluated"
-
-
-KINDS = {
-    "files": (st.tuples(tf.robot_files(), st.integers(0, 20)), case_file),
-    "commands": (tf.command_lines(), case_command),
-    "scales": (st.tuples(st.integers(0, 2**32 - 1), st.booleans(), st.integers(2, 16),
-                         st.booleans(), st.sampled_from(["mm", "km"])), case_scale),
-}
-
-
-def drive(kind: str, count: int, seed: int, progress: bool) -> tuple[Counter, list]:
-    """Run ``count`` generated cases of ``kind``; tallies and the first failing examples."""
-    strategy, body = KINDS[kind]
-    tally: Counter = Counter()
-    examples: list = []
-
-    @hypothesis_seed(seed)
-    @settings(max_examples=count, deadline=None, database=None, phases=[Phase.generate],
-              suppress_health_check=list(HealthCheck))
-    @given(case=strategy)
-    def run(case):
-        tally["cases"] += 1
-        with tempfile.TemporaryDirectory() as d:
-            try:
-                tally[body(Path(d), case)] += 1
-            except KeyboardInterrupt:
-                raise
-            except Mismatch as e:
-                tally["mismatches"] += 1
-                if len(examples) < MAX_EXAMPLES_SHOWN:
-                    examples.append({"kind": kind, "mismatch": str(e), "case": repr(case)[:400]})
-            except BaseException:  # noqa: BLE001 -- any escape is a finding
-                tally["crashes"] += 1
-                if len(examples) < MAX_EXAMPLES_SHOWN:
-                    examples.append({"kind": kind, "crash": traceback.format_exc(-2)[-1500:],
-                                     "case": repr(case)[:400]})
-        if progress and tally["cases"] % 50 == 0:
-            print(f"\r{kind}: {tally['cases']}/{count}", end="", file=sys.stderr, flush=True)
-
-    run()
-    if progress:
-        print(file=sys.stderr)
-    return tally, examples
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # the shared case code
+from fuzzing import drive  # noqa: E402
 
 
 def main(argv=None) -> int:
