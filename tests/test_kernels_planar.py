@@ -10,8 +10,10 @@ import numpy as np
 import pytest
 
 from cablewec import evaluate, make_query
+from cablewec._kernels import codes
 from cablewec._kernels import zonotope as zk
 from cablewec._kernels.planar import all_fixed_planar
+from cablewec._kernels.tolerance_vectors import zonotope_tolerances
 from cablewec.result import OPTIMAL
 from cablewec.robot import Robot
 from cablewec.solvers.engine import direction_data, facet_subsets
@@ -30,7 +32,7 @@ def both(W, frames, q):
     t_lo = np.ascontiguousarray(q.t_min, dtype=float)
     t_hi = np.ascontiguousarray(q.t_max, dtype=float)
     E, W0, vnorm = direction_data(frames, q)
-    tols = zk.tolerance_vector(float(np.max(np.abs(t_hi))))
+    tols = zonotope_tolerances(float(np.max(np.abs(t_hi))))
     P, D, m = W.shape[0], frames.shape[0], W.shape[2] - 1
     out = []
     for kernel in (zk.all_fixed_from_w, all_fixed_planar):
@@ -60,14 +62,14 @@ def test_hand_cases():
     q = make_query(r, direction="+x", fix={"f_o": 5.0})
     g, p = both(wrench_matrix(r, [[0.0, 0.0, 0.0]]), q.frame[None], q)
     assert_identical(g, p)
-    assert p[0][0, 0] == zk.K_OPTIMAL and p[1][0, 0] == pytest.approx(10.0, abs=1e-12)
+    assert p[0][0, 0] == codes.OPTIMAL and p[1][0, 0] == pytest.approx(10.0, abs=1e-12)
     assert np.allclose(p[2][0, 0], [10.0, 0.0, 2.5, 2.5], atol=1e-12)
     point = Robot(model="planar", plane="xy", anchors=[[-1, -1], [1, -1], [1, 1], [-1, 1]],
                   attachments=np.zeros((4, 2)), t_min=0.0, t_max=10.0)
     q = make_query(point, direction="+x")
     g, p = both(wrench_matrix(point, [[0.0, 0.0, 0.0]]), q.frame[None], q)
     assert_identical(g, p)
-    assert p[0][0, 0] == zk.K_HANDOFF
+    assert p[0][0, 0] == codes.HANDOFF
 
 
 @pytest.mark.parametrize("seed", range(6))
@@ -88,7 +90,7 @@ def test_generic_robots_bit_for_bit(seed):
         frames = np.stack([make_query(r, direction=[np.cos(a), np.sin(a)]).frame for a in ang])
         g, p = both(W, frames, q)
         assert_identical(g, p)
-        assert np.any(p[0] == zk.K_OPTIMAL)
+        assert np.any(p[0] == codes.OPTIMAL)
 
 
 def test_adversarial_planar_cases_bit_for_bit():

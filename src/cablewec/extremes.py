@@ -43,8 +43,6 @@ DEFAULT_SAMPLES = 1024
 #: Poses per chunk: memory stays bounded whatever the number of poses.
 CHUNK = 65536
 
-_CODES = np.array([OPTIMAL, INFEASIBLE, INVALID_POSE, SOLVER_ERROR, -1], dtype=np.int8)
-
 
 @dataclass(frozen=True)
 class ExtremeWec:
@@ -122,6 +120,8 @@ def _section_indices(robot: Robot, objective: str) -> np.ndarray:
 
 def _extreme(robot, poses, which, objective, tension, extra_wrench, samples):
     from ._kernels import geometry, sections
+    from ._kernels.codes import REDUCED, status_of
+    from ._kernels.tolerance_vectors import SECTIONS, tolerance_vector
     from .solvers.engine import _nchunks, facet_subsets
     from .wrench_matrix import external_wrench, wrench_matrix
 
@@ -149,7 +149,7 @@ def _extreme(robot, poses, which, objective, tension, extra_wrench, samples):
     subsets = facet_subsets(q.t_min, q.t_max, n)
     t_lo = np.ascontiguousarray(q.t_min, dtype=np.float64)
     t_hi = np.ascontiguousarray(q.t_max, dtype=np.float64)
-    tols = sections.tolerance_vector()
+    tols = tolerance_vector(SECTIONS)
     values = np.empty(P)
     dirs = np.empty((P, k))
     codes = np.empty(P, dtype=np.int8)
@@ -159,8 +159,8 @@ def _extreme(robot, poses, which, objective, tension, extra_wrench, samples):
         sections.extremes_from_poses(poses[sl], mode, a3, b3, rows, we, zero, subsets, t_lo,
                                      t_hi, xi, which, sph, tols, _nchunks(stop - start),
                                      values[sl], dirs[sl], codes[sl])
-    status = _CODES[codes]
-    for p in np.flatnonzero(codes == sections.X_REDUCED):
+    status = status_of(codes)  # REDUCED: answered below
+    for p in np.flatnonzero(codes == REDUCED):
         W = wrench_matrix(robot, poses[p:p + 1], extra_wrench=q.extra_wrench, strict=False)[0]
         st, val, d = _reduced(W, t_lo, t_hi, xi, which, sph)
         status[p], values[p], dirs[p] = st, val, d
@@ -180,6 +180,8 @@ def _reduced(W, t_lo, t_hi, xi, which, sph):
     R^r, whose facets come from (r-1)-subsets of the columns ``U^T s_i``.
     """
     from ._kernels import sections
+    from ._kernels.codes import status_of
+    from ._kernels.facets import wrench_scale_from_python
 
     n, m = W.shape[0], W.shape[1] - 1
     k = xi.size
@@ -191,8 +193,7 @@ def _reduced(W, t_lo, t_hi, xi, which, sph):
     z0 = we + S @ (0.5 * (t_lo + t_hi))
     act = rad > 0
     Sa, ra = S[:, act], rad[act]
-    wscale = float(np.sum(np.linalg.norm(S, axis=0) * np.maximum(np.abs(t_lo), np.abs(t_hi)))
-                   + np.linalg.norm(we))
+    wscale = wrench_scale_from_python(W, t_lo, t_hi, 0.0)
     band = tol.EXTREMES_BOUNDARY_RTOL * wscale
     if Sa.shape[1] == 0:
         U, sv = np.eye(n), np.zeros(0)
@@ -248,7 +249,7 @@ def _reduced(W, t_lo, t_hi, xi, which, sph):
         return INFEASIBLE, np.nan, nan_dir
     d = np.empty(k)
     code, val = sections.section_extreme_from_python(A, b, A.shape[0], band, which, sph, d)
-    st = int(_CODES[code]) if code != sections.X_REDUCED else SOLVER_ERROR
+    st = int(status_of(code, unanswered=SOLVER_ERROR))
     return st, (val if st == OPTIMAL else np.nan), (d if st == OPTIMAL else nan_dir)
 
 

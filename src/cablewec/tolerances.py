@@ -133,7 +133,8 @@ ROTATION_ATOL = 1e-9
 
 # -- exact fast engine (solvers/engine.py, _kernels/zonotope.py) and extremes (extremes.py).
 # "wscale" below is the wrench scale of a pose: sum_i |s_i| max(|t_min_i|, |t_max_i|) + |w_e| +
-# |fixed values|, in N (N·m).
+# |fixed values|, in N (N·m), defined once by cablewec._kernels.facets.wrench_scale (callable
+# from Python as wrench_scale_from_python).
 
 #: A (n-1)-subset of columns of S whose normal has quality (sine of the angle between the two
 #: columns, planar; last/first pivot of complete-pivoting elimination, spatial) below this is

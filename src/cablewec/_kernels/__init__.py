@@ -6,9 +6,16 @@ as numba globals), so a change in :mod:`cablewec.tolerances` never meets a stale
 
 * :mod:`.geometry` -- the wrench matrix ``W = [S w_e]`` (Eq. 1-2) of a pose, built in compiled
   code (the fast path; :func:`cablewec.wrench_matrix.wrench_matrix` stays the reference).
-* :mod:`.zonotope` -- facets of the available wrench set (a zonotope) by hyperplane shifting, and
-  the WEC of all-else-fixed queries (Eq. 4-5) as ray shooting, each answer certified.
+* :mod:`.zonotope` -- the WEC of all-else-fixed queries (Eq. 4-5) for batches of poses and
+  directions, from :mod:`.facets` (the available wrench set's facets by hyperplane shifting, the
+  wrench scale), :mod:`.rays` (ray shooting), :mod:`.certificates` (the supporting facet's
+  tensions) and :mod:`.basis` (facet selection in basis coordinates); :mod:`.planar` fuses them
+  for n = 3.
+* :mod:`.sections` -- the extremes over all directions, from the same facets.
 * :mod:`.tiny_lp` -- a dense bounded-variable simplex for the tiny LPs of Eq. 7.
+* Shared by all: :mod:`.codes` (outcome codes and their one mapping to result statuses),
+  :mod:`.tolerance_vectors` (which tolerances each kernel takes, in which order) and
+  :mod:`.scratch` (the named per-thread work space).
 
 Threads: numba's OpenMP layer spins while it waits at the end of a parallel region; on a machine
 whose cores are busy with other work that turns a 1 ms batch into 15 ms. Unless the user set it,

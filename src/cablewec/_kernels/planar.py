@@ -13,6 +13,11 @@ as much as a planar facet. Here every step is the generic path's own helper (val
 scale, centre and facets of Z, slab projections and interval, parallel slabs, the borderline
 checks, the facet's tensions and their certificate), inlined into one loop over a few per-thread
 arrays; planar maps run about five times faster.
+
+The loop is the ``prange`` body itself, on plain arrays -- the one exception to the chunk
+functions and bundles of :mod:`.scratch`: numba compiles a ``prange`` body with ``noalias`` on
+its arrays, which makes this loop a quarter faster than the same code in a chunk function
+(measured), and a ``prange`` body must not read a bundle's fields.
 """
 
 from __future__ import annotations
@@ -21,25 +26,12 @@ import numpy as np
 from numba import njit, prange
 
 from . import entry
-from .zonotope import (
-    _CERT,
-    _GRAZING,
-    _MARGIN,
-    _NORMAL,
-    _TENSION,
-    K_OPTIMAL,
-    K_RETRY,
-    facet_tensions3,
-    parallel_slabs,
-    planar_facets,
-    pose_invalid,
-    settle,
-    slab_interval,
-    slab_projections,
-    wrench_residual,
-    wrench_scale,
-    zonotope_centre,
-)
+from .certificates import facet_tensions3, wrench_residual
+from .codes import OPTIMAL, RETRY
+from .facets import planar_facets, wrench_scale, zonotope_centre
+from .rays import parallel_slabs, settle, slab_interval, slab_projections
+from .tolerance_vectors import Z_CERT, Z_GRAZING, Z_MARGIN, Z_NORMAL, Z_TENSION
+from .zonotope import pose_invalid
 
 
 @entry(10, 11, 12)
@@ -55,11 +47,12 @@ def all_fixed_planar(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, nchunks, 
     m = W.shape[2] - 1
     K = subsets.shape[0]
     D = E.shape[0]
-    normal_tol = tols[_NORMAL]
-    ttol = tols[_TENSION]
+    normal_tol = tols[Z_NORMAL]
+    ttol = tols[Z_TENSION]
     for ch in prange(nchunks):
         start = (ch * P) // nchunks
         stop = ((ch + 1) * P) // nchunks
+        # plain arrays, no bundles (see the module docstring)
         C = np.empty((K, 3))
         hp = np.empty(K)
         hm = np.empty(K)
@@ -75,29 +68,29 @@ def all_fixed_planar(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, nchunks, 
                 continue
             wscale = wrench_scale(Wp, t_lo, t_hi, vnorm)
             zonotope_centre(Wp, t_lo, t_hi, z0)
-            planar_facets(Wp, subsets, t_lo, t_hi, normal_tol, C, hp, hm, good, z0, z0)
-            margin = tols[_MARGIN] * wscale
+            planar_facets(Wp, subsets, t_lo, t_hi, normal_tol, C, hp, hm, good, z0)
+            margin = tols[Z_MARGIN] * wscale
             for d in range(D):
                 slab_projections(C, E[d], W0[d], K, 3, av, bv)
                 up_best, lo_best, ku, kl, parallel = slab_interval(av, bv, hp, hm, good, K)
-                code = K_OPTIMAL
+                code = OPTIMAL
                 ambiguous = False
                 if parallel:
                     code, ambiguous = parallel_slabs(av, bv, hp, hm, good, K, margin)
-                if code == K_OPTIMAL:
+                if code == OPTIMAL:
                     code = settle(ku, kl, av, hp, hm, up_best, lo_best, margin, ambiguous,
-                                  tols[_GRAZING])
-                if code == K_OPTIMAL:
+                                  tols[Z_GRAZING])
+                if code == OPTIMAL:
                     su = 1.0 if av[ku] > 0.0 else -1.0
                     for j in range(3):
                         wstar[j] = W0[d, j] + up_best * E[d, j]
                     if not facet_tensions3(Wp, subsets[ku, 0], subsets[ku, 1], C[ku], su, wstar,
                                            t_lo, t_hi, ttol, tau):
-                        code = K_RETRY
-                    elif not (wrench_residual(Wp, tau, wstar) <= tols[_CERT] * wscale):
-                        code = K_RETRY  # certificate: the tensions reproduce w*, within rounding
+                        code = RETRY
+                    elif not (wrench_residual(Wp, tau, wstar) <= tols[Z_CERT] * wscale):
+                        code = RETRY  # certificate: the tensions reproduce w*, within rounding
                 codes[p, d] = code
-                values[p, d] = up_best if code == K_OPTIMAL else np.nan
+                values[p, d] = up_best if code == OPTIMAL else np.nan
                 if want:
                     for i in range(m):
-                        taus[p, d, i] = tau[i] if code == K_OPTIMAL else np.nan
+                        taus[p, d, i] = tau[i] if code == OPTIMAL else np.nan

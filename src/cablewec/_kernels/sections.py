@@ -21,25 +21,15 @@ import numpy as np
 from numba import njit, prange
 
 from . import entry
+from .codes import ERROR, INFEASIBLE, INVALID_POSE, OPTIMAL, REDUCED
+from .facets import pose_facets, wrench_scale
 from .geometry import pose_wrench
-from .zonotope import pose_facets, wrench_scale
-
-#: Outcome codes: optimal, infeasible (0 is not in the section), invalid pose, not answerable
-#: exactly (ill-conditioned), rank-deficient Z (the caller's reduced path answers).
-X_OPTIMAL, X_INFEASIBLE, X_INVALID, X_ERROR, X_REDUCED = 0, 1, 2, 3, 4
-
-_NORMAL, _BOUNDARY, _QUALITY, _FLAT = range(4)
+from .scratch import new_elimination, new_facets
+from .tolerance_vectors import S_BOUNDARY, S_FLAT, S_NORMAL, S_QUALITY
 
 #: Sampled maximum (k = 3): the faces through which this many of the best samples leave are
 #: searched for their farthest vertex.
 REFINE = 32
-
-
-def tolerance_vector() -> np.ndarray:
-    from .. import tolerances as tol
-
-    return np.array([tol.ENGINE_NORMAL_RTOL, tol.EXTREMES_BOUNDARY_RTOL,
-                     tol.EXTREMES_NORMAL_RTOL, tol.EXTREMES_FLAT_RTOL])
 
 
 @njit(cache=True)
@@ -51,7 +41,7 @@ def planes_min(A, b, Q, band, out_dir):
     bq = -1
     for q in range(Q):
         if b[q] < -band:
-            return X_INFEASIBLE, np.nan
+            return INFEASIBLE, np.nan
         na = 0.0
         for j in range(k):
             na += A[q, j] * A[q, j]
@@ -59,20 +49,20 @@ def planes_min(A, b, Q, band, out_dir):
         if na == 0.0:
             continue
         if abs(b[q]) <= band and na < 1e-6:
-            return X_ERROR, np.nan  # 0 on a facet nearly containing the section's space
+            return ERROR, np.nan  # 0 on a facet nearly containing the section's space
         d = max(b[q], 0.0) / na
         if d < best:
             best = d
             bq = q
     if bq < 0:
-        return X_ERROR, np.nan
+        return ERROR, np.nan
     na = 0.0
     for j in range(k):
         na += A[bq, j] * A[bq, j]
     na = math.sqrt(na)
     for j in range(k):
         out_dir[j] = A[bq, j] / na
-    return X_OPTIMAL, best
+    return OPTIMAL, best
 
 
 @njit(cache=True)
@@ -82,19 +72,19 @@ def planes_max_line(A, b, Q, band, out_dir):
     dn = np.inf
     for q in range(Q):
         if b[q] < -band:
-            return X_INFEASIBLE, np.nan
+            return INFEASIBLE, np.nan
         a = A[q, 0]
         if a > 0.0:
             up = min(up, max(b[q], 0.0) / a)
         elif a < 0.0:
             dn = min(dn, max(b[q], 0.0) / -a)
     if not (math.isfinite(up) and math.isfinite(dn)):
-        return X_ERROR, np.nan
+        return ERROR, np.nan
     if up >= dn:
         out_dir[0] = 1.0
-        return X_OPTIMAL, up
+        return OPTIMAL, up
     out_dir[0] = -1.0
-    return X_OPTIMAL, dn
+    return OPTIMAL, dn
 
 
 @njit(cache=True)
@@ -102,11 +92,11 @@ def planes_max_polygon(A, b, Q, band, out_dir, check_origin=True, skip=-1):
     """k = 2: the farthest vertex from 0 of the polygon ``{x : A[q].x <= b[q]}`` (q != skip);
     each line is clipped by all the others and the ends of its edge are vertices. With
     ``check_origin`` a polygon not containing 0 is infeasible; without, an empty polygon gives
-    X_ERROR."""
+    ERROR."""
     if check_origin:
         for q in range(Q):
             if b[q] < -band:
-                return X_INFEASIBLE, np.nan
+                return INFEASIBLE, np.nan
     best = -1.0
     bx = 0.0
     by = 0.0
@@ -145,7 +135,7 @@ def planes_max_polygon(A, b, Q, band, out_dir, check_origin=True, skip=-1):
         if empty or slo > shi:
             continue
         if not (math.isfinite(slo) and math.isfinite(shi)):
-            return X_ERROR, np.nan  # unbounded: the facet set is incomplete
+            return ERROR, np.nan  # unbounded: the facet set is incomplete
         for s in (slo, shi):
             px = x0 + s * t0
             py = y0 + s * t1
@@ -155,14 +145,14 @@ def planes_max_polygon(A, b, Q, band, out_dir, check_origin=True, skip=-1):
                 bx = px
                 by = py
     if best < 0.0:
-        return X_ERROR, np.nan
+        return ERROR, np.nan
     if best > 0.0:
         out_dir[0] = bx / best
         out_dir[1] = by / best
     else:
         out_dir[0] = 1.0
         out_dir[1] = 0.0
-    return X_OPTIMAL, best
+    return OPTIMAL, best
 
 
 @njit(cache=True)
@@ -204,7 +194,7 @@ def _face_farthest(A, b, Q, band, q0, A2, b2, v2, out):
         A2[q, 1] = A[q, 0] * w[0] + A[q, 1] * w[1] + A[q, 2] * w[2]
         b2[q] = b[q] - (A[q, 0] * x0[0] + A[q, 1] * x0[1] + A[q, 2] * x0[2])
     code, r2 = planes_max_polygon(A2, b2, Q, band, v2, False, q0)
-    if code != X_OPTIMAL:
+    if code != OPTIMAL:
         return -1.0
     s = r2 * v2[0]
     t = r2 * v2[1]
@@ -221,7 +211,7 @@ def planes_max_sampled(A, b, Q, band, samples, out_dir):
     k = A.shape[1]
     for q in range(Q):
         if b[q] < -band:
-            return X_INFEASIBLE, np.nan
+            return INFEASIBLE, np.nan
     N = samples.shape[0]
     rhos = np.empty(N)
     exits = np.empty(N, np.int64)
@@ -238,7 +228,7 @@ def planes_max_sampled(A, b, Q, band, samples, out_dir):
                     rho = v
                     ex = q
         if not math.isfinite(rho):
-            return X_ERROR, np.nan
+            return ERROR, np.nan
         rhos[s] = rho
         exits[s] = ex
     order = np.argsort(-rhos)
@@ -260,7 +250,7 @@ def planes_max_sampled(A, b, Q, band, samples, out_dir):
             best = far
             for j in range(3):
                 out_dir[j] = vx[j] / far
-    return X_OPTIMAL, best
+    return OPTIMAL, best
 
 
 @njit(cache=True)
@@ -281,61 +271,62 @@ def section_extreme(A, b, Q, band, which, samples, out_dir):
 def extremes_from_poses(poses, mode, a3, b3, rows, we, limits, subsets, t_lo, t_hi, xi,
                         which, samples, tols, nchunks, values, dirs, codes):
     """Minimum (``which`` 0) or maximum (1) over all directions of the WEC with every other
-    component at 0, at each pose; rank-deficient poses get X_REDUCED."""
+    component at 0, at each pose; rank-deficient poses get REDUCED."""
     P = poses.shape[0]
+    for ch in prange(nchunks):
+        _chunk(poses, mode, a3, b3, rows, we, limits, subsets, t_lo, t_hi, xi, which, samples,
+               tols, (ch * P) // nchunks, ((ch + 1) * P) // nchunks, values, dirs, codes)
+
+
+@njit(cache=True)
+def _chunk(poses, mode, a3, b3, rows, we, limits, subsets, t_lo, t_hi, xi, which, samples, tols,
+           start, stop, values, dirs, codes):
+    """Poses ``start:stop`` of :func:`extremes_from_poses`, in one thread's scratch space."""
     n = rows.shape[0]
     m = a3.shape[0]
     K = subsets.shape[0]
     k = xi.shape[0]
-    for ch in prange(nchunks):
-        start = (ch * P) // nchunks
-        stop = ((ch + 1) * P) // nchunks
-        Wp = np.empty((n, m + 1))
-        C = np.empty((K, n))
-        hp = np.empty(K)
-        hm = np.empty(K)
-        good = np.empty(K, np.bool_)
-        A = np.empty((n - 1, n))
-        perm = np.empty(n, np.int64)
-        x = np.empty(n)
-        z0 = np.empty(n)
-        PA = np.empty((2 * K, k))
-        pb = np.empty(2 * K)
-        d = np.empty(k)
-        for p in range(start, stop):
+    Wp = np.empty((n, m + 1))
+    facets = new_facets(K, n)
+    C, hp, hm, good = facets.C, facets.hp, facets.hm, facets.good
+    elim = new_elimination(n)
+    z0 = np.empty(n)
+    PA = np.empty((2 * K, k))
+    pb = np.empty(2 * K)
+    d = np.empty(k)
+    for p in range(start, stop):
+        for j in range(k):
+            dirs[p, j] = np.nan
+        values[p] = np.nan
+        if not pose_wrench(mode, poses[p], a3, b3, rows, we, limits, Wp):
+            codes[p] = INVALID_POSE
+            continue
+        worst = pose_facets(Wp, subsets, t_lo, t_hi, tols[S_NORMAL], facets, elim, z0)
+        wscale = wrench_scale(Wp, t_lo, t_hi, 0.0)
+        wmax = 0.0
+        Q = 0
+        for kk in range(K):
+            if not good[kk]:
+                continue
+            wmax = max(wmax, hp[kk] + hm[kk])
             for j in range(k):
-                dirs[p, j] = np.nan
-            values[p] = np.nan
-            if not pose_wrench(mode, poses[p], a3, b3, rows, we, limits, Wp):
-                codes[p] = X_INVALID
-                continue
-            worst = pose_facets(Wp, subsets, t_lo, t_hi, tols[_NORMAL], C, hp, hm, good, A, perm,
-                                x, z0)
-            wscale = wrench_scale(Wp, t_lo, t_hi, 0.0)
-            wmax = 0.0
-            Q = 0
-            for kk in range(K):
-                if not good[kk]:
-                    continue
-                wmax = max(wmax, hp[kk] + hm[kk])
-                for j in range(k):
-                    PA[Q, j] = C[kk, xi[j]]
-                    PA[Q + 1, j] = -C[kk, xi[j]]
-                pb[Q] = hp[kk]
-                pb[Q + 1] = hm[kk]
-                Q += 2
-            if not (wmax > tols[_FLAT] * wscale):
-                codes[p] = X_REDUCED
-                continue
-            if worst < tols[_QUALITY]:
-                codes[p] = X_ERROR
-                continue
-            code, val = section_extreme(PA, pb, Q, tols[_BOUNDARY] * wscale, which, samples, d)
-            codes[p] = code
-            if code == X_OPTIMAL:
-                values[p] = val
-                for j in range(k):
-                    dirs[p, j] = d[j]
+                PA[Q, j] = C[kk, xi[j]]
+                PA[Q + 1, j] = -C[kk, xi[j]]
+            pb[Q] = hp[kk]
+            pb[Q + 1] = hm[kk]
+            Q += 2
+        if not (wmax > tols[S_FLAT] * wscale):
+            codes[p] = REDUCED
+            continue
+        if worst < tols[S_QUALITY]:
+            codes[p] = ERROR
+            continue
+        code, val = section_extreme(PA, pb, Q, tols[S_BOUNDARY] * wscale, which, samples, d)
+        codes[p] = code
+        if code == OPTIMAL:
+            values[p] = val
+            for j in range(k):
+                dirs[p, j] = d[j]
 
 
 #: :func:`section_extreme` for callers in Python (canonical arguments, compiled under the lock:

@@ -43,7 +43,15 @@ which is exact in floating point.
   answer rests on rounding noise (returned uncertified at once).
 
 When a certificate fails, the tableau is rebuilt from the LU factors and the simplex continues;
-if that does not help either, the case is returned uncertified (code 3) for HiGHS to answer.
+if that does not help either, the case is returned uncertified (RETRY, :mod:`.codes`): another
+exact path, then HiGHS, answers.
+
+References: the bounded-variable (upper-bounding) simplex method, G. B. Dantzig, "Upper bounds,
+secondary constraints, and block triangularity in linear programming", Econometrica 23 (1955),
+and Dantzig, *Linear Programming and Extensions* (1963); the ratio test with tolerances, P. M. J.
+Harris, "Pivot selection methods of the Devex LP code", Mathematical Programming 5 (1973); the
+anti-cycling rule, R. G. Bland, "New finite pivoting rules for the simplex method", Mathematics of
+Operations Research 2 (1977).
 """
 
 from __future__ import annotations
@@ -53,22 +61,20 @@ import math
 import numpy as np
 from numba import get_num_threads, njit, prange
 
-from .. import tolerances as tol
 from . import entry
-
-#: Kernel outcome codes (mapped to :mod:`cablewec.result` codes by the caller).
-K_OPTIMAL, K_INFEASIBLE, K_INVALID, K_UNCERTIFIED = 0, 1, 2, 3
+from . import tolerance_vectors as tv
+from .codes import INFEASIBLE, INVALID_POSE, OPTIMAL, RETRY
+from .scratch import new_lp_scratch
 
 # The compiled code passes few arrays between functions and makes no array views (each array
 # argument of a call that is not inlined, and each view, costs tens of ns -- as much as a pivot):
 # the problem data and the work space live in one float matrix WS and one integer matrix IW per
-# thread, indexed as WS[row, k] with the row constants below.
+# thread (the fields of a :class:`~.scratch.LpScratch` bundle, unpacked once per chunk: see
+# :mod:`.scratch`), indexed as WS[row, k] with the row constants below.
 #
-# DV (a row of WS): the tolerances (indices below; kept out of numba globals so that a change in
-# tolerances.py never meets a stale compiled cache), then lt (m), ut (m), rlo (r), rhi (r).
-(_PIVOT, _PRICE, _HARRIS, _PHASE1, _PRIMAL, _GAP, _COND, _INFEAS, _ITER, _DEGEN, _ROWTOL,
- _KNIFE, _KNIFE0) = range(13)
-_NTOL = 13
+# DV (a row of WS): the tolerances (layout TINY_LP of :mod:`.tolerance_vectors`), then lt (m),
+# ut (m), rlo (r), rhi (r).
+_NTOL = len(tv.TINY_LP)
 # WS rows (width max(ncol, len(DV)), ncol = m + 2r): vectors over the columns of the tableau ...
 _D, _X, _LB, _UB, _COST, _COST1 = range(6)
 # ... vectors over the rows (first r entries) ...
@@ -82,17 +88,6 @@ _AF = 18
 # enter, so their tableau columns are never updated).
 _HEAD, _POS, _ATUP, _PERM, _ROWS, _COLS = range(6)
 _NIW = 6
-
-
-def tolerance_vector() -> np.ndarray:
-    """The tolerances of :mod:`cablewec.tolerances` the kernel uses, as a float64 vector."""
-    return np.array([
-        tol.TINY_LP_PIVOT_TOL, tol.TINY_LP_PRICE_TOL, tol.TINY_LP_HARRIS_TOL,
-        tol.TINY_LP_PHASE1_TOL, tol.TINY_LP_PRIMAL_RTOL, tol.TINY_LP_GAP_RTOL,
-        tol.TINY_LP_COND_MAX, tol.TINY_LP_INFEAS_RTOL, float(tol.TINY_LP_MAX_PIVOTS_PER_COLUMN),
-        float(tol.TINY_LP_DEGENERATE_PIVOTS_BEFORE_BLAND), tol.TINY_LP_ROW_RTOL,
-        tol.TINY_LP_KNIFE_RTOL, tol.TINY_LP_KNIFE_FLOOR,
-    ])
 
 
 @njit(cache=True)
@@ -204,11 +199,11 @@ def _iterate(WS, IW, r, nact, first_art, phase1):
     1 (unbounded: numerical failure) or 2 (pivot limit: numerical failure).
     """
     t0 = _AF + r  # first row of the tableau
-    ptol = WS[_DV, _PIVOT]
-    dtol = WS[_DV, _PRICE]
-    htol = WS[_DV, _HARRIS]
-    maxit = int(WS[_DV, _ITER] * (nact + 2 * r)) + 10
-    degen_limit = int(WS[_DV, _DEGEN])
+    ptol = WS[_DV, tv.L_PIVOT]
+    dtol = WS[_DV, tv.L_PRICE]
+    htol = WS[_DV, tv.L_HARRIS]
+    maxit = int(WS[_DV, tv.L_ITER] * (nact + 2 * r)) + 10
+    degen_limit = int(WS[_DV, tv.L_DEGEN])
     bland = degen_limit < 0  # a negative limit: Bland's rule from the start
     ndeg = 0
     for _ in range(maxit):
@@ -217,7 +212,7 @@ def _iterate(WS, IW, r, nact, first_art, phase1):
             for i in range(r):
                 if IW[_HEAD, i] >= first_art:
                     s += WS[_X, IW[_HEAD, i]]
-            if s <= WS[_DV, _PHASE1]:
+            if s <= WS[_DV, tv.L_PHASE1]:
                 return 0
         # pricing
         q = -1
@@ -433,10 +428,10 @@ def _certify_optimal(WS, IW, r, m, ncol, first_art):
     if r > 0:
         if not _factor_basis(WS, IW, r):
             return False
-        if _condition(WS, IW, r) > WS[_DV, _COND]:
+        if _condition(WS, IW, r) > WS[_DV, tv.L_COND]:
             return False
         _basic_solution(WS, IW, r, ncol)
-        ptol = WS[_DV, _PRIMAL]
+        ptol = WS[_DV, tv.L_PRIMAL]
         for i in range(r):
             k = IW[_HEAD, i]
             v = WS[_XB, i]
@@ -456,11 +451,11 @@ def _certify_optimal(WS, IW, r, m, ncol, first_art):
             if hi_k > lo_k:
                 if lo_k > -np.inf:
                     dl = abs(v - lo_k) / max(1.0, abs(lo_k))
-                    if dl > WS[_DV, _KNIFE0] and dl < WS[_DV, _KNIFE]:
+                    if dl > WS[_DV, tv.L_KNIFE0] and dl < WS[_DV, tv.L_KNIFE]:
                         return False
                 if hi_k < np.inf:
                     dh = abs(v - hi_k) / max(1.0, abs(hi_k))
-                    if dh > WS[_DV, _KNIFE0] and dh < WS[_DV, _KNIFE]:
+                    if dh > WS[_DV, tv.L_KNIFE0] and dh < WS[_DV, tv.L_KNIFE]:
                         return False
         _duals(WS, IW, r, _COST)
         for i in range(r):
@@ -483,13 +478,13 @@ def _certify_optimal(WS, IW, r, m, ncol, first_art):
     value = 0.0
     for i in range(m):
         value += WS[_COST, i] * WS[_X, i]
-    return gap <= WS[_DV, _GAP] * max(1.0, abs(value))
+    return gap <= WS[_DV, tv.L_GAP] * max(1.0, abs(value))
 
 
 @njit(cache=True)
 def _certify_infeasible(WS, IW, r, m, first_art):
     """Farkas certificate from the Phase-1 basis (see module docstring)."""
-    rho = WS[_DV, _INFEAS]
+    rho = WS[_DV, tv.L_INFEAS]
     # a row whose slack box misses the range the tension box implies: no LP needed
     for j in range(r):
         lo_k, hi_k = _effective_box(WS, m + j, m)
@@ -537,7 +532,7 @@ def _solve_one(M, p, g, ts, WS, IW, r):
     for j in range(n):
         for i in range(m + 1):
             if not math.isfinite(M[p, j, i]):
-                return K_INVALID, np.nan
+                return INVALID_POSE, np.nan
     # scaled objective; tensions start at the bound it prefers
     cmax = 0.0
     for i in range(m):
@@ -551,8 +546,8 @@ def _solve_one(M, p, g, ts, WS, IW, r):
         amax = 0.0
         for i in range(m):
             amax = max(amax, abs(M[p, IW[_ROWS, j], i]))
-        if amax > 0.0 and amax < WS[_DV, _ROWTOL] * amax_all:
-            return K_UNCERTIFIED, np.nan
+        if amax > 0.0 and amax < WS[_DV, tv.L_ROWTOL] * amax_all:
+            return RETRY, np.nan
     gam = _pow2(cmax)
     for i in range(m):
         WS[_COST, i] = M[p, g, i] / gam
@@ -640,24 +635,24 @@ def _solve_one(M, p, g, ts, WS, IW, r):
         feasible = False
         for attempt in range(3):
             if _iterate(WS, IW, r, nact, first_art, True) != 0:
-                return K_UNCERTIFIED, np.nan
+                return RETRY, np.nan
             s = 0.0
             for i in range(r):
                 if IW[_HEAD, i] >= first_art:
                     s += WS[_X, IW[_HEAD, i]]
-            if s <= WS[_DV, _PHASE1]:
+            if s <= WS[_DV, tv.L_PHASE1]:
                 feasible = True
                 break
             if _certify_infeasible(WS, IW, r, m, first_art):
-                return K_INFEASIBLE, np.nan
+                return INFEASIBLE, np.nan
             if attempt == 2 or not _factor_basis(WS, IW, r):
-                return K_UNCERTIFIED, np.nan
+                return RETRY, np.nan
             _basic_solution(WS, IW, r, ncol)
             for k in range(ncol):
                 WS[_COST1, k] = -1.0 if (k >= first_art and IW[_POS, k] >= 0) else 0.0
             _rebuild(WS, IW, r, nact, _COST1)
         if not feasible:
-            return K_UNCERTIFIED, np.nan
+            return RETRY, np.nan
     # Phase 2: the objective, artificials held at zero
     for k in range(first_art, ncol):
         WS[_LB, k] = 0.0
@@ -669,20 +664,20 @@ def _solve_one(M, p, g, ts, WS, IW, r):
     ok = False
     for attempt in range(3):
         if _iterate(WS, IW, r, nact, first_art, False) != 0:
-            return K_UNCERTIFIED, np.nan
+            return RETRY, np.nan
         if _certify_optimal(WS, IW, r, m, ncol, first_art):
             ok = True
             break
         if attempt == 2 or r == 0 or not _factor_basis(WS, IW, r):
-            return K_UNCERTIFIED, np.nan
+            return RETRY, np.nan
         _basic_solution(WS, IW, r, ncol)
         _rebuild(WS, IW, r, nact, _COST)
     if not ok:
-        return K_UNCERTIFIED, np.nan
+        return RETRY, np.nan
     value = M[p, g, m]
     for i in range(m):
         value += M[p, g, i] * (WS[_X, i] * ts)
-    return K_OPTIMAL, value
+    return OPTIMAL, value
 
 
 @entry(7, 8, 9)
@@ -694,29 +689,32 @@ def _solve_batch(M, g, rows, ts, DV, want, nchunks, code, value, tau):
     work space; ``DV`` holds the tolerances and the scaled bounds (see the layout above).
     """
     P = M.shape[0]
+    for c in prange(nchunks):
+        _solve_chunk(M, g, rows, ts, DV, want, (c * P) // nchunks, ((c + 1) * P) // nchunks, code,
+                     value, tau)
+
+
+@njit(cache=True)
+def _solve_chunk(M, g, rows, ts, DV, want, start, stop, code, value, tau):
+    """Poses ``start:stop`` of :func:`_solve_batch`, in one thread's scratch space."""
     m = M.shape[2] - 1
     r = rows.shape[0]
-    width = max(m + 2 * r, DV.shape[0])
-    nrow = _AF + 3 * max(r, 1)
-    for c in prange(nchunks):
-        start = (c * P) // nchunks
-        stop = ((c + 1) * P) // nchunks
-        WS = np.zeros((nrow, width))
-        IW = np.zeros((_NIW, width), np.int64)
-        for j in range(r):
-            IW[_ROWS, j] = rows[j]
-        for j in range(DV.shape[0]):
-            WS[_DV, j] = DV[j]
-        for p in range(start, stop):
-            k, v = _solve_one(M, p, g, ts, WS, IW, r)
-            code[p] = k
-            value[p] = v
-            if want and k == K_OPTIMAL:
-                for i in range(m):
-                    tau[p, i] = WS[_X, i] * ts
+    lp = new_lp_scratch(_AF + 3 * max(r, 1), max(m + 2 * r, DV.shape[0]), _NIW)
+    WS, IW = lp.ws, lp.iw
+    for j in range(r):
+        IW[_ROWS, j] = rows[j]
+    for j in range(DV.shape[0]):
+        WS[_DV, j] = DV[j]
+    for p in range(start, stop):
+        k, v = _solve_one(M, p, g, ts, WS, IW, r)
+        code[p] = k
+        value[p] = v
+        if want and k == OPTIMAL:
+            for i in range(m):
+                tau[p, i] = WS[_X, i] * ts
 
 
-def solve_frame_lps(M, kind, lo, hi, t_min, t_max, want_tensions):
+def frame_lp_codes(M, kind, lo, hi, t_min, t_max, want_tensions):
     """Solve the LP of Eq. 7 at every pose of a batch, each answer certified or flagged.
 
     Parameters
@@ -734,18 +732,15 @@ def solve_frame_lps(M, kind, lo, hi, t_min, t_max, want_tensions):
 
     Returns
     -------
-    status : ndarray of int8, shape (P,)
-        :mod:`cablewec.result` codes: OPTIMAL, INFEASIBLE, INVALID_POSE (non-finite M) or, where
-        not certified, SOLVER_ERROR.
+    code : ndarray of int8, shape (P,)
+        :mod:`.codes`: OPTIMAL, INFEASIBLE, INVALID_POSE (non-finite M) or, where the kernel
+        could not certify its answer, RETRY (another exact path, then HiGHS, must answer).
     value : ndarray of float64, shape (P,)
         Maximum of the objective component; NaN unless optimal.
     tau : ndarray of float64, shape (P, m)
         Optimal tensions where optimal and ``want_tensions``; NaN elsewhere.
-    certified : ndarray of bool, shape (P,)
-        False where the kernel could not certify its answer: hand those poses to HiGHS.
     """
     from ..query import Kind
-    from ..result import INFEASIBLE, INVALID_POSE, OPTIMAL, SOLVER_ERROR
 
     M = np.ascontiguousarray(M, dtype=np.float64)
     kind = np.asarray(kind)
@@ -767,14 +762,11 @@ def solve_frame_lps(M, kind, lo, hi, t_min, t_max, want_tensions):
     tau = np.full((P, m), np.nan)
     if P:
         nchunks = int(min(P, max(1, 8 * get_num_threads())))
-        DV = np.concatenate([tolerance_vector(), lt, ut, rlo, rhi])
+        DV = np.concatenate([tv.tolerance_vector(tv.TINY_LP), lt, ut, rlo, rhi])
         _solve_batch(M, g, rows, ts, DV, bool(want_tensions), nchunks, code, value, tau)
-    codes = np.array([OPTIMAL, INFEASIBLE, INVALID_POSE, SOLVER_ERROR], dtype=np.int8)
-    status = codes[code]
-    certified = code != K_UNCERTIFIED
-    value[code != K_OPTIMAL] = np.nan
-    tau[code != K_OPTIMAL] = np.nan
-    return status, value, tau, certified
+    value[code != OPTIMAL] = np.nan
+    tau[code != OPTIMAL] = np.nan
+    return code, value, tau
 
 
 def _pow2_py(x: float) -> float:

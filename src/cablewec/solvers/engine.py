@@ -33,16 +33,12 @@ from numba import get_num_threads, set_num_threads
 
 from .. import _kernels  # noqa: F401  (sets the OpenMP wait policy before threads start)
 from .. import tolerances as tol
+from .._kernels.codes import RETRY, status_of
 from ..errors import CablewecError
 from ..query import Kind, Query, frame_rows
-from ..result import BY_ENGINE, BY_HIGHS, INFEASIBLE, INVALID_POSE, OPTIMAL
+from ..result import BY_ENGINE, BY_HIGHS, INVALID_POSE, OPTIMAL
 from .reference import solve_frame_lp
 
-#: Kernel codes of :mod:`cablewec._kernels.zonotope` -> :mod:`cablewec.result` status codes
-#: (the last, HANDOFF, is replaced by HiGHS's answer).
-_CODE_TO_STATUS = np.array([OPTIMAL, INFEASIBLE, INVALID_POSE, -1, -1], dtype=np.int8)
-#: Kernel codes: HANDOFF = borderline, HiGHS decides; RETRY = the other compiled path may try.
-_HANDOFF, _RETRY = 3, 4
 #: All-fixed queries go to the tiny-LP simplex first when the zonotope has more than this many
 #: facet pairs per direction asked (see :func:`tiny_lp_first`); 0: always, None: never.
 TINY_LP_FIRST_FACETS_PER_DIRECTION: int | None = 200
@@ -215,6 +211,7 @@ class _Wrenches:
 def _zonotope(src, frames, query, want):
     """All-else-fixed queries by ray shooting in the zonotope: kernel codes ``(P, D)``."""
     from .._kernels import zonotope as zk
+    from .._kernels.tolerance_vectors import zonotope_tolerances
 
     W = src.full() if isinstance(src, _Wrenches) else src
     P, n, m1 = W.shape
@@ -224,7 +221,7 @@ def _zonotope(src, frames, query, want):
     subsets = facet_subsets(query.t_min, query.t_max, n)
     t_lo = np.ascontiguousarray(query.t_min, dtype=np.float64)
     t_hi = np.ascontiguousarray(query.t_max, dtype=np.float64)
-    tols = zk.tolerance_vector(float(np.max(np.abs(t_hi))))
+    tols = zonotope_tolerances(float(np.max(np.abs(t_hi))))
     values = np.empty((P, D))
     codes = np.empty((P, D), dtype=np.int8)
     taus = np.full((P, D, m), np.nan) if want else np.empty((1, 1, m))
@@ -245,8 +242,8 @@ def _zonotope(src, frames, query, want):
 
 def _tiny_lp(src, frames, query, want):
     """Any query by the certified tiny-LP simplex, one batch of poses per direction; kernel
-    codes ``(P, D)`` (uncertified cases HANDOFF)."""
-    from .._kernels.tiny_lp import solve_frame_lps
+    codes ``(P, D)`` (uncertified cases RETRY)."""
+    from .._kernels.tiny_lp import frame_lp_codes
 
     src = src if isinstance(src, _Wrenches) else _Wrenches(W=src)
     P, n, m = src.P, src.n, src.m
@@ -261,9 +258,9 @@ def _tiny_lp(src, frames, query, want):
     for d in range(D):
         src.frame_rows(frames[d], M)
         with _threads_for(P):
-            st, val, tau, cert = solve_frame_lps(M, kind, query.lo, query.hi, query.t_min,
-                                                 query.t_max, want)
-        codes[:, d] = np.where(cert, st, _RETRY)
+            code, val, tau = frame_lp_codes(M, kind, query.lo, query.hi, query.t_min,
+                                            query.t_max, want)
+        codes[:, d] = code
         values[:, d] = val
         if want:
             taus[:, d] = tau
@@ -272,8 +269,8 @@ def _tiny_lp(src, frames, query, want):
 
 def _retry(path, src, frames, query, want, codes, values, taus):
     """Run ``path`` on the cases marked RETRY, direction by direction, and merge."""
-    for d in np.unique(np.nonzero(codes == _RETRY)[1]):
-        rows = np.flatnonzero(codes[:, d] == _RETRY)
+    for d in np.unique(np.nonzero(codes == RETRY)[1]):
+        rows = np.flatnonzero(codes[:, d] == RETRY)
         c2, v2, t2 = path(src.subset(rows), frames[d:d + 1], query, want)
         codes[rows, d] = c2[:, 0]
         values[rows, d] = v2[:, 0]
@@ -318,9 +315,9 @@ def _solve(src, frames, query, want):
     else:
         first, second = _tiny_lp, None
     codes, values, taus = first(src, frames, query, want)
-    if second is not None and np.any(codes == _RETRY):
+    if second is not None and np.any(codes == RETRY):
         _retry(second, src, frames, query, want, codes, values, taus)
-    status = _CODE_TO_STATUS[codes]
+    status = status_of(codes)  # HANDOFF, and RETRY left over: HiGHS answers
     who = np.full(codes.shape, BY_ENGINE, dtype=np.int8)
     hand = np.argwhere(status < 0)
     if hand.size:

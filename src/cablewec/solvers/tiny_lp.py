@@ -19,10 +19,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._kernels.tiny_lp import solve_frame_lps
+from .._kernels.codes import RETRY, status_of
+from .._kernels.tiny_lp import frame_lp_codes
 from ..errors import CablewecError
 from ..query import Kind, Query
-from ..result import STATUSES
+from ..result import SOLVER_ERROR, STATUSES
 
 
 @dataclass(frozen=True)
@@ -96,10 +97,10 @@ def solve_tiny_lps(M, query: Query, *, want_tensions: bool = False) -> TinyLpBat
     kind = np.asarray(query.kind, dtype=np.int8)
     if np.sum(kind == Kind.OBJECTIVE) != 1:
         raise CablewecError("the query must have exactly one objective component", field="query")
-    status, values, tau, certified = solve_frame_lps(
+    code, values, tau = frame_lp_codes(
         np.ascontiguousarray(arr, dtype=np.float64), kind,
         np.asarray(query.lo, dtype=np.float64), np.asarray(query.hi, dtype=np.float64),
         np.asarray(query.t_min, dtype=np.float64), np.asarray(query.t_max, dtype=np.float64),
         bool(want_tensions))
-    return TinyLpBatch(status=status, values=values,
-                       tensions=tau if want_tensions else None, certified=certified)
+    return TinyLpBatch(status=status_of(code, unanswered=SOLVER_ERROR), values=values,
+                       tensions=tau if want_tensions else None, certified=code != RETRY)
