@@ -65,7 +65,7 @@ SCRIPT = textwrap.dedent("""
             min_wec(r, P)
             max_wec(r, P, samples=50)
     many = {}
-    for mod in ("geometry", "zonotope", "sections", "tiny_lp"):
+    for mod in ("geometry", "facets", "zonotope", "planar", "sections", "tiny_lp"):
         m = importlib.import_module(f"cablewec._kernels.{mod}")
         for k, v in vars(m).items():
             v = getattr(v, "kernel", None)  # the kernels called from Python
@@ -206,3 +206,22 @@ def test_compile_lock_without_a_writable_temporary_directory(monkeypatch, tmp_pa
     out = np.zeros(1)
     kernel(np.ones(1), out)
     assert out[0] == 2.0
+
+
+def test_one_mapping_of_outcome_codes_to_statuses():
+    """Every kernel's outcome codes come from _kernels/codes.py and map to result statuses in one
+    place: answered codes to their status, the others to UNANSWERED (or the caller's choice)."""
+    from cablewec import result
+    from cablewec._kernels import codes
+
+    answered = {codes.OPTIMAL: result.OPTIMAL, codes.INFEASIBLE: result.INFEASIBLE,
+                codes.INVALID_POSE: result.INVALID_POSE, codes.ERROR: result.SOLVER_ERROR}
+    every = np.arange(8, dtype=np.int8)
+    status = codes.status_of(every)
+    assert status.dtype == np.int8
+    for c in every:
+        assert status[c] == answered.get(int(c), codes.UNANSWERED)
+    assert np.array_equal(codes.status_of(every, unanswered=result.SOLVER_ERROR),
+                          np.where(status < 0, result.SOLVER_ERROR, status))
+    assert int(codes.status_of(codes.REDUCED, unanswered=result.SOLVER_ERROR)) == (
+        result.SOLVER_ERROR)
