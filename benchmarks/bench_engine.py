@@ -24,8 +24,8 @@ from pathlib import Path
 import numpy as np
 
 from cablewec import evaluate, load_robot, make_query
-from cablewec.extremes import min_wec, sphere_samples
 from cablewec.result import BY_HIGHS, OPTIMAL
+from cablewec.solvers.extremes import min_wec, sphere_samples
 
 ROOT = Path(__file__).resolve().parents[1]
 EX = ROOT / "examples"

@@ -115,7 +115,7 @@ def test_json_equals_library_and_reports_extremes(capsys):
 
 def _has_extremes():
     try:
-        from cablewec.extremes import min_wec  # noqa: F401
+        from cablewec.solvers.extremes import min_wec  # noqa: F401
     except ImportError:
         return False
     return True
@@ -144,7 +144,7 @@ def test_exact_minimum(capsys, robot_file, pose, opts):
 
 
 def test_exact_minimum_plumbing_with_a_stand_in_module(capsys, monkeypatch):
-    """Arguments handed to cablewec.extremes.min_wec and how its answer is reported."""
+    """Arguments handed to cablewec.solvers.extremes.min_wec and how its answer is reported."""
     import types
     from dataclasses import dataclass
 
@@ -161,7 +161,7 @@ def test_exact_minimum_plumbing_with_a_stand_in_module(capsys, monkeypatch):
                     extra=extra_wrench)
         return Fake(np.array([12.5]), np.array([[0.0, -1.0]]), np.array([0], np.int8))
 
-    monkeypatch.setitem(sys.modules, "cablewec.extremes",
+    monkeypatch.setitem(sys.modules, "cablewec.solvers.extremes",
                         types.SimpleNamespace(min_wec=min_wec))
     rc, stdout, _ = _run(capsys, ["sweep", CROSSED, "--pose", "-0.2,0.2,90", "--step", "90",
                                   "--tension", "1:50", "--json"])

@@ -9,9 +9,9 @@ import pytest
 
 from cablewec import evaluate, load_robot, make_query
 from cablewec.errors import CablewecError
-from cablewec.extremes import ExtremeWec, max_wec, min_wec, sphere_samples
 from cablewec.result import INFEASIBLE, INVALID_POSE, OPTIMAL
 from cablewec.robot import Robot
+from cablewec.solvers.extremes import ExtremeWec, max_wec, min_wec, sphere_samples
 from cablewec.solvers.highs import reference_batch
 from cablewec.wrench_matrix import wrench_matrix
 from cases import cross_robot, random_poses

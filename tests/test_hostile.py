@@ -438,8 +438,8 @@ def test_many_cable_sweeps_stay_small(tmp_path):
 
 def test_facet_enumeration_is_refused_past_its_limit():
     from cablewec.errors import CablewecError
-    from cablewec.extremes import min_wec
     from cablewec.solvers.engine import facet_count, facet_subsets
+    from cablewec.solvers.extremes import min_wec
 
     m = 50  # C(50, 5) = 2118760 > MAX_FACETS
     assert facet_count(np.zeros(m), np.ones(m), 6) > tol.MAX_FACETS

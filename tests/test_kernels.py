@@ -43,7 +43,7 @@ SCRIPT = textwrap.dedent("""
     import numpy as np
     from numba.core.registry import CPUDispatcher
     from cablewec import evaluate, load_robot, make_query
-    from cablewec.extremes import max_wec, min_wec
+    from cablewec.solvers.extremes import max_wec, min_wec
 
     def frozen(a):
         a = np.array(a, dtype=float)

@@ -1,8 +1,9 @@
 """Compiled kernels (numba ``@njit``) behind the validated public wrappers.
 
 Nothing here validates its input: the callers in :mod:`cablewec.solvers.engine` and
-:mod:`cablewec.extremes` do. Tolerances are handed to the compiled code as arguments (never read
-as numba globals), so a change in :mod:`cablewec.tolerances` never meets a stale compiled cache.
+:mod:`cablewec.solvers.extremes` do. Tolerances are handed to the compiled code as arguments
+(never read as numba globals), so a change in :mod:`cablewec.tolerances` never meets a stale
+compiled cache.
 
 * :mod:`.geometry` -- the wrench matrix ``W = [S w_e]`` (Eq. 1-2) of a pose, built in compiled
   code (the fast path; :func:`cablewec.wrench_matrix.wrench_matrix` stays the reference).
@@ -116,3 +117,9 @@ def entry(*outputs: int):
         return call
 
     return wrap
+
+
+def chunk_count(work: int) -> int:
+    """Chunks a compiled parallel loop over ``work`` items is cut into: 8 per thread (balance),
+    at most one per item."""
+    return int(max(1, min(work, 8 * numba.get_num_threads())))

@@ -12,10 +12,10 @@ directions:
 * **isotropy** ``min_d WEC_d / max_d WEC_d`` (Fig. 4c): 1 when the robot can push equally hard
   everywhere, 0 when some direction gets nothing.
 
-Method: ``"exact"`` asks :mod:`cablewec.extremes` (``min_wec`` / ``max_wec``: the exact optimum
-over the continuum of directions, from the available-wrench zonotope); ``"sweep"`` evaluates the
-WEC along a dense set of directions (planar: every ``step`` degrees; spatial: ``count`` Fibonacci
-directions) and returns the smallest and largest of those exact values -- the sampled minimum is an
+Method: ``"exact"`` asks :mod:`cablewec.solvers.extremes` (``min_wec`` / ``max_wec``: the exact
+optimum over the continuum of directions, from the available-wrench zonotope); ``"sweep"``
+evaluates the WEC along a dense set of directions (planar: every ``step`` degrees; spatial:
+``count`` Fibonacci directions) and returns the smallest and largest of those exact values -- the sampled minimum is an
 upper bound of the true one. ``"auto"`` uses ``"exact"`` unless the robot has more facet pairs
 than the exact method enumerates (``MAX_FACETS``), else ``"sweep"``; the result says which
 (``method``). A pose at which some direction's query is infeasible (no tensions give a pure
@@ -71,7 +71,8 @@ class DirectionExtremes:
     unit : str
     min_exact, max_exact : bool
         Whether the minimum / maximum is exact over the continuum of directions (False: the best
-        of the sampled directions; :func:`cablewec.extremes.max_wec` samples spatial maxima).
+        of the sampled directions; :func:`cablewec.solvers.extremes.max_wec` samples spatial
+        maxima).
     """
 
     objective: str
@@ -154,7 +155,7 @@ def _sweep(robot, poses, query, frames, dirs, solver, progress):
 
 
 def _exact(robot, poses, objective, tension, extra):
-    from .. import extremes
+    from ..solvers import extremes
 
     lo = extremes.min_wec(robot, poses, objective=objective, tension=tension, extra_wrench=extra)
     hi = extremes.max_wec(robot, poses, objective=objective, tension=tension, extra_wrench=extra)

@@ -8,8 +8,8 @@ is completed by the rule of :mod:`cablewec.direction` (Eq. 3) and the LP of Eq. 
 
 with the rows of ``T(d).T @ W(pose)``. The sampled minimum over the directions is an upper bound of
 the true minimum over all directions; for the paper's default query (every component but the
-objective fixed at 0) the exact minimum comes from :func:`cablewec.extremes.min_wec` when that
-module is available (paper Fig. 4b: the minimum guaranteed force).
+objective fixed at 0) the exact minimum comes from :func:`cablewec.solvers.extremes.min_wec`
+(paper Fig. 4b: the minimum guaranteed force), up to its facet limit.
 """
 
 from __future__ import annotations
@@ -147,7 +147,7 @@ def _exact_min(robot: Robot, pose: np.ndarray, query: Query) -> tuple[dict | Non
     if not is_paper_default(query):
         return None, ("the exact minimum applies only to the paper-default query (every "
                       "component but the objective fixed at 0)")
-    from ..extremes import min_wec
+    from ..solvers.extremes import min_wec
 
     same_t = (np.array_equal(query.t_min, robot.t_min)
               and np.array_equal(query.t_max, robot.t_max))

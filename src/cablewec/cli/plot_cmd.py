@@ -250,7 +250,7 @@ def index_command(
     workspace: WorkspaceOpt = "sew",
     query_opts: QueryOptions = QUERY_DEFAULTS,
     method: Annotated[str, typer.Option(
-        "--method", help="Extremes over directions: auto (exact when cablewec.extremes is "
+        "--method", help="Extremes over directions: auto (exact when cablewec.solvers.extremes is "
         "available, else sweep), exact, or sweep.", metavar="auto|exact|sweep")] = "auto",
     step: Annotated[float, typer.Option("--step", help="Sweep step in degrees (planar).",
                                         metavar="DEG")] = 1.0,

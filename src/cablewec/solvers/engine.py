@@ -33,6 +33,7 @@ from numba import get_num_threads, set_num_threads
 
 from .. import _kernels  # noqa: F401  (sets the OpenMP wait policy before threads start)
 from .. import tolerances as tol
+from .._kernels import chunk_count
 from .._kernels.codes import RETRY, status_of
 from ..errors import CablewecError
 from ..query import Kind, Query
@@ -105,10 +106,6 @@ def _threads_for(lps: int):
         set_num_threads(before)
 
 
-def _nchunks(work: int) -> int:
-    return int(max(1, min(work, 8 * get_num_threads())))
-
-
 def _validate(frames: np.ndarray, n: int) -> np.ndarray:
     frames = np.ascontiguousarray(frames, dtype=np.float64)
     if frames.ndim != 3 or frames.shape[1:] != (n, n):
@@ -147,7 +144,7 @@ class _Wrenches:
             if self.P:
                 mode, a3, b3, rows, zero = self._geo
                 geometry.wrench_batch(self.poses, mode, a3, b3, rows, self._we, zero,
-                                      _nchunks(self.P), self._W)
+                                      chunk_count(self.P), self._W)
         return self._W
 
     def subset(self, idx) -> _Wrenches:
@@ -162,11 +159,11 @@ class _Wrenches:
         from .._kernels import geometry
 
         if self._W is not None or self.P == 0:
-            geometry.frame_rows_batch(self.full(), T, _FRAME_NOISE, _nchunks(self.P), out)
+            geometry.frame_rows_batch(self.full(), T, _FRAME_NOISE, chunk_count(self.P), out)
         else:
             mode, a3, b3, rows, zero = self._geo
             geometry.frame_wrench_batch(self.poses, mode, a3, b3, rows, self._we, zero, T,
-                                        _FRAME_NOISE, _nchunks(self.P), out)
+                                        _FRAME_NOISE, chunk_count(self.P), out)
 
     def reference(self, p: int) -> np.ndarray:
         """Pose p's W for HiGHS: from :func:`cablewec.wrench_matrix.wrench_matrix` when the
@@ -203,14 +200,14 @@ def _zonotope(src, frames, query, want):
     if P and D:
         if P < 4 * get_num_threads() and D > 1:
             zk.all_fixed_few_poses(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want,
-                                   _nchunks(P * D), values, codes, taus)
+                                   chunk_count(P * D), values, codes, taus)
         elif n == 3:
             from .._kernels.planar import all_fixed_planar
 
-            all_fixed_planar(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, _nchunks(P),
+            all_fixed_planar(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, chunk_count(P),
                              values, codes, taus)
         else:
-            zk.all_fixed_from_w(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, _nchunks(P),
+            zk.all_fixed_from_w(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, chunk_count(P),
                                 values, codes, taus)
     return codes, values, (taus if want else None)
 

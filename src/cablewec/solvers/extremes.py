@@ -31,12 +31,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import tolerances as tol
-from .errors import CablewecError
-from .pose import as_poses, pose_to_degrees
-from .query import make_query
-from .result import INFEASIBLE, INVALID_POSE, OPTIMAL, SOLVER_ERROR, STATUSES
-from .robot import Robot
+from .. import tolerances as tol
+from ..errors import CablewecError
+from ..pose import as_poses, pose_to_degrees
+from ..query import make_query
+from ..result import INFEASIBLE, INVALID_POSE, OPTIMAL, SOLVER_ERROR, STATUSES
+from ..robot import Robot
 
 #: Directions sampled on the sphere by :func:`max_wec` for spatial robots (Fibonacci lattice).
 DEFAULT_SAMPLES = 1024
@@ -119,11 +119,11 @@ def _section_indices(robot: Robot, objective: str) -> np.ndarray:
 
 
 def _extreme(robot, poses, which, objective, tension, extra_wrench, samples):
-    from ._kernels import geometry, sections
-    from ._kernels.codes import REDUCED, status_of
-    from ._kernels.tolerance_vectors import SECTIONS, tolerance_vector
-    from .solvers.engine import _nchunks, facet_subsets
-    from .wrench_matrix import external_wrench, wrench_matrix
+    from .._kernels import chunk_count, geometry, sections
+    from .._kernels.codes import REDUCED, status_of
+    from .._kernels.tolerance_vectors import SECTIONS, tolerance_vector
+    from ..wrench_matrix import external_wrench, wrench_matrix
+    from .engine import facet_subsets
 
     if not isinstance(robot, Robot):
         raise CablewecError(f"robot must be a Robot, got {type(robot).__name__}", field="robot")
@@ -157,7 +157,7 @@ def _extreme(robot, poses, which, objective, tension, extra_wrench, samples):
         stop = min(P, start + CHUNK)
         sl = slice(start, stop)
         sections.extremes_from_poses(poses[sl], mode, a3, b3, rows, we, zero, subsets, t_lo,
-                                     t_hi, xi, which, sph, tols, _nchunks(stop - start),
+                                     t_hi, xi, which, sph, tols, chunk_count(stop - start),
                                      values[sl], dirs[sl], codes[sl])
     status = status_of(codes)  # REDUCED: answered below
     for p in np.flatnonzero(codes == REDUCED):
@@ -179,9 +179,9 @@ def _reduced(W, t_lo, t_hi, xi, which, sph):
     ``U^T ([x; 0] - z0)`` lies in the full-dimensional zonotope ``{U^T S_a D u : |u| <= 1}`` of
     R^r, whose facets come from (r-1)-subsets of the columns ``U^T s_i``.
     """
-    from ._kernels import sections
-    from ._kernels.codes import status_of
-    from ._kernels.facets import wrench_scale_from_python
+    from .._kernels import sections
+    from .._kernels.codes import status_of
+    from .._kernels.facets import wrench_scale_from_python
 
     n, m = W.shape[0], W.shape[1] - 1
     k = xi.size
