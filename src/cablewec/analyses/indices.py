@@ -12,14 +12,15 @@ directions:
 * **isotropy** ``min_d WEC_d / max_d WEC_d`` (Fig. 4c): 1 when the robot can push equally hard
   everywhere, 0 when some direction gets nothing.
 
-Method: ``"exact"`` asks :mod:`cablewec.solvers.extremes` (``min_wec`` / ``max_wec``: the exact
-optimum over the continuum of directions, from the available-wrench zonotope); ``"sweep"``
-evaluates the WEC along a dense set of directions (planar: every ``step`` degrees; spatial:
-``count`` Fibonacci directions) and returns the smallest and largest of those exact values --
-the sampled minimum is an upper bound of the true one. ``"auto"`` uses ``"exact"`` unless the robot has more facet pairs
-than the exact method enumerates (``MAX_FACETS``), else ``"sweep"``; the result says which
-(``method``). A pose at which some direction's query is infeasible (no tensions give a pure
-force along it) has status ``infeasible``: nothing is guaranteed there.
+Method: ``"exact"`` asks :mod:`cablewec.solvers.extremes` (``min_wec`` / ``max_wec``: the
+exact optimum over the continuum of directions, from the available-wrench zonotope);
+``"sweep"`` evaluates the WEC along a dense set of directions (planar: every ``step`` degrees;
+spatial: ``count`` Fibonacci directions) and returns the smallest and largest of those exact
+values -- the sampled minimum is an upper bound of the true one. ``"auto"`` uses ``"exact"``
+unless the robot has more facet pairs than the exact method enumerates (``MAX_FACETS``), else
+``"sweep"``; the result says which (``method``). A pose at which some direction's query is
+infeasible (no tensions give a pure force along it) has status ``infeasible``: nothing is
+guaranteed there.
 """
 
 from __future__ import annotations
