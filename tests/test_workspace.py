@@ -82,7 +82,7 @@ def test_sfw_suspended_2_is_the_symmetry_axis():
     got = membership(robot, poses, kind="sfw")
     assert got.inside.tolist() == want.tolist()
     assert want.any() and not want.all()
-    assert np.all(got.solver == BY_HIGHS)  # m < n: HiGHS answers
+    assert not np.any(got.solver == BY_HIGHS)  # m < n: the tiny-LP simplex answers (Z flat)
     off = membership(robot, [[0.1, 0.0, 0.0], [-0.3, -0.5, 0.0]], kind="sfw")
     assert not off.inside.any()
 
@@ -221,3 +221,47 @@ def test_sew_closed_form_m_eq_n_plus_2_matches_highs_on_rotated_poses():
     assert np.all(fast.solver != BY_HIGHS) and np.sum(slow.solver == BY_HIGHS) >= 40
     assert fast.inside.tolist() == slow.inside.tolist()
     assert 3 < fast.inside.sum() < 77
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_under_actuated_sfw_by_the_engine_equals_highs(seed):
+    """m < n: the SFW membership goes to the tiny-LP simplex (Z is flat), not one HiGHS LP per
+    pose; it equals the HiGHS feasibility LP pose for pose (seeded robots and poses, plus the
+    paper's 2-cable robot on a grid through its SFW line x = 0)."""
+    from cablewec import load_robot
+    from cablewec.result import BY_ENGINE
+
+    rng = np.random.default_rng(seed)
+    planar = seed != 1
+    n, dim = (3, 2) if planar else (6, 3)
+    m = int(rng.integers(2, n))
+    r = Robot(model="planar" if planar else "spatial", plane="xz" if planar else None,
+              anchors=rng.uniform(-1, 1, (m, dim)) + np.r_[np.zeros(dim - 1), 1.5],
+              attachments=rng.uniform(-0.1, 0.1, (m, dim)), t_min=0.5, t_max=20.0, mass=0.3)
+    poses = np.zeros((300, r.pose_dim))
+    poses[:, :dim] = rng.uniform(-0.6, 0.6, (300, dim))
+    a = membership(r, poses, kind="sfw")
+    h = membership(r, poses, kind="sfw", solver="highs")
+    assert np.array_equal(a.inside, h.inside) and np.array_equal(a.invalid, h.invalid)
+    s2 = load_robot("examples/suspended_2.toml")
+    xs, zs = np.meshgrid(np.linspace(-0.1, 0.1, 5), np.linspace(-1, 0.8, 37), indexing="ij")
+    grid = np.column_stack([xs.ravel(), zs.ravel(), np.zeros(xs.size)])
+    a = membership(s2, grid, kind="sfw")
+    h = membership(s2, grid, kind="sfw", solver="highs")
+    assert np.array_equal(a.inside, h.inside) and a.inside.sum() > 10
+    assert np.mean(a.solver == BY_ENGINE) > 0.9
+
+
+def test_spatial_sfw_by_the_engine_equals_highs():
+    """The paper's spatial robot: the SFW by the engine (d and -d in a frame turned by 180
+    degrees; this used to be refused as an invalid frame) equals HiGHS pose for pose."""
+    from cablewec import load_robot
+
+    r = load_robot("examples/spatial_8.toml")
+    rng = np.random.default_rng(5)
+    poses = np.zeros((200, 6))
+    poses[:, :3] = rng.uniform(-0.9, 0.9, (200, 3))
+    poses[:, 3:] = rng.uniform(-0.2, 0.2, (200, 3))
+    a = membership(r, poses, kind="sfw")
+    h = membership(r, poses, kind="sfw", solver="highs")
+    assert np.array_equal(a.inside, h.inside) and 0 < a.inside.sum() < 200

@@ -312,6 +312,28 @@ def make_query(robot: Robot, *, objective: str = "force", direction=None,
     return Query(objective, T, kind, lo, hi, t_min, t_max, ext, names)
 
 
+def equilibrium_query(robot: Robot, *, tension=None, extra_wrench=None) -> Query:
+    """The force along +x with every other component fixed at 0, for any number of cables.
+
+    Static feasibility (the SFW) asks whether ``S tau + w_e = 0`` has tensions within bounds:
+    0 must lie between this LP's minimum and maximum. It is the paper's default query but
+    without the rule ``k <= min(n - 1, m - 1)`` (after Eq. 7), which keeps a *WEC* query
+    meaningful; an under-actuated robot (m < n) is statically feasible only where its n - 1
+    fixed rows happen to be consistent, which is exactly what the SFW must find.
+    """
+    free = [c for c in component_names(robot)[1:]]
+    q = make_query(robot, objective="force", free=free, tension=tension,
+                   extra_wrench=extra_wrench)
+    kind = np.full(robot.n, Kind.FIXED, dtype=np.int8)
+    kind[0] = Kind.OBJECTIVE
+    lo = np.zeros(robot.n)
+    lo[0] = np.nan
+    hi = lo.copy()
+    for a in (kind, lo, hi):
+        a.setflags(write=False)
+    return Query(q.objective, q.frame, kind, lo, hi, q.t_min, q.t_max, q.extra_wrench, q.names)
+
+
 def frame_rows(W: np.ndarray, query: Query) -> np.ndarray:
     """Rows of Eq. 3, ``T.T @ W``: the wrench matrix in the direction frame, ``(P, n, m + 1)``.
 

@@ -44,7 +44,7 @@ from .. import tolerances as tol
 from ..errors import CablewecError
 from ..evaluate import evaluate
 from ..pose import as_poses
-from ..query import make_query
+from ..query import equilibrium_query
 from ..result import BY_ENGINE, BY_HIGHS, INFEASIBLE, OPTIMAL, SOLVERS
 from ..robot import Robot
 from ..solvers import highs
@@ -164,11 +164,11 @@ def _sfw_highs(robot, poses, t_min, t_max, extra, progress):
 
 
 def _sfw_engine(robot, poses, t_min, t_max, extra, progress):
-    q = make_query(robot, objective="force", tension=(t_min, t_max), extra_wrench=extra)
-    back = q.frame.copy()
-    back[:, 0] *= -1.0  # -p: the same frame with d reversed (o reversed too; all fixed at 0)
-    back[:, 1] *= -1.0
-    frames = np.stack([q.frame, back])
+    q = equilibrium_query(robot, tension=(t_min, t_max), extra_wrench=extra)
+    # -d: the frame turned by 180 degrees about its last force axis (d and o / o1 reversed, in
+    # the torque block too: still a frame; every other component is fixed at 0 anyway)
+    turn = np.diag([-1.0, -1.0, 1.0] if robot.planar else [-1.0, -1.0, 1.0, -1.0, -1.0, 1.0])
+    frames = np.stack([q.frame, q.frame @ turn])
     batch = evaluate(robot, poses, q, directions=frames, solver="auto", progress=progress)
     atol = tol.SFW_ATOL_RTOL * max(float(np.max(t_max)), 1e-300)
     ok = np.all(batch.status == OPTIMAL, axis=1)
@@ -222,7 +222,7 @@ def membership(robot: Robot, poses, *, kind: str = "sew", tension=None, extra_wr
         if extra is not None and extra.shape != (robot.n,):
             raise CablewecError(f"the extra external wrench has {robot.n} components, got "
                                 f"{extra.size}", field="extra_wrench")
-        if solver == "auto" and robot.m >= robot.n:
+        if solver == "auto":
             inside, invalid, who = _sfw_engine(robot, poses, t_min, t_max, extra, progress)
         else:
             inside, invalid, who = _sfw_highs(robot, poses, t_min, t_max, extra, progress)

@@ -279,8 +279,11 @@ def tiny_lp_first(query: Query, n: int, D: int) -> bool:
 
 
 def _solve(src, frames, query, want):
-    if query.all_fixed and facet_count(query.t_min, query.t_max, src.n) > tol.MAX_FACETS:
-        first, second = _tiny_lp, None  # too many facets to enumerate: the simplex, then HiGHS
+    if query.all_fixed and (src.m < src.n
+                            or facet_count(query.t_min, query.t_max, src.n) > tol.MAX_FACETS):
+        # fewer cables than dofs (Z is flat: no facet bounds the line), or too many facets to
+        # enumerate: the simplex, then HiGHS
+        first, second = _tiny_lp, None
     elif query.all_fixed:
         first, second = ((_tiny_lp, _zonotope) if tiny_lp_first(query, src.n, len(frames))
                          else (_zonotope, _tiny_lp))
