@@ -270,3 +270,11 @@ def test_fast_csv_writer_writes_the_naive_bytes(tmp_path, monkeypatch, seed):
     p = tmp_path / "t.csv"
     write_table(p, cols)
     assert p.read_bytes() == naive_csv(cols)
+
+
+def test_csv_text_with_a_nul_is_refused_and_nothing_written(tmp_path):
+    """A NUL inside a text cell cannot travel through the fixed-width cells: refused, naming the
+    column; no file and no temporary file is left."""
+    with pytest.raises(CablewecError, match="column 's' holds a NUL character"):
+        write_table(tmp_path / "x.csv", {"s": np.array(["a", "b\x00c"])})
+    assert list(tmp_path.iterdir()) == []

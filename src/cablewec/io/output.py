@@ -344,7 +344,14 @@ def _csv_cells(arr: np.ndarray) -> np.ndarray:
     if kind in "iu":
         return _cell_bytes([str(v) for v in arr.tolist()])
     uniq, inverse = np.unique(arr, return_inverse=True)
-    return _cell_bytes([_quoted(v) for v in uniq.tolist()])[inverse]
+    cells = uniq.tolist()
+    if any("\x00" in v for v in cells):  # it would be lost with the NUL padding
+        raise _NulInText
+    return _cell_bytes([_quoted(v) for v in cells])[inverse]
+
+
+class _NulInText(ValueError):
+    """A text cell holds a NUL character, which the fixed-width CSV cells cannot carry."""
 
 
 def _csv_rows(columns: list[np.ndarray]) -> bytes:
@@ -365,14 +372,18 @@ def _csv_rows(columns: list[np.ndarray]) -> bytes:
 def _write_csv(target: Path, cols: dict[str, np.ndarray]) -> None:
     names = list(cols)
     rows = next(iter(cols.values())).shape[0]
-    for name, col in cols.items():  # a NUL would be lost with the padding: refused
-        if col.dtype.kind == "U" and any("\x00" in v for v in np.unique(col).tolist()):
-            raise CablewecError(f"column {name!r} holds a NUL character", source=str(target))
     with atomic_open(target, "wb") as f:
         f.write((",".join(names) + "\n").encode("utf-8"))
         for start in range(0, rows, _CSV_CHUNK):
             stop = min(rows, start + _CSV_CHUNK)
-            f.write(_csv_rows([_csv_cells(cols[n][start:stop]) for n in names]))
+            cells = []
+            for n in names:
+                try:
+                    cells.append(_csv_cells(cols[n][start:stop]))
+                except _NulInText:  # refused; the temporary file is removed, nothing replaced
+                    raise CablewecError(f"column {n!r} holds a NUL character",
+                                        source=str(target)) from None
+            f.write(_csv_rows(cells))
 
 
 def _npy_bytes(arr: np.ndarray) -> bytes:
@@ -456,22 +467,6 @@ def _write_mat(target: Path, cols: dict[str, np.ndarray], meta: dict | None) -> 
     atomic_write_bytes(target, bytes(data))
 
 
-def check_output_path(path) -> Path:
-    """Validate an output path before long work: known suffix, existing directory.
-
-    Raises
-    ------
-    CablewecError
-        Naming the file and the accepted suffixes, or the missing directory.
-    """
-    target = Path(path)
-    if target.suffix.lower() not in SUFFIXES:
-        raise CablewecError(f"unknown output format {target.suffix or '(no suffix)'!r}; use one "
-                            f"of {', '.join(SUFFIXES)}", source=str(target))
-    _check_directory(target)
-    return target
-
-
 def _same_file(a: Path, b: Path) -> bool:
     """Do ``a`` and ``b`` name one file (also through links)?"""
     try:
@@ -552,7 +547,7 @@ def write_table(path, columns: Mapping[str, np.ndarray], *, meta: Mapping | None
     >>> p.read_text()
     'x,wec\\n0.1,\\n2.0,3.5\\n'
     """
-    target = check_output_path(path)
+    (target,) = check_outputs([path])
     suffix = target.suffix.lower()
     cols = _columns(columns, target)
     meta_d = None if meta is None else _jsonable(meta)

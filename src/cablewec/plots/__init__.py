@@ -14,22 +14,15 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..errors import CablewecError
-
 FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
 
 
 def check_figure_path(path) -> Path:
-    """Validate a figure path before long work: a known suffix and an existing directory."""
-    target = Path(path)
-    if target.suffix.lower() not in FIGURE_SUFFIXES:
-        raise CablewecError(f"unknown figure format {target.suffix or '(no suffix)'!r}; use one "
-                            f"of {', '.join(FIGURE_SUFFIXES)}", source=str(target))
-    if not target.parent.is_dir():
-        raise CablewecError(f"directory {str(target.parent)!r} does not exist",
-                            source=str(target))
-    if target.is_dir():
-        raise CablewecError("is a directory, not a file", source=str(target))
+    """Validate a figure path before long work: a known suffix and an existing directory
+    (:func:`cablewec.io.output.check_outputs`)."""
+    from ..io.output import check_outputs
+
+    (target,) = check_outputs([path], suffixes=FIGURE_SUFFIXES, what="figure")
     return target
 
 
