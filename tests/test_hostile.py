@@ -155,7 +155,8 @@ def test_compiled_frame_rows_have_the_same_exact_zeros():
     """The engine's compiled frame rows (geometry.rotate_rows) zero the same entries as
     query.frame_rows, and the compiled W is exact at 90-degree poses as wrench_matrix is."""
     from cablewec._kernels import geometry
-    from cablewec.solvers.engine import _FRAME_NOISE, _Wrenches
+    from cablewec.query import frame_noise
+    from cablewec.solvers.engine import _Wrenches
 
     rng = np.random.default_rng(3)
     robot, _ = parallel_four(30.0)
@@ -166,7 +167,7 @@ def test_compiled_frame_rows_have_the_same_exact_zeros():
     assert np.array_equal(W == 0.0, Wc == 0.0)
     M = rotate_rows(q.frame, W)
     Mc = np.empty_like(W)
-    geometry.frame_rows_batch(W, np.ascontiguousarray(q.frame), _FRAME_NOISE, 1, Mc)
+    geometry.frame_rows_batch(W, np.ascontiguousarray(q.frame), frame_noise(), 1, Mc)
     assert np.array_equal(M == 0.0, Mc == 0.0)
     np.testing.assert_allclose(Mc, M, rtol=1e-14, atol=1e-15)
 

@@ -7,8 +7,10 @@ class CablewecError(ValueError):
     """Bad input: a malformed robot file, a wrong vector, an impossible query.
 
     The message is one line that names the file (when there is one), the field and the problem.
-    The command-line tool prints it and exits with status 2.
+    The command-line tool prints it and exits with status :attr:`exit_code`.
     """
+
+    exit_code = 2
 
     def __init__(self, message: str, *, source: str | None = None, field: str | None = None):
         self.source = source

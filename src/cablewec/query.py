@@ -321,7 +321,7 @@ def equilibrium_query(robot: Robot, *, tension=None, extra_wrench=None) -> Query
     meaningful; an under-actuated robot (m < n) is statically feasible only where its n - 1
     fixed rows happen to be consistent, which is exactly what the SFW must find.
     """
-    free = [c for c in component_names(robot)[1:]]
+    free = list(component_names(robot)[1:])
     q = make_query(robot, objective="force", free=free, tension=tension,
                    extra_wrench=extra_wrench)
     kind = np.full(robot.n, Kind.FIXED, dtype=np.int8)
@@ -357,14 +357,19 @@ def frame_rows(W: np.ndarray, query: Query) -> np.ndarray:
     return rotate_rows(query.frame, W)
 
 
+def frame_noise() -> float:
+    """The factor of the exact-zero rule of the frame rows: an entry at most this times
+    ``sum_j |T_ji| |W_jk|`` is 0 (``FRAME_ROW_NOISE_ULPS`` units of the double's epsilon)."""
+    return tol.FRAME_ROW_NOISE_ULPS * float(np.finfo(float).eps)
+
+
 def rotate_rows(T: np.ndarray, W: np.ndarray) -> np.ndarray:
     """``T.T @ W`` for a frame ``T`` ``(n, n)`` and wrench matrices ``W`` ``(P, n, m + 1)`` (or
     one, ``(n, m + 1)``), with the exact zeros of :func:`frame_rows`."""
     T = np.asarray(T, float)
     W = np.asarray(W, float)
     M = np.einsum("ji,...jk->...ik", T, W)
-    noise = (tol.FRAME_ROW_NOISE_ULPS * np.finfo(float).eps) * np.einsum(
-        "ji,...jk->...ik", np.abs(T), np.abs(W))
+    noise = frame_noise() * np.einsum("ji,...jk->...ik", np.abs(T), np.abs(W))
     return np.where(np.abs(M) <= noise, 0.0, M)
 
 

@@ -159,8 +159,7 @@ def _exact_min(robot: Robot, pose: np.ndarray, query: Query) -> tuple[dict | Non
     except CablewecError as e:  # too many cables for the facet enumeration
         if e.field != "cables":
             raise
-        return None, f"not computed: {str(e).split(': ', 1)[-1]}; the sampled minimum is an " \
-                     f"upper bound of it"
+        return None, f"not computed: {e.message}; the sampled minimum is an upper bound of it"
     status = _status_text(np.asarray(res.status, dtype=object).ravel()[0])
     value = float(np.asarray(res.value, float).ravel()[0])
     direction = np.asarray(res.direction, float).reshape(1, -1)[0]

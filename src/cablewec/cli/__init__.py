@@ -54,7 +54,7 @@ def main(argv: list[str] | None = None) -> int:
                         if not a.startswith("-")), None)
         text = e.render(flag_for(e.field, command))
         print(f"cablewec: error: {_one_line(text)}", file=sys.stderr)
-        return getattr(e, "exit_code", 2)
+        return e.exit_code
     except _cx.NoArgsIsHelpError as e:
         print(e.ctx.get_help() if e.ctx is not None else str(e))
         return 0

@@ -36,7 +36,7 @@ from .. import tolerances as tol
 from .._kernels import chunk_count
 from .._kernels.codes import RETRY, status_of
 from ..errors import CablewecError
-from ..query import Kind, Query
+from ..query import Kind, Query, frame_noise
 from ..result import BY_ENGINE, BY_HIGHS, OPTIMAL
 from .highs import solve_pairs
 
@@ -46,9 +46,6 @@ TINY_LP_FIRST_FACETS_PER_DIRECTION: int | None = 200
 #: Batches of at most this many LPs (poses x directions) run on the calling thread only: waking
 #: the worker threads costs tens of microseconds on an idle machine and milliseconds on a busy one.
 SERIAL_LPS = 500
-#: Frame-row entries at most this multiple of ``sum_j |T_ji| |W_jk|`` are exact zeros (as in
-#: :func:`cablewec.query.frame_rows`).
-_FRAME_NOISE = tol.FRAME_ROW_NOISE_ULPS * float(np.finfo(float).eps)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -159,11 +156,11 @@ class _Wrenches:
         from .._kernels import geometry
 
         if self._W is not None or self.P == 0:
-            geometry.frame_rows_batch(self.full(), T, _FRAME_NOISE, chunk_count(self.P), out)
+            geometry.frame_rows_batch(self.full(), T, frame_noise(), chunk_count(self.P), out)
         else:
             mode, a3, b3, rows, zero = self._geo
             geometry.frame_wrench_batch(self.poses, mode, a3, b3, rows, self._we, zero, T,
-                                        _FRAME_NOISE, chunk_count(self.P), out)
+                                        frame_noise(), chunk_count(self.P), out)
 
     def reference(self, p: int) -> np.ndarray:
         """Pose p's W for HiGHS: from :func:`cablewec.wrench_matrix.wrench_matrix` when the
