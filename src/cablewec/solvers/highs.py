@@ -35,7 +35,7 @@ import numpy as np
 
 from .. import tolerances as tol
 from ..exact import exact_matvec
-from ..query import Kind
+from ..query import Kind, rotate_rows
 from ..result import INFEASIBLE, INVALID_POSE, OPTIMAL, SOLVER_ERROR
 
 
@@ -114,8 +114,6 @@ def solve_pairs(W_of, frames, query, pairs, values, status, taus=None) -> None:
     NaN (a zero-length cable) gives ``INVALID_POSE``. ``values``, ``status`` ``(P, D)`` and
     ``taus`` ``(P, D, m)`` (optional) are filled at the pairs.
     """
-    from ..query import frame_rows
-
     cache: dict[int, np.ndarray] = {}
     for p, d in pairs:
         if p not in cache:
@@ -125,7 +123,7 @@ def solve_pairs(W_of, frames, query, pairs, values, status, taus=None) -> None:
             status[p, d] = INVALID_POSE
             values[p, d] = np.nan
             continue
-        M = frame_rows(Wp[None], query.with_frame(frames[d]))[0]
+        M = rotate_rows(frames[d], Wp)  # Eq. 3, with the exact zeros of query.frame_rows
         st, val, tau = solve_frame_lp(M, query.kind, query.lo, query.hi, query.t_min,
                                       query.t_max)
         status[p, d] = st
