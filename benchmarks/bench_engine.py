@@ -1,4 +1,4 @@
-"""Benchmark: the exact engine (``evaluate(..., solver="auto")``) against a per-LP HiGHS loop.
+"""Benchmark: the exact engine (``evaluate(..., solver="engine")``) against a per-LP HiGHS loop.
 
 Every case runs both on identical inputs in this one process (the engine after a warm-up, so JIT
 compilation is not counted) and prints throughput, the ratio to HiGHS, the worst disagreement on
@@ -86,12 +86,12 @@ def case_map(label, path, direction, P, nh, rng, target_rate, target_ratio, **qa
     robot = load_robot(EX / path)
     q = make_query(robot, direction=direction, **qargs)
     poses = workspace_poses(robot, P, rng)
-    evaluate(robot, poses[:2000], q)  # warm-up (compilation, threads)
-    secs, batch = best_time(lambda: evaluate(robot, poses, q), 3)
+    evaluate(robot, poses[:2000], q, solver="engine")  # warm-up (compilation, threads)
+    secs, batch = best_time(lambda: evaluate(robot, poses, q, solver="engine"), 3)
     t = time.perf_counter()
     ref = evaluate(robot, poses[:nh], q, solver="highs")
     per_lp = (time.perf_counter() - t) / nh
-    sub = evaluate(robot, poses[:nh], q)
+    sub = evaluate(robot, poses[:nh], q, solver="engine")
     report(label, P, secs, per_lp, disagreement(sub, ref), int(np.sum(batch.solver == BY_HIGHS)),
            target_rate, target_ratio)
 
@@ -102,12 +102,13 @@ def case_directions(label, path, pose, D, nh, target_seconds, rng):
     q = make_query(robot)
     pose = np.asarray([pose], float)
     dirs = (np.radians(np.arange(D) * (360.0 / D)) if robot.planar else sphere_samples(D))
-    evaluate(robot, pose, q, directions=dirs)
-    secs, batch = best_time(lambda: evaluate(robot, pose, q, directions=dirs), 200)
+    evaluate(robot, pose, q, directions=dirs, solver="engine")
+    secs, batch = best_time(lambda: evaluate(robot, pose, q, directions=dirs, solver="engine"),
+                            200)
     t = time.perf_counter()
     ref = evaluate(robot, pose, q, directions=dirs[:nh], solver="highs")
     per_lp = (time.perf_counter() - t) / nh
-    sub = evaluate(robot, pose, q, directions=dirs[:nh])
+    sub = evaluate(robot, pose, q, directions=dirs[:nh], solver="engine")
     report(label, D, secs, per_lp, disagreement(sub, ref), int(np.sum(batch.solver == BY_HIGHS)),
            target_seconds=target_seconds)
 
@@ -149,9 +150,9 @@ poses = np.empty((P, 3))
 poses[:, 0] = np.repeat(g, side)[:P]
 poses[:, 1] = np.tile(g, side)[:P]
 poses[:, 2] = 0.0
-evaluate(robot, poses[:1000], q)
+evaluate(robot, poses[:1000], q, solver="engine")
 t = time.perf_counter()
-b = evaluate(robot, poses, q, chunk_size=65536)
+b = evaluate(robot, poses, q, chunk_size=65536, solver="engine")
 dt = time.perf_counter() - t
 rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 print(f"{dt:.3f} {rss:.1f} {int((b.status == 0).sum())}")

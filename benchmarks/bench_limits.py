@@ -46,7 +46,7 @@ robot, _ = A._finish_robot(rng, planar, *A._layout(rng, planar, m, 1.0),
                            tension=(np.ones(m), 50 * np.ones(m)), gravity=False)
 q, _ = A._query(rng, robot, kind=kind)
 poses = A._random_poses(rng, robot, P, 1.0)
-evaluate(robot, poses[:8], q)  # compile / load the kernels
+evaluate(robot, poses[:8], q, solver="engine")  # compile / load the kernels
 
 def rss(key):
     for line in open("/proc/self/status"):
@@ -57,7 +57,7 @@ with open("/proc/self/clear_refs", "w") as f:  # reset the peak (VmHWM) to the c
     f.write("5")
 before = rss("VmRSS:")
 t0 = time.perf_counter()
-b = evaluate(robot, poses, q)
+b = evaluate(robot, poses, q, solver="engine")
 dt = time.perf_counter() - t0
 print(dt, rss("VmHWM:") - before, int(np.sum(b.solver == 1)))
 """
@@ -85,9 +85,9 @@ def limits(highs_sample: int = 60) -> str:
         P = (4000 if m <= 16 else 1000) // D
         poses = A._random_poses(rng, robot, P, 1.0)
         frames = A._random_frames(rng, robot, D)
-        evaluate(robot, poses[:8], q, directions=frames)
+        evaluate(robot, poses[:8], q, directions=frames, solver="engine")
         t0 = time.perf_counter()
-        b = evaluate(robot, poses, q, directions=frames)
+        b = evaluate(robot, poses, q, directions=frames, solver="engine")
         te = (time.perf_counter() - t0) / (P * D)
         k = max(1, highs_sample // D)
         W = wrench_matrix(robot, poses[:k], extra_wrench=q.extra_wrench, strict=False)

@@ -7,7 +7,7 @@ a group is rebuilt from ``(seed, group index)`` alone, so any case can be replay
     python scripts/adversarial.py [--cases 100000] [--seed 0] [--workers 2]
     python scripts/adversarial.py --seed 0 --replay 1234     # print group 1234 case by case
 
-The engine side is ``cablewec.evaluate(..., solver="auto")`` (W built in compiled code; cases it
+The engine side is ``cablewec.evaluate(..., solver="engine")`` (W built in compiled code; cases it
 cannot certify are handed to HiGHS and marked). The reference side is independent of it: W from
 :func:`cablewec.wrench_matrix.wrench_matrix` and one :func:`solve_frame_lp` (HiGHS) per case, the
 LP of Eq. 7 as written::
@@ -134,7 +134,7 @@ def replay(seed: int, index: int) -> int:
     group = make_group(seed, index)
     print(json.dumps(describe(group), indent=1, default=float))
     _, vr, sr, _ = reference(group)
-    b = evaluate(group.robot, group.poses, group.query, directions=group.frames, solver="auto")
+    b = evaluate(group.robot, group.poses, group.query, directions=group.frames, solver="engine")
     for p in range(vr.shape[0]):
         for d in range(vr.shape[1]):
             mark = "" if b.status[p, d] == sr[p, d] else "   <-- status differs"

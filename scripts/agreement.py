@@ -1,6 +1,6 @@
 """Agreement of the exact engine with the HiGHS reference on many seeded random cases.
 
-Each case is one (robot, pose, direction, query): the engine (``solver="auto"``,
+Each case is one (robot, pose, direction, query): the engine (``solver="engine"``,
 :func:`cablewec.solvers.engine.solve_batch`) and one HiGHS LP per case
 (:func:`cablewec.solvers.highs.reference_batch`) on the same wrench matrices, from
 :func:`cablewec.wrench_matrix.wrench_matrix`. Families: random planar and spatial robots with 2 to

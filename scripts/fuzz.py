@@ -37,7 +37,12 @@ from collections import Counter
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # the shared case code
+from cablewec.solvers import choice  # noqa: E402
 from fuzzing import drive  # noqa: E402
+
+# the fuzzed commands check the engine's numbers against HiGHS: "auto" must not send their small
+# jobs to HiGHS itself (as the suite does, tests/conftest.py)
+choice.SMALL_JOB_LPS = 0
 
 
 def main(argv=None) -> int:

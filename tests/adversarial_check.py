@@ -1,7 +1,7 @@
 """The checker of ``scripts/adversarial.py``: the engine against the HiGHS reference on every case
 of a group (:mod:`adversarial_cases`), tallied in a :class:`Report`.
 
-The engine side is ``cablewec.evaluate(..., solver="auto")`` (W built in compiled code; cases it
+The engine side is ``cablewec.evaluate(..., solver="engine")`` (W built in compiled code; cases it
 cannot certify are handed to HiGHS and marked). The reference side is independent of it: W from
 :func:`cablewec.wrench_matrix.wrench_matrix` and one :func:`solve_frame_lp` (HiGHS) per case, the
 LP of Eq. 7 as written. For every case the two must agree on the status, and on the value where
@@ -199,7 +199,7 @@ def check_group(group: Group) -> Report:
         return rep
     try:
         b = evaluate(group.robot, group.poses, group.query, directions=group.frames,
-                     solver="auto", tensions=True)
+                     solver="engine", tensions=True)
     except Exception:  # noqa: BLE001
         rep.crashes = group.size
         rep.examples.append({**tag, "crash": "engine", "error": traceback.format_exc(-3)})

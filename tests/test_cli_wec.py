@@ -193,7 +193,7 @@ BAD = [
     ("tension letters", [CROSSED, "--pose", "0,0", "--tension", "a:b"], ["number"]),
     ("wrench length", [CROSSED, "--pose", "0,0", "--external-wrench", "1,2"], ["3 components"]),
     ("wrench letters", [CROSSED, "--pose", "0,0", "--external-wrench", "1,x,3"], ["number"]),
-    ("solver", [CROSSED, "--pose", "0,0", "--solver", "glpk"], ["--solver", "auto, highs"]),
+    ("solver", [CROSSED, "--pose", "0,0", "--solver", "glpk"], ["--solver", "auto, engine, highs"]),
     ("unknown option", [CROSSED, "--pose", "0,0", "--bogus"], ["--bogus"]),
     ("missing file", [EXAMPLES / "nope.toml", "--pose", "0,0"], ["nope.toml", "no such file"]),
     ("directory", [EXAMPLES, "--pose", "0,0"], ["directory"]),

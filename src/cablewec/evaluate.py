@@ -2,8 +2,10 @@
 (:func:`evaluate`), with the solver chosen by name.
 
 ``solver="highs"`` runs the reference (:mod:`cablewec.solvers.highs`), one HiGHS LP per pose
-and direction. ``solver="auto"`` runs the exact engine (:mod:`cablewec.solvers.engine`), which
+and direction. ``solver="engine"`` runs the exact engine (:mod:`cablewec.solvers.engine`), which
 hands any case it cannot answer exactly to HiGHS and marks it (``WecBatch.solver``).
+``solver="auto"`` (the default) is the engine, except that a small job goes to HiGHS whole
+(:mod:`cablewec.solvers.choice`).
 """
 
 from __future__ import annotations
@@ -27,18 +29,12 @@ from .result import (
     WecResult,
 )
 from .robot import Robot
+from .solvers.choice import check_solver, resolve
 from .solvers.highs import reference_batch
 from .wrench_matrix import structure_rank, wrench_matrix
 
-SOLVER_NAMES = ("auto", "highs")
 #: Poses per chunk in :func:`evaluate`: bounds memory whatever the number of poses.
 DEFAULT_CHUNK = 65536
-
-
-def _check_solver(solver: str) -> None:
-    if solver not in SOLVER_NAMES:
-        raise CablewecError(f"solver must be one of {', '.join(SOLVER_NAMES)}, got {solver!r}",
-                            field="solver")
 
 
 def _check_query(robot: Robot, query: Query) -> None:
@@ -74,7 +70,9 @@ def evaluate(robot: Robot, poses, query: Query, *, directions=None, solver: str 
     directions : array_like, optional
         Directions ``(D, dim)`` (planar: or angles in radians ``(D,)``), or frames ``(D, n, n)``.
         Each direction's frame is completed by the rule of :mod:`cablewec.direction`.
-    solver : {"auto", "highs"}
+    solver : {"auto", "engine", "highs"}
+        Who answers (:mod:`cablewec.solvers.choice`); ``"auto"`` decides once for the whole
+        batch, by its size.
     tensions : bool
         Also return the optimal tensions ``(P, D, m)``.
     chunk_size : int
@@ -87,18 +85,19 @@ def evaluate(robot: Robot, poses, query: Query, *, directions=None, solver: str 
     WecBatch
         values ``(P, D)``, status ``(P, D)``, solver ``(P, D)``.
     """
-    _check_solver(solver)
+    check_solver(solver)
     _check_query(robot, query)
     t0 = time.perf_counter()
     poses = as_poses(robot, poses)
     frames = _frames(robot, query, directions)
     P, D, m = poses.shape[0], frames.shape[0], robot.m
+    solver = resolve(solver, P * D)
     values = np.empty((P, D))
     status = np.empty((P, D), dtype=np.int8)
     who = np.empty((P, D), dtype=np.int8)
     tens = np.empty((P, D, m)) if tensions else None
     chunk_size = max(1, int(chunk_size))
-    if solver == "auto":
+    if solver == "engine":
         from .solvers.engine import solve_poses
     for start in range(0, P, chunk_size):
         stop = min(P, start + chunk_size)
@@ -130,7 +129,8 @@ def wec(robot: Robot, pose, query: Query, *, solver: str = "auto") -> WecResult:
     pose : array_like, shape (pose_dim,) or (1, pose_dim)
         Angles in radians (use :func:`cablewec.pose.parse_pose` for degrees).
     query : Query
-    solver : {"auto", "highs"}
+    solver : {"auto", "engine", "highs"}
+        ``"auto"`` is HiGHS here (one LP is a small job, :mod:`cablewec.solvers.choice`).
 
     Raises
     ------
@@ -147,7 +147,7 @@ def wec(robot: Robot, pose, query: Query, *, solver: str = "auto") -> WecResult:
     >>> round(wec(r, [0, 0, 0], q, solver="highs").value, 9)
     10.0
     """
-    _check_solver(solver)
+    check_solver(solver)
     _check_query(robot, query)
     poses = as_poses(robot, pose)
     if poses.shape[0] != 1:

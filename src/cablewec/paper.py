@@ -591,7 +591,7 @@ def regenerate(out_dir, *, examples=None, grid: int = 101, spatial_grid: int | N
     spatial_grid : int, optional
         Points per axis (x, y) of the spatial slices (3 slices, z = -0.5, 0, 0.5); default
         ``min(grid, 61)``.
-    solver : {"auto", "highs"}
+    solver : {"auto", "engine", "highs"}
     only : tuple of str, optional
         Figure groups to regenerate, e.g. ``("3", "6")`` (default all: 3, 4, 6, 8).
     progress : callable(done, total), optional

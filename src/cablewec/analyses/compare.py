@@ -137,7 +137,7 @@ def workspace_map(robot: Robot, query: Query, ws: Workspace, *, solver: str = "a
         Built for ``robot`` (:func:`cablewec.query.make_query`).
     ws : Workspace
         From :func:`cablewec.analyses.workspace.workspace` or :func:`whole_grid`.
-    solver : {"auto", "highs"}
+    solver : {"auto", "engine", "highs"}
     progress : callable(done, total), optional
 
     Returns
@@ -276,7 +276,7 @@ def compare(robots: Sequence[Robot], *, query: Mapping | None = None,
     base_pose : str or array, optional
         Base pose of the grid (orientation), as :func:`cablewec.analyses.grid.parse_grid`.
     workspace_kind : {"sew", "sfw", "grid"}
-    solver : {"auto", "highs"}
+    solver : {"auto", "engine", "highs"}
     progress : callable(done, total), optional
         Over all robots (workspace and map of each).
 

@@ -197,7 +197,7 @@ def direction_extremes(robot: Robot, poses, *, objective: str = "force", tension
         Planar sweep step in degrees (must divide 360). Default 1 degree, as in the paper.
     count : int
         Spatial sweep: number of directions on the sphere.
-    solver : {"auto", "highs"}
+    solver : {"auto", "engine", "highs"}
         For the sweep: the engine or the per-LP HiGHS reference.
     progress : callable(done, total), optional
 

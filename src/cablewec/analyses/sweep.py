@@ -28,6 +28,7 @@ from ..pose import as_poses, pose_to_degrees
 from ..query import Kind, Query
 from ..result import OPTIMAL, STATUSES, WecBatch
 from ..robot import Robot
+from ..solvers.choice import resolve
 from .directions import sphere_directions, step_directions
 
 #: Directions per chunk of a sweep (progress and interruption act per chunk).
@@ -191,7 +192,7 @@ def wec_sweep(robot: Robot, pose, query: Query, *, step_deg: float | None = None
         Planar robots: angle step in degrees (default 1), directions ``0, step, ... < 360``.
     count : int, optional
         Spatial robots: number of directions spread over the sphere (default 1000).
-    solver : {"auto", "highs"}
+    solver : {"auto", "engine", "highs"}
     progress : callable(done, total), optional
         Called after each chunk of directions.
     chunk_size : int
@@ -218,6 +219,7 @@ def wec_sweep(robot: Robot, pose, query: Query, *, step_deg: float | None = None
                                 "not an angle step", field="step_deg")
         dirs = sphere_directions(DEFAULT_SPHERE_COUNT if count is None else count)
         lp_dirs = dirs
+    solver = resolve(solver, len(dirs))  # once for the whole sweep, not per chunk
     t0 = time.perf_counter()
 
     def compute(start: int, stop: int) -> dict[str, np.ndarray]:

@@ -53,9 +53,8 @@ from ..result import (
 )
 from ..robot import Robot
 from ..solvers import highs
+from ..solvers.choice import check_solver
 from ..wrench_matrix import external_wrench, structure_matrix, structure_rank
-
-SOLVER_NAMES = ("auto", "highs")
 
 
 @dataclass(frozen=True)
@@ -195,7 +194,7 @@ def tension_factor(robot: Robot, poses, *, tension=None, extra_wrench=None,
     bounded : bool
         Maximise over equilibria within the tension bounds (default) or over all with
         ``tau >= 0`` (see the module docstring for both LPs).
-    solver : {"auto", "highs"}
+    solver : {"auto", "engine", "highs"}
         ``"auto"``: closed form where it applies (``m = n + 1``, rank n, ``w_e = 0``), HiGHS
         otherwise; ``"highs"``: one HiGHS LP per pose.
     progress : callable(done, total), optional
@@ -213,9 +212,7 @@ def tension_factor(robot: Robot, poses, *, tension=None, extra_wrench=None,
     >>> round(float(tension_factor(r, [[0.0, 0.0, 0.0]]).value[0]), 12)
     1.0
     """
-    if solver not in SOLVER_NAMES:
-        raise CablewecError(f"solver must be one of {', '.join(SOLVER_NAMES)}, got {solver!r}",
-                            field="solver")
+    check_solver(solver)
     poses = as_poses(robot, poses)
     t_min, t_max = _tension_bounds(robot, tension)
     S = structure_matrix(robot, poses, strict=False)
@@ -242,7 +239,7 @@ def tension_factor_raw(robot: Robot, poses: np.ndarray, S: np.ndarray, we: np.nd
     who = np.full(P, BY_HIGHS, dtype=np.int8)
     valid = np.all(np.isfinite(S), axis=(1, 2))
     todo = np.flatnonzero(valid)
-    if solver == "auto" and m == n + 1 and todo.size:
+    if solver != "highs" and m == n + 1 and todo.size:
         zero_we = np.all(we[todo] == 0, axis=1)
         full = structure_rank(S[todo]) == n
         fast = todo[zero_we & full]

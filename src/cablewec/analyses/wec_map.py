@@ -25,6 +25,7 @@ from ..query import Query
 from ..resources import MAP_CHUNK, check_memory
 from ..result import SOLVERS, STATUSES, BatchSummary, WecBatch
 from ..robot import Robot
+from ..solvers.choice import resolve
 from .grid import Grid
 
 #: Poses per chunk of a map (:data:`cablewec.resources.MAP_CHUNK`).
@@ -124,7 +125,7 @@ def wec_map(robot: Robot, grid: Grid, query: Query, *, solver: str = "auto",
     grid : Grid
         From :func:`cablewec.analyses.grid.parse_grid` for this robot.
     query : Query
-    solver : {"auto", "highs"}
+    solver : {"auto", "engine", "highs"}
     progress : callable(done, total), optional
         Called after each chunk with the number of poses done.
     chunk_size : int
@@ -148,6 +149,7 @@ def wec_map(robot: Robot, grid: Grid, query: Query, *, solver: str = "auto",
         check_memory(grid.size * KEPT_BYTES_PER_POSE, f"keeping the values of {grid.size} poses",
                      field="grid", hint="use a coarser grid, split it, or keep=False (summary "
                      "only)")
+    solver = resolve(solver, grid.size)  # once for the whole map, not per chunk
     t0 = time.perf_counter()
 
     def compute(start: int, stop: int) -> dict[str, np.ndarray]:

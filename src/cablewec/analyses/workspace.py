@@ -48,6 +48,7 @@ from ..query import equilibrium_query
 from ..result import BY_ENGINE, BY_HIGHS, INFEASIBLE, OPTIMAL, SOLVERS
 from ..robot import Robot
 from ..solvers import highs
+from ..solvers.choice import check_solver, resolve
 from ..wrench_matrix import external_wrench, structure_matrix, structure_rank
 from .grid import Grid, parse_grid
 from .tension_factor import _tension_bounds, tension_factor_raw
@@ -55,7 +56,6 @@ from .tension_factor import _tension_bounds, tension_factor_raw
 KINDS = ("sew", "sfw")
 KIND_NAMES = {"sew": "Static Equilibrium Workspace", "sfw": "Statically Feasible Workspace",
               "grid": "whole grid"}
-SOLVER_NAMES = ("auto", "highs")
 
 
 @dataclass(frozen=True)
@@ -90,9 +90,7 @@ def _check(kind: str, solver: str) -> None:
     if kind not in KINDS:
         raise CablewecError(f"workspace must be one of {', '.join(KINDS)}, got {kind!r}",
                             field="kind")
-    if solver not in SOLVER_NAMES:
-        raise CablewecError(f"solver must be one of {', '.join(SOLVER_NAMES)}, got {solver!r}",
-                            field="solver")
+    check_solver(solver)
 
 
 def positive_kernel_2d(S: np.ndarray) -> np.ndarray:
@@ -118,7 +116,7 @@ def positive_kernel_2d(S: np.ndarray) -> np.ndarray:
 def _sew(robot: Robot, poses, solver, progress):
     """Wrench closure: rank S = n and a strictly positive self-stress. Full-rank poses only are
     tested (the others are outside): closed forms for m = n + 1 (the self-stress minors) and
-    m = n + 2 (:func:`positive_kernel_2d`) with ``solver="auto"``, else the TF LP (HiGHS)."""
+    m = n + 2 (:func:`positive_kernel_2d`) unless ``solver="highs"``, else the TF LP (HiGHS)."""
     P, n, m = poses.shape[0], robot.n, robot.m
     S = structure_matrix(robot, poses, strict=False)
     invalid = ~np.all(np.isfinite(S), axis=(1, 2))
@@ -131,7 +129,7 @@ def _sew(robot: Robot, poses, solver, progress):
     full = np.flatnonzero((~invalid) & (rank == n))
     if full.size == 0:
         return inside, invalid, who
-    if solver == "auto" and m == n + 2:
+    if solver != "highs" and m == n + 2:
         inside[full] = positive_kernel_2d(S[full])
         if progress is not None:
             progress(P, P)
@@ -169,7 +167,7 @@ def _sfw_engine(robot, poses, t_min, t_max, extra, progress):
     # the torque block too: still a frame; every other component is fixed at 0 anyway)
     turn = np.diag([-1.0, -1.0, 1.0] if robot.planar else [-1.0, -1.0, 1.0, -1.0, -1.0, 1.0])
     frames = np.stack([q.frame, q.frame @ turn])
-    batch = evaluate(robot, poses, q, directions=frames, solver="auto", progress=progress)
+    batch = evaluate(robot, poses, q, directions=frames, solver="engine", progress=progress)
     atol = tol.SFW_ATOL_RTOL * max(float(np.max(t_max)), 1e-300)
     ok = np.all(batch.status == OPTIMAL, axis=1)
     low = np.min(np.where(batch.status == OPTIMAL, batch.values, -np.inf), axis=1)
@@ -195,7 +193,7 @@ def membership(robot: Robot, poses, *, kind: str = "sew", tension=None, extra_wr
         them.
     extra_wrench : array_like, shape (n,), optional
         Added to the robot's external wrench for the SFW (the SEW ignores it).
-    solver : {"auto", "highs"}
+    solver : {"auto", "engine", "highs"}
     progress : callable(done, total), optional
 
     Returns
@@ -222,7 +220,7 @@ def membership(robot: Robot, poses, *, kind: str = "sew", tension=None, extra_wr
         if extra is not None and extra.shape != (robot.n,):
             raise CablewecError(f"the extra external wrench has {robot.n} components, got "
                                 f"{extra.size}", field="extra_wrench")
-        if solver == "auto":
+        if resolve(solver, poses.shape[0]) == "engine":
             inside, invalid, who = _sfw_engine(robot, poses, t_min, t_max, extra, progress)
         else:
             inside, invalid, who = _sfw_highs(robot, poses, t_min, t_max, extra, progress)

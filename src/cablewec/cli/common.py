@@ -18,6 +18,7 @@ if TYPE_CHECKING:  # the library loads when a command runs, not for --help
     from ..robot import Robot
 
 from ..errors import CablewecError
+from ..solvers.choice import SMALL_JOB_LPS
 
 RobotArg = Annotated[Path, typer.Argument(
     help="Robot file (TOML), e.g. examples/planar_crossed.toml", show_default=False,
@@ -46,9 +47,11 @@ TensionOpt = Annotated[str | None, typer.Option("--tension", help="Tension bound
 ExtWrenchOpt = Annotated[str | None, typer.Option(
     "--external-wrench", help="Extra external wrench, comma-separated world components "
     "(planar f_p,f_q,t; spatial fx,fy,fz,tx,ty,tz).", allow_dash=True, metavar="W")]
-SolverOpt = Annotated[str, typer.Option("--solver", help="auto (the exact engine) or highs (the "
-                                        "reference LP, one HiGHS solve per case).",
-                                        metavar="auto|highs")]
+SolverOpt = Annotated[str, typer.Option(
+    "--solver", metavar="auto|engine|highs",
+    help=f"auto (the exact engine; a job of at most {SMALL_JOB_LPS} LPs goes to HiGHS whole, "
+    "sooner than the engine starts), engine (the engine at every size) or highs (the reference "
+    "LP, one HiGHS solve per case).")]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object.")]
 
 # options of the figure commands (plot, workspace, compare)

@@ -90,7 +90,7 @@ def plot_point(robot: Robot, pose, query: Query, *, result: WecResult | None = N
     scale : float, optional
         Metres per newton of the force arrows (default: the largest force drawn spans 35% of the
         frame). Give the same scale to compare point figures side by side.
-    solver : {"auto", "highs"}
+    solver : {"auto", "engine", "highs"}
     title : str, optional
     show_frame_axes : bool
         Spatial: draw the direction frame (d red) at the bottom centre of the frame (as Fig. 8).
