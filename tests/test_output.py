@@ -278,3 +278,36 @@ def test_csv_text_with_a_nul_is_refused_and_nothing_written(tmp_path):
     with pytest.raises(CablewecError, match="column 's' holds a NUL character"):
         write_table(tmp_path / "x.csv", {"s": np.array(["a", "b\x00c"])})
     assert list(tmp_path.iterdir()) == []
+
+
+# -- categorical text columns ---------------------------------------------------------------------
+
+@pytest.mark.parametrize("suffix", [".csv", ".npz", ".nc", ".mat"])
+@pytest.mark.parametrize("given", [None, STATUS + ["outside"]])
+def test_categorical_writes_the_same_bytes_as_its_text(tmp_path, suffix, given):
+    """A Categorical column is written byte for byte as the text column it stands for, in every
+    format, with or without the NetCDF category list; labels never used and a label with a comma
+    (quoted in CSV) included."""
+    rng = np.random.default_rng(3)
+    labels = ("optimal", "infeasible", "a, b", "unused")
+    codes = rng.integers(0, 3, size=200 + 70001)  # more rows than one CSV chunk
+    base = {"x": rng.normal(size=codes.size)}
+    cats = {"status": given if given is None else [*given, "a, b", "unused"]}
+    text = write_table(tmp_path / f"t{suffix}", {**base, "status": np.array(labels)[codes]},
+                       meta={"k": 1}, categories=cats)
+    cat = write_table(tmp_path / f"c{suffix}",
+                      {**base, "status": output.Categorical(codes.astype(np.int8), labels)},
+                      meta={"k": 1}, categories=cats)
+    assert text.read_bytes() == cat.read_bytes()
+
+
+def test_categorical_codes_are_checked(tmp_path):
+    bad = [output.Categorical(np.array([0, 2]), ("a", "b")),
+           output.Categorical(np.array([0.0, 1.0]), ("a", "b")),
+           output.Categorical(np.array([[0]]), ("a",))]
+    for i, col in enumerate(bad):
+        with pytest.raises(CablewecError, match="categorical"):
+            write_table(tmp_path / f"b{i}.csv", {"s": col})
+    with pytest.raises(CablewecError, match="NUL"):
+        write_table(tmp_path / "n.csv", {"s": output.Categorical(np.array([0]), ("a\x00",))})
+    assert not list(tmp_path.iterdir())

@@ -20,6 +20,7 @@ import numpy as np
 
 from ..errors import CablewecError
 from ..evaluate import evaluate
+from ..io.output import Categorical
 from ..io.runs import Checkpoint, run_chunks
 from ..query import Query
 from ..resources import MAP_CHUNK, check_memory
@@ -78,11 +79,13 @@ class WecMap:
         """Status codes shaped like the grid (``cablewec.result.STATUSES[code]``)."""
         return self._kept().status[:, 0].reshape(self.grid.shape)
 
-    def columns(self) -> dict[str, np.ndarray]:
+    def columns(self, *, categorical: bool = False) -> dict[str, np.ndarray]:
         """Table columns for :func:`cablewec.io.output.write_table`, one row per pose.
 
         Position coordinates (``x, y`` / ``x, z`` / ``x, y, z``, m) and any gridded angle
-        (degrees), then ``wec`` (NaN where not optimal), ``status`` and ``solver`` as text.
+        (degrees), then ``wec`` (NaN where not optimal), ``status`` and ``solver`` as text
+        (``categorical``: as :class:`cablewec.io.output.Categorical`, written the same and
+        faster).
         """
         g = self.grid
         batch = self._kept()
@@ -94,8 +97,12 @@ class WecMap:
             elif j < g.dim:
                 cols[name] = np.full(g.size, g.base[j])
         cols["wec"] = batch.values[:, 0]
-        cols["status"] = np.array(STATUS_NAMES, dtype=str)[batch.status[:, 0]]
-        cols["solver"] = np.array(SOLVERS, dtype=str)[batch.solver[:, 0]]
+        status = Categorical(batch.status[:, 0], tuple(STATUS_NAMES))
+        solver = Categorical(batch.solver[:, 0], tuple(SOLVERS))
+        if categorical:
+            cols["status"], cols["solver"] = status, solver
+        else:
+            cols["status"], cols["solver"] = status.strings(), solver.strings()
         return cols
 
     def meta(self) -> dict:

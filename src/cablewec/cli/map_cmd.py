@@ -132,7 +132,7 @@ def map_command(
                             checkpoint=checkpoint, keep=bool(outs))
             with output_transaction():
                 for target in outs:
-                    write_table(target, m.columns(), meta=m.meta(),
+                    write_table(target, m.columns(categorical=True), meta=m.meta(),
                                 categories={"status": STATUS_NAMES, "solver": SOLVERS})
             if checkpoint is not None:
                 checkpoint.remove()

@@ -8,7 +8,9 @@ timestamp (the MATLAB header's date is replaced by fixed text, zip entries of ``
 fixed date).
 
 A table is a mapping of column name to a 1-D array, all of one length (one row per entry).
-Columns may hold floats, integers, booleans or text (e.g. a status). How each format stores them:
+Columns may hold floats, integers, booleans or text (e.g. a status); a text column with few
+values may come as a :class:`Categorical` (codes into labels), written exactly as the same text
+without formatting every row (a 10^6-row map's statuses). How each format stores them:
 
 * ``.csv`` -- a header row, then one row per entry; floats in the shortest text that reads back
   to the same double (``repr``), NaN as an empty field. ``meta`` is not written.
@@ -48,6 +50,33 @@ MAT_HEADER = b"MATLAB 5.0 MAT-file, written by cablewec"
 _NAME_RE = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 _ZIP_DATE = (1980, 1, 1, 0, 0, 0)
 _CSV_CHUNK = 65536
+
+
+@dataclass(frozen=True, eq=False)
+class Categorical:
+    """A text column as integer codes into a list of labels: ``labels[codes[i]]`` is row i.
+
+    Written exactly as the text column ``np.array(labels, dtype=str)[codes]`` would be (same
+    bytes in every format), without formatting or sorting a string per row.
+
+    >>> c = Categorical(np.array([1, 0, 1]), ("optimal", "infeasible"))
+    >>> c.strings().tolist()
+    ['infeasible', 'optimal', 'infeasible']
+    """
+
+    codes: np.ndarray
+    labels: tuple[str, ...]
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        return np.shape(self.codes)
+
+    def __getitem__(self, rows) -> Categorical:
+        return Categorical(self.codes[rows], self.labels)
+
+    def strings(self) -> np.ndarray:
+        """The column as text ``(R,)`` (fixed-width unicode, as wide as the longest label)."""
+        return np.array(self.labels, dtype=str)[self.codes]
 
 
 # -- atomic writes ---------------------------------------------------------------------------------
@@ -275,15 +304,18 @@ def _columns(columns: Mapping[str, np.ndarray], target: Path) -> dict[str, np.nd
         if not isinstance(name, str) or not _NAME_RE.match(name) or name == META_NAME:
             raise CablewecError(f"column name {name!r} must be a letter followed by letters, "
                                 f"digits or '_' (and not {META_NAME!r})", source=str(target))
-        arr = np.asarray(col)
-        if arr.ndim != 1:
-            raise CablewecError(f"column {name!r} must be 1-D, got shape {arr.shape}",
-                                source=str(target))
-        if arr.dtype.kind == "O":
-            arr = arr.astype(str)
-        if arr.dtype.kind not in "fiubU":
-            raise CablewecError(f"column {name!r} has unsupported type {arr.dtype}",
-                                source=str(target))
+        if isinstance(col, Categorical):
+            arr = _checked_codes(col, name, target)  # 1-D integer codes, each a label
+        else:
+            arr = np.asarray(col)
+            if arr.ndim != 1:
+                raise CablewecError(f"column {name!r} must be 1-D, got shape {arr.shape}",
+                                    source=str(target))
+            if arr.dtype.kind == "O":
+                arr = arr.astype(str)
+            if arr.dtype.kind not in "fiubU":
+                raise CablewecError(f"column {name!r} has unsupported type {arr.dtype}",
+                                    source=str(target))
         if length is None:
             length = arr.shape[0]
         elif arr.shape[0] != length:
@@ -291,6 +323,37 @@ def _columns(columns: Mapping[str, np.ndarray], target: Path) -> dict[str, np.nd
                                 source=str(target))
         out[name] = arr
     return out
+
+
+def _checked_codes(col: Categorical, name: str, target: Path) -> Categorical:
+    codes = np.asarray(col.codes)
+    labels = tuple(str(v) for v in col.labels)
+    if codes.ndim != 1 or codes.dtype.kind not in "iu":
+        raise CablewecError(f"column {name!r}: categorical codes must be 1-D integers",
+                            source=str(target))
+    if codes.size and (codes.min() < 0 or codes.max() >= len(labels)):
+        raise CablewecError(f"column {name!r}: a categorical code is not among its "
+                            f"{len(labels)} labels", source=str(target))
+    return Categorical(codes, labels)
+
+
+def _as_text(arr):
+    """A column as the formats that store text as text see it (npz, mat)."""
+    return arr.strings() if isinstance(arr, Categorical) else arr
+
+
+def _categorical_codes(col: Categorical, given: Sequence[str] | None, name: str,
+                       target: Path) -> tuple[list, np.ndarray]:
+    """NetCDF codes of a categorical column: into ``given`` (the caller's list) or, without one,
+    into the sorted labels present, as :func:`_categories` / :func:`_encode` make for text."""
+    present = np.unique(col.codes)
+    found = sorted({col.labels[i] for i in present.tolist()})
+    cats = found if given is None else _categories(np.array(found, dtype=str), given, name,
+                                                   target)
+    lookup = {c: i for i, c in enumerate(cats)}
+    remap = np.array([lookup.get(label, -1) for label in col.labels])
+    dtype = np.int8 if len(cats) <= 127 else np.int32
+    return cats, remap[col.codes].astype(dtype)
 
 
 def _categories(arr: np.ndarray, given: Sequence[str] | None, name: str, target: Path) -> list:
@@ -331,6 +394,10 @@ def _csv_cells(arr: np.ndarray) -> np.ndarray:
     the shortest text that reads back to the same double (``repr``), NaN as an empty cell,
     booleans ``true`` / ``false``, text quoted where it holds a comma, quote or line break.
     A column with few distinct values is formatted once per value."""
+    if isinstance(arr, Categorical):
+        if any("\x00" in v for v in arr.labels):
+            raise _NulInText
+        return _cell_bytes([_quoted(v) for v in arr.labels])[arr.codes]
     kind = arr.dtype.kind
     if kind == "b":
         return np.array([b"false", b"true"])[arr.astype(np.int8)]
@@ -394,7 +461,7 @@ def _npy_bytes(arr: np.ndarray) -> bytes:
 
 def _write_npz(target: Path, cols: dict[str, np.ndarray], meta: dict | None) -> None:
     buf = io.BytesIO()
-    entries = dict(cols)
+    entries = {name: _as_text(arr) for name, arr in cols.items()}
     if meta is not None:
         entries[META_NAME] = np.array(json.dumps(meta, allow_nan=False))
     with zipfile.ZipFile(buf, "w", compression=zipfile.ZIP_DEFLATED) as z:
@@ -430,9 +497,13 @@ def _write_nc(target: Path, cols: dict[str, np.ndarray], meta: dict | None,
                 setattr(nc, k, _nc_attr(v))
             nc.createDimension("row", rows)
             for name, arr in cols.items():
-                kind = arr.dtype.kind
+                kind = "c" if isinstance(arr, Categorical) else arr.dtype.kind
                 attrs = {}
-                if kind == "U":
+                if kind == "c":
+                    cats, data = _categorical_codes(arr, categories.get(name), name, target)
+                    attrs = {"flag_values": np.arange(len(cats), dtype=data.dtype),
+                             "flag_meanings": " ".join(c.replace(" ", "_") for c in cats)}
+                elif kind == "U":
                     cats = _categories(arr, categories.get(name), name, target)
                     data = _encode(arr, cats)
                     attrs = {"flag_values": np.arange(len(cats), dtype=data.dtype),
@@ -457,7 +528,7 @@ def _write_nc(target: Path, cols: dict[str, np.ndarray], meta: dict | None,
 def _write_mat(target: Path, cols: dict[str, np.ndarray], meta: dict | None) -> None:
     from scipy.io import savemat
 
-    mdict: dict = {name: arr for name, arr in cols.items()}
+    mdict: dict = {name: _as_text(arr) for name, arr in cols.items()}
     if meta is not None:
         mdict[META_NAME] = json.dumps(meta, allow_nan=False)
     buf = io.BytesIO()
@@ -519,7 +590,7 @@ def write_table(path, columns: Mapping[str, np.ndarray], *, meta: Mapping | None
     ----------
     path : str or Path
         Target file; its suffix is one of ``.csv``, ``.npz``, ``.nc``, ``.mat``.
-    columns : mapping of str to ndarray, each shape (R,)
+    columns : mapping of str to ndarray (or :class:`Categorical`), each shape (R,)
         Column name (a letter, then letters, digits or ``_``) to values: float (NaN for "no
         value"), integer, boolean or text.
     meta : mapping, optional
