@@ -6,7 +6,6 @@ import dataclasses
 import functools
 import inspect
 import json
-import math
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
@@ -14,10 +13,9 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 
 if TYPE_CHECKING:  # the library loads when a command runs, not for --help
-    from ..query import Query
     from ..robot import Robot
 
-from ..errors import CablewecError
+from ..query_spec import QueryOptions
 
 RobotArg = Annotated[Path, typer.Argument(
     help="Robot file (TOML), e.g. examples/planar_crossed.toml", show_default=False,
@@ -87,105 +85,6 @@ def grid_for(robot, grid: list[str] | None, count: int, slices: int, pose: str |
     if grid:
         return parse_grid(robot, grid, pose)
     return default_grid(robot, count=count, slices=slices, base_pose=pose)
-
-
-def _float(text: str, label: str, allow_inf: bool = False) -> float:
-    from ..numbers import read_float
-
-    try:
-        v = read_float(text)
-    except ValueError:
-        raise CablewecError(f"expected a number, got {text!r}", field=label) from None
-    if math.isnan(v) or (not allow_inf and math.isinf(v)):
-        raise CablewecError(f"expected a finite number, got {text!r}", field=label)
-    return v
-
-
-def parse_range(text: str, label: str) -> tuple[float, float]:
-    """``LO:HI`` with either side empty (infinite)."""
-    if ":" not in text:
-        raise CablewecError(f"expected LO:HI, got {text!r}", field=label)
-    a, _, b = text.partition(":")
-    lo = -math.inf if a.strip() == "" else _float(a, label, allow_inf=True)
-    hi = math.inf if b.strip() == "" else _float(b, label, allow_inf=True)
-    if lo > hi:
-        raise CablewecError(f"lower bound {lo} > upper bound {hi}", field=label)
-    return lo, hi
-
-
-def parse_assignments(items: list[str] | None, label: str) -> list[tuple[str, str]]:
-    out = []
-    for it in items or []:
-        name, eq, val = it.partition("=")
-        if not eq or not name.strip():
-            raise CablewecError(f"expected NAME=VALUE, got {it!r}", field=label)
-        out.append((name.strip(), val.strip()))
-    return out
-
-
-def parse_vector(text: str, label: str) -> list[float]:
-    return [_float(v, label) for v in text.split(",")]
-
-
-@dataclasses.dataclass(frozen=True)
-class QueryOptions:
-    """The query options of a command as typed (see :func:`query_options`); an option the command
-    does not take keeps its default here."""
-
-    direction: str | None = None
-    torque: bool = False
-    fix: list[str] | None = None
-    bound: list[str] | None = None
-    free: list[str] | None = None
-    tension: str | None = None
-    external_wrench: str | None = None
-
-    def spec(self) -> dict:
-        """The keyword arguments of :func:`cablewec.query.make_query` (``tension`` and
-        ``extra_wrench`` only when given), validated as far as they go without a robot."""
-        fixes = parse_assignments(self.fix, "--fix")
-        bounds = parse_assignments(self.bound, "--bound")
-        # make_query refuses a component given to two options; one given twice to the same
-        # option would be lost in its mapping, so that is refused here
-        for pairs, how in ((fixes, "--fix"), (bounds, "--bound")):
-            names = [k for k, _ in pairs]
-            for i, k in enumerate(names):
-                if k in names[:i]:
-                    raise CablewecError(f"component '{k}' is given twice ({how} and {how})",
-                                        field=how)
-        spec: dict = {"objective": "torque" if self.torque else "force",
-                      "direction": self.direction,
-                      "fix": {k: _float(v, "--fix") for k, v in fixes},
-                      "bound": {k: parse_range(v, "--bound") for k, v in bounds},
-                      "free": [f.strip() for f in self.free or []]}
-        tension = self.tension_bounds()
-        if tension is not None:
-            spec["tension"] = tension
-        extra = self.extra_wrench()
-        if extra is not None:
-            spec["extra_wrench"] = extra
-        return spec
-
-    def query(self, robot: Robot) -> Query:
-        """The query for ``robot``."""
-        from ..query import make_query
-
-        return make_query(robot, **self.spec())
-
-    def tension_bounds(self) -> tuple[float, float] | None:
-        """``--tension LO:HI``, both finite, or None."""
-        if self.tension is None:
-            return None
-        lo, hi = parse_range(self.tension, "--tension")
-        if not (math.isfinite(lo) and math.isfinite(hi)):
-            raise CablewecError("tension bounds must be finite", field="--tension")
-        return lo, hi
-
-    def extra_wrench(self) -> list[float] | None:
-        """``--external-wrench`` as numbers, or None."""
-        if not self.external_wrench:
-            return None
-        return parse_vector(self.external_wrench, "--external-wrench")
 
 
 #: The placeholder default of a command's :class:`QueryOptions` parameter.
