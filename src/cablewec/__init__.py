@@ -5,6 +5,17 @@ wrench matrices S, W (:mod:`wrench_matrix`, Eq. 1-2) -> direction frame (:mod:`d
 -> query (:mod:`query`, Eq. 4-7) -> solvers (:mod:`solvers.highs` HiGHS, :mod:`solvers.engine`)
 -> results (:mod:`result`) -> analyses, plots, io, cli.
 
+The Python API (:mod:`api`) reads like the command line::
+
+    import cablewec as cw
+    m = cw.map("examples/planar_crossed.toml", {"x": (-1, 1, 81), "y": (-1, 1, 81)},
+               direction="+y")
+    m.plot(); ds = m.to_xarray()
+
+``cw.wec``, ``cw.map``, ``cw.sweep``, ``cw.workspace``, ``cw.compare``: the robot (or its file),
+then the pose or grid, then the query as keywords named after the flags; angles in degrees
+unless ``degrees=False``.
+
 Boschetti, G.; Trevisani, A. Cable Robot Performance Evaluation by Wrench Exertion Capability.
 Robotics 2018, 7, 15.
 """
@@ -12,13 +23,18 @@ Robotics 2018, 7, 15.
 import sys
 import types
 
-from .errors import CablewecError, InvalidPoseError
+from .errors import AngleWarning, CablewecError, CablewecWarning, InvalidPoseError
 
 #: Public names and the modules they live in: imported on first use (PEP 562), so that
 #: ``import cablewec`` -- and the command line's start-up -- does not load numpy, scipy,
 #: pydantic or numba before they are needed.
 _LAZY = {
-    "evaluate": "evaluate", "wec": "evaluate",
+    "wec": "api", "map": "api", "sweep": "api", "workspace": "api", "compare": "api",
+    "evaluate": "evaluate",
+    "Grid": "analyses.grid", "parse_grid": "analyses.grid",
+    "WecMap": "analyses.wec_map", "WecSweep": "analyses.sweep",
+    "Workspace": "analyses.workspace", "Comparison": "analyses.compare",
+    "WorkspaceMap": "analyses.compare",
     "load_robot": "io.robot_file", "robot_from_dict": "io.robot_file",
     "parse_pose": "pose",
     "Kind": "query", "Query": "query", "make_query": "query",
@@ -64,20 +80,33 @@ sys.modules[__name__].__class__ = _Package
 __version__ = "0.1.0"
 
 __all__ = [
+    "AngleWarning",
     "CablewecError",
+    "CablewecWarning",
+    "Comparison",
+    "Grid",
     "InvalidPoseError",
     "Kind",
     "Query",
     "Robot",
     "Status",
     "WecBatch",
+    "WecMap",
     "WecResult",
+    "WecSweep",
+    "Workspace",
+    "WorkspaceMap",
+    "compare",
     "evaluate",
     "load_robot",
     "make_query",
+    "map",
+    "parse_grid",
     "parse_pose",
     "robot_from_dict",
     "structure_matrix",
+    "sweep",
     "wec",
+    "workspace",
     "wrench_matrix",
 ]

@@ -43,3 +43,12 @@ class WriteError(CablewecError):
     """
 
     exit_code = 1
+
+
+class CablewecWarning(UserWarning):
+    """Input cablewec accepts but that is probably not what was meant."""
+
+
+class AngleWarning(CablewecWarning):
+    """An angle read as radians (``degrees=False``) is larger than 2 pi in magnitude: it was
+    probably given in degrees."""

@@ -166,4 +166,5 @@ def wec(robot: Robot, pose, query: Query, *, solver: str = "auto") -> WecResult:
                      objective=query.objective, unit=query.unit, names=query.names,
                      pose=pose_to_degrees(robot, poses)[0],
                      rank=int(structure_rank(W[:, :, :-1])[0]), n=robot.n, m=robot.m,
-                     solver=SOLVERS[int(batch.solver[0, 0])], query=query.to_dict())
+                     solver=SOLVERS[int(batch.solver[0, 0])], query=query.to_dict(),
+                     robot=robot, query_object=query)

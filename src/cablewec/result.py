@@ -5,8 +5,15 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from enum import Enum
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+from .io.labelled import Labelled
+
+if TYPE_CHECKING:
+    from .query import Query
+    from .robot import Robot
 
 
 class Status(str, Enum):  # noqa: UP042 (str(Status.X) and f-strings keep their format)
@@ -37,7 +44,7 @@ def _list(a):
 
 
 @dataclass(frozen=True)
-class WecResult:
+class WecResult(Labelled):
     """The WEC at one pose for one query.
 
     Attributes
@@ -61,6 +68,10 @@ class WecResult:
         ``"highs"`` (reference) or ``"engine"``.
     query : dict
         The query echoed back (:meth:`Query.to_dict`).
+    robot : Robot or None
+        The robot (for :meth:`plot`, and the world axis names of :meth:`to_xarray`).
+    query_object : Query or None
+        The query itself (for :meth:`plot`).
     """
 
     status: Status
@@ -77,6 +88,8 @@ class WecResult:
     m: int
     solver: str
     query: dict = field(repr=False)
+    robot: Robot | None = field(default=None, repr=False, compare=False)
+    query_object: Query | None = field(default=None, repr=False, compare=False)
 
     @property
     def singular(self) -> bool:
@@ -103,6 +116,50 @@ class WecResult:
             "solver": self.solver,
             "query": self.query,
         }
+
+    def to_xarray(self):
+        """The result as an :class:`xarray.Dataset` (:func:`cablewec.io.labelled.point_dataset`):
+        ``wec``, ``status`` (text), ``tensions`` / ``t_min`` / ``t_max`` over ``cable`` (m,),
+        ``components`` over ``component`` (n,), ``wrench`` over ``wrench_axis`` (n,); the pose
+        (degrees) and the query in the attributes."""
+        from .io.labelled import point_dataset
+
+        return point_dataset(self)
+
+    def to_pandas(self):
+        """One row per cable (``cable`` 1..m): ``tensions``, ``t_min``, ``t_max`` (N); ``attrs``
+        hold ``wec``, ``status`` and those of :meth:`to_xarray`."""
+        from .io.labelled import frame
+
+        df = frame(self.to_xarray(), ["tensions", "t_min", "t_max"])
+        df.attrs = {"wec": self.value, "status": self.status.value, **df.attrs}
+        return df
+
+    def plot(self, *, workspace=None):
+        """The figure of ``cablewec plot point``: the robot at the pose, each cable's tension as
+        an arrow, the WEC as an arrow (force) or arc (torque).
+
+        Parameters
+        ----------
+        workspace : Workspace, optional
+            Draw its outline too (``plot point -w``; planar robots).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        from .errors import CablewecError
+        from .plots.figures import draw_point, make_figure
+
+        if self.robot is None or self.query_object is None:
+            raise CablewecError("this result carries no robot and query to draw (compute it "
+                                "with cablewec.wec)", field="result")
+        r = self.robot
+        pose = np.array(self.pose, float)
+        pose[r.dim:] = np.radians(pose[r.dim:])
+        outlines = None if workspace is None else workspace.outline()
+        return make_figure(lambda fig: draw_point(fig, r, pose, self.query_object, self,
+                                                  outlines=outlines))
 
 
 @dataclass(frozen=True)

@@ -12,29 +12,25 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from ..errors import CablewecError
 from ..evaluate import evaluate
+from ..io.labelled import Labelled
 from ..query import Query, make_query
-from ..result import BY_HIGHS, OPTIMAL, SOLVERS, STATUSES
+from ..result import BY_HIGHS, OPTIMAL, STATUSES
 from ..robot import Robot
 from .grid import Grid, parse_grid
-from .workspace import KIND_NAMES, Workspace, anchor_box, workspace
+from .wec_map import MapResult
+from .workspace import KIND_NAMES, Workspace, anchor_box, whole_grid, workspace
 
 #: Status text of grid poses outside the workspace (not evaluated).
 OUTSIDE = "outside"
 MAP_STATUS_NAMES = (*(s.value for s in STATUSES), OUTSIDE)
 OUTSIDE_CODE = len(STATUSES)
 WORKSPACE_CHOICES = ("sew", "sfw", "grid")
-
-
-def whole_grid(robot: Robot, grid: Grid) -> Workspace:
-    """The trivial workspace: every grid pose (``kind="grid"``)."""
-    return Workspace(kind="grid", grid=grid, mask=np.ones(grid.shape, bool),
-                     solver=np.zeros(grid.shape, np.int8), robot_name=robot.name,
-                     tension=(robot.t_min, robot.t_max))
 
 
 def pick_workspace(robot: Robot, grid: Grid, kind: str, *, tension=None, extra_wrench=None,
@@ -57,7 +53,7 @@ def _stats(v: np.ndarray) -> dict:
 
 
 @dataclass(frozen=True, eq=False)
-class WorkspaceMap:
+class WorkspaceMap(MapResult):
     """The WEC of one query over the poses of a workspace.
 
     Attributes
@@ -82,21 +78,24 @@ class WorkspaceMap:
     solver: np.ndarray
     seconds: float = 0.0
 
+    #: Status labels (:attr:`status_labels`): the result statuses, then ``"outside"``.
+    status_categories: ClassVar[tuple[str, ...]] = MAP_STATUS_NAMES
+
     @property
     def grid(self) -> Grid:
         return self.workspace.grid
 
     @property
-    def unit(self) -> str:
-        return self.query.unit
+    def solver_codes(self) -> np.ndarray:
+        return self.solver
 
     def columns(self) -> dict[str, np.ndarray]:
         """Columns: gridded coordinates, ``in_workspace``, ``wec``, ``status``, ``solver``."""
         cols = dict(self.grid.coordinates())
         cols["in_workspace"] = self.workspace.mask.ravel().copy()
         cols["wec"] = self.values.ravel().copy()
-        cols["status"] = np.array(MAP_STATUS_NAMES, dtype=str)[self.status.ravel()]
-        cols["solver"] = np.array(SOLVERS, dtype=str)[self.solver.ravel()]
+        cols["status"] = self.status_labels.ravel()
+        cols["solver"] = self.solver_labels.ravel()
         return cols
 
     def meta(self) -> dict:
@@ -193,7 +192,7 @@ def union_grid_specs(robots: Sequence[Robot], count: int, *, slices: int = 3) ->
 
 
 @dataclass(frozen=True, eq=False)
-class Comparison:
+class Comparison(Labelled):
     """Several robots, one query, one grid: a :class:`WorkspaceMap` each.
 
     Attributes
@@ -237,6 +236,39 @@ class Comparison:
         for k in parts[0]:
             cols[k] = np.concatenate([p[k] for p in parts])
         return cols
+
+    def to_xarray(self):
+        """The comparison as an :class:`xarray.Dataset` over ``robot`` (the robots' names) and
+        the grid's axes (:func:`cablewec.io.labelled.comparison_dataset`): every map's ``wec``,
+        ``status``, ``solver``, ``in_workspace`` ``(k, *grid.shape)``, and per robot ``(k,)``
+        the table of :meth:`rows`."""
+        from ..io.labelled import comparison_dataset
+
+        return comparison_dataset(self)
+
+    def to_pandas(self, *, table: bool = False):
+        """The maps as one long DataFrame indexed by ``robot`` and the grid's axes (``status``
+        and ``solver`` categorical), or with ``table=True`` the comparison table (one row per
+        robot: workspace points and size, feasible poses, WEC min / mean / max)."""
+        from ..io.labelled import frame
+
+        ds = self.to_xarray()
+        per_robot = [k for k, v in ds.data_vars.items() if v.dims == ("robot",)]
+        if table:
+            return frame(ds, per_robot)
+        return frame(ds, [k for k in ds.data_vars if k not in per_robot])
+
+    def plot(self):
+        """The figure of ``cablewec compare --out``: the maps side by side on one colour scale
+        and one set of levels.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        from ..plots.figures import comparison_size, draw_comparison, make_figure
+
+        return make_figure(lambda fig: draw_comparison(fig, self), comparison_size(self))
 
     def meta(self) -> dict:
         return {"analysis": "compare", "robots": [m.robot.to_dict() for m in self.maps],

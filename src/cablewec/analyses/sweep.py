@@ -18,11 +18,13 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from ..errors import CablewecError
 from ..evaluate import evaluate
+from ..io.labelled import Labelled
 from ..io.runs import run_chunks
 from ..pose import as_poses, pose_to_degrees
 from ..query import Kind, Query
@@ -59,7 +61,7 @@ def _status_text(s) -> str:
 
 
 @dataclass(frozen=True)
-class WecSweep:
+class WecSweep(Labelled):
     """The WEC of one query along a set of directions at one pose.
 
     Attributes
@@ -92,10 +94,39 @@ class WecSweep:
         """WEC along each direction ``(D,)``; NaN where not optimal."""
         return self.batch.values[0]
 
+    #: The status labels, ``status_categories[code]``.
+    status_categories: ClassVar[tuple[str, ...]] = STATUS_NAMES
+
     @property
     def status(self) -> np.ndarray:
-        """Status codes ``(D,)``."""
+        """Status codes ``(D,)`` (as text: :attr:`status_labels`)."""
         return self.batch.status[0]
+
+    @property
+    def status_labels(self) -> np.ndarray:
+        """Statuses as text (``"optimal"``, ``"infeasible"`` ...), shape ``(D,)``."""
+        return np.array(STATUS_NAMES, dtype=str)[self.status]
+
+    def to_xarray(self):
+        """The sweep as an :class:`xarray.Dataset` (:func:`cablewec.io.labelled.sweep_dataset`):
+        ``wec``, ``status``, ``solver`` over the directions ``(D,)`` -- planar dimension
+        ``direction_angle`` (deg), spatial ``direction`` with coordinates ``dx, dy, dz``; the
+        pose (degrees), the query and the exact minimum in the attributes."""
+        from ..io.labelled import sweep_dataset
+
+        return sweep_dataset(self)
+
+    def plot(self):
+        """The figure of ``cablewec plot polar``: the WEC along every direction drawn to scale
+        around the pose, maximum and minimum marked (spatial: a surface over the sphere).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        from ..plots.figures import draw_polar, make_figure
+
+        return make_figure(lambda fig: draw_polar(fig, self))
 
     def _direction(self, j: int) -> dict:
         if self.robot.planar:
@@ -121,7 +152,7 @@ class WecSweep:
             for k, name in enumerate(("dx", "dy", "dz")):
                 cols[name] = self.directions[:, k]
         cols["wec"] = self.values
-        cols["status"] = np.array(STATUS_NAMES, dtype=str)[self.status]
+        cols["status"] = self.status_labels
         return cols
 
     def meta(self) -> dict:

@@ -15,11 +15,13 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from ..errors import CablewecError
 from ..evaluate import evaluate
+from ..io.labelled import Labelled
 from ..io.runs import Checkpoint, run_chunks
 from ..query import Query
 from ..resources import MAP_CHUNK, check_memory
@@ -37,8 +39,58 @@ KEPT_BYTES_PER_POSE = 120
 WRITTEN_BYTES_PER_POSE = 320
 
 
+class MapResult(Labelled):
+    """What a WEC map -- :class:`WecMap` or :class:`~cablewec.analyses.compare.WorkspaceMap` --
+    gives a person: statuses as text, labelled data, its figure. Needs ``grid``, ``robot``,
+    ``query``, ``workspace``, ``values``, ``status`` / ``solver`` codes and
+    :attr:`status_categories`."""
+
+    #: The status labels, ``status_categories[code]``.
+    status_categories: ClassVar[tuple[str, ...]] = STATUS_NAMES
+
+    @property
+    def unit(self) -> str:
+        return self.query.unit
+
+    @property
+    def status_labels(self) -> np.ndarray:
+        """Statuses as text (``"optimal"``, ``"infeasible"`` ...), shape ``grid.shape``."""
+        return np.array(self.status_categories, dtype=str)[self.status]
+
+    @property
+    def solver_labels(self) -> np.ndarray:
+        """Who answered, as text (``"engine"``, ``"highs"``), shape ``grid.shape``."""
+        return np.array(SOLVERS, dtype=str)[self.solver_codes]
+
+    def to_xarray(self):
+        """The map as an :class:`xarray.Dataset` over the grid's axes, named after them
+        (:func:`cablewec.io.labelled.map_dataset`): ``wec`` (unit in its attributes; NaN where
+        not optimal), ``status`` and ``solver`` (text), ``in_workspace``; each of shape
+        ``grid.shape``; the robot, the query and the grid in the attributes."""
+        from ..io.labelled import map_dataset
+
+        return map_dataset(self)
+
+    def plot(self, *, style: str = "3d"):
+        """The figure of ``cablewec plot map``: isolines of the WEC over the workspace, its
+        outline in green, the robot's frame sketched in.
+
+        Parameters
+        ----------
+        style : {"3d", "panels"}
+            Spatial maps: the slices stacked in 3-D (with a colour bar) or side by side.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        from ..plots.figures import draw_map, make_figure
+
+        return make_figure(lambda fig: draw_map(fig, self, style))
+
+
 @dataclass(frozen=True)
-class WecMap:
+class WecMap(MapResult):
     """The WEC of one query over a grid of poses.
 
     Attributes
@@ -74,8 +126,22 @@ class WecMap:
 
     @property
     def status(self) -> np.ndarray:
-        """Status codes shaped like the grid (``cablewec.result.STATUSES[code]``)."""
+        """Status codes shaped like the grid (``cablewec.result.STATUSES[code]``; as text:
+        :attr:`status_labels`)."""
         return self._kept().status[:, 0].reshape(self.grid.shape)
+
+    @property
+    def solver_codes(self) -> np.ndarray:
+        """Who answered, ``cablewec.result.SOLVERS[code]``, shaped like the grid."""
+        return self._kept().solver[:, 0].reshape(self.grid.shape)
+
+    @property
+    def workspace(self):
+        """The whole grid (:func:`cablewec.analyses.workspace.whole_grid`): a map evaluates
+        every pose."""
+        from .workspace import whole_grid
+
+        return whole_grid(self.robot, self.grid)
 
     def columns(self) -> dict[str, np.ndarray]:
         """Table columns for :func:`cablewec.io.output.write_table`, one row per pose.
@@ -93,8 +159,8 @@ class WecMap:
             elif j < g.dim:
                 cols[name] = np.full(g.size, g.base[j])
         cols["wec"] = batch.values[:, 0]
-        cols["status"] = np.array(STATUS_NAMES, dtype=str)[batch.status[:, 0]]
-        cols["solver"] = np.array(SOLVERS, dtype=str)[batch.solver[:, 0]]
+        cols["status"] = self.status_labels.ravel()
+        cols["solver"] = self.solver_labels.ravel()
         return cols
 
     def meta(self) -> dict:

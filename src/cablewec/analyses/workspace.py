@@ -43,6 +43,7 @@ import numpy as np
 from .. import tolerances as tol
 from ..errors import CablewecError
 from ..evaluate import evaluate
+from ..io.labelled import Labelled
 from ..pose import as_poses
 from ..query import equilibrium_query
 from ..result import BY_ENGINE, BY_HIGHS, INFEASIBLE, OPTIMAL, SOLVERS
@@ -233,7 +234,7 @@ def membership(robot: Robot, poses, *, kind: str = "sew", tension=None, extra_wr
 
 # -- over a grid ---------------------------------------------------------------------------------
 @dataclass(frozen=True, eq=False)
-class Workspace:
+class Workspace(Labelled):
     """A workspace over a regular grid of poses.
 
     Attributes
@@ -246,6 +247,8 @@ class Workspace:
     robot_name : str
     tension : (ndarray (m,), ndarray (m,))
         The bounds used (SFW).
+    robot : Robot or None
+        The robot (for :meth:`plot`).
     """
 
     kind: str
@@ -254,6 +257,30 @@ class Workspace:
     solver: np.ndarray
     robot_name: str = ""
     tension: tuple = field(default=(), repr=False)
+    robot: Robot | None = field(default=None, repr=False)
+
+    def to_xarray(self):
+        """The workspace as an :class:`xarray.Dataset` over the grid's axes
+        (:func:`cablewec.io.labelled.workspace_dataset`): ``inside`` (bool) and ``solver``
+        (text), shape ``grid.shape``; kind, size and unit in the attributes."""
+        from ..io.labelled import workspace_dataset
+
+        return workspace_dataset(self)
+
+    def plot(self):
+        """The figure of ``cablewec workspace --out``: member grid points shaded, the outline
+        in green, the robot sketched in (spatial: each slice's outline in 3-D).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        from ..plots.figures import draw_workspace, make_figure
+
+        if self.robot is None:
+            raise CablewecError("this workspace carries no robot to draw (compute it with "
+                                "cablewec.workspace)", field="workspace")
+        return make_figure(lambda fig: draw_workspace(fig, self, self.robot))
 
     # -- size --------------------------------------------------------------------------------
     @property
@@ -441,7 +468,14 @@ def workspace(robot: Robot, grid: Grid, *, kind: str = "sew", tension=None, extr
     mask = mem.inside.reshape(grid.shape)
     who = mem.solver.reshape(grid.shape)
     return Workspace(kind=kind, grid=grid, mask=mask, solver=who, robot_name=robot.name,
-                     tension=t)
+                     tension=t, robot=robot)
+
+
+def whole_grid(robot: Robot, grid: Grid) -> Workspace:
+    """The trivial workspace: every grid pose (``kind="grid"``)."""
+    return Workspace(kind="grid", grid=grid, mask=np.ones(grid.shape, bool),
+                     solver=np.zeros(grid.shape, np.int8), robot_name=robot.name,
+                     tension=(robot.t_min, robot.t_max), robot=robot)
 
 
 def anchor_box(robot: Robot) -> list[tuple[float, float]]:

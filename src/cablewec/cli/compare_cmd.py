@@ -80,7 +80,7 @@ def compare_command(
     """
     from ..analyses.compare import MAP_STATUS_NAMES, compare
     from ..io.output import check_outputs, output_transaction, write_table
-    from ..plots.maps import plot_comparison
+    from ..plots.figures import comparison_size, draw_comparison
 
     robots = [robot_from(p) for p in robot_files]
     spec = query_opts.spec()
@@ -94,16 +94,10 @@ def compare_command(
             comp = compare(robots, query=spec, grid=grid, count=count, base_pose=pose,
                            workspace_kind=workspace, solver=solver, progress=cb)
 
-        k = len(comp.maps)
-
-        def draw(fig):
-            spatial = not robots[0].planar
-            axes = [fig.add_subplot(1, k, i + 1, **({"projection": "3d"} if spatial else {}))
-                    for i in range(k)]
-            plot_comparison(comp, axes=axes)
-
         with output_transaction():
-            written = write_outputs(figs, tables, figure_from(draw, size=(5.0 * k, 5.2)),
+            figure = figure_from(lambda fig: draw_comparison(fig, comp),
+                                 size=comparison_size(comp))
+            written = write_outputs(figs, tables, figure,
                                     comp.columns, meta=comp.meta(),
                                     categories={"status": MAP_STATUS_NAMES})
             if table is not None:

@@ -21,17 +21,14 @@ def split_outs(outs: list[Path] | None, inputs=()) -> tuple[list[Path], list[Pat
     return figs, [p for p in paths if p not in figs]
 
 
-def figure_from(draw: Callable[[object], None], size: tuple[float, float] = (6.4, 5.8)):
-    """The maker, for :func:`write_outputs`, of a new figure of ``size`` inches that
-    ``draw(fig)`` fills (tight layout)."""
+def figure_from(draw: Callable[[object], None], size: tuple[float, float] | None = None):
+    """The maker, for :func:`write_outputs`, of a new figure of ``size`` inches (default
+    :data:`cablewec.plots.figures.FIGURE_SIZE`) that ``draw(fig)`` fills (tight layout)."""
 
     def make():
-        import matplotlib.pyplot as plt
+        from ..plots.figures import FIGURE_SIZE, make_figure
 
-        fig = plt.figure(figsize=size)
-        draw(fig)
-        fig.tight_layout()
-        return fig
+        return make_figure(draw, FIGURE_SIZE if size is None else size)
 
     return make
 

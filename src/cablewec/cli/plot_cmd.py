@@ -73,7 +73,7 @@ def point_command(
     from ..analyses.workspace import workspace as ws_fn
     from ..errors import CablewecError
     from ..evaluate import wec
-    from ..plots.point import plot_point
+    from ..plots.figures import draw_point
     from ..pose import parse_pose
 
     robot = robot_from(robot_file)
@@ -93,8 +93,7 @@ def point_command(
         outlines = ws.outline()
 
     def draw(fig):
-        ax = fig.add_subplot(1, 1, 1, **({} if robot.planar else {"projection": "3d"}))
-        plot_point(robot, p, q, result=res, ax=ax, outlines=outlines)
+        draw_point(fig, robot, p, q, res, outlines=outlines)
 
     written = write_outputs(figs, tables, figure_from(draw), lambda: point_columns(robot, res, q),
                             meta={"analysis": "point", "robot": robot.to_dict(),
@@ -146,13 +145,13 @@ def plot_map_command(
     """
     from ..analyses.compare import MAP_STATUS_NAMES, pick_workspace, workspace_map
     from ..errors import CablewecError
-    from ..plots.maps import plot_map
+    from ..plots.figures import STYLES, draw_map
 
     robot = robot_from(robot_file)
     q = query_opts.query(robot)
     g = grid_for(robot, grid, count, slices, pose)
     figs, tables = split_outs(out, [robot_file])
-    if style not in ("3d", "panels"):
+    if style not in STYLES:
         raise CablewecError(f"style must be 3d or panels, got {style!r}", field="--style")
     with interruptible():
         with progress_bar("workspace", progress) as cb:
@@ -162,17 +161,8 @@ def plot_map_command(
         with progress_bar("map", progress) as cb:
             wm = workspace_map(robot, q, ws, solver=solver, progress=cb)
 
-        def draw(fig):
-            if wm.values.ndim == 3 and style == "panels":
-                k = wm.values.shape[2]
-                fig.set_size_inches(4.2 * k, 4.4)
-                axs = [fig.add_subplot(1, k, i + 1) for i in range(k)]
-                plot_map(wm, ax=axs, style="panels")
-            else:
-                proj = {"projection": "3d"} if wm.values.ndim == 3 else {}
-                plot_map(wm, ax=fig.add_subplot(1, 1, 1, **proj))
-
-        written = write_outputs(figs, tables, figure_from(draw), wm.columns, meta=wm.meta(),
+        written = write_outputs(figs, tables, figure_from(lambda fig: draw_map(fig, wm, style)),
+                                wm.columns, meta=wm.meta(),
                                 categories={"status": MAP_STATUS_NAMES})
     d = wm.to_dict()
     emit(d, written, json_out, map_text(d))
@@ -208,7 +198,7 @@ def polar_command(
       cablewec plot polar examples/spatial_8.toml --pose 0.2,0.4,0 -n 800 -o polar3d.png
     """
     from ..analyses.sweep import STATUS_NAMES, wec_sweep
-    from ..plots.polar import plot_polar
+    from ..plots.figures import draw_polar
     from ..pose import parse_pose
 
     robot = robot_from(robot_file)
@@ -220,11 +210,8 @@ def polar_command(
             sw = wec_sweep(robot, p, q, step_deg=step, count=directions, solver=solver,
                            progress=cb)
 
-        def draw(fig):
-            ax = fig.add_subplot(1, 1, 1, **({} if robot.planar else {"projection": "3d"}))
-            plot_polar(sw, ax=ax)
-
-        written = write_outputs(figs, tables, figure_from(draw), sw.columns, meta=sw.meta(),
+        written = write_outputs(figs, tables, figure_from(lambda fig: draw_polar(fig, sw)),
+                                sw.columns, meta=sw.meta(),
                                 categories={"status": STATUS_NAMES})
     d = sw.to_dict()
     lo, hi = d["sampled_min"], d["sampled_max"]

@@ -75,7 +75,7 @@ def workspace_command(
       cablewec workspace examples/spatial_8.toml --count 41 --slices 5 -o sew8.csv
     """
     from ..analyses.workspace import workspace
-    from ..plots.maps import plot_workspace
+    from ..plots.figures import draw_workspace
 
     robot = robot_from(robot_file)
     g = grid_for(robot, grid, count, slices, pose)
@@ -88,11 +88,8 @@ def workspace_command(
                            progress=cb)
         empty_note(ws, robot)
 
-        def draw(fig):
-            proj = {"projection": "3d"} if ws.mask.ndim == 3 else {}
-            plot_workspace(ws, robot, ax=fig.add_subplot(1, 1, 1, **proj))
-
-        written = write_outputs(figs, tables, figure_from(draw), ws.table,
+        figure = figure_from(lambda fig: draw_workspace(fig, ws, robot))
+        written = write_outputs(figs, tables, figure, ws.table,
                                 meta={"analysis": "workspace", "robot": robot.to_dict(),
                                       "summary": ws.to_dict()})
     d = ws.to_dict()

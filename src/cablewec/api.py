@@ -1,0 +1,464 @@
+"""The Python API: the commands of the command line as functions (``import cablewec as cw``).
+
+======================  ==========================  ===========================================
+function                command                     returns
+======================  ==========================  ===========================================
+:func:`wec`             ``cablewec wec``            :class:`~cablewec.result.WecResult`
+:func:`map`             ``cablewec map`` / ``plot   :class:`~cablewec.analyses.compare.
+                        map``                       WorkspaceMap`
+:func:`sweep`           ``cablewec sweep``          :class:`~cablewec.analyses.sweep.WecSweep`
+:func:`workspace`       ``cablewec workspace``      :class:`~cablewec.analyses.workspace.
+                                                    Workspace`
+:func:`compare`         ``cablewec compare``        :class:`~cablewec.analyses.compare.
+                                                    Comparison`
+======================  ==========================  ===========================================
+
+One argument order everywhere: the robot (a :class:`~cablewec.robot.Robot` or the path of its
+TOML file), then the pose or the grid, then the query -- a :class:`~cablewec.query.Query`, or
+keywords named after the command line's flags (``direction``, ``torque``, ``fix``, ``bound``,
+``free``, ``tension``, ``external_wrench``) -- then the options (``solver`` ...).
+
+**Angles.** ``degrees=True`` (the default, as on the command line): every angle given as a
+number -- pose angles, gridded angle axes, a planar direction angle, the sweep's step -- is in
+degrees. With ``degrees=False`` they are radians, and a magnitude above 2 pi warns
+(:class:`~cablewec.errors.AngleWarning`: it looks like degrees). Text is always read as on the
+command line, in degrees (``pose="-0.2,0.2,30"``, ``grid=["angle=0:90:4"]``,
+``direction="rz:-90"``). Results give angles in degrees (poses, grid coordinates, directions).
+
+Every result has ``to_dict()``, ``to_xarray()``, ``to_pandas()`` and ``plot()`` (the figure of
+the matching ``cablewec plot`` command).
+"""
+
+from __future__ import annotations
+
+import glob
+import math
+import os
+import sys
+import warnings
+from collections.abc import Callable, Mapping, Sequence
+from numbers import Real
+
+import numpy as np
+
+from .errors import AngleWarning, CablewecError
+from .query_spec import QueryOptions
+
+__all__ = ["compare", "map", "sweep", "wec", "workspace"]
+
+_QUERY_DOC = """\
+    query : Query, optional
+        A query built for this robot (:func:`cablewec.make_query`); or give it by the keywords
+        below (not both).
+    direction : str or array_like, optional
+        The direction d, as ``--direction``: ``"+x"``, ``"-y"``, ``"1,1"``, ``"rz:-90"``
+        (degrees) ...; a vector ``(dim,)``; a frame ``(n, n)``; planar also an angle (a number,
+        in degrees unless ``degrees=False``). Default ``+x``.
+    torque : bool
+        Maximise the torque about d (planar: about the plane's normal), not the force along d.
+    fix : mapping name -> value, or list of "NAME=VALUE"
+        Components held at a value (default: every other component at 0).
+    bound : mapping name -> (lo, hi), or list of "NAME=LO:HI"
+        Components kept within bounds (``-inf`` / ``inf`` or an empty side: one-sided).
+    free : str or list of str
+        Components left free.
+    tension : (t_min, t_max) or "LO:HI"
+        Tension bounds (N; scalars or one per cable), overriding the robot's.
+    external_wrench : array_like (n,) or "a,b,c"
+        Extra external wrench, world axes (planar ``f_p, f_q, t``)."""
+
+_GRID_DOC = """\
+    grid : mapping, str, list of str or Grid, optional
+        The gridded pose coordinates: ``{"x": (-1, 1, 41), "y": (-1, 1, 41)}`` (start, stop,
+        count; ends included; the first axis varies slowest), or the ``--grid`` texts
+        ``["x=-1:1:41", "y=-1:1:41"]``, or a :class:`~cablewec.analyses.grid.Grid`. Default:
+        the frame anchors' box, ``count`` points per axis (spatial: x, y and ``slices``
+        horizontal slices z).
+    pose : str or array_like, optional
+        Base pose: the coordinates not gridded (the orientation), as ``--pose`` text or numbers
+        ``(pose_dim,)`` (m; angles per ``degrees``). Default all 0."""
+
+_DEGREES_DOC = """\
+    degrees : bool
+        Angles given as numbers are in degrees (default, as on the command line); False:
+        radians (a magnitude above 2 pi warns, :class:`~cablewec.errors.AngleWarning`)."""
+
+
+def _doc(func):
+    func.__doc__ = (func.__doc__.replace("{query}", _QUERY_DOC).replace("{grid}", _GRID_DOC)
+                    .replace("{degrees}", _DEGREES_DOC))
+    return func
+
+
+# -- inputs --------------------------------------------------------------------------------------
+def _robot(robot):
+    """A Robot, or one loaded from a TOML path."""
+    from .robot import Robot
+
+    if isinstance(robot, Robot):
+        return robot
+    if isinstance(robot, str | os.PathLike):
+        from .io.robot_file import load_robot
+
+        return load_robot(robot)
+    raise CablewecError(f"robot must be a Robot or the path of a robot file (TOML), got "
+                        f"{type(robot).__name__}", field="robot")
+
+
+def _outside_level() -> int:
+    """The ``stacklevel`` of the first caller outside this package (the user's line)."""
+    frame, level = sys._getframe(1), 1
+    while frame is not None and frame.f_globals.get("__name__", "").startswith("cablewec"):
+        frame, level = frame.f_back, level + 1
+    return level
+
+
+def check_radians(values, what: str) -> None:
+    """Warn (:class:`AngleWarning`, at the caller's line outside cablewec) when an angle read
+    as radians exceeds 2 pi in magnitude: it was probably meant in degrees."""
+    a = np.abs(np.asarray(values, float))
+    a = a[np.isfinite(a)]
+    if a.size and float(a.max()) > 2 * math.pi:
+        warnings.warn(f"{what}: {float(a.max()):g} is read as radians (degrees=False) but is "
+                      f"more than 2 pi; if it is in degrees, pass degrees=True", AngleWarning,
+                      stacklevel=_outside_level())
+
+
+def _pose(robot, pose, degrees: bool, label: str = "pose") -> np.ndarray:
+    """One pose ``(pose_dim,)`` in radians: ``--pose`` text (degrees) or numbers (missing
+    trailing angles 0; angles in degrees unless ``degrees=False``)."""
+    from .pose import as_poses, parse_pose
+
+    if isinstance(pose, str):
+        return parse_pose(robot, pose)[0]
+    arr = as_poses(robot, pose)
+    if arr.shape[0] != 1:
+        raise CablewecError(f"{label} is one pose, got {arr.shape[0]}", field=label)
+    out = arr[0].copy()
+    if degrees:
+        out[robot.dim:] = np.radians(out[robot.dim:])
+    else:
+        check_radians(out[robot.dim:], f"{label} angles")
+    return out
+
+
+def _spec_text(robot, name: str, value, degrees: bool) -> str:
+    """``AXIS=START:STOP:COUNT`` from a mapping entry ``name: (start, stop, count)``."""
+    try:
+        start, stop, count = value
+        start, stop = float(start), float(stop)
+    except (TypeError, ValueError):
+        raise CablewecError(f"grid axis {name!r} is (start, stop, count), got {value!r}",
+                            field="grid") from None
+    if isinstance(count, bool) or not isinstance(count, int | np.integer):
+        raise CablewecError(f"COUNT of grid axis {name!r} must be a whole number, got "
+                            f"{count!r}", field="grid")
+    if not degrees and str(name).lower() in robot.pose_names[robot.dim:]:
+        check_radians([start, stop], f"grid axis {name!r}")
+        start, stop = math.degrees(start), math.degrees(stop)
+    return f"{name}={start!r}:{stop!r}:{int(count)}"
+
+
+def _grid_specs(robot, grid, degrees: bool) -> list[str] | None:
+    """The ``--grid`` texts of a grid given as a mapping, text(s) or a Grid (None: default)."""
+    from .analyses.grid import Grid
+
+    if grid is None:
+        return None
+    if isinstance(grid, Grid):
+        if grid.pose_names != robot.pose_names:
+            raise CablewecError(f"the grid is over {', '.join(grid.pose_names)}, not this "
+                                f"robot's pose ({', '.join(robot.pose_names)})", field="grid")
+        return [f"{n}={float(a[0])!r}:{float(a[-1])!r}:{a.size}"
+                for n, a in zip(grid.names, grid.axes, strict=True)]
+    if isinstance(grid, Mapping):
+        return [_spec_text(robot, k, v, degrees) for k, v in grid.items()]
+    if isinstance(grid, str):
+        return [grid]
+    if isinstance(grid, Sequence) and all(isinstance(s, str) for s in grid):
+        return list(grid)
+    raise CablewecError(f"grid must be a mapping like {{'x': (-1, 1, 41)}}, AXIS=START:STOP:COUNT "
+                        f"texts or a Grid, got {type(grid).__name__}", field="grid")
+
+
+def _base(robot, grid, pose, degrees: bool):
+    """The base pose for :func:`~cablewec.analyses.grid.parse_grid`: text as given, numbers in
+    radians; a Grid given without ``pose`` keeps its own."""
+    from .analyses.grid import Grid
+
+    if pose is None:
+        return np.array(grid.base) if isinstance(grid, Grid) else None
+    return pose if isinstance(pose, str) else _pose(robot, pose, degrees, "pose")
+
+
+def _grid(robot, grid, pose, *, count: int, slices: int, degrees: bool):
+    from .analyses.grid import parse_grid
+    from .analyses.workspace import default_grid
+
+    specs = _grid_specs(robot, grid, degrees)
+    base = _base(robot, grid, pose, degrees)
+    if specs is None:
+        return default_grid(robot, count=count, slices=slices, base_pose=base)
+    return parse_grid(robot, specs, base)
+
+
+def _options(robot, direction=None, *, degrees: bool, **opts) -> QueryOptions:
+    """The query keywords; a planar direction given as a number is an angle (per ``degrees``)
+    and becomes its frame."""
+    if isinstance(direction, Real) and not isinstance(direction, bool) and robot.planar:
+        from .direction import planar_frames
+
+        angle = float(direction)
+        if degrees:
+            angle = math.radians(angle)
+        else:
+            check_radians(angle, "direction angle")
+        direction = planar_frames([angle])[0]
+    return QueryOptions(direction=direction, **opts)
+
+
+def _query(robot, query, degrees: bool, **opts):
+    """A :class:`Query` for ``robot``: the one given, or one built from the keywords."""
+    from .query import Query
+
+    given = {k: v for k, v in opts.items() if v is not None and v is not False}
+    if query is None:
+        return _options(robot, degrees=degrees, **opts).query(robot)
+    if not isinstance(query, Query):
+        raise CablewecError(f"query must be a Query (cablewec.make_query) or None, got "
+                            f"{type(query).__name__}; give the query options as keywords",
+                            field="query")
+    if given:
+        raise CablewecError(f"give a Query or the query keywords, not both (got "
+                            f"{', '.join(sorted(given))} too)", field="query")
+    return query
+
+
+# -- the commands --------------------------------------------------------------------------------
+@_doc
+def wec(robot, pose, query=None, *, direction=None, torque: bool = False, fix=None, bound=None,
+        free=None, tension=None, external_wrench=None, solver: str = "auto",
+        degrees: bool = True):
+    """The WEC at one pose, with the cable tensions that achieve it (``cablewec wec``, Eq. 7).
+
+    Parameters
+    ----------
+    robot : Robot or path
+        A :class:`~cablewec.robot.Robot` or the path of its TOML file.
+    pose : str or array_like, shape (pose_dim,), (dim,) or (1, pose_dim)
+        ``--pose`` text or numbers: planar ``p, q[, angle]``, spatial ``x, y, z[, rx, ry, rz]``
+        (m; angles in degrees unless ``degrees=False``; missing angles 0).
+{query}
+    solver : {"auto", "highs"}
+        The exact engine, or the reference LP (HiGHS).
+{degrees}
+
+    Returns
+    -------
+    WecResult
+        ``value`` (N or N·m; None unless optimal), ``status``, ``tensions`` (m,), ``pose``
+        (degrees); ``to_xarray()``, ``to_pandas()``, ``plot()``.
+
+    Examples
+    --------
+    >>> import cablewec as cw
+    >>> res = cw.wec("examples/planar_crossed.toml", [-0.2, 0.2], direction="+x")
+    >>> res.status.value, round(res.value, 6)
+    ('optimal', 137.0)
+    """
+    from .evaluate import wec as wec_at
+
+    r = _robot(robot)
+    p = _pose(r, pose, degrees)
+    q = _query(r, query, degrees, direction=direction, torque=torque, fix=fix, bound=bound,
+               free=free, tension=tension, external_wrench=external_wrench)
+    return wec_at(r, p, q, solver=solver)
+
+
+@_doc
+def map(robot, grid=None, query=None, *, pose=None, workspace: str = "grid", count: int = 81,
+        slices: int = 3, direction=None, torque: bool = False, fix=None, bound=None, free=None,
+        tension=None, external_wrench=None, solver: str = "auto", degrees: bool = True,
+        progress: Callable[[int, int], None] | None = None):
+    """The WEC of one query at every pose of a grid (``cablewec map``; with ``workspace``, over
+    a workspace as ``cablewec plot map``), paper Fig. 3, 6, 8.
+
+    Parameters
+    ----------
+    robot : Robot or path
+{grid}
+{query}
+    workspace : {"grid", "sew", "sfw"}
+        Where the WEC is evaluated: every grid pose (default), or only inside the Static
+        Equilibrium / Statically Feasible Workspace (the query's tension bounds and external
+        wrench define the SFW); the other poses have the status ``"outside"``.
+    count, slices : int
+        Points per axis (and spatial slices) of the default grid.
+    solver : {"auto", "highs"}
+{degrees}
+    progress : callable(done, total), optional
+
+    Returns
+    -------
+    WorkspaceMap
+        ``values`` and ``status`` codes of shape ``grid.shape`` (index ``[i, j]``: i-th value
+        of the first axis, j-th of the second), ``status_labels`` (text); ``to_xarray()``
+        (dimensions named after the grid axes), ``to_pandas()``, ``plot()``.
+
+    Examples
+    --------
+    >>> import cablewec as cw
+    >>> m = cw.map("examples/planar_crossed.toml", {"x": (-0.5, 0.5, 3), "y": (-0.5, 0.5, 3)})
+    >>> m.values.shape, str(m.status_labels[1, 1])
+    ((3, 3), 'optimal')
+    """
+    from .analyses.compare import pick_workspace, workspace_map
+
+    r = _robot(robot)
+    q = _query(r, query, degrees, direction=direction, torque=torque, fix=fix, bound=bound,
+               free=free, tension=tension, external_wrench=external_wrench)
+    g = _grid(r, grid, pose, count=count, slices=slices, degrees=degrees)
+    ws = pick_workspace(r, g, workspace, tension=(q.t_min, q.t_max),
+                        extra_wrench=q.extra_wrench, solver=solver, progress=progress)
+    return workspace_map(r, q, ws, solver=solver, progress=progress)
+
+
+@_doc
+def sweep(robot, pose, query=None, *, step: float | None = None, directions: int | None = None,
+          torque: bool = False, fix=None, bound=None, free=None, tension=None,
+          external_wrench=None, solver: str = "auto", exact: bool = True, degrees: bool = True,
+          progress: Callable[[int, int], None] | None = None):
+    """The WEC of one query along every direction at one pose (``cablewec sweep``, paper
+    Fig. 4a), with the exact minimum over all directions for the paper's default query.
+
+    Parameters
+    ----------
+    robot : Robot or path
+    pose : str or array_like, shape (pose_dim,)
+        As :func:`wec`.
+{query}
+        (Its direction is not used: every direction is swept.)
+    step : float, optional
+        Planar: the angle step (default 1 degree), dividing 360 degrees.
+    directions : int, optional
+        Spatial: the number of directions spread over the sphere (default 1000).
+    solver : {"auto", "highs"}
+    exact : bool
+        Also compute the exact minimum over all directions (paper-default query only).
+{degrees}
+    progress : callable(done, total), optional
+
+    Returns
+    -------
+    WecSweep
+        ``values`` and ``status`` ``(D,)``, ``directions`` (planar: degrees ``(D,)``; spatial:
+        unit vectors ``(D, 3)``), ``exact_min``; ``to_xarray()``, ``to_pandas()``, ``plot()``.
+    """
+    from .analyses.sweep import wec_sweep
+
+    r = _robot(robot)
+    p = _pose(r, pose, degrees)
+    q = _query(r, query, degrees, torque=torque, fix=fix, bound=bound, free=free,
+               tension=tension, external_wrench=external_wrench)
+    if step is not None and not degrees:
+        check_radians(step, "step")
+        step = math.degrees(float(step))
+    return wec_sweep(r, p, q, step_deg=step, count=directions, solver=solver, exact=exact,
+                     progress=progress)
+
+
+@_doc
+def workspace(robot, grid=None, *, kind: str = "sew", pose=None, count: int = 101,
+              slices: int = 3, tension=None, external_wrench=None, solver: str = "auto",
+              degrees: bool = True, progress: Callable[[int, int], None] | None = None):
+    """The Static Equilibrium (SEW) or Statically Feasible Workspace (SFW) over a grid at a
+    fixed orientation (``cablewec workspace``; definitions in ``docs/analyses.md``).
+
+    Parameters
+    ----------
+    robot : Robot or path
+{grid}
+    kind : {"sew", "sfw"}
+        Wrench closure (``S tau = 0`` with every ``tau > 0``), or static equilibrium against
+        the external wrench with tensions within bounds.
+    count, slices : int
+        Points per axis (and spatial slices) of the default grid.
+    tension : (t_min, t_max) or "LO:HI"
+        SFW: tension bounds (N) overriding the robot's.
+    external_wrench : array_like (n,) or "a,b,c"
+        SFW: extra external wrench, world axes.
+    solver : {"auto", "highs"}
+{degrees}
+    progress : callable(done, total), optional
+
+    Returns
+    -------
+    Workspace
+        ``mask`` of shape ``grid.shape``, ``size`` and ``unit``, ``outline()``;
+        ``to_xarray()``, ``to_pandas()``, ``plot()``.
+    """
+    from .analyses.workspace import workspace as workspace_of
+
+    r = _robot(robot)
+    opts = QueryOptions(tension=tension, external_wrench=external_wrench)
+    g = _grid(r, grid, pose, count=count, slices=slices, degrees=degrees)
+    return workspace_of(r, g, kind=kind, tension=opts.tension_bounds(),
+                        extra_wrench=opts.extra_wrench(), solver=solver, progress=progress)
+
+
+def _robots(robots) -> list:
+    if isinstance(robots, str | os.PathLike):
+        paths = sorted(glob.glob(str(robots)))
+        if not paths:
+            raise CablewecError(f"no robot file matches {str(robots)!r}", field="robots")
+        robots = paths
+    try:
+        items = list(robots)
+    except TypeError:
+        raise CablewecError("robots is a list of Robots or robot file paths, or a glob pattern "
+                            "such as 'examples/suspended_*.toml'", field="robots") from None
+    return [_robot(r) for r in items]
+
+
+@_doc
+def compare(robots, grid=None, *, pose=None, workspace: str = "sew", count: int = 81,
+            direction=None, torque: bool = False, fix=None, bound=None, free=None,
+            tension=None, external_wrench=None, solver: str = "auto", degrees: bool = True,
+            progress: Callable[[int, int], None] | None = None):
+    """Several robots, one query, one grid: each robot's workspace and the WEC over it, on one
+    colour scale (``cablewec compare``, paper Fig. 3 and 6).
+
+    Parameters
+    ----------
+    robots : list of Robot or paths, or a glob pattern
+        Of one model (and plane), e.g. ``"examples/suspended_*.toml"`` (sorted).
+{grid}
+        Default: the union of the robots' anchor boxes.
+{query}
+        (Keywords only: the query is built for each robot.)
+    workspace : {"sew", "sfw", "grid"}
+        Where each map is evaluated.
+    count : int
+        Points per axis of the default grid.
+    solver : {"auto", "highs"}
+{degrees}
+    progress : callable(done, total), optional
+
+    Returns
+    -------
+    Comparison
+        ``maps`` (a :class:`WorkspaceMap` per robot), ``rows()`` (the comparison table);
+        ``to_xarray()`` (dimensions ``robot`` and the grid axes), ``to_pandas(table=...)``,
+        ``plot()``.
+    """
+    from .analyses.compare import compare as compare_robots
+
+    rs = _robots(robots)
+    if not rs:
+        raise CablewecError("compare needs at least one robot", field="robots")
+    spec = _options(rs[0], direction, degrees=degrees, torque=torque, fix=fix, bound=bound,
+                    free=free, tension=tension, external_wrench=external_wrench).spec()
+    specs = _grid_specs(rs[0], grid, degrees)
+    base = _base(rs[0], grid, pose, degrees)
+    return compare_robots(rs, query=spec, grid=specs, count=count, base_pose=base,
+                          workspace_kind=workspace, solver=solver, progress=progress)

@@ -1,0 +1,252 @@
+"""Results as labelled data: :class:`xarray.Dataset` and :class:`pandas.DataFrame`.
+
+Every result's ``.to_xarray()`` and ``.to_pandas()`` is built here; xarray and pandas are
+imported only when one is called. Conventions:
+
+* maps and workspaces have one dimension per grid axis, named after it (``x``, ``y``, ``z``,
+  ``angle`` ...), with the axis values as coordinates (``units``: ``m`` or ``deg``); the pose
+  coordinates not gridded are scalar coordinates (their base-pose value). ``values[i, j]`` of a
+  result is ``ds.wec.sel(x=axes[0][i], y=axes[1][j])``;
+* ``status`` and ``solver`` are text labels (``"optimal"``, ``"infeasible"`` ... ``"outside"``);
+  their ``categories`` attribute lists every label, and :func:`frame` makes them pandas
+  categoricals with those categories;
+* attributes are plain numbers and text (NetCDF-safe): the robot's name, the objective, the
+  unit, and the query and grid as JSON text (``json.loads(ds.attrs["query"])``).
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+
+def _json(obj) -> str:
+    return json.dumps(obj, allow_nan=False)
+
+
+def _labels(names, codes) -> np.ndarray:
+    return np.array(names, dtype=str)[np.asarray(codes)]
+
+
+def _categorical(names) -> dict:
+    return {"categories": " ".join(names)}
+
+
+def _axis_attrs(grid, name: str) -> dict:
+    angle = grid.is_angle(name)
+    return {"units": "deg" if angle else "m",
+            "long_name": f"platform {'angle' if angle else 'position'} {name}"}
+
+
+def grid_coords(grid) -> dict:
+    """Coordinates of a grid: one per gridded axis, and a scalar one per pose coordinate not
+    gridded (its base-pose value; angles in degrees)."""
+    coords = {n: (n, np.asarray(a, float), _axis_attrs(grid, n))
+              for n, a in zip(grid.names, grid.axes, strict=True)}
+    for j, n in enumerate(grid.pose_names):
+        if n not in coords:
+            v = float(np.degrees(grid.base[j]) if j >= grid.dim else grid.base[j]) + 0.0
+            coords[n] = ((), v, _axis_attrs(grid, n))
+    return coords
+
+
+def _robot_attrs(robot) -> dict:
+    d = {"robot": robot.name, "model": robot.model}
+    if robot.planar:
+        d["plane"] = robot.plane
+    if robot.source:
+        d["robot_file"] = str(robot.source)
+    return d
+
+
+def _query_attrs(query) -> dict:
+    q = query.to_dict()
+    return {"objective": q["objective"], "unit": query.unit, "direction": q["direction"],
+            "query": _json(q)}
+
+
+def map_dataset(wmap):
+    """A WEC map (:class:`~cablewec.analyses.wec_map.WecMap` or
+    :class:`~cablewec.analyses.compare.WorkspaceMap`) as a Dataset over the grid's axes:
+    ``wec`` (NaN where not optimal or outside the workspace), ``status``, ``solver``,
+    ``in_workspace``."""
+    import xarray as xr
+
+    g = wmap.grid
+    dims = g.names
+    unit = wmap.unit
+    what = "force along d" if wmap.query.objective == "force" else "torque about d"
+    data = {
+        "wec": (dims, np.asarray(wmap.values, float),
+                {"units": unit, "long_name": f"WEC ({what})"}),
+        "status": (dims, wmap.status_labels, _categorical(wmap.status_categories)),
+        "solver": (dims, wmap.solver_labels, _categorical(_solver_names())),
+        "in_workspace": (dims, np.asarray(wmap.workspace.mask, bool),
+                         {"long_name": f"in the {wmap.workspace.kind} workspace"}),
+    }
+    attrs = {"analysis": wmap.meta()["analysis"], **_robot_attrs(wmap.robot),
+             **_query_attrs(wmap.query), "workspace": wmap.workspace.kind,
+             "grid": _json(g.to_dict())}
+    return xr.Dataset(data, coords=grid_coords(g), attrs=attrs)
+
+
+def _solver_names():
+    from ..result import SOLVERS
+
+    return SOLVERS
+
+
+def workspace_dataset(ws):
+    """A :class:`~cablewec.analyses.workspace.Workspace` as a Dataset over the grid's axes:
+    ``inside`` and ``solver``; its size, unit and kind in the attributes."""
+    import xarray as xr
+
+    from ..analyses.workspace import KIND_NAMES
+
+    g = ws.grid
+    dims = g.names
+    data = {"inside": (dims, np.asarray(ws.mask, bool),
+                       {"long_name": f"in the {KIND_NAMES[ws.kind]}"}),
+            "solver": (dims, _labels(_solver_names(), ws.solver), _categorical(_solver_names()))}
+    attrs = {"analysis": "workspace", "kind": ws.kind, "name": KIND_NAMES[ws.kind],
+             "size": ws.size, "size_unit": ws.unit, "grid": _json(g.to_dict())}
+    if ws.robot is not None:
+        attrs = {**attrs, **_robot_attrs(ws.robot)}
+    else:
+        attrs["robot"] = ws.robot_name
+    if ws.kind == "sfw" and ws.tension:
+        attrs["tension_min"] = np.asarray(ws.tension[0], float).tolist()
+        attrs["tension_max"] = np.asarray(ws.tension[1], float).tolist()
+    return xr.Dataset(data, coords=grid_coords(g), attrs=attrs)
+
+
+def sweep_dataset(sw):
+    """A :class:`~cablewec.analyses.sweep.WecSweep` as a Dataset over its directions: planar
+    dimension ``direction_angle`` (deg), spatial ``direction`` with coordinates ``dx, dy, dz``;
+    ``wec``, ``status``, ``solver``; the pose and the exact minimum in the attributes."""
+    import xarray as xr
+
+    from ..pose import pose_to_degrees
+
+    robot = sw.robot
+    if robot.planar:
+        dim = "direction_angle"
+        coords = {dim: (dim, np.asarray(sw.directions, float),
+                        {"units": "deg", "long_name": "direction angle from +p toward +q"})}
+    else:
+        dim = "direction"
+        d = np.asarray(sw.directions, float)
+        coords = {dim: (dim, np.arange(d.shape[0])),
+                  **{f"d{a}": (dim, d[:, k], {"units": "1", "long_name": f"direction {a}"})
+                     for k, a in enumerate("xyz")}}
+    names = sw.status_categories
+    data = {"wec": ((dim,), np.asarray(sw.values, float), {"units": sw.batch.unit,
+                                                           "long_name": "WEC"}),
+            "status": ((dim,), sw.status_labels, _categorical(names)),
+            "solver": ((dim,), _labels(_solver_names(), sw.batch.solver[0]),
+                       _categorical(_solver_names()))}
+    attrs = {"analysis": "wec_sweep", **_robot_attrs(robot), **_query_attrs(sw.query),
+             "pose": pose_to_degrees(robot, sw.pose[None])[0].tolist(),
+             "pose_names": " ".join(robot.pose_names),
+             "exact_min": _json(sw.exact_min), "exact_min_note": sw.exact_note or ""}
+    attrs.pop("direction")  # every direction is swept; the query's own is not used
+    return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def _wrench_axes(robot, n: int) -> tuple[str, ...]:
+    if n == 6:
+        return ("f_x", "f_y", "f_z", "t_x", "t_y", "t_z")
+    if robot is None:
+        return ("f_p", "f_q", "t")
+    return ("f_x", "f_y", "t_z") if robot.plane == "xy" else ("f_x", "f_z", "t_y")
+
+
+def point_dataset(res):
+    """A :class:`~cablewec.result.WecResult` as a Dataset: ``wec`` and ``status`` (scalars),
+    ``tensions``, ``t_min``, ``t_max`` over ``cable`` (1..m), ``components`` over
+    ``component`` (the direction frame's names), ``wrench`` over ``wrench_axis`` (world)."""
+    import xarray as xr
+
+    from ..result import STATUSES
+
+    m, n = res.m, res.n
+    nan_m, nan_n = np.full(m, np.nan), np.full(n, np.nan)
+    q = res.query
+    data = {
+        "wec": ((), np.nan if res.value is None else float(res.value), {"units": res.unit}),
+        "status": ((), res.status.value, _categorical([s.value for s in STATUSES])),
+        "tensions": (("cable",), nan_m if res.tensions is None else res.tensions,
+                     {"units": "N", "long_name": "optimal cable tensions"}),
+        "t_min": (("cable",), np.asarray(q["tension_min"], float), {"units": "N"}),
+        "t_max": (("cable",), np.asarray(q["tension_max"], float), {"units": "N"}),
+        "components": (("component",), nan_n if res.components is None else res.components,
+                       {"long_name": "wrench in the direction frame"}),
+        "wrench": (("wrench_axis",), nan_n if res.wrench is None else res.wrench,
+                   {"long_name": "total wrench on the platform, world axes"}),
+    }
+    coords = {"cable": ("cable", np.arange(1, m + 1)), "component": ("component", list(res.names)),
+              "wrench_axis": ("wrench_axis", list(_wrench_axes(res.robot, n)))}
+    pose_names = res.robot.pose_names if res.robot is not None else ()
+    attrs = {"analysis": "wec", "objective": res.objective, "unit": res.unit,
+             "pose": np.asarray(res.pose, float).tolist(), "pose_names": " ".join(pose_names),
+             "rank": int(res.rank), "singular": int(res.singular), "solver": res.solver,
+             "direction": q["direction"], "query": _json(q)}
+    if res.robot is not None:
+        attrs = {**_robot_attrs(res.robot), **attrs}
+    return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def comparison_dataset(comp):
+    """A :class:`~cablewec.analyses.compare.Comparison` as a Dataset over ``robot`` and the
+    grid's axes: the maps' ``wec``, ``status``, ``solver``, ``in_workspace``, and per robot
+    the table of ``compare --table`` (``workspace_points``, ``workspace_size``, ``feasible``,
+    ``wec_min``, ``wec_mean``, ``wec_max``)."""
+    import xarray as xr
+
+    maps = [map_dataset(m) for m in comp.maps]
+    names = [m.robot.name for m in comp.maps]
+    label = names if len(set(names)) == len(names) else [f"{i + 1}: {n}"
+                                                         for i, n in enumerate(names)]
+    per_map = ["wec", "status", "solver", "in_workspace"]
+    ds = xr.concat([d[per_map] for d in maps], dim="robot", combine_attrs="drop_conflicts")
+    ds = ds.assign_coords(robot=("robot", label))
+    rows = comp.rows()
+    for key in ("workspace_points", "workspace_size", "feasible", "wec_min", "wec_mean",
+                "wec_max"):
+        vals = np.array([np.nan if r[key] is None else r[key] for r in rows])
+        ds[key] = ("robot", vals, {"units": comp.unit} if key.startswith("wec") else {})
+    ds["workspace_size"].attrs["units"] = rows[0]["workspace_size_unit"]
+    ds = ds.assign_coords(robot_file=("robot", [str(m.robot.source or "") for m in comp.maps]))
+    ds.attrs = {"analysis": "compare", "unit": comp.unit, "workspace": comp.maps[0].workspace.kind,
+                "objective": comp.maps[0].query.objective, "query": _json(comp.spec),
+                "grid": maps[0].attrs["grid"]}
+    return ds
+
+
+def frame(ds, variables=None):
+    """``ds`` (or its ``variables``) as a DataFrame indexed by its dimensions (scalar coordinates,
+    such as the base pose's, left out); variables with a ``categories`` attribute become
+    categoricals; ``attrs`` are the Dataset's."""
+    import pandas as pd
+
+    sub = ds if variables is None else ds[list(variables)]
+    sub = sub.drop_vars([c for c in sub.coords if sub[c].ndim == 0])
+    df = sub.to_dataframe()
+    for name in df.columns:
+        cats = ds[name].attrs.get("categories") if name in ds.variables else None
+        if cats:
+            df[name] = pd.Categorical(df[name], categories=cats.split(" "))
+    df.attrs = dict(ds.attrs)
+    return df
+
+
+class Labelled:
+    """Mixin of results with ``to_xarray()``: ``to_pandas()`` is that Dataset as a DataFrame
+    (:func:`frame`; pandas imported only then)."""
+
+    def to_pandas(self):
+        """The result's :meth:`to_xarray` as a :class:`pandas.DataFrame`: one row per point of
+        its dimensions (a MultiIndex over the grid axes for maps), ``status`` and ``solver`` as
+        categoricals, ``attrs`` those of the Dataset."""
+        return frame(self.to_xarray())
