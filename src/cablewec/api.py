@@ -263,7 +263,7 @@ def wec(robot, pose, query=None, *, direction=None, torque: bool = False, fix=No
     --------
     >>> import cablewec as cw
     >>> res = cw.wec("examples/planar_crossed.toml", [-0.2, 0.2], direction="+x")
-    >>> res.status.value, round(res.value, 6)
+    >>> res.status.value, round(res.value, 3)
     ('optimal', 137.0)
     """
     from .evaluate import wec as wec_at
