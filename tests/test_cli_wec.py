@@ -9,6 +9,7 @@ import json
 import math
 import re
 import shlex
+import shutil
 import subprocess
 import sys
 
@@ -329,12 +330,14 @@ def test_readme_quick_start_commands(capsys, monkeypatch):
         assert got["status"] == "optimal", c
 
 
-def test_readme_library_snippet(monkeypatch, capsys):
-    monkeypatch.chdir(ROOT)
-    blocks = [b for b in _readme_blocks("python") if "load_robot" in b]
+def test_readme_library_snippet(monkeypatch, capsys, tmp_path):
+    """The README's first Python block prints the WEC at P: the HiGHS value (the whole Python
+    section runs in tests/test_api.py)."""
+    shutil.copytree(EXAMPLES, tmp_path / "examples")
+    monkeypatch.chdir(tmp_path)  # the block writes a figure
+    blocks = [b for b in _readme_blocks("python") if "cw.wec(" in b]
     assert blocks
-    for b in blocks:
-        exec(compile(b, "README.md", "exec"), {})  # noqa: S102
+    exec(compile(blocks[0], "README.md", "exec"), {})  # noqa: S102
     out = capsys.readouterr().out
     assert "optimal" in out.lower()
     value = float(out.split()[0])

@@ -221,7 +221,9 @@ def _query(robot, query, degrees: bool, **opts):
     """A :class:`Query` for ``robot``: the one given, or one built from the keywords."""
     from .query import Query
 
-    given = {k: v for k, v in opts.items() if v is not None and v is not False}
+    given = [k for k, v in opts.items()
+             if not (v is None or v is False or (isinstance(v, str | list | tuple | dict)
+                                                 and len(v) == 0))]
     if query is None:
         return _options(robot, degrees=degrees, **opts).query(robot)
     if not isinstance(query, Query):
