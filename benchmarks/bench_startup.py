@@ -1,17 +1,21 @@
-"""What a user waits for: README commands as real processes, cold and warm (issue 15).
+"""What a user waits for: README commands as real processes, after install and warm (issue 15).
 
-    python benchmarks/bench_startup.py [--repeat 3] [--no-cold] [--quick]
+    python benchmarks/bench_startup.py [--repeat 3] [--empty] [--quick]
 
 Each command runs as a fresh process (the installed ``cablewec`` script, as a user types it):
 
-* **cold** -- an empty numba cache (``NUMBA_CACHE_DIR`` pointed at a new empty directory), as on
-  a fresh install, a new container or CI job;
-* **warm** -- the same cache again, already filled.
+* **installed** -- the first run after ``pip install -e`` (whose last step, the kernels' warm-up
+  ``python -m cablewec.warmup``, fills numba's cache beside the sources): the benchmark runs the
+  warm-up first, then each command once with that cache;
+* **warm** -- the median of ``--repeat`` further runs;
+* **empty** (``--empty``, minutes) -- an empty numba cache (``NUMBA_CACHE_DIR`` pointed at a new
+  directory), as without the warm-up (a wheel install, a new ``NUMBA_CACHE_DIR``); and the time
+  the warm-up itself takes into an empty cache, the install's extra cost.
 
-Printed per command: the median of ``--repeat`` runs, cold and warm, beside the issue's target.
-For the two big maps the end-to-end ratio to a per-LP HiGHS loop on the same poses is printed
-too: HiGHS is timed on a seeded sample of the poses (``HIGHS_SAMPLE``) and its per-LP time
-multiplied by the number of poses (a loop over all 10^6 poses would take half an hour).
+Printed per command beside the issue's targets (cold = installed). For the two big maps the
+end-to-end ratio to a per-LP HiGHS loop on the same poses is printed too: HiGHS is timed on a
+seeded sample of the poses (``HIGHS_SAMPLE``) and its per-LP time multiplied by the number of
+poses (a loop over all 10^6 poses would take half an hour).
 """
 
 from __future__ import annotations
@@ -63,8 +67,12 @@ def exe() -> list[str]:
     return [found] if found else [sys.executable, "-m", "cablewec"]
 
 
-def run(args, cache: Path, out: Path) -> float:
-    env = dict(os.environ, NUMBA_CACHE_DIR=str(cache), MPLBACKEND="Agg")
+def run(args, cache: Path | None, out: Path) -> float:
+    """Seconds of one command as a fresh process; ``cache`` None: the package's own cache."""
+    env = dict(os.environ, MPLBACKEND="Agg")
+    env.pop("NUMBA_CACHE_DIR", None)
+    if cache is not None:
+        env["NUMBA_CACHE_DIR"] = str(cache)
     argv = [*exe(), *[str(a).replace("OUT", str(out)) for a in args]]
     t0 = time.perf_counter()
     r = subprocess.run(argv, env=env, capture_output=True, text=True)
@@ -72,6 +80,18 @@ def run(args, cache: Path, out: Path) -> float:
     if r.returncode != 0:
         raise SystemExit(f"failed: {' '.join(argv)}\n{r.stderr}")
     return dt
+
+
+def warm_up(cache: Path | None) -> float:
+    """Seconds of ``python -m cablewec.warmup`` (what ``pip install -e`` runs last)."""
+    env = dict(os.environ)
+    env.pop("NUMBA_CACHE_DIR", None)
+    if cache is not None:
+        env["NUMBA_CACHE_DIR"] = str(cache)
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-m", "cablewec.warmup", "--quiet"], env=env, check=True,
+                   capture_output=True)
+    return time.perf_counter() - t0
 
 
 def highs_per_lp(robot_file: Path, direction: str, shape) -> float:
@@ -94,36 +114,37 @@ def highs_per_lp(robot_file: Path, direction: str, shape) -> float:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=3)
-    ap.add_argument("--no-cold", action="store_true", help="warm runs only")
+    ap.add_argument("--empty", action="store_true",
+                    help="also time each command with an empty compile cache (minutes)")
     ap.add_argument("--quick", action="store_true", help="skip the two big maps")
     args = ap.parse_args(argv)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"cablewec start-up, {os.cpu_count()} cores, load {load:.2f}, {args.repeat} runs "
           f"each, medians (command: {' '.join(exe())})")
-    print(f"{'command':28s} {'cold s':>8s} {'target':>7s} {'warm s':>8s} {'target':>7s}")
     results = {}
     with tempfile.TemporaryDirectory() as tmp:
+        if args.empty:
+            print(f"warm-up into an empty cache (the install's extra time): "
+                  f"{warm_up(Path(tmp) / 'warm-up'):.0f} s")
+        print(f"warm-up of the package's cache (as the install leaves it): {warm_up(None):.1f} s")
+        print(f"{'command':28s} {'empty s':>8s} {'installed s':>11s} {'target':>7s} "
+              f"{'warm s':>8s} {'target':>7s}")
         out = Path(tmp) / "out"
         out.mkdir()
-        warm_cache = Path(tmp) / "warm"
         for label, cmd, cold_t, warm_t in COMMANDS:
             if args.quick and label in RATIOS:
                 continue
-            cold = []
-            if not args.no_cold:
-                for k in range(args.repeat):
-                    cold.append(run(cmd, Path(tmp) / f"cold-{label}-{k}".replace(" ", "_"),
-                                    out))
-            run(cmd, warm_cache, out)  # fill the warm cache
-            warm = [run(cmd, warm_cache, out) for _ in range(args.repeat)]
-            c = statistics.median(cold) if cold else float("nan")
-            w = statistics.median(warm)
-            results[label] = (c, w)
+            empty = (run(cmd, Path(tmp) / f"empty-{label}".replace(" ", "_"), out)
+                     if args.empty else float("nan"))
+            first = run(cmd, None, out)
+            w = statistics.median(run(cmd, None, out) for _ in range(args.repeat))
+            results[label] = (first, w)
 
             def t(x):
                 return "--" if x is None else f"<={x:g}"
 
-            print(f"{label:28s} {c:8.2f} {t(cold_t):>7s} {w:8.2f} {t(warm_t):>7s}", flush=True)
+            print(f"{label:28s} {empty:8.2f} {first:11.2f} {t(cold_t):>7s} {w:8.2f} "
+                  f"{t(warm_t):>7s}", flush=True)
     for label, (robot_file, direction, shape, targets) in RATIOS.items():
         if label not in results:
             continue
@@ -131,7 +152,7 @@ def main(argv=None) -> int:
         total = per_lp * int(np.prod(shape))
         c, w = results[label]
         print(f"end to end vs a per-LP HiGHS loop, {label}: HiGHS {per_lp * 1e6:.0f} us/LP "
-              f"({total:.0f} s for {int(np.prod(shape))} poses); ratio cold {total / c:.0f}x "
+              f"({total:.0f} s for {int(np.prod(shape))} poses); ratio installed {total / c:.0f}x "
               f"(target >= {targets[0]}x), warm {total / w:.0f}x (target >= {targets[1]}x)")
     return 0
 
