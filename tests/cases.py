@@ -58,26 +58,36 @@ def random_robot(rng, planar: bool, m: int, *, gravity: bool | None = None, scal
                  attachments=attach, t_min=t_min, t_max=t_max, mass=mass)
 
 
-def spatial_robot(rng, m, mass=0.0) -> Robot:
+def platform_points(rng, k: int) -> dict:
+    """Random ``com`` and ``wrench_point`` (platform frame, within 0.15 m of the origin) for a
+    robot of point dimension ``k``: the keyword arguments of :class:`Robot`."""
+    return {"com": rng.uniform(-0.15, 0.15, k), "wrench_point": rng.uniform(-0.15, 0.15, k)}
+
+
+def spatial_robot(rng, m, mass=0.0, offsets=False) -> Robot:
     """Anchors near the corners of the cube [-1, 1]^3, attachments near the matching corners of a
-    0.3 m platform (an ordinary, well-conditioned spatial robot)."""
+    0.3 m platform (an ordinary, well-conditioned spatial robot); with ``offsets`` a random centre
+    of mass and wrench point (:func:`platform_points`)."""
     signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float)
     idx = rng.permutation(8)[:m] if m <= 8 else rng.integers(0, 8, m)
     anchors = signs[idx] + rng.uniform(-0.2, 0.2, (m, 3))
     attach = 0.15 * signs[idx] * rng.uniform(0.3, 1.0, (m, 3)) + rng.uniform(-0.03, 0.03, (m, 3))
     t_min = rng.uniform(0.0, 1.0, m)
     return Robot(model="spatial", anchors=anchors, attachments=attach, t_min=t_min,
-                 t_max=t_min + rng.uniform(2, 10, m), mass=mass)
+                 t_max=t_min + rng.uniform(2, 10, m), mass=mass,
+                 **(platform_points(rng, 3) if offsets else {}))
 
 
-def planar_robot(rng, m, plane="xy", mass=0.0) -> Robot:
-    """Anchors on a circle about the origin (plane xy) or on its upper arc (xz: suspended)."""
+def planar_robot(rng, m, plane="xy", mass=0.0, offsets=False) -> Robot:
+    """Anchors on a circle about the origin (plane xy) or on its upper arc (xz, yz: suspended);
+    with ``offsets`` a random centre of mass and wrench point (:func:`platform_points`)."""
     ang = np.sort(rng.uniform(0, 2 * np.pi, m)) if plane == "xy" else rng.uniform(0.2, 2.9, m)
     anchors = np.column_stack([np.cos(ang), np.sin(ang)]) * rng.uniform(0.8, 1.2, (m, 1))
     attach = rng.uniform(-0.2, 0.2, (m, 2))
     t_min = rng.uniform(0.0, 5.0, m)
     return Robot(model="planar", plane=plane, anchors=anchors, attachments=attach, t_min=t_min,
-                 t_max=t_min + rng.uniform(20, 100, m), mass=mass)
+                 t_max=t_min + rng.uniform(20, 100, m), mass=mass,
+                 **(platform_points(rng, 2) if offsets else {}))
 
 
 def cross_robot(b=0.1, lo=5.0, hi=60.0) -> Robot:

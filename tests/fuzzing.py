@@ -237,7 +237,7 @@ def mutate(draw, doc: dict) -> dict:
             doc["model"] = draw(st.sampled_from(["planer", "Spatial", "", 3, ["planar"]]))
         elif what == "bad_plane":
             if draw(st.booleans()):
-                doc["plane"] = draw(st.sampled_from(["yz", "XY", "", 1]))
+                doc["plane"] = draw(st.sampled_from(["zx", "XY", "", 1]))
             else:
                 doc.pop("plane", None)
                 if not planar:

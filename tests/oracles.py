@@ -47,26 +47,35 @@ def close(a: float, b: float, rtol: float = RTOL, atol: float = ATOL) -> bool:
 
 def independent_W(robot, pose):
     """W = [S w_e] (n, m+1) from the geometry, with scipy's extrinsic x-y-z rotation (= Rz Ry Rx)
-    and the planar conventions of the README (t about +z for "xy", +y for "xz")."""
+    and the planar conventions of the README (t about +z for "xy", +y for "xz", +x for "yz").
+
+    The pose places the platform frame's origin; torques are about the wrench point ``p_w`` and
+    the weight acts at the centre of mass ``c`` (both platform frame): the attachment point is at
+    ``p + Q b_i``, its lever ``Q (b_i - p_w)``, the weight's lever ``Q (c - p_w)``."""
     if robot.planar:
-        c, s = math.cos(pose[2]), math.sin(pose[2])
-        R2 = np.array([[c, -s], [s, c]]) if robot.plane == "xy" else np.array([[c, s], [-s, c]])
-        r = robot.attachments @ R2.T
-        v = robot.anchors - pose[:2] - r
-        u = v / np.linalg.norm(v, axis=1, keepdims=True)
-        # torque about the normal axis: +z for xy (p x q), +y for xz: r_z u_x - r_x u_z = -(p x q)
-        sgn = 1.0 if robot.plane == "xy" else -1.0
-        t = sgn * (r[:, 0] * u[:, 1] - r[:, 1] * u[:, 0])
-        S = np.vstack([u.T, t])
-        we = np.array([0.0, 0.0 if robot.plane == "xy" else -robot.mass * robot.gravity, 0.0])
+        # the plane's axes in the world, and the rotation about its normal as a 3-D rotation
+        axes = {"xy": (0, 1, 2), "xz": (0, 2, 1), "yz": (1, 2, 0)}[robot.plane]
+        P3 = np.zeros((3, 2))
+        P3[axes[0], 0] = P3[axes[1], 1] = 1.0
+        normal = np.zeros(3)
+        normal[axes[2]] = 1.0
+        Q = Rotation.from_rotvec(pose[2] * normal).as_matrix()
+        a, b = robot.anchors @ P3.T, robot.attachments @ P3.T
+        c, w = P3 @ robot.com, P3 @ robot.wrench_point
+        p = P3 @ pose[:2]
     else:
         Q = Rotation.from_euler("xyz", pose[3:]).as_matrix()
-        r = robot.attachments @ Q.T
-        v = robot.anchors - pose[:3] - r
-        u = v / np.linalg.norm(v, axis=1, keepdims=True)
-        S = np.vstack([u.T, np.cross(r, u).T])
-        we = np.array([0, 0, -robot.mass * robot.gravity, 0, 0, 0], float)
-    return np.column_stack([S, we + robot.external_wrench])
+        a, b, c, w, p = robot.anchors, robot.attachments, robot.com, robot.wrench_point, pose[:3]
+    v = a - p - b @ Q.T
+    u = v / np.linalg.norm(v, axis=1, keepdims=True)
+    r = (b - w) @ Q.T
+    weight = np.array([0.0, 0.0, -robot.mass * robot.gravity])
+    S6 = np.vstack([u.T, np.cross(r, u).T])
+    we6 = np.concatenate([weight, np.cross(Q @ (c - w), weight)])
+    if robot.planar:
+        rows = [axes[0], axes[1], 3 + axes[2]]
+        S6, we6 = S6[rows], we6[rows]
+    return np.column_stack([S6, we6 + robot.external_wrench])
 
 
 # ---------------------------------------------------------------------------------------------

@@ -29,17 +29,23 @@ HYP = settings(derandomize=True, max_examples=25, deadline=None, database=None)
 # -- the pipeline against an independent computation --------------------------------------------
 
 CASES = [("spatial", 8), ("spatial", 6), ("spatial", 3), ("spatial", 2), ("xy", 4), ("xy", 3),
-         ("xy", 2), ("xz", 2), ("xz", 3), ("xz", 4)]
+         ("xy", 2), ("xz", 2), ("xz", 3), ("xz", 4), ("yz", 3), ("yz", 4),
+         # a centre of mass and a wrench point off the platform frame's origin (issue 12)
+         ("spatial+off", 8), ("spatial+off", 6), ("xy+off", 4), ("xz+off", 3), ("xz+off", 4),
+         ("yz+off", 4)]
 
 
 @pytest.mark.parametrize("solver", SOLVERS)
 @pytest.mark.parametrize("model, m", CASES, ids=[f"{a}-{b}" for a, b in CASES])
 def test_evaluate_matches_independent_dual(model, m, solver):
-    rng = np.random.default_rng(1000 * m + {"spatial": 1, "xy": 2, "xz": 3}[model])
+    base, _, off = model.partition("+")
+    rng = np.random.default_rng(1000 * m + {"spatial": 1, "xy": 2, "xz": 3, "yz": 4}[base]
+                                + (10 if off else 0))
     outcomes = {OPTIMAL: 0, INFEASIBLE: 0}
     for trial in range(6):
-        robot = (spatial_robot(rng, m, mass=rng.uniform(0, 1)) if model == "spatial"
-                 else planar_robot(rng, m, model, mass=rng.uniform(0, 5)))
+        robot = (spatial_robot(rng, m, mass=rng.uniform(0, 1), offsets=bool(off))
+                 if base == "spatial"
+                 else planar_robot(rng, m, base, mass=rng.uniform(0, 5), offsets=bool(off)))
         pose0 = random_pose(rng, robot)
         poses = pose0 + np.vstack([np.zeros(robot.pose_dim),
                                    rng.uniform(-0.05, 0.05, (3, robot.pose_dim))])

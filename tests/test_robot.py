@@ -84,7 +84,7 @@ def test_length_scale():
 @pytest.mark.parametrize("kw, field", [
     (dict(model="planer"), "model"),
     (dict(plane=None), "plane"),
-    (dict(plane="yz"), "plane"),
+    (dict(plane="zx"), "plane"),
     (dict(anchors=[[0, 0, 0]] * 3), "cable.anchor"),
     (dict(attachments=[[0, 0]] * 2), "cable.attachment"),
     (dict(anchors=[[0, 0]], attachments=[[0, 0]]), "cable"),

@@ -26,7 +26,7 @@ from . import tolerances as tol
 from .errors import CablewecError
 from .numbers import read_float
 from .pose import cos_sin, rot_x, rot_y, rot_z
-from .robot import Robot
+from .robot import PLANE_AXES, Robot
 
 SPATIAL_COMPONENTS = ("f_d", "f_o1", "f_o2", "t_d", "t_o1", "t_o2")
 PLANAR_COMPONENTS = ("f_d", "f_o", "t")
@@ -194,7 +194,8 @@ def parse_direction(robot: Robot, text: str | None, *, torque: bool = False,
     * a named world axis: ``+x``, ``-y``, ``z`` ...;
     * comma-separated components of d: ``1,0,0`` (spatial) or ``1,1`` (planar, in ``(p, q)``);
     * planar only: an angle in degrees from +p toward +q, e.g. ``30``; for a torque, the plane's
-      normal axis (``+z``/``-z`` for ``"xy"``, ``+y``/``-y`` for ``"xz"``) picks its sign;
+      normal axis (``+z``/``-z`` for ``"xy"``, ``+y``/``-y`` for ``"xz"``, ``+x``/``-x`` for
+      ``"yz"``) picks its sign;
     * spatial only: a full rotation ``R = [d o1 o2]`` as 9 comma-separated numbers (row-major), or
       elementary rotations such as ``rz:-90`` or ``rz:-90,rx:30`` (degrees, applied left to right
       as a product ``Rz(-90) @ Rx(30)``).
@@ -206,7 +207,7 @@ def parse_direction(robot: Robot, text: str | None, *, torque: bool = False,
     t = text.strip()
     named = _named_axis(t)
     if robot.planar:
-        normal = "z" if robot.plane == "xy" else "y"
+        normal = "xyz"[PLANE_AXES[robot.plane][2]]
         if named is not None:
             sign, ax = named
             axname = "xyz"[ax]
@@ -215,7 +216,7 @@ def parse_direction(robot: Robot, text: str | None, *, torque: bool = False,
                     raise CablewecError(f"'{t}' is normal to the plane {robot.plane}: a planar "
                                         f"force direction lies in the plane", field=label)
                 return planar_frames([0.0], sign=sign)[0]
-            angle = 0.0 if axname == "x" else math.pi / 2
+            angle = 0.0 if axname == robot.plane[0] else math.pi / 2
             if sign < 0:
                 angle += math.pi
             return planar_frames([angle])[0]

@@ -2,14 +2,17 @@
 
 Poses are batch-first arrays:
 
-* planar, shape ``(P, 3)``: ``(p, q, angle)`` with ``(p, q)`` the centre of mass in the plane's
-  coordinates (``(x, y)`` or ``(x, z)``) in m and ``angle`` in **radians** about the plane's normal
-  axis (``+z`` for ``"xy"``, ``+y`` for ``"xz"``);
-* spatial, shape ``(P, 6)``: ``(x, y, z, rx, ry, rz)``, the centre of mass in m and three angles in
-  **radians**, the platform orientation being ``Q = Rz(rz) @ Ry(ry) @ Rx(rx)`` (roll about world x,
-  then pitch about world y, then yaw about world z; fixed axes).
+* planar, shape ``(P, 3)``: ``(p, q, angle)`` with ``(p, q)`` the platform frame's origin in the
+  plane's coordinates (``(x, y)``, ``(x, z)`` or ``(y, z)``) in m and ``angle`` in **radians**
+  about the plane's normal axis (``+z`` for ``"xy"``, ``+y`` for ``"xz"``, ``+x`` for ``"yz"``);
+* spatial, shape ``(P, 6)``: ``(x, y, z, rx, ry, rz)``, the platform frame's origin in m and three
+  angles in **radians**, the platform orientation being ``Q = Rz(rz) @ Ry(ry) @ Rx(rx)`` (roll
+  about world x, then pitch about world y, then yaw about world z; fixed axes; scipy's extrinsic
+  ``"xyz"``, the intrinsic ``"ZYX"``).
 
-People give angles in degrees (files, CLI); :func:`parse_pose` converts them.
+The platform frame's origin is the centre of mass unless the robot says otherwise
+(:attr:`cablewec.robot.Robot.com`). People give angles in degrees (files, CLI), and other
+orientation conventions (:mod:`cablewec.orientations`); :func:`parse_pose` converts them.
 """
 
 from __future__ import annotations
@@ -21,68 +24,21 @@ import numpy as np
 from . import tolerances as tol
 from .errors import CablewecError
 from .numbers import read_float
-from .robot import Robot
+from .orientations import (
+    DEFAULT_EULER,
+    check_sequence,
+    cos_sin,
+    default_angles,
+    euler_matrix,
+    quaternion_matrix,
+    rot_x,
+    rot_y,
+    rot_z,
+)
+from .robot import PLANE_AXES, Robot
 
-
-def cos_sin(a):
-    """``(cos a, sin a)`` of angle(s) ``a`` (rad), exact at multiples of 90 degrees.
-
-    ``math.radians(90)`` is the double nearest pi/2, whose cosine is 6.1e-17, not 0: a platform
-    turned by 90 degrees or a direction along a named axis would carry rounding noise that a
-    singular robot's LP reads as a constraint (issue 9). An angle within ``ANGLE_SNAP_ULPS``
-    units of ``eps * |a|`` of ``k * pi / 2`` gets the exact values 0 and +-1.
-
-    Examples
-    --------
-    >>> [float(v) for v in cos_sin(math.radians(90.0))]
-    [0.0, 1.0]
-    >>> [float(v) for v in cos_sin(math.radians(-180.0))]
-    [-1.0, 0.0]
-    """
-    a = np.asarray(a, float)
-    c, s = np.cos(a), np.sin(a)
-    with np.errstate(invalid="ignore"):
-        k = np.floor(a / (math.pi / 2) + 0.5)
-        ulps = tol.ANGLE_SNAP_ULPS * np.finfo(float).eps
-        snap = np.abs(a - k * (math.pi / 2)) <= ulps * np.abs(a)
-    if np.any(snap):
-        q = np.mod(k, 4.0)
-        c = np.where(snap, np.select([q == 0, q == 2], [1.0, -1.0], 0.0), c)
-        s = np.where(snap, np.select([q == 1, q == 3], [1.0, -1.0], 0.0), s)
-    return c, s
-
-
-def rot_x(a):
-    """Elementary rotation about x by angle(s) ``a`` (rad); shape ``(..., 3, 3)``."""
-    a = np.asarray(a, float)
-    c, s = cos_sin(a)
-    o, z = np.ones_like(a), np.zeros_like(a)
-    return np.stack([np.stack([o, z, z], -1), np.stack([z, c, -s], -1),
-                     np.stack([z, s, c], -1)], -2)
-
-
-def rot_y(a):
-    """Elementary rotation about y by angle(s) ``a`` (rad); shape ``(..., 3, 3)``."""
-    a = np.asarray(a, float)
-    c, s = cos_sin(a)
-    o, z = np.ones_like(a), np.zeros_like(a)
-    return np.stack([np.stack([c, z, s], -1), np.stack([z, o, z], -1),
-                     np.stack([-s, z, c], -1)], -2)
-
-
-def rot_z(a):
-    """Elementary rotation about z by angle(s) ``a`` (rad); shape ``(..., 3, 3)``.
-
-    Examples
-    --------
-    >>> (rot_z(np.pi / 2) @ [1.0, 0.0, 0.0]).tolist()
-    [0.0, 1.0, 0.0]
-    """
-    a = np.asarray(a, float)
-    c, s = cos_sin(a)
-    o, z = np.ones_like(a), np.zeros_like(a)
-    return np.stack([np.stack([c, -s, z], -1), np.stack([s, c, z], -1),
-                     np.stack([z, z, o], -1)], -2)
+__all__ = ["cos_sin", "rot_x", "rot_y", "rot_z", "orientation", "embed", "position",
+           "wrench_point_position", "as_poses", "parse_pose", "pose_to_degrees", "spatial_angles"]
 
 
 def orientation(robot: Robot, poses: np.ndarray) -> np.ndarray:
@@ -90,7 +46,7 @@ def orientation(robot: Robot, poses: np.ndarray) -> np.ndarray:
     poses = np.asarray(poses, float)
     if robot.planar:
         ang = poses[:, 2]
-        return rot_z(ang) if robot.plane == "xy" else rot_y(ang)
+        return {"xy": rot_z, "xz": rot_y, "yz": rot_x}[robot.plane](ang)
     return rot_z(poses[:, 5]) @ rot_y(poses[:, 4]) @ rot_x(poses[:, 3])
 
 
@@ -100,15 +56,26 @@ def embed(robot: Robot, points: np.ndarray) -> np.ndarray:
     if not robot.planar:
         return points
     out = np.zeros((*points.shape[:-1], 3))
-    out[..., 0] = points[..., 0]
-    out[..., 1 if robot.plane == "xy" else 2] = points[..., 1]
+    i, j, _ = PLANE_AXES[robot.plane]
+    out[..., i] = points[..., 0]
+    out[..., j] = points[..., 1]
     return out
 
 
 def position(robot: Robot, poses: np.ndarray) -> np.ndarray:
-    """Centre-of-mass positions in world coordinates, shape ``(P, 3)``."""
+    """Positions of the platform frame's origin in world coordinates, shape ``(P, 3)``."""
     poses = np.asarray(poses, float)
     return embed(robot, poses[:, : robot.dim])
+
+
+def wrench_point_position(robot: Robot, poses: np.ndarray) -> np.ndarray:
+    """World positions ``p + Q p_w`` of the wrench point, shape ``(P, 3)`` (the origin's
+    positions, exactly, when the wrench point is the origin)."""
+    poses = np.asarray(poses, float)
+    p = position(robot, poses)
+    if not np.any(robot.wrench_point != 0.0):
+        return p
+    return p + orientation(robot, poses) @ embed(robot, robot.wrench_point)
 
 
 def as_poses(robot: Robot, poses) -> np.ndarray:
@@ -137,33 +104,117 @@ def as_poses(robot: Robot, poses) -> np.ndarray:
     return arr
 
 
-def parse_pose(robot: Robot, text: str) -> np.ndarray:
-    """Parse a comma-separated pose as people write it (angles in degrees) into ``(1, pose_dim)``.
+def _numbers(text: str, field: str) -> list[float] | None:
+    """Comma-separated numbers (one trailing comma is harmless), or None if some are not."""
+    parts = text.replace(" ", "").split(",")
+    if parts and parts[-1] == "":
+        parts = parts[:-1]
+    try:
+        return [read_float(v) for v in parts]
+    except ValueError:
+        return None
+
+
+def _check_values(vals, field: str, unit: str) -> None:
+    if not all(math.isfinite(v) for v in vals):
+        raise CablewecError("pose values must be finite numbers", field=field)
+    if any(abs(v) > tol.MAX_INPUT_MAGNITUDE for v in vals):
+        raise CablewecError(f"pose values must be at most {tol.MAX_INPUT_MAGNITUDE:g} in "
+                            f"magnitude{unit}", field=field)
+
+
+def spatial_angles(angles_deg=None, *, euler: str | None = None, quats=None) -> np.ndarray:
+    """The angles ``(rx, ry, rz)`` ``(P, 3)`` in **radians** of cablewec's convention (``Rz Ry Rx``)
+    of orientations people give: Euler angles ``(P, 3)`` in **degrees** in the convention
+    ``euler`` (:mod:`cablewec.orientations`; None: cablewec's own, returned as they are), or
+    quaternions ``(P, 4)`` ``(w, x, y, z)``.
 
     Examples
     --------
-    Planar ``"p,q[,angle_deg]"``; spatial ``"x,y,z[,rx,ry,rz]"`` (degrees).
+    >>> np.degrees(spatial_angles([[90.0, 0.0, 0.0]], euler="ZYX")).round(9).tolist()
+    [[0.0, 0.0, 90.0]]
     """
-    parts = text.replace(" ", "").split(",")
-    if parts and parts[-1] == "":  # one trailing comma is harmless
-        parts = parts[:-1]
-    try:
-        vals = [read_float(v) for v in parts]
-    except ValueError:
+    if quats is not None:
+        Q = np.stack([quaternion_matrix(q) for q in np.atleast_2d(np.asarray(quats, float))])
+        return default_angles(Q)
+    rad = np.radians(np.atleast_2d(np.asarray(angles_deg, float)))
+    if euler is None or check_sequence(euler) == DEFAULT_EULER:
+        return rad
+    return default_angles(euler_matrix(euler, rad))
+
+
+def parse_pose(robot: Robot, text: str, *, euler: str | None = None,
+               quat: str | None = None) -> np.ndarray:
+    """Parse a pose as people write it into ``(1, pose_dim)`` (angles in radians).
+
+    Parameters
+    ----------
+    robot : Robot
+    text : str
+        Comma-separated numbers, angles in degrees: planar ``"p,q[,angle]"``, spatial
+        ``"x,y,z[,rx,ry,rz]"``; or the name of one of the robot's named poses
+        (:attr:`cablewec.robot.Robot.named_poses`, e.g. ``"home"``).
+    euler : str, optional
+        Spatial robots: the Euler convention of the three angles (:mod:`cablewec.orientations`,
+        e.g. ``"XYZ"``, intrinsic ``Rx Ry Rz``); default cablewec's ``"xyz"`` (``Rz Ry Rx``).
+    quat : str, optional
+        Spatial robots: the orientation as a quaternion ``"w,x,y,z"`` (normalised); ``text`` then
+        gives the position only.
+
+    Examples
+    --------
+    >>> from cablewec.robot import Robot
+    >>> r = Robot(model="spatial", anchors=[[1, 0, 0], [0, 1, 0]], attachments=[[0, 0, 0]] * 2,
+    ...           t_min=0, t_max=1)
+    >>> np.degrees(parse_pose(r, "0,0,0", quat="0,0,0,1")[0, 3:]).round(9).tolist()
+    [0.0, 0.0, 180.0]
+    """
+    name = text.strip()
+    if name in robot.named_poses:
+        for given, flag in ((euler, "euler"), (quat, "quat")):
+            if given is not None:
+                raise CablewecError(f"the named pose '{name}' has its orientation in the robot "
+                                    f"file; give its numbers to use another convention",
+                                    field=flag)
+        return np.array(robot.named_poses[name], float)[None, :]
+    vals = _numbers(text, "pose")
+    if vals is None:
+        if name.replace("_", "").replace("-", "").isalnum() and not name[:1].isdigit():
+            known = ", ".join(robot.named_poses) or "none; add a [poses] table"
+            raise CablewecError(f"no pose named {name!r} in the robot file (its named poses: "
+                                f"{known})", field="pose")
         raise CablewecError(f"expected comma-separated numbers, got {text!r}",
                             field="pose") from None
+    if robot.planar:
+        for given, flag in ((euler, "euler"), (quat, "quat")):
+            if given is not None:
+                raise CablewecError("a planar robot has one angle, about the plane's normal: "
+                                    "Euler conventions and quaternions are for spatial robots",
+                                    field=flag)
+    if quat is not None:
+        if euler is not None:
+            raise CablewecError("give the orientation once: Euler angles or a quaternion",
+                                field="quat")
+        if len(vals) != robot.dim:
+            raise CablewecError(f"with a quaternion the pose is the position only (x,y,z), got "
+                                f"{len(vals)} numbers", field="pose")
+        _check_values(vals, "pose", " (m)")
+        q = _numbers(quat, "quat")
+        if q is None:
+            raise CablewecError(f"expected comma-separated numbers w,x,y,z, got {quat!r}",
+                                field="quat")
+        return np.concatenate([vals, spatial_angles(quats=[q])[0]])[None, :]
     if len(vals) not in (robot.dim, robot.pose_dim):
         names = ",".join(robot.pose_names)
         raise CablewecError(f"a {robot.model} pose takes {robot.dim} or {robot.pose_dim} numbers "
                             f"({names}; angles in degrees), got {len(vals)}", field="pose")
-    if not all(math.isfinite(v) for v in vals):
-        raise CablewecError("pose values must be finite numbers", field="pose")
-    if any(abs(v) > tol.MAX_INPUT_MAGNITUDE for v in vals):
-        raise CablewecError(f"pose values must be at most {tol.MAX_INPUT_MAGNITUDE:g} in "
-                            f"magnitude (m, degrees)", field="pose")
+    _check_values(vals, "pose", " (m, degrees)")
     vals += [0.0] * (robot.pose_dim - len(vals))
     pose = np.array(vals, float)
-    pose[robot.dim:] = np.radians(pose[robot.dim:])
+    if robot.planar:
+        pose[robot.dim:] = np.radians(pose[robot.dim:])
+    else:
+        pose[3:] = spatial_angles(pose[None, 3:], euler=euler)[0]
     return pose[None, :]
 
 

@@ -1,17 +1,28 @@
 """The robot model: frame anchors, platform attachment points, tension bounds, mass, gravity.
 
 A :class:`Robot` is immutable and already validated. Planar robots (``model="planar"``) move in the
-plane ``"xy"`` (horizontal: gravity is normal to the plane and has no effect) or ``"xz"``
-(vertical: gravity acts in the plane); their coordinates are ``(p, q)`` = ``(x, y)`` or ``(x, z)``
-and their wrench is ``[f_p, f_q, t]`` with ``t`` the torque about the world axis normal to the
-plane, ``+z`` for ``"xy"`` and ``+y`` for ``"xz"``. Seen with x to the right and z up, ``+y`` points
-into the page: in plane ``"xz"`` a positive angle or torque turns clockwise on the page.
+plane ``"xy"`` (horizontal: gravity is normal to the plane and has no effect), ``"xz"`` or ``"yz"``
+(vertical: gravity acts in the plane); their coordinates are ``(p, q)`` = ``(x, y)``, ``(x, z)``
+or ``(y, z)`` and their wrench is ``[f_p, f_q, t]`` with ``t`` the torque about the world axis
+normal to the plane: ``+z`` for ``"xy"``, ``+y`` for ``"xz"``, ``+x`` for ``"yz"`` (each the
+cross product of the plane's two axes but for ``"xz"``, where ``z x x = +y``). Seen with the
+plane's first axis to the right and its second up, ``+z`` (``"xy"``) and ``+x`` (``"yz"``) point
+out of the page, ``+y`` (``"xz"``) into it: in plane ``"xz"`` a positive angle or torque turns
+clockwise on the page, in ``"xy"`` and ``"yz"`` counter-clockwise.
 
-Spatial robots have 6 dofs and the wrench ``[f_x, f_y, f_z, t_x, t_y, t_z]`` at the centre of mass.
+Spatial robots have 6 dofs and the wrench ``[f_x, f_y, f_z, t_x, t_y, t_z]``.
+
+Points on the platform are given in the platform frame: its origin is the point a pose places
+(:mod:`cablewec.pose`), the attachment points ``b_i``, the centre of mass ``c`` (``com``, default
+the origin) and the *wrench point* ``p_w`` (``wrench_point``, default the centre of mass): the
+point about which every torque of the WEC is taken (Eq. 1-2, :mod:`cablewec.wrench_matrix`), e.g.
+a tool tip. With both at the origin (the default) the origin is the centre of mass and the
+reference point, as in the paper.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -19,7 +30,9 @@ import numpy as np
 from . import tolerances as tol
 from .errors import CablewecError
 
-PLANES = ("xy", "xz")
+PLANES = ("xy", "xz", "yz")
+#: World axes (0 x, 1 y, 2 z) of a plane's coordinates ``(p, q)`` and of its normal.
+PLANE_AXES = {"xy": (0, 1, 2), "xz": (0, 2, 1), "yz": (1, 2, 0)}
 MODELS = ("planar", "spatial")
 
 
@@ -68,18 +81,27 @@ class Robot:
     anchors : array_like, shape (m, k)
         Cable output points on the frame, world coordinates (k = 2 planar, 3 spatial).
     attachments : array_like, shape (m, k)
-        Cable attachment points on the platform, platform frame, relative to the centre of mass.
+        Cable attachment points on the platform, platform frame (relative to its origin).
     t_min, t_max : array_like, shape (m,)
         Cable tension bounds in N, ``0 <= t_min <= t_max``.
-    plane : {"xy", "xz"} or None
+    plane : {"xy", "xz", "yz"} or None
         Plane of motion of a planar robot.
     mass : float
-        Platform mass in kg; its weight acts along world -z.
+        Platform mass in kg; its weight acts along world -z, at the centre of mass.
     gravity : float
         Gravitational acceleration in m/s^2.
     external_wrench : array_like, shape (n,)
-        Extra constant wrench at the centre of mass, world axes (planar: ``[f_p, f_q, t]``).
+        Extra constant wrench, its torque about the wrench point, world axes (planar:
+        ``[f_p, f_q, t]``).
     name : str
+    com : array_like, shape (k,) or None
+        Centre of mass, platform frame; None: the origin.
+    wrench_point : array_like, shape (k,) or None
+        The point about which the WEC's torques are taken, platform frame; None: the centre of
+        mass.
+    named_poses : mapping of str to array_like, shape (pose_dim,) or (k,), or None
+        Named poses (``home`` ...), angles in radians as :func:`cablewec.pose.as_poses` takes
+        them; stored with shape ``(pose_dim,)``.
 
     Examples
     --------
@@ -100,6 +122,9 @@ class Robot:
     external_wrench: np.ndarray | None = None
     name: str = ""
     source: str | None = field(default=None, compare=False)
+    com: np.ndarray | None = None
+    wrench_point: np.ndarray | None = None
+    named_poses: dict | None = None
 
     def __post_init__(self) -> None:
         src = self.source
@@ -109,7 +134,7 @@ class Robot:
         k = 2 if self.model == "planar" else 3
         if self.model == "planar":
             if self.plane not in PLANES:
-                raise CablewecError(f"plane must be 'xy' or 'xz', got {self.plane!r}",
+                raise CablewecError(f"plane must be 'xy', 'xz' or 'yz', got {self.plane!r}",
                                     source=src, field="plane")
         elif self.plane is not None:
             raise CablewecError("only planar robots have a plane", source=src, field="plane")
@@ -133,9 +158,17 @@ class Robot:
         if ext.shape != (n,):
             raise CablewecError(f"external_wrench must have {n} components, got {ext.size}",
                                 source=src, field="platform.external_wrench")
+        com = np.zeros(k) if self.com is None else _floats(self.com, src, "platform.com")
+        wp = com.copy() if self.wrench_point is None else _floats(self.wrench_point, src,
+                                                                  "platform.wrench_point")
+        for name, arr in (("platform.com", com), ("platform.wrench_point", wp)):
+            if arr.shape != (k,):
+                raise CablewecError(f"expected {k} numbers (a point in the platform frame), got "
+                                    f"shape {arr.shape}", source=src, field=name)
         for name, arr in (("cable.anchor", anchors), ("cable.attachment", attach),
                           ("tension", t_min), ("tension", t_max),
-                          ("platform.external_wrench", ext)):
+                          ("platform.external_wrench", ext), ("platform.com", com),
+                          ("platform.wrench_point", wp)):
             if not np.all(np.isfinite(arr)):
                 raise CablewecError("values must be finite numbers", source=src, field=name)
             _check_magnitude(arr, src, name)
@@ -157,11 +190,35 @@ class Robot:
             raise CablewecError(f"cable {i + 1}: tension min {t_min[i]} > max {t_max[i]}",
                                 source=src, field="tension")
         for attr, val in (("anchors", anchors), ("attachments", attach), ("t_min", t_min),
-                          ("t_max", t_max), ("external_wrench", ext)):
+                          ("t_max", t_max), ("external_wrench", ext), ("com", com),
+                          ("wrench_point", wp)):
             val.setflags(write=False)
             object.__setattr__(self, attr, val)
+        object.__setattr__(self, "named_poses", self._named_poses(k))
         object.__setattr__(self, "mass", mass)
         object.__setattr__(self, "gravity", gravity)
+
+    def _named_poses(self, k: int) -> dict:
+        """The named poses, validated, each read-only with shape ``(pose_dim,)`` (radians)."""
+        out = {}
+        for name, val in (self.named_poses or {}).items():
+            fld = f"poses.{name}"
+            if not isinstance(name, str) or not name or not name.isprintable():
+                raise CablewecError(f"a pose name is printable text, got {name!r}",
+                                    source=self.source, field="poses")
+            arr = _floats(val, self.source, fld)
+            full = 3 if self.model == "planar" else 6
+            if arr.shape not in ((k,), (full,)):
+                raise CablewecError(f"a {self.model} pose has {k} or {full} numbers, got shape "
+                                    f"{arr.shape}", source=self.source, field=fld)
+            if not np.all(np.isfinite(arr)):
+                raise CablewecError("values must be finite numbers", source=self.source,
+                                    field=fld)
+            _check_magnitude(arr, self.source, fld)
+            arr = np.concatenate([arr, np.zeros(full - arr.size)])
+            arr.setflags(write=False)
+            out[name] = arr
+        return out
 
     # -- sizes -------------------------------------------------------------------------------
     @property
@@ -192,7 +249,7 @@ class Robot:
     def axis_names(self) -> tuple[str, ...]:
         """World coordinate names of a position: ``('x','y')``, ``('x','z')``, ``('x','y','z')``."""
         if self.planar:
-            return ("x", self.plane[1])
+            return (self.plane[0], self.plane[1])
         return ("x", "y", "z")
 
     @property
@@ -204,25 +261,36 @@ class Robot:
 
     @property
     def length_scale(self) -> float:
-        """A characteristic length (m): the largest anchor coordinate, at least 1e-300."""
-        return float(max(np.abs(self.anchors).max(), np.abs(self.attachments).max(), 1e-300))
+        """A characteristic length (m): the largest coordinate of an anchor or a platform point
+        (attachment, centre of mass, wrench point), at least 1e-300."""
+        return float(max(np.abs(self.anchors).max(), np.abs(self.attachments).max(),
+                         np.abs(self.com).max(initial=0.0),
+                         np.abs(self.wrench_point).max(initial=0.0), 1e-300))
+
+    @property
+    def offset(self) -> bool:
+        """True if the centre of mass or the wrench point is off the platform frame's origin."""
+        return bool(np.any(self.com != 0.0) or np.any(self.wrench_point != 0.0))
 
     def with_tension(self, t_min=None, t_max=None) -> Robot:
         """A copy with other tension bounds (scalars or shape (m,))."""
-        return Robot(model=self.model, anchors=self.anchors, attachments=self.attachments,
-                     t_min=self.t_min if t_min is None else t_min,
-                     t_max=self.t_max if t_max is None else t_max, plane=self.plane,
-                     mass=self.mass, gravity=self.gravity, external_wrench=self.external_wrench,
-                     name=self.name, source=self.source)
+        return dataclasses.replace(self, t_min=self.t_min if t_min is None else t_min,
+                                   t_max=self.t_max if t_max is None else t_max)
 
     def to_dict(self) -> dict:
         d = {"name": self.name, "model": self.model}
         if self.planar:
             d["plane"] = self.plane
         d.update(gravity=self.gravity, mass=self.mass,
-                 external_wrench=self.external_wrench.tolist(),
-                 cables=[{"anchor": a.tolist(), "attachment": b.tolist(), "tension": [lo, hi]}
-                         for a, b, lo, hi in zip(self.anchors, self.attachments,
-                                                 self.t_min.tolist(), self.t_max.tolist(),
-                                                 strict=True)])
+                 external_wrench=self.external_wrench.tolist())
+        if self.offset:
+            d.update(com=self.com.tolist(), wrench_point=self.wrench_point.tolist())
+        if self.named_poses:
+            k = self.dim
+            d["poses"] = {name: [*p[:k].tolist(), *np.degrees(p[k:]).tolist()]
+                          for name, p in self.named_poses.items()}
+        d["cables"] = [{"anchor": a.tolist(), "attachment": b.tolist(), "tension": [lo, hi]}
+                       for a, b, lo, hi in zip(self.anchors, self.attachments,
+                                               self.t_min.tolist(), self.t_max.tolist(),
+                                               strict=True)]
         return d

@@ -120,6 +120,10 @@ TINY_LP_DEGENERATE_PIVOTS_BEFORE_BLAND = 20
 #: the exact cosine and sine 0, +-1 (pose.cos_sin): radians(90) has the cosine 6.1e-17, which a
 #: singular robot's LP read as a binding constraint (issue 9).
 ANGLE_SNAP_ULPS = 4.0
+#: A quaternion (``--quat``, a poses file's qw,qx,qy,qz) of norm at most this is refused as zero:
+#: it has no direction to normalise (it is dimensionless; 1e-12 keeps every normalised component
+#: good to about 1e-4 even for inputs rounded to 1e-16).
+QUATERNION_MIN_NORM = 1e-12
 #: An entry of the frame rows ``T.T @ W`` (Eq. 3) no larger than this multiple of its rounding
 #: bound ``eps * sum_j |T_ji| |W_jk|`` is an exact zero of the geometry (a cable along d has no
 #: component along o, not 1e-17): it is set to 0, in query.frame_rows and in the compiled frame

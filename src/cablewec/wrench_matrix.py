@@ -1,12 +1,32 @@
 """Structure matrix S (Eq. 1) and wrench matrix W = [S w_e] (Eq. 2), batched over poses.
 
-Column i of S is ``[u_i; r_i x u_i]`` with ``u_i`` the unit vector from the platform attachment
-point toward the frame anchor and ``r_i`` the attachment point relative to the centre of mass, in
-world axes. ``w = S tau + w_e = W [tau; 1]`` is the total wrench on the platform.
+A pose places the platform frame: its origin at ``p`` and its axes turned by ``Q``
+(:mod:`cablewec.pose`). On the platform, in the platform frame, are the attachment points ``b_i``,
+the centre of mass ``c`` and the wrench point ``p_w`` (:class:`cablewec.robot.Robot`; by default
+``c = p_w = 0``). Every wrench is taken about the wrench point, whose world position is
+``p_W = p + Q p_w``, in world axes:
 
-Planar robots are embedded in space (plane ``"xy"``: ``z = 0``; plane ``"xz"``: ``y = 0``), their
-spatial S is computed and the rows ``[f_p, f_q, t]`` are kept: ``[f_x, f_y, t_z]`` for ``"xy"`` and
-``[f_x, f_z, t_y]`` for ``"xz"``.
+* Eq. 1: column i of S is ``[u_i; r_i x u_i]`` with ``r_i = Q (b_i - p_w)`` the attachment point
+  relative to the wrench point and ``u_i = (a_i - p - Q b_i) / |a_i - p - Q b_i|
+  = (a_i - p_W - r_i) / |...|`` the unit vector from the attachment point toward the frame anchor
+  ``a_i``: a cable's force is ``tau_i u_i``, its torque about the wrench point
+  ``r_i x tau_i u_i``.
+* Eq. 2: ``w_e = [m g; (Q (c - p_w)) x m g] + w_x`` with ``g = (0, 0, -gravity)``: the weight
+  acts at the centre of mass, so about the wrench point it has the torque of the lever
+  ``Q (c - p_w)``, which turns with the platform (the only part of ``w_e`` that depends on the
+  pose); ``w_x`` is the robot's ``external_wrench`` plus a query's extra wrench, both wrenches
+  about the wrench point in world axes. ``w = S tau + w_e = W [tau; 1]`` is the total wrench on
+  the platform about the wrench point.
+
+With ``c = p_w = 0`` (every robot file without ``com``/``wrench_point``) this is the paper's model
+with the reference point at the centre of mass, to the last bit. A robot whose wrench point is its
+centre of mass is the robot with attachments ``b_i - c`` posed at ``p + Q c``: moving the
+reference point changes the torque rows, not the set of cable forces.
+
+Planar robots are embedded in space (plane ``"xy"``: ``z = 0``; ``"xz"``: ``y = 0``; ``"yz"``:
+``x = 0``), their spatial S is computed and the rows ``[f_p, f_q, t]`` are kept:
+``[f_x, f_y, t_z]`` for ``"xy"``, ``[f_x, f_z, t_y]`` for ``"xz"`` and ``[f_y, f_z, t_x]`` for
+``"yz"``.
 """
 
 from __future__ import annotations
@@ -15,13 +35,13 @@ import numpy as np
 
 from . import tolerances as tol
 from .errors import InvalidPoseError
-from .pose import as_poses, embed, orientation, position
+from .pose import as_poses, embed, orientation, wrench_point_position
 from .robot import Robot
 
 
 def planar_rows(robot: Robot) -> list[int]:
     """Rows of the spatial wrench ``[f_x,f_y,f_z,t_x,t_y,t_z]`` that a planar robot keeps."""
-    return [0, 1, 5] if robot.plane == "xy" else [0, 2, 4]
+    return {"xy": [0, 1, 5], "xz": [0, 2, 4], "yz": [1, 2, 3]}[robot.plane]
 
 
 def cable_vectors(robot: Robot, poses) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -32,7 +52,7 @@ def cable_vectors(robot: Robot, poses) -> tuple[np.ndarray, np.ndarray, np.ndarr
     u : ndarray, shape (P, m, 3)
         Unit vectors from attachment point toward anchor.
     r : ndarray, shape (P, m, 3)
-        Attachment points relative to the centre of mass, world axes.
+        Attachment points relative to the wrench point, world axes: ``Q (b_i - p_w)``.
     length : ndarray, shape (P, m)
         Cable lengths (straight line, m). A length of zero (below ZERO_CABLE_LENGTH_RTOL = 1e-6
         of the robot's scale, where rounding leaves ``u`` worse than 1e-10) leaves ``u``
@@ -40,10 +60,10 @@ def cable_vectors(robot: Robot, poses) -> tuple[np.ndarray, np.ndarray, np.ndarr
     """
     poses = as_poses(robot, poses)
     Q = orientation(robot, poses)  # (P,3,3)
-    b = embed(robot, robot.attachments)  # (m,3)
+    b = embed(robot, robot.attachments - robot.wrench_point)  # (m,3), from the wrench point
     a = embed(robot, robot.anchors)  # (m,3)
     r = np.einsum("pij,mj->pmi", Q, b)
-    vec = a[None, :, :] - position(robot, poses)[:, None, :] - r
+    vec = a[None, :, :] - wrench_point_position(robot, poses)[:, None, :] - r
     length = np.linalg.norm(vec, axis=-1)
     zero = length <= tol.ZERO_CABLE_LENGTH_RTOL * robot.length_scale
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -94,7 +114,8 @@ def structure_matrix(robot: Robot, poses, *, strict: bool = True) -> np.ndarray:
     # stays exactly rank-deficient instead of gaining rows of rounding noise
     eps = np.finfo(float).eps
     ends = (np.linalg.norm(embed(robot, robot.anchors), axis=-1)[None, :]
-            + np.linalg.norm(position(robot, as_poses(robot, poses)), axis=-1)[:, None]
+            + np.linalg.norm(wrench_point_position(robot, as_poses(robot, poses)),
+                             axis=-1)[:, None]
             + 2.0 * np.linalg.norm(r, axis=-1))
     with np.errstate(invalid="ignore", divide="ignore"):  # zero-length cables: NaN columns
         u_err = 16.0 * eps * ends / length  # (P, m), relative to |u| = 1
@@ -106,26 +127,77 @@ def structure_matrix(robot: Robot, poses, *, strict: bool = True) -> np.ndarray:
     return S6
 
 
-def external_wrench(robot: Robot, n_poses: int, extra=None) -> np.ndarray:
-    """External wrench w_e at the centre of mass, world axes, shape ``(P, n)``.
-
-    Gravity ``-mass * gravity`` along world -z (no torque: the centre of mass is the reference
-    point), plus the robot's ``external_wrench``, plus ``extra`` (shape ``(n,)``) if given. In plane
-    ``"xy"`` gravity is normal to the plane and has no in-plane component.
-    """
+def constant_wrench(robot: Robot, extra=None) -> np.ndarray:
+    """The part of w_e (Eq. 2) that no pose changes, shape ``(n,)``: the weight's force
+    ``-mass * gravity`` along world -z, plus the robot's ``external_wrench``, plus ``extra``
+    (shape ``(n,)``) if given. In plane ``"xy"`` gravity is normal to the plane and has no in-plane
+    component."""
     w6 = np.zeros(6)
     w6[2] = -robot.mass * robot.gravity
     w = w6[planar_rows(robot)] if robot.planar else w6
     w = w + robot.external_wrench
     if extra is not None:
         w = w + np.asarray(extra, float)
-    return np.broadcast_to(w, (n_poses, robot.n)).copy()
+    return w
+
+
+def weight_lever(robot: Robot) -> np.ndarray:
+    """``mass * gravity * (c - p_w)``, platform frame, shape ``(3,)``: the weight's torque about the
+    wrench point is ``(Q l) x (0, 0, -1)`` for this ``l`` (zero when the wrench point is the centre
+    of mass)."""
+    return robot.mass * robot.gravity * embed(robot, robot.com - robot.wrench_point)
+
+
+def weight_torque(robot: Robot, poses) -> np.ndarray | None:
+    """The weight's torque about the wrench point at each pose, rows of the robot's wrench, shape
+    ``(P, n)``; None if it is zero at every pose (the wrench point is the centre of mass, or the
+    weight is zero)."""
+    lever = weight_lever(robot)
+    if not np.any(lever != 0.0):
+        return None
+    poses = as_poses(robot, poses)
+    ql = orientation(robot, poses) @ lever  # (P, 3)
+    t6 = np.zeros((poses.shape[0], 6))
+    # (Q l) x (0, 0, -1) = (-(Ql)_y, (Ql)_x, 0)
+    t6[:, 3] = -ql[:, 1]
+    t6[:, 4] = ql[:, 0]
+    return t6[:, planar_rows(robot)] if robot.planar else t6
+
+
+def external_wrench(robot: Robot, poses, extra=None) -> np.ndarray:
+    """External wrench w_e of Eq. 2 about the wrench point, world axes, shape ``(P, n)``.
+
+    Parameters
+    ----------
+    robot : Robot
+    poses : array_like, shape (P, pose_dim), or int
+        The poses (radians). A count P is enough for a robot whose w_e does not depend on the
+        pose (its weight has no torque about the wrench point); for any other it is refused.
+    extra : array_like, shape (n,), optional
+        A query's extra wrench.
+
+    Notes
+    -----
+    :func:`constant_wrench` plus :func:`weight_torque`.
+    """
+    w = constant_wrench(robot, extra)
+    if isinstance(poses, (int, np.integer)):
+        if np.any(weight_lever(robot) != 0.0):
+            raise ValueError("this robot's w_e depends on the pose (its weight has a torque about "
+                             "the wrench point): pass the poses, not their count")
+        return np.broadcast_to(w, (int(poses), robot.n)).copy()
+    torque = weight_torque(robot, poses)
+    P = as_poses(robot, poses).shape[0]
+    out = np.broadcast_to(w, (P, robot.n)).copy()
+    if torque is not None:
+        out += torque
+    return out
 
 
 def wrench_matrix(robot: Robot, poses, *, extra_wrench=None, strict: bool = True) -> np.ndarray:
     """Wrench matrix W = [S w_e] of Eq. 2, shape ``(P, n, m + 1)``: ``w = W @ [tau; 1]``."""
     S = structure_matrix(robot, poses, strict=strict)
-    we = external_wrench(robot, S.shape[0], extra_wrench)
+    we = external_wrench(robot, poses, extra_wrench)
     return np.concatenate([S, we[:, :, None]], axis=2)
 
 

@@ -1,10 +1,13 @@
 """The wrench matrix ``W = [S w_e]`` of one pose (Eq. 1-2), in compiled code.
 
 The same conventions as :mod:`cablewec.wrench_matrix` (which stays the reference): column i of S
-is ``[u_i; r_i x u_i]`` with ``u_i`` the unit vector from the attachment point toward the anchor
-and ``r_i = Q b_i`` the attachment point relative to the centre of mass in world axes; a planar
-robot keeps the rows ``rows`` of the spatial wrench. Orientation ``Q``: planar ``"xy"`` Rz(angle),
-planar ``"xz"`` Ry(angle), spatial ``Rz(rz) @ Ry(ry) @ Rx(rx)``.
+(Eq. 1) is ``[u_i; r_i x u_i]`` with ``r_i = Q (b_i - p_w)`` the attachment point relative to the
+wrench point ``p_w`` in world axes and ``u_i`` the unit vector from the attachment point
+``p_W + r_i`` toward the anchor, ``p_W = p + Q p_w`` the wrench point's world position; w_e
+(Eq. 2) is the constant part ``we`` plus the weight's torque about the wrench point
+``(Q l) x (0, 0, -1)``, ``l = m g (c - p_w)``; a planar robot keeps the rows ``rows`` of the
+spatial wrench. Orientation ``Q``: planar ``"xy"`` Rz(angle), ``"xz"`` Ry(angle), ``"yz"``
+Rx(angle), spatial ``Rz(rz) @ Ry(ry) @ Rx(rx)``.
 """
 
 from __future__ import annotations
@@ -17,25 +20,31 @@ from numba import njit, prange
 from . import entry
 
 #: Geometry modes handed to :func:`pose_wrench`.
-MODE_XY, MODE_XZ, MODE_SPATIAL = 0, 1, 2
+MODE_XY, MODE_XZ, MODE_SPATIAL, MODE_YZ = 0, 1, 2, 3
 
 
 def geometry_arrays(robot):
     """Arrays :func:`pose_wrench` takes for ``robot``: ``(mode, anchors3 (m,3), attach3 (m,3),
-    rows (n,), limits)``, ``limits = [zero cable length (m), ANGLE_SNAP_ULPS]``."""
+    rows (n,), limits)``: ``attach3`` the attachment points relative to the wrench point
+    (``b_i - p_w``, platform frame), ``limits = [zero cable length (m), ANGLE_SNAP_ULPS,
+    p_w (3), l (3)]`` with the wrench point ``p_w`` and the weight's lever ``l = m g (c - p_w)``
+    (platform frame, :func:`cablewec.wrench_matrix.weight_lever`)."""
     from .. import tolerances as tol
     from ..pose import embed
-    from ..wrench_matrix import planar_rows
+    from ..wrench_matrix import planar_rows, weight_lever
 
     if robot.planar:
-        mode = MODE_XY if robot.plane == "xy" else MODE_XZ
+        mode = {"xy": MODE_XY, "xz": MODE_XZ, "yz": MODE_YZ}[robot.plane]
         rows = np.array(planar_rows(robot), dtype=np.int64)
     else:
         mode = MODE_SPATIAL
         rows = np.arange(6, dtype=np.int64)
     a3 = np.ascontiguousarray(embed(robot, robot.anchors), dtype=np.float64)
-    b3 = np.ascontiguousarray(embed(robot, robot.attachments), dtype=np.float64)
-    limits = np.array([tol.ZERO_CABLE_LENGTH_RTOL * robot.length_scale, tol.ANGLE_SNAP_ULPS])
+    b3 = np.ascontiguousarray(embed(robot, robot.attachments - robot.wrench_point),
+                              dtype=np.float64)
+    limits = np.concatenate([[tol.ZERO_CABLE_LENGTH_RTOL * robot.length_scale,
+                              tol.ANGLE_SNAP_ULPS], embed(robot, robot.wrench_point),
+                             weight_lever(robot)])
     return mode, a3, b3, rows, limits
 
 
@@ -87,6 +96,15 @@ def pose_wrench(mode, pose, a3, b3, rows, we, limits, Wp):
             q[1, 0] = s
             q[1, 1] = c
             q[2, 2] = 1.0
+        elif mode == MODE_YZ:
+            px = 0.0
+            py = pose[0]
+            pz = pose[1]
+            q[0, 0] = 1.0
+            q[1, 1] = c
+            q[1, 2] = -s
+            q[2, 1] = s
+            q[2, 2] = c
         else:
             py = 0.0
             pz = pose[1]
@@ -95,6 +113,12 @@ def pose_wrench(mode, pose, a3, b3, rows, we, limits, Wp):
             q[1, 1] = 1.0
             q[2, 0] = -s
             q[2, 2] = c
+    # the wrench point's world position p + Q p_w (the origin's when p_w = 0, exactly)
+    wx, wy, wz = limits[2], limits[3], limits[4]
+    if wx != 0.0 or wy != 0.0 or wz != 0.0:
+        px += q[0, 0] * wx + q[0, 1] * wy + q[0, 2] * wz
+        py += q[1, 0] * wx + q[1, 1] * wy + q[1, 2] * wz
+        pz += q[2, 0] * wx + q[2, 1] * wy + q[2, 2] * wz
     col = np.empty(6)
     ok = True
     pn = math.sqrt(px * px + py * py + pz * pz)
@@ -134,6 +158,15 @@ def pose_wrench(mode, pose, a3, b3, rows, we, limits, Wp):
             Wp[j, i] = col[rows[j]]
     for j in range(n):
         Wp[j, m] = we[j]
+    lx, ly, lz = limits[5], limits[6], limits[7]
+    if lx != 0.0 or ly != 0.0 or lz != 0.0:
+        # the weight's torque about the wrench point: (Q l) x (0, 0, -1) = (-(Ql)_y, (Ql)_x, 0)
+        for j in range(6):
+            col[j] = 0.0
+        col[3] = -(q[1, 0] * lx + q[1, 1] * ly + q[1, 2] * lz)
+        col[4] = q[0, 0] * lx + q[0, 1] * ly + q[0, 2] * lz
+        for j in range(n):
+            Wp[j, m] += col[rows[j]]
     return ok
 
 

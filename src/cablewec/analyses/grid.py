@@ -3,9 +3,9 @@
 A grid is given as one spec per gridded pose coordinate, ``AXIS=START:STOP:COUNT``: ``COUNT``
 evenly spaced values from ``START`` to ``STOP``, both ends included (``numpy.linspace``). ``AXIS``
 is one of the robot's pose coordinates (:attr:`cablewec.robot.Robot.pose_names`): a position axis
-(``x``, ``y`` / ``x``, ``z`` for a planar robot in plane ``"xy"`` / ``"xz"``; ``x``, ``y``, ``z``
-spatial), in m, or an angle (planar ``angle``; spatial ``rx``, ``ry``, ``rz``) in degrees. The
-coordinates not gridded keep the value of a base pose.
+(``x``, ``y`` / ``x``, ``z`` / ``y``, ``z`` for a planar robot in plane ``"xy"`` / ``"xz"`` /
+``"yz"``; ``x``, ``y``, ``z`` spatial), in m, or an angle (planar ``angle``; spatial ``rx``,
+``ry``, ``rz``) in degrees. The coordinates not gridded keep the value of a base pose.
 
 Poses are enumerated in C order over the specs as given: the first spec varies slowest, so that
 ``values.reshape(grid.shape)[i, j]`` belongs to the first axis' ``i``-th and the second axis'

@@ -219,7 +219,7 @@ def tension_factor(robot: Robot, poses, *, tension=None, extra_wrench=None,
     poses = as_poses(robot, poses)
     t_min, t_max = _tension_bounds(robot, tension)
     S = structure_matrix(robot, poses, strict=False)
-    we = external_wrench(robot, poses.shape[0], extra_wrench)
+    we = external_wrench(robot, poses, extra_wrench)
     value, tens, status, who = tension_factor_raw(robot, poses, S, we, t_min, t_max,
                                                   bounded=bounded, solver=solver,
                                                   progress=progress)

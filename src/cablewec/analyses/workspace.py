@@ -147,7 +147,7 @@ def _sew(robot: Robot, poses, solver, progress):
 def _sfw_highs(robot, poses, t_min, t_max, extra, progress):
     P = poses.shape[0]
     S = structure_matrix(robot, poses, strict=False)
-    we = external_wrench(robot, P, extra)
+    we = external_wrench(robot, poses, extra)
     invalid = ~np.all(np.isfinite(S), axis=(1, 2))
     inside = np.zeros(P, bool)
     todo = np.flatnonzero(~invalid)

@@ -46,6 +46,7 @@ def wec_command(
     """
     from ..evaluate import wec
     from ..pose import parse_pose
+    from ..robot import PLANE_AXES
 
     robot = robot_from(robot_file)
     p = parse_pose(robot, pose)
@@ -64,7 +65,7 @@ def wec_command(
     what = ("force along d" if q.objective == "force"
             else "torque about d" if not robot.planar
             else f"torque about {'-' if q.frame[2, 2] < 0 else '+'}"
-                 f"{'z' if robot.plane == 'xy' else 'y'}, the plane's normal")
+                 f"{'xyz'[PLANE_AXES[robot.plane][2]]}, the plane's normal")
     con.print(f"{robot.name}  [{robot.model}{', plane ' + robot.plane if robot.planar else ''}]")
     con.print(f"pose: {poses} (deg)   d = ({', '.join(f'{x:g}' for x in d)})")
     if res.value is None:

@@ -4,12 +4,16 @@ Format (see ``examples/``)::
 
     name = "planar 4 cables, crossed"     # free text (default: the file name)
     model = "planar"                      # "planar" (3 dof) or "spatial" (6 dof)
-    plane = "xy"                          # planar only: "xy" or "xz"
+    plane = "xy"                          # planar only: "xy", "xz" or "yz"
     gravity = 9.81                        # optional, m/s^2, along world -z
 
     [platform]
-    mass = 0.0                            # kg, centre of mass at the platform frame origin
-    external_wrench = [0, 0, 0]           # optional, at the centre of mass, world axes
+    mass = 0.0                            # kg
+    com = [0.0, 0.0]                      # optional centre of mass, platform frame (default the
+                                          # origin: the point poses place)
+    wrench_point = [0.0, 0.0]             # optional point the WEC's torques are taken about,
+                                          # platform frame (default the centre of mass)
+    external_wrench = [0, 0, 0]           # optional, about the wrench point, world axes
 
     [tension]                             # N, default bounds of every cable
     min = 5.0
@@ -20,7 +24,12 @@ Format (see ``examples/``)::
     attachment = [0.2, -0.1]              # on the platform, platform frame
     tension = [5.0, 100.0]                # optional per-cable override
 
-Planar files give 2-vectors in the plane's coordinates, spatial files 3-vectors.
+    [poses]                               # optional named poses, usable as --pose NAME
+    home = [0.0, 0.0, 0.0]                # as --pose takes them (m, degrees)
+
+Planar files give 2-vectors in the plane's coordinates, spatial files 3-vectors. Without ``com`` and
+``wrench_point`` the platform frame's origin is the centre of mass and the reference point of every
+wrench, as in the paper (see :mod:`cablewec.wrench_matrix` for the math of the offsets).
 """
 
 from __future__ import annotations
@@ -44,6 +53,8 @@ class _Strict(BaseModel):
 
 class _Platform(_Strict):
     mass: float = 0.0
+    com: list[float] | None = None
+    wrench_point: list[float] | None = None
     external_wrench: list[float] | None = None
 
 
@@ -71,11 +82,12 @@ class _RobotFile(_Strict):
                              f"printable text")
         return v
     model: Literal["planar", "spatial"]
-    plane: Literal["xy", "xz"] | None = None
+    plane: Literal["xy", "xz", "yz"] | None = None
     gravity: float = 9.81
     platform: _Platform = _Platform()
     tension: _Tension | None = None
     cable: list[_Cable]
+    poses: dict[str, list[float]] | None = None
 
 
 _KEYS = {
@@ -170,8 +182,8 @@ def robot_from_dict(data: dict, *, source: str = "<robot>") -> Robot:
         raise CablewecError(msg, source=source, field=field or None) from None
     planar = f.model == "planar"
     if planar and f.plane is None:
-        raise CablewecError("a planar robot needs plane = \"xy\" or \"xz\"", source=source,
-                            field="plane")
+        raise CablewecError("a planar robot needs plane = \"xy\", \"xz\" or \"yz\"",
+                            source=source, field="plane")
     if not planar and f.plane is not None:
         raise CablewecError("only planar robots have a plane; remove it or set "
                             "model = \"planar\"", source=source, field="plane")
@@ -194,6 +206,24 @@ def robot_from_dict(data: dict, *, source: str = "<robot>") -> Robot:
     if f.platform.external_wrench is not None:
         ext = _vec(f.platform.external_wrench, n, source, "platform.external_wrench",
                    f"the external wrench of a {f.model} robot")
+    points = {}
+    for key in ("com", "wrench_point"):
+        val = getattr(f.platform, key)
+        if val is not None:
+            points[key] = _vec(val, k, source, f"platform.{key}",
+                               f"a point of the platform of {what}")
+    poses = {}
+    for pname, vals in (f.poses or {}).items():
+        fld = f"poses.{pname}"
+        if not pname.isprintable():
+            raise CablewecError("a pose name is printable text", source=source, field="poses")
+        full = n
+        if len(vals) not in (k, full):
+            names = "p,q[,angle]" if planar else "x,y,z[,rx,ry,rz]"
+            raise CablewecError(f"a {f.model} pose has {k} or {full} numbers ({names}; m, "
+                                f"degrees), got {len(vals)}", source=source, field=fld)
+        vals = _vec(vals, len(vals), source, fld, "a pose")
+        poses[pname] = [*vals[:k], *(math.radians(v) for v in vals[k:])]
     anchors, attachments, t_min, t_max = [], [], [], []
     if f.tension is not None:
         _finite(f.tension.min, source, "tension.min")
@@ -227,7 +257,7 @@ def robot_from_dict(data: dict, *, source: str = "<robot>") -> Robot:
     name = f.name if f.name is not None else Path(source).stem
     return Robot(model=f.model, plane=f.plane, anchors=anchors, attachments=attachments,
                  t_min=t_min, t_max=t_max, mass=mass, gravity=f.gravity, external_wrench=ext,
-                 name=name, source=source)
+                 name=name, source=source, named_poses=poses, **points)
 
 
 def load_robot(path) -> Robot:

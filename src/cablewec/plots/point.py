@@ -13,7 +13,7 @@ import numpy as np
 from ..evaluate import wec
 from ..query import Query
 from ..result import WecResult
-from ..robot import Robot
+from ..robot import PLANE_AXES, Robot
 from ..wrench_matrix import cable_vectors, external_wrench
 from .robot_sketch import draw_robot, frame_size, new_axes, world_points
 
@@ -108,11 +108,10 @@ def plot_point(robot: Robot, pose, query: Query, *, result: WecResult | None = N
     centre, attach, anchors = world_points(robot, pose)
     u, _, _ = cable_vectors(robot, pose[None])
     u = u[0]
-    we = external_wrench(robot, 1, query.extra_wrench)[0]
+    we = external_wrench(robot, pose[None], query.extra_wrench)[0]
     dim = robot.dim
     if robot.planar:
-        k = 1 if robot.plane == "xy" else 2
-        u = u[:, [0, k]]
+        u = u[:, list(PLANE_AXES[robot.plane][:2])]
         we_force = we[:2]
     else:
         we_force = we[:3]
@@ -136,7 +135,7 @@ def plot_point(robot: Robot, pose, query: Query, *, result: WecResult | None = N
         text = f"{res.value:.4g} {unit}"
     elif robot.planar:
         sign = float(query.frame[2, 2]) * np.sign(res.value)
-        page_ccw = sign * (1.0 if robot.plane == "xy" else -1.0) > 0
+        page_ccw = sign * (-1.0 if robot.plane == "xz" else 1.0) > 0
         radius = 0.08 * L
         _arc2(ax, centre, radius, page_ccw, WEC_TORQUE_COLOR)
         tip = centre + np.array([0.0, -1.6 * radius])

@@ -13,7 +13,7 @@ import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
 from ..pose import as_poses, orientation
-from ..robot import Robot
+from ..robot import PLANE_AXES, Robot
 
 FRAME_STYLE = {"color": "0.35", "linestyle": "-.", "linewidth": 1.0}
 CABLE_COLOR = "tab:blue"
@@ -29,8 +29,7 @@ def world_points(robot: Robot, pose) -> tuple[np.ndarray, np.ndarray, np.ndarray
     p = as_poses(robot, pose)[0]
     Q = orientation(robot, p[None])[0]
     if robot.planar:
-        k = 1 if robot.plane == "xy" else 2
-        idx = [0, k]
+        idx = list(PLANE_AXES[robot.plane][:2])
         Q2 = Q[np.ix_(idx, idx)]
         centre = p[:2]
         attach = centre + robot.attachments @ Q2.T

@@ -125,10 +125,10 @@ class _Wrenches:
             self.P, self.n, m1 = W.shape
         else:
             from .._kernels import geometry
-            from ..wrench_matrix import external_wrench
+            from ..wrench_matrix import constant_wrench
 
             self.P, self.n, m1 = poses.shape[0], robot.n, robot.m + 1
-            self._we = np.ascontiguousarray(external_wrench(robot, 1, query.extra_wrench)[0])
+            self._we = np.ascontiguousarray(constant_wrench(robot, query.extra_wrench))
             self._geo = geometry.geometry_arrays(robot)
         self.m = m1 - 1
 

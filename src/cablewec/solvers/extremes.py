@@ -122,7 +122,7 @@ def _extreme(robot, poses, which, objective, tension, extra_wrench, samples):
     from .._kernels import chunk_count, geometry, sections
     from .._kernels.codes import REDUCED, status_of
     from .._kernels.tolerance_vectors import SECTIONS, tolerance_vector
-    from ..wrench_matrix import external_wrench, wrench_matrix
+    from ..wrench_matrix import constant_wrench, wrench_matrix
     from .engine import facet_subsets
 
     if not isinstance(robot, Robot):
@@ -144,7 +144,7 @@ def _extreme(robot, poses, which, objective, tension, extra_wrench, samples):
         sph = sphere_samples(samples)
     else:
         sph = np.zeros((1, 3))
-    we = np.ascontiguousarray(external_wrench(robot, 1, q.extra_wrench)[0])
+    we = np.ascontiguousarray(constant_wrench(robot, q.extra_wrench))
     mode, a3, b3, rows, zero = geometry.geometry_arrays(robot)
     subsets = facet_subsets(q.t_min, q.t_max, n)
     t_lo = np.ascontiguousarray(q.t_min, dtype=np.float64)
