@@ -146,7 +146,7 @@ def default_angles(Q) -> np.ndarray:
     rz = np.arctan2(Q[:, 1, 0], Q[:, 0, 0])
     M = np.swapaxes(rot_z(rz) @ rot_y(ry), -1, -2) @ Q  # = Rx(rx) up to rounding
     rx = np.arctan2(M[:, 2, 1], M[:, 1, 1])
-    return np.stack([rx, ry, rz], axis=-1)
+    return np.stack([rx, ry, rz], axis=-1) + 0.0  # no -0.0 in what people read
 
 
 def quaternion_matrix(q, *, field: str = "quat") -> np.ndarray:

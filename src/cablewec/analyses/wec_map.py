@@ -80,13 +80,17 @@ class WecMap:
     def columns(self) -> dict[str, np.ndarray]:
         """Table columns for :func:`cablewec.io.output.write_table`, one row per pose.
 
-        Position coordinates (``x, y`` / ``x, z`` / ``x, y, z``, m) and any gridded angle
-        (degrees), then ``wec`` (NaN where not optimal), ``status`` and ``solver`` as text.
+        Position coordinates (``x, y`` / ``x, z`` / ``y, z`` / ``x, y, z``, m) and any gridded
+        angle (degrees), then ``wec`` (NaN where not optimal), ``status`` and ``solver`` as
+        text; a map over a :class:`~cablewec.analyses.pose_list.PoseList` starts with ``pose``,
+        the index of the pose in its file.
         """
         g = self.grid
         batch = self._kept()
         coords = g.coordinates()
         cols: dict[str, np.ndarray] = {}
+        if "pose" in coords:
+            cols["pose"] = coords["pose"]
         for j, name in enumerate(g.pose_names):
             if name in coords:
                 cols[name] = coords[name]
@@ -121,8 +125,9 @@ def wec_map(robot: Robot, grid: Grid, query: Query, *, solver: str = "auto",
     Parameters
     ----------
     robot : Robot
-    grid : Grid
-        From :func:`cablewec.analyses.grid.parse_grid` for this robot.
+    grid : Grid or PoseList
+        From :func:`cablewec.analyses.grid.parse_grid` for this robot, or a list of poses
+        (:func:`cablewec.analyses.pose_list.read_pose_list`), evaluated in its order.
     query : Query
     solver : {"auto", "highs"}
     progress : callable(done, total), optional

@@ -23,8 +23,17 @@ RobotArg = Annotated[Path, typer.Argument(
     help="Robot file (TOML), e.g. examples/planar_crossed.toml", show_default=False,
     metavar="ROBOT_FILE")]
 PoseOpt = Annotated[str, typer.Option("--pose", help="Pose: planar p,q[,angle]; spatial "
-                                      "x,y,z[,rx,ry,rz] (m, degrees).", allow_dash=True,
-                                      metavar="POSE")]
+                                      "x,y,z[,rx,ry,rz] (m, degrees; the platform frame's "
+                                      "origin); or a name from the robot file's [poses].",
+                                      allow_dash=True, metavar="POSE")]
+EulerOpt = Annotated[str | None, typer.Option(
+    "--euler", help="Spatial: the Euler convention of the pose's angles: three axes, upper case "
+    "intrinsic (XYZ = Rx Ry Rz, CASPR's SPATIAL_EULER_XYZ), lower case extrinsic; default xyz "
+    "(Rz Ry Rx). Results report angles in the default convention.", metavar="SEQ",
+    show_default=False)]
+QuatOpt = Annotated[str | None, typer.Option(
+    "--quat", help="Spatial: the orientation as a quaternion w,x,y,z (normalised); --pose then "
+    "gives x,y,z only.", allow_dash=True, metavar="W,X,Y,Z", show_default=False)]
 DirectionOpt = Annotated[str | None, typer.Option(
     "--direction", "-d", help="Direction of interest: +x, -y, ...; components like 1,0,0; planar "
     "angle in degrees; spatial rotation as 9 numbers or rz:-90. Default +x.", allow_dash=True,
@@ -71,6 +80,13 @@ BasePoseOpt = Annotated[str | None, typer.Option(
 WorkspaceOpt = Annotated[str, typer.Option(
     "--workspace", "-w", help="Where the map is evaluated: sew (wrench closure), sfw (static "
     "equilibrium within the tension bounds) or grid (everywhere).", metavar="sew|sfw|grid")]
+
+
+def pose_from(robot: Robot, pose: str, euler: str | None = None, quat: str | None = None):
+    """``--pose`` (with ``--euler`` / ``--quat``) as a pose ``(pose_dim,)`` in radians."""
+    from ..pose import parse_pose
+
+    return parse_pose(robot, pose, euler=euler, quat=quat)[0]
 
 
 def robot_from(path: Path) -> Robot:

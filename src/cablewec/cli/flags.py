@@ -10,6 +10,8 @@ from __future__ import annotations
 #: Parameter -> flag, the same for every command.
 FLAGS = {
     "pose": "--pose",
+    "euler": "--euler",
+    "quat": "--quat",
     "direction": "--direction",
     "fix": "--fix",
     "bound": "--bound",

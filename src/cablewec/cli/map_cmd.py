@@ -12,24 +12,34 @@ from ..resources import MAP_CHUNK as DEFAULT_MAP_CHUNK
 from .app import app
 from .common import (
     QUERY_DEFAULTS,
+    EulerOpt,
     JsonOpt,
+    QuatOpt,
     QueryOptions,
     RobotArg,
     SolverOpt,
     fmt,
+    pose_from,
     query_options,
     robot_from,
 )
 from .outputs import report
 from .progress import ProgressOpt, interruptible, progress_bar
 
-GridOpt = Annotated[list[str], typer.Option(
+GridOpt = Annotated[list[str] | None, typer.Option(
     "--grid", "-g", help="A gridded pose coordinate AXIS=START:STOP:COUNT (ends included; "
     "angles angle/rx/ry/rz in degrees). Repeat for each axis; the first varies slowest.",
     show_default=False, metavar="AXIS=START:STOP:COUNT")]
+PosesOpt = Annotated[Path | None, typer.Option(
+    "--poses", help="Instead of --grid: a CSV file of poses (a trajectory, a point cloud), "
+    "evaluated in file order. Header naming the columns: the position (x,y,z; planar the "
+    "plane's two), optionally angle / rx,ry,rz (degrees, in the --euler convention) or "
+    "qw,qx,qy,qz; coordinates not given come from --pose. Output adds a 'pose' index column.",
+    show_default=False, metavar="FILE.csv")]
 BasePoseOpt = Annotated[str | None, typer.Option(
     "--pose", help="Base pose for the coordinates not gridded: planar p,q[,angle]; spatial "
-    "x,y,z[,rx,ry,rz] (m, degrees). Default all 0.", allow_dash=True, metavar="POSE")]
+    "x,y,z[,rx,ry,rz] (m, degrees), or a name from the robot file's [poses]. Default all 0.",
+    allow_dash=True, metavar="POSE")]
 OutOpt = Annotated[list[Path] | None, typer.Option(
     "--out", "-o", help="Write one row per pose to FILE (.csv, .npz, .nc or .mat), atomically; "
     "repeat for several formats (all are written, or none is replaced).",
@@ -45,8 +55,9 @@ ChunkOpt = Annotated[int | None, typer.Option(
 def summary_text(d: dict, robot_name: str) -> str:
     """Human-readable summary of a map's :meth:`WecMap.to_dict` (plus ``out``)."""
     g = d["grid"]
-    axes = ", ".join(f"{n} {a['start']:g}..{a['stop']:g} ({a['count']})"
-                     for n, a in g["axes"].items())
+    axes = (", ".join(f"{n} {a['start']:g}..{a['stop']:g} ({a['count']})"
+                      for n, a in g["axes"].items()) if "axes" in g
+            else f"from {g['poses_file']}, in file order")
     counts = ", ".join(f"{k} {v}" for k, v in d["status_counts"].items() if v)
     lines = [
         f"{robot_name}: WEC map over {g['points']} poses ({axes})",
@@ -63,8 +74,11 @@ def summary_text(d: dict, robot_name: str) -> str:
 @query_options()
 def map_command(
     robot_file: RobotArg,
-    grid: GridOpt,
+    grid: GridOpt = None,
+    poses: PosesOpt = None,
     pose: BasePoseOpt = None,
+    euler: EulerOpt = None,
+    quat: QuatOpt = None,
     query_opts: QueryOptions = QUERY_DEFAULTS,
     solver: SolverOpt = "auto",
     out: OutOpt = None,
@@ -76,9 +90,13 @@ def map_command(
     """The WEC of one query at every pose of a grid (a WEC map, paper Fig. 3, 6, 8).
 
     The query is that of 'cablewec wec'; --out writes columns: the position coordinates, any
-    gridded angle, wec (empty where not optimal), status and solver. Without --out a summary is
-    printed (--json: as JSON). Ctrl-C or SIGTERM leaves no partial file; with --resume the
-    finished chunks are kept in FILE.partial/ and a rerun with --resume continues from them.
+    gridded angle, wec (empty where not optimal), status and solver. With --poses FILE.csv
+    instead of --grid the poses of the file are evaluated in its order; the columns are then
+    pose (the 0-based index in the file), the position, the angles (if the file gives an
+    orientation; degrees, the default convention Rz Ry Rx), wec, status and solver. Without
+    --out a summary is printed (--json: as JSON). Ctrl-C or SIGTERM leaves no partial file;
+    with --resume the finished chunks are kept in FILE.partial/ and a rerun with --resume
+    continues from them.
 
     Examples:
 
@@ -89,6 +107,8 @@ def map_command(
           --bound f_o=0:5 --json
       cablewec map examples/spatial_8.toml -g x=-0.5:0.5:21 -g y=-0.5:0.5:21 \\
           --pose 0,0,0 --direction -y --out spatial_map.nc --resume
+      cablewec map examples/spatial_8.toml --poses trajectory.csv --euler XYZ \\
+          --out trajectory_wec.csv
     """
     from ..analyses.grid import parse_grid
     from ..analyses.wec_map import STATUS_NAMES, WRITTEN_BYTES_PER_POSE, wec_map
@@ -100,8 +120,21 @@ def map_command(
 
     robot = robot_from(robot_file)
     q = query_opts.query(robot)
-    g = parse_grid(robot, grid, pose)
-    outs = check_outputs(out or [], inputs=[robot_file])
+    if (grid is None) == (poses is None):
+        raise CablewecError("give the poses either as a grid (--grid, repeated per axis) or as "
+                            "a file (--poses FILE.csv)", field="--grid")
+    base = None if pose is None else pose_from(robot, pose, None if poses else euler, quat)
+    if poses is not None:
+        from ..analyses.pose_list import read_pose_list
+
+        g = read_pose_list(robot, poses, euler=euler, base=base)
+    else:
+        g = parse_grid(robot, grid, base)
+        if (euler or quat) and any(g.is_angle(n) for n in g.names):
+            raise CablewecError("--euler and --quat give the orientation of --pose; a gridded "
+                                "angle is in the default convention (rx, ry, rz: Rz Ry Rx)",
+                                field="--euler" if euler else "--quat")
+    outs = check_outputs(out or [], inputs=[robot_file] + ([poses] if poses else []))
     out = outs[0] if outs else None
     if outs:
         check_memory(g.size * WRITTEN_BYTES_PER_POSE, f"writing a map of {g.size} poses",
@@ -117,9 +150,12 @@ def map_command(
         if resume:
             inputs = {"analysis": "map", "robot_file_sha256": file_digest(robot_file),
                       "query": q.to_dict(), "grid": g.to_dict(),
-                      "grid_base": g.base.tolist(),
-                      "grid_axes": {n: a.tolist() for n, a in zip(g.names, g.axes, strict=True)},
-                      "solver": solver}
+                      "grid_base": g.base.tolist(), "solver": solver}
+            if poses is None:
+                inputs["grid_axes"] = {n: a.tolist()
+                                       for n, a in zip(g.names, g.axes, strict=True)}
+            else:
+                inputs["poses_file_sha256"] = file_digest(poses)
             checkpoint = Checkpoint.open(out, inputs=inputs, total=g.size, chunk_size=chunk,
                                          default_chunk=DEFAULT_MAP_CHUNK)
         elif out is not None and sidecar_path(out).exists():

@@ -16,10 +16,12 @@ from .common import (
     QUERY_DEFAULTS,
     BasePoseOpt,
     CountOpt,
+    EulerOpt,
     GridSpecOpt,
     JsonOpt,
     OutsOpt,
     PoseOpt,
+    QuatOpt,
     QueryOptions,
     RobotArg,
     SlicesOpt,
@@ -27,6 +29,7 @@ from .common import (
     WorkspaceOpt,
     fmt,
     grid_for,
+    pose_from,
     query_options,
     robot_from,
 )
@@ -45,6 +48,8 @@ app.add_typer(plot_app, name="plot")
 def point_command(
     robot_file: RobotArg,
     pose: PoseOpt,
+    euler: EulerOpt = None,
+    quat: QuatOpt = None,
     query_opts: QueryOptions = QUERY_DEFAULTS,
     workspace: Annotated[str | None, typer.Option(
         "--workspace", "-w", help="Also draw this workspace's outline (sew or sfw), computed "
@@ -74,10 +79,8 @@ def point_command(
     from ..errors import CablewecError
     from ..evaluate import wec
     from ..plots.point import plot_point
-    from ..pose import parse_pose
-
     robot = robot_from(robot_file)
-    p = parse_pose(robot, pose)[0]
+    p = pose_from(robot, pose, euler, quat)
     q = query_opts.query(robot)
     figs, tables = split_outs(out, [robot_file])
     res = wec(robot, p, q, solver=solver)
@@ -184,6 +187,8 @@ def plot_map_command(
 def polar_command(
     robot_file: RobotArg,
     pose: PoseOpt,
+    euler: EulerOpt = None,
+    quat: QuatOpt = None,
     step: Annotated[float | None, typer.Option(
         "--step", help="Planar: angle step in degrees, dividing 360 (default 1).",
         show_default=False, metavar="DEG")] = None,
@@ -209,10 +214,8 @@ def polar_command(
     """
     from ..analyses.sweep import STATUS_NAMES, wec_sweep
     from ..plots.polar import plot_polar
-    from ..pose import parse_pose
-
     robot = robot_from(robot_file)
-    p = parse_pose(robot, pose)[0]
+    p = pose_from(robot, pose, euler, quat)
     q = query_opts.query(robot)
     figs, tables = split_outs(out, [robot_file])
     with interruptible():

@@ -10,12 +10,15 @@ import typer
 from .app import app
 from .common import (
     QUERY_DEFAULTS,
+    EulerOpt,
     JsonOpt,
     PoseOpt,
+    QuatOpt,
     QueryOptions,
     RobotArg,
     SolverOpt,
     fmt,
+    pose_from,
     query_options,
     robot_from,
 )
@@ -68,6 +71,8 @@ def summary_text(d: dict, robot_name: str) -> str:
 def sweep_command(
     robot_file: RobotArg,
     pose: PoseOpt,
+    euler: EulerOpt = None,
+    quat: QuatOpt = None,
     step: StepOpt = None,
     count: CountOpt = None,
     query_opts: QueryOptions = QUERY_DEFAULTS,
@@ -91,10 +96,8 @@ def sweep_command(
     """
     from ..analyses.sweep import STATUS_NAMES, wec_sweep
     from ..io.output import check_outputs, output_transaction, write_table
-    from ..pose import parse_pose
-
     robot = robot_from(robot_file)
-    p = parse_pose(robot, pose)
+    p = pose_from(robot, pose, euler, quat)[None]
     q = query_opts.query(robot)
     outs = check_outputs(out or [], inputs=[robot_file])
     with interruptible():

@@ -5,12 +5,15 @@ from __future__ import annotations
 from .app import app
 from .common import (
     QUERY_DEFAULTS,
+    EulerOpt,
     JsonOpt,
     PoseOpt,
+    QuatOpt,
     QueryOptions,
     RobotArg,
     SolverOpt,
     fmt,
+    pose_from,
     print_json,
     query_options,
     robot_from,
@@ -26,6 +29,8 @@ DIGITS = 10
 def wec_command(
     robot_file: RobotArg,
     pose: PoseOpt,
+    euler: EulerOpt = None,
+    quat: QuatOpt = None,
     query_opts: QueryOptions = QUERY_DEFAULTS,
     solver: SolverOpt = "auto",
     json_out: JsonOpt = False,
@@ -43,15 +48,17 @@ def wec_command(
           --json
       cablewec wec examples/spatial_8.toml --pose 0.2,0.4,0 --direction rz:-90 \\
           --torque
+      cablewec wec examples/spatial_8.toml --pose 0,0,0,10,20,0 --euler XYZ
+      cablewec wec examples/spatial_8.toml --pose 0,0,0 --quat 0.9659,0,0,0.2588
+      cablewec wec robot.toml --pose home
     """
     from ..evaluate import wec
-    from ..pose import parse_pose
     from ..robot import PLANE_AXES
 
     robot = robot_from(robot_file)
-    p = parse_pose(robot, pose)
+    p = pose_from(robot, pose, euler, quat)
     q = query_opts.query(robot)
-    res = wec(robot, p[0], q, solver=solver)
+    res = wec(robot, p, q, solver=solver)
     if json_out:
         print_json(res.to_dict())
         return

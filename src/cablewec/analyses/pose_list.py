@@ -1,0 +1,217 @@
+"""Lists of poses (a trajectory, a point cloud) read from a CSV file, evaluated in file order.
+
+The file's first line names its columns; each later line is one pose. Columns (any order):
+
+* the position coordinates, required: ``x, y`` / ``x, z`` / ``y, z`` (planar, by plane) or
+  ``x, y, z`` (spatial), in m;
+* the orientation, optional: planar ``angle``; spatial ``rx, ry, rz`` (degrees; with an Euler
+  convention other than cablewec's, :mod:`cablewec.orientations`, the sequence's first, second
+  and third angles, all three) or a quaternion ``qw, qx, qy, qz`` (normalised; not zero).
+
+A coordinate the file does not give takes the value of a base pose (``--pose``), as the
+coordinates a grid does not grid. Blank lines and lines starting with ``#`` are skipped.
+
+A :class:`PoseList` answers what :class:`cablewec.analyses.grid.Grid` answers for a WEC map
+(``size``, ``shape``, ``pose_chunk``, ``coordinates`` ...): a map over it has the columns of a
+grid map plus ``pose``, the 0-based index of the pose in the file.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .. import tolerances as tol
+from ..errors import CablewecError
+from ..numbers import read_float
+from ..orientations import DEFAULT_EULER, check_sequence
+from ..pose import pose_to_degrees, spatial_angles
+from ..robot import Robot
+
+QUATERNION_COLUMNS = ("qw", "qx", "qy", "qz")
+
+
+@dataclass(frozen=True, eq=False)
+class PoseList:
+    """Poses in file order.
+
+    Attributes
+    ----------
+    poses_deg : ndarray, shape (P, pose_dim)
+        The poses, angles in degrees of cablewec's convention (``Rz Ry Rx``).
+    names : tuple of str
+        The pose coordinates a map writes: the positions, and the angles when the file gives an
+        orientation.
+    pose_names, dim, base
+        As :class:`cablewec.analyses.grid.Grid` (``base`` in radians).
+    source : str
+        The file.
+    """
+
+    poses_deg: np.ndarray
+    names: tuple[str, ...]
+    pose_names: tuple[str, ...]
+    dim: int
+    base: np.ndarray
+    source: str
+
+    @property
+    def size(self) -> int:
+        return int(self.poses_deg.shape[0])
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        return (self.size,)
+
+    @property
+    def pose_dim(self) -> int:
+        return len(self.pose_names)
+
+    def coordinates(self, start: int = 0, stop: int | None = None) -> dict[str, np.ndarray]:
+        """``pose`` (the index in the file) and the coordinates of :attr:`names` of poses
+        ``start:stop`` (m, degrees)."""
+        stop = self.size if stop is None else stop
+        out = {"pose": np.arange(start, stop)}
+        for n in self.names:
+            out[n] = self.poses_deg[start:stop, self.pose_names.index(n)]
+        return out
+
+    def pose_chunk(self, start: int, stop: int) -> np.ndarray:
+        """Poses ``start:stop``, shape ``(stop - start, pose_dim)``, radians."""
+        out = np.array(self.poses_deg[start:stop], float)
+        out[:, self.dim:] = np.radians(out[:, self.dim:])
+        return out
+
+    def poses(self) -> np.ndarray:
+        return self.pose_chunk(0, self.size)
+
+    def to_dict(self) -> dict:
+        base = np.array(self.base, float)
+        base[self.dim:] = np.degrees(base[self.dim:])
+        return {"poses_file": self.source, "points": self.size, "columns": list(self.names),
+                "base_pose": dict(zip(self.pose_names, base.tolist(), strict=True)),
+                "order": "file order"}
+
+
+def _header(robot: Robot, header: list[str], src: str, euler: str) -> tuple[list[str], str]:
+    """The columns, checked; and the orientation they give: "", "angles" or "quat"."""
+    cols = [c.strip() for c in header]
+    angles = list(robot.pose_names[robot.dim:])
+    valid = list(robot.pose_names) + ([] if robot.planar else list(QUATERNION_COLUMNS))
+    for i, c in enumerate(cols):
+        if c not in valid:
+            raise CablewecError(f"unknown column {c!r}; the columns are {', '.join(valid)}",
+                                source=f"{src}:1", field=c or f"column {i + 1}")
+        if c in cols[:i]:
+            raise CablewecError(f"column {c!r} is given twice", source=f"{src}:1", field=c)
+    for c in robot.pose_names[:robot.dim]:
+        if c not in cols:
+            raise CablewecError(f"missing column {c!r}: a pose file gives the position "
+                                f"({', '.join(robot.axis_names)}) of every pose",
+                                source=f"{src}:1", field=c)
+    has_q = [c for c in QUATERNION_COLUMNS if c in cols]
+    has_a = [c for c in angles if c in cols]
+    if has_q and has_a:
+        raise CablewecError("give the orientation once: angles or a quaternion",
+                            source=f"{src}:1", field=has_q[0])
+    if has_q:
+        miss = [c for c in QUATERNION_COLUMNS if c not in cols]
+        if miss:
+            raise CablewecError(f"missing column {miss[0]!r}: a quaternion is qw, qx, qy, qz",
+                                source=f"{src}:1", field=miss[0])
+        return cols, "quat"
+    if has_a and euler != DEFAULT_EULER:
+        miss = [c for c in angles if c not in cols]
+        if miss:
+            raise CablewecError(f"missing column {miss[0]!r}: angles in the Euler convention "
+                                f"{euler} come three together", source=f"{src}:1",
+                                field=miss[0])
+    return cols, "angles" if has_a else ""
+
+
+def read_pose_list(robot: Robot, path, *, euler: str | None = None, base=None) -> PoseList:
+    """Read a CSV file of poses (see the module docstring).
+
+    Parameters
+    ----------
+    robot : Robot
+    path : path-like
+    euler : str, optional
+        Euler convention of the angle columns (default cablewec's ``"xyz"``).
+    base : ndarray, shape (pose_dim,), optional
+        The pose (radians) giving the coordinates the file does not; default all 0.
+
+    Raises
+    ------
+    CablewecError
+        One line naming the file and line, the column and the problem.
+    """
+    src = str(path)
+    euler = DEFAULT_EULER if euler is None else check_sequence(euler)
+    if euler != DEFAULT_EULER and robot.planar:
+        raise CablewecError("a planar robot has one angle, about the plane's normal: Euler "
+                            "conventions are for spatial robots", field="euler")
+    base = np.zeros(robot.pose_dim) if base is None else np.asarray(base, float)
+    try:
+        text = Path(path).read_text(encoding="utf-8-sig")
+    except FileNotFoundError:
+        raise CablewecError("no such file", source=src) from None
+    except IsADirectoryError:
+        raise CablewecError("is a directory, not a poses file", source=src) from None
+    except UnicodeDecodeError as e:
+        raise CablewecError(f"not UTF-8 text (byte {e.start})", source=src) from None
+    except OSError as e:
+        raise CablewecError(f"cannot read: {e.strerror}", source=src) from None
+    lines = [(i + 1, ln) for i, ln in enumerate(text.splitlines())
+             if ln.strip() and not ln.lstrip().startswith("#")]
+    if not lines:
+        raise CablewecError(f"empty: expected a header naming the columns "
+                            f"({','.join(robot.pose_names)}) and one pose per line",
+                            source=src)
+    rows = list(csv.reader([ln for _, ln in lines]))
+    cols, orient = _header(robot, rows[0], src, euler)
+    if len(rows) < 2:
+        raise CablewecError("no poses: only a header", source=src)
+    P = len(rows) - 1
+    vals = np.empty((P, len(cols)))
+    for r, (row, (lineno, _)) in enumerate(zip(rows[1:], lines[1:], strict=True)):
+        where = f"{src}:{lineno}"
+        if len(row) != len(cols):
+            raise CablewecError(f"expected {len(cols)} values ({', '.join(cols)}), got "
+                                f"{len(row)}", source=where)
+        for j, (c, cell) in enumerate(zip(cols, row, strict=True)):
+            try:
+                v = read_float(cell.strip())
+            except ValueError:
+                raise CablewecError(f"expected a number, got {cell.strip()!r}", source=where,
+                                    field=c) from None
+            if not math.isfinite(v):
+                raise CablewecError(f"must be a finite number, got {cell.strip()}",
+                                    source=where, field=c)
+            if abs(v) > tol.MAX_INPUT_MAGNITUDE:
+                raise CablewecError(f"values must be at most {tol.MAX_INPUT_MAGNITUDE:g} in "
+                                    f"magnitude", source=where, field=c)
+            vals[r, j] = v
+    poses = np.empty((P, robot.pose_dim))
+    poses[:] = base
+    for j, c in enumerate(cols):
+        if c in robot.pose_names:
+            k = robot.pose_names.index(c)
+            poses[:, k] = np.radians(vals[:, j]) if k >= robot.dim else vals[:, j]
+    if orient == "quat":
+        q = vals[:, [cols.index(c) for c in QUATERNION_COLUMNS]]
+        norms = np.linalg.norm(q, axis=1)
+        bad = np.flatnonzero(~(norms > tol.QUATERNION_MIN_NORM))
+        if bad.size:
+            raise CablewecError(f"a zero quaternion (norm {norms[bad[0]]:g}) is no rotation",
+                                source=f"{src}:{lines[1 + bad[0]][0]}", field="qw")
+        poses[:, 3:] = spatial_angles(quats=q)
+    elif orient == "angles" and not robot.planar and euler != DEFAULT_EULER:
+        poses[:, 3:] = spatial_angles(np.degrees(poses[:, 3:]), euler=euler)
+    names = robot.pose_names if orient else robot.pose_names[:robot.dim]
+    return PoseList(poses_deg=pose_to_degrees(robot, poses), names=tuple(names),
+                    pose_names=tuple(robot.pose_names), dim=robot.dim, base=base, source=src)
