@@ -21,12 +21,12 @@ from __future__ import annotations
 import csv
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
 from .. import tolerances as tol
 from ..errors import CablewecError
+from ..io.robot_file import read_text
 from ..numbers import read_float
 from ..orientations import DEFAULT_EULER, check_sequence
 from ..pose import pose_to_degrees, spatial_angles
@@ -156,16 +156,7 @@ def read_pose_list(robot: Robot, path, *, euler: str | None = None, base=None) -
         raise CablewecError("a planar robot has one angle, about the plane's normal: Euler "
                             "conventions are for spatial robots", field="euler")
     base = np.zeros(robot.pose_dim) if base is None else np.asarray(base, float)
-    try:
-        text = Path(path).read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise CablewecError("no such file", source=src) from None
-    except IsADirectoryError:
-        raise CablewecError("is a directory, not a poses file", source=src) from None
-    except UnicodeDecodeError as e:
-        raise CablewecError(f"not UTF-8 text (byte {e.start})", source=src) from None
-    except OSError as e:
-        raise CablewecError(f"cannot read: {e.strerror}", source=src) from None
+    text = read_text(path, "a poses file")
     lines = [(i + 1, ln) for i, ln in enumerate(text.splitlines())
              if ln.strip() and not ln.lstrip().startswith("#")]
     if not lines:

@@ -260,6 +260,24 @@ def robot_from_dict(data: dict, *, source: str = "<robot>") -> Robot:
                  name=name, source=source, named_poses=poses, **points)
 
 
+def read_text(path, what: str) -> str:
+    """The UTF-8 text of an input file (``what`` it should be, e.g. "a robot file"), a
+    :class:`CablewecError` naming the file if it cannot be read."""
+    src = str(path)
+    try:
+        raw = Path(path).read_bytes()
+    except FileNotFoundError:
+        raise CablewecError("no such file", source=src) from None
+    except IsADirectoryError:
+        raise CablewecError(f"is a directory, not {what}", source=src) from None
+    except OSError as e:
+        raise CablewecError(f"cannot read: {e.strerror}", source=src) from None
+    try:
+        return raw.decode("utf-8-sig")  # a byte-order mark (as some Windows editors write) is
+    except UnicodeDecodeError as e:     # not part of the text
+        raise CablewecError(f"not UTF-8 text (byte {e.start})", source=src) from None
+
+
 def load_robot(path) -> Robot:
     """Read and validate a robot file.
 
@@ -274,20 +292,8 @@ def load_robot(path) -> Robot:
     >>> r.m, r.plane
     (4, 'xy')
     """
-    p = Path(path)
     src = str(path)
-    try:
-        raw = p.read_bytes()
-    except FileNotFoundError:
-        raise CablewecError("no such file", source=src) from None
-    except IsADirectoryError:
-        raise CablewecError("is a directory, not a robot file", source=src) from None
-    except OSError as e:
-        raise CablewecError(f"cannot read: {e.strerror}", source=src) from None
-    try:
-        text = raw.decode("utf-8-sig")  # a byte-order mark (as some Windows editors write) is
-    except UnicodeDecodeError as e:     # not part of the text
-        raise CablewecError(f"not UTF-8 text (byte {e.start})", source=src) from None
+    text = read_text(path, "a robot file")
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
