@@ -160,7 +160,7 @@ CONCURRENT = textwrap.dedent("""
     other = make_query(r, direction="+x").names[1]
     for q in (make_query(r, direction="+x"),
               make_query(r, direction="+x", bound={other: (-1, 1)})):
-        a = evaluate(r, poses, q)
+        a = evaluate(r, poses, q, solver="engine")
         b = evaluate(r, poses, q, solver="highs")
         assert np.array_equal(a.status, b.status)
         ok = a.status == 0
