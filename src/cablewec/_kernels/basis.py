@@ -18,7 +18,7 @@ from numba import njit
 
 from .certificates import facet_tensions, wrench_residual
 from .codes import GENERIC, HANDOFF, INFEASIBLE, OPTIMAL
-from .facets import null_vector
+from .facets import null_vector, swap_rows
 from .rays import tighten
 from .tolerance_vectors import Z_CERT, Z_GRAZING, Z_MARGIN, Z_TENSION
 
@@ -58,14 +58,8 @@ def pose_basis(Wp, pivot_tol, active, basis):
         if bj < 0 or not (best > pivot_tol * first):
             return False
         if bi != p:
-            for j in range(m):
-                t = G[p, j]
-                G[p, j] = G[bi, j]
-                G[bi, j] = t
-            for j in range(n):
-                t = Binv[p, j]
-                Binv[p, j] = Binv[bi, j]
-                Binv[bi, j] = t
+            swap_rows(G, p, bi, m)
+            swap_rows(Binv, p, bi, n)
         inv = 1.0 / G[p, bj]
         for j in range(m):
             G[p, j] *= inv

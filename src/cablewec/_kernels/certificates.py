@@ -16,6 +16,8 @@ import math
 
 from numba import njit
 
+from .facets import swap_rows
+
 
 @njit(cache=True, inline="always")
 def wrench_residual(Wp, tau, wstar):
@@ -51,13 +53,7 @@ def facet_tensions(Wp, J, c, sigma, wstar, t_lo, t_hi, tension_tol, tau, inJ, M,
         for j in range(n):
             cs += c[j] * Wp[j, i]
         tau[i] = t_hi[i] if sigma * cs > 0.0 else t_lo[i]
-    # drop the row where the normal is largest: the remaining minor is the best conditioned
-    drop = 0
-    big = -1.0
-    for j in range(n):
-        if abs(c[j]) > big:
-            big = abs(c[j])
-            drop = j
+    drop = dropped_row(c, n)
     rr = 0
     for j in range(n):
         if j == drop:
@@ -74,6 +70,19 @@ def facet_tensions(Wp, J, c, sigma, wstar, t_lo, t_hi, tension_tol, tau, inJ, M,
         return False
     _lu_solve(M, perm, b, k, y)
     return subset_tensions(J, y, k, t_lo, t_hi, tension_tol, tau)
+
+
+@njit(cache=True)
+def dropped_row(c, n):
+    """The row a facet's square system drops: the first where the normal ``c`` ``(n,)`` is
+    largest in magnitude (the remaining minor is the best conditioned)."""
+    drop = 0
+    big = -1.0
+    for j in range(n):
+        if abs(c[j]) > big:
+            big = abs(c[j])
+            drop = j
+    return drop
 
 
 @njit(cache=True, inline="always")
@@ -150,13 +159,8 @@ def _lu_factor(M, r, perm):
         if not (big > 0.0):
             return False
         if p != k:
-            for j in range(r):
-                t = M[k, j]
-                M[k, j] = M[p, j]
-                M[p, j] = t
-            t2 = perm[k]
-            perm[k] = perm[p]
-            perm[p] = t2
+            swap_rows(M, k, p, r)
+            perm[k], perm[p] = perm[p], perm[k]
         for i in range(k + 1, r):
             f = M[i, k] / M[k, k]
             M[i, k] = f
@@ -196,12 +200,7 @@ def facet_factors(Wp, subsets, facets, factors):
         if not good[k]:
             continue
         J = subsets[k]
-        dr = 0
-        big = -1.0
-        for j in range(n):
-            if abs(C[k, j]) > big:
-                big = abs(C[k, j])
-                dr = j
+        dr = dropped_row(C[k], n)
         drop[k] = dr
         rr = 0
         for j in range(n):

@@ -117,18 +117,13 @@ def null_vector(A, k, n, c, perm, x):
                 c[j] = 0.0
             return 0.0
         if bi != p:
-            for j in range(n):
-                t = A[p, j]
-                A[p, j] = A[bi, j]
-                A[bi, j] = t
+            swap_rows(A, p, bi, n)
         if bj != p:
             for i in range(k):
                 t = A[i, p]
                 A[i, p] = A[i, bj]
                 A[i, bj] = t
-            tp = perm[p]
-            perm[p] = perm[bj]
-            perm[bj] = tp
+            perm[p], perm[bj] = perm[bj], perm[p]
         piv = A[p, p]
         for i in range(p + 1, k):
             f = A[i, p] / piv
@@ -150,6 +145,15 @@ def null_vector(A, k, n, c, perm, x):
     if k == 0:
         return 1.0
     return abs(A[k - 1, k - 1]) / first
+
+
+@njit(cache=True)
+def swap_rows(A, a, b, width):
+    """Swap the first ``width`` entries of rows ``a`` and ``b`` of ``A`` (a pivoting step)."""
+    for j in range(width):
+        t = A[a, j]
+        A[a, j] = A[b, j]
+        A[b, j] = t
 
 
 @njit(cache=True)

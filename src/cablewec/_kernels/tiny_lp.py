@@ -59,9 +59,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import get_num_threads, njit, prange
+from numba import njit, prange
 
-from . import entry
+from . import chunk_count, entry
 from . import tolerance_vectors as tv
 from .codes import INFEASIBLE, INVALID_POSE, OPTIMAL, RETRY
 from .scratch import new_lp_scratch
@@ -334,15 +334,7 @@ def _basic_solution(WS, IW, r, ncol):
             if IW[_POS, k] < 0 and WS[_X, k] != 0.0:
                 s -= WS[_AF + i, k] * WS[_X, k]
         WS[_RHS, i] = s
-    _lu_solve(WS, IW, r, _RHS, _XB)
-    for i in range(r):
-        s = WS[_RHS, i]
-        for j in range(r):
-            s -= WS[_AF + i, IW[_HEAD, j]] * WS[_XB, j]
-        WS[_RES, i] = s
-    _lu_solve(WS, IW, r, _RES, _DX)
-    for i in range(r):
-        WS[_XB, i] += WS[_DX, i]
+    _refined_solve(WS, IW, r, _RHS, _XB, False)
 
 
 @njit(cache=True)
@@ -350,15 +342,33 @@ def _duals(WS, IW, r, cost_row):
     """Duals from ``B^T y = c_B`` (LU + one refinement step)."""
     for i in range(r):
         WS[_CB, i] = WS[cost_row, IW[_HEAD, i]]
-    _lu_solve_t(WS, IW, r, _CB, _Y)
-    for j in range(r):
-        s = WS[_CB, j]
-        for i in range(r):
-            s -= WS[_AF + i, IW[_HEAD, j]] * WS[_Y, i]
-        WS[_RES, j] = s
-    _lu_solve_t(WS, IW, r, _RES, _DX)
+    _refined_solve(WS, IW, r, _CB, _Y, True)
+
+
+@njit(cache=True)
+def _refined_solve(WS, IW, r, src, dst, transposed):
+    """Solve ``B WS[dst] = WS[src]`` (``B^T`` if ``transposed``) from the factors of :func:`_lu`,
+    then one step of iterative refinement: the residual ``WS[src] - B WS[dst]`` (in ``_RES``) is
+    solved for the correction (in ``_DX``), which is added."""
+    if transposed:
+        _lu_solve_t(WS, IW, r, src, dst)
+    else:
+        _lu_solve(WS, IW, r, src, dst)
     for i in range(r):
-        WS[_Y, i] += WS[_DX, i]
+        s = WS[src, i]
+        if transposed:  # row i of B^T: column i of B
+            for j in range(r):
+                s -= WS[_AF + j, IW[_HEAD, i]] * WS[dst, j]
+        else:
+            for j in range(r):
+                s -= WS[_AF + i, IW[_HEAD, j]] * WS[dst, j]
+        WS[_RES, i] = s
+    if transposed:
+        _lu_solve_t(WS, IW, r, _RES, _DX)
+    else:
+        _lu_solve(WS, IW, r, _RES, _DX)
+    for i in range(r):
+        WS[dst, i] += WS[_DX, i]
 
 
 @njit(cache=True)
@@ -761,9 +771,8 @@ def frame_lp_codes(M, kind, lo, hi, t_min, t_max, want_tensions):
     value = np.empty(P, dtype=np.float64)
     tau = np.full((P, m), np.nan)
     if P:
-        nchunks = int(min(P, max(1, 8 * get_num_threads())))
         DV = np.concatenate([tv.tolerance_vector(tv.TINY_LP), lt, ut, rlo, rhi])
-        _solve_batch(M, g, rows, ts, DV, bool(want_tensions), nchunks, code, value, tau)
+        _solve_batch(M, g, rows, ts, DV, bool(want_tensions), chunk_count(P), code, value, tau)
     value[code != OPTIMAL] = np.nan
     tau[code != OPTIMAL] = np.nan
     return code, value, tau
