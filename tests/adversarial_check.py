@@ -141,10 +141,7 @@ def _tension_ok(W, T, q, tau, value) -> bool:
     if np.any(tau < q.t_min - 1e-9 * ts) or np.any(tau > q.t_max + 1e-9 * ts):
         return False
     comps = T.T @ (W @ np.append(tau, 1.0))
-    wscale = float(np.sum(np.linalg.norm(W[:, :-1], axis=0) * np.abs(q.t_max))
-                   + np.linalg.norm(W[:, -1]) + np.nansum(np.abs(np.where(
-                       np.isfinite(q.lo), q.lo, 0))) + 1e-300)
-    tol_ = 1e-9 * wscale
+    tol_ = 1e-9 * (wrench_scale(W, q) + 1e-300)
     if abs(comps[q.objective_index] - value) > tol_:
         return False
     for j in range(len(comps)):

@@ -1,5 +1,6 @@
 """Independent answers the tests and scripts check cablewec against: one naive oracle file (as
-stumpy's ``tests/naive.py``). Nothing here calls cablewec's solvers or its wrench matrix.
+stumpy's ``tests/naive.py``). Nothing here calls cablewec's solvers or its wrench matrix (only
+the agreement tolerance's wrench scale is the library's one definition: :func:`wrench_scale`).
 
 Each formulation is a genuinely different cross-check of Eq. 7 (max c_G(tau) s.t. the fixed and
 bounded components, t_min <= tau <= t_max), each written once:
@@ -31,6 +32,7 @@ from scipy.spatial.transform import Rotation
 
 from cablewec import tolerances as tol
 from cablewec.query import Kind
+from cablewec.solvers.engine import wrench_scale as library_wrench_scale
 
 RTOL, ATOL = tol.AGREEMENT_RTOL, tol.AGREEMENT_ATOL
 #: HiGHS options of :func:`primal_wec`: feasibility to 1e-10 (the defaults are 1e-7).
@@ -231,14 +233,14 @@ def vertex_wec(M, kind, lo, hi, t_min, t_max, feas_tol=1e-9):
 
 
 def wrench_scale(W: np.ndarray, q) -> float:
-    """The scale of the wrenches at a pose (N, N·m): ``max_i |s_i| max|tau_i| + |w_e| + |v|``.
+    """The scale of the wrenches at a pose (N, N·m), ``sum_i |s_i| max|tau_i| + |w_e| + |v|``:
+    the library's one definition (:func:`cablewec.solvers.engine.wrench_scale`), the scale its
+    own tolerances are relative to. A tolerance, not an answer: no solver is called.
 
     Values are compared to ``max(AGREEMENT_ATOL, AGREEMENT_SCALE_RTOL * scale)`` in absolute
     terms: below that they are at the rounding resolution of the LP's own data.
     """
-    cols = np.linalg.norm(W[:, :-1], axis=0) * np.maximum(np.abs(q.t_min), np.abs(q.t_max))
-    fixed = np.where(np.isfinite(q.lo), np.abs(q.lo), 0.0)
-    return float(np.max(cols, initial=0.0) + np.linalg.norm(W[:, -1]) + np.sum(fixed))
+    return library_wrench_scale(W, q)
 
 
 def _row_scale(A: np.ndarray, b: np.ndarray, j: int, ts: float) -> float:

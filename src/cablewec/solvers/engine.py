@@ -35,6 +35,7 @@ from .. import _kernels  # noqa: F401  (sets the OpenMP wait policy before threa
 from .. import tolerances as tol
 from .._kernels import chunk_count
 from .._kernels.codes import RETRY, status_of
+from .._kernels.facets import wrench_scale_from_python
 from ..errors import CablewecError
 from ..query import Kind, Query, frame_noise
 from ..result import BY_ENGINE, BY_HIGHS, OPTIMAL
@@ -78,15 +79,30 @@ def facet_count(t_min: np.ndarray, t_max: np.ndarray, n: int) -> int:
     return math.comb(active, n - 1) if active >= n - 1 else 0
 
 
+def fixed_values(query: Query) -> np.ndarray:
+    """``v`` ``(n,)``: the query's fixed values in its frame (FIXED components; 0 elsewhere, the
+    objective included)."""
+    v = np.where(query.kind == Kind.FIXED, query.lo, 0.0)
+    v[query.objective_index] = 0.0
+    return v
+
+
 def direction_data(frames: np.ndarray, query: Query) -> tuple[np.ndarray, np.ndarray, float]:
     """The line of an all-fixed query in each frame: ``e`` ``(D, n)`` = the objective axis and
     ``w0`` ``(D, n)`` = the fixed values in world axes (objective 0); and ``|v|``."""
-    g = query.objective_index
-    v = np.where(query.kind == Kind.FIXED, query.lo, 0.0)
-    v[g] = 0.0
-    E = np.ascontiguousarray(frames[:, :, g])
+    v = fixed_values(query)
+    E = np.ascontiguousarray(frames[:, :, query.objective_index])
     W0 = np.ascontiguousarray(np.einsum("dij,j->di", frames, v))
     return E, W0, float(np.linalg.norm(v))
+
+
+def wrench_scale(W: np.ndarray, query: Query) -> float:
+    """The wrench scale ("wscale" of :mod:`cablewec.tolerances`) of the pose ``W`` ``(n, m+1)``
+    for ``query``: its one definition, :func:`cablewec._kernels.facets.wrench_scale`, with the
+    2-norm of :func:`fixed_values`."""
+    vnorm = float(np.linalg.norm(fixed_values(query)))
+    return float(wrench_scale_from_python(np.asarray(W, dtype=np.float64), query.t_min,
+                                          query.t_max, vnorm))
 
 
 @contextmanager
