@@ -225,3 +225,82 @@ def test_one_mapping_of_outcome_codes_to_statuses():
                           np.where(status < 0, result.SOLVER_ERROR, status))
     assert int(codes.status_of(codes.REDUCED, unanswered=result.SOLVER_ERROR)) == (
         result.SOLVER_ERROR)
+
+
+def _fake_cache(where):
+    where.mkdir(parents=True, exist_ok=True)
+    for name in ("zonotope.all_fixed-1.py311.nbi", "zonotope.all_fixed-1.py311.1.nbc",
+                 "facets.py311.pyc"):
+        (where / name).write_bytes(b"x")
+    return where
+
+
+def test_a_changed_source_digest_removes_the_cached_kernels(tmp_path):
+    """numba keys a cached kernel on its own file only: when any source of the package changed
+    (another digest), every cached kernel is deleted and the new digest recorded; with the
+    recorded digest they are kept."""
+    from cablewec._kernels import DIGEST_FILE, refresh_cache
+
+    where = _fake_cache(tmp_path / "cache")
+    assert refresh_cache(str(where), "one")  # no digest recorded yet: stale
+    assert sorted(p.name for p in where.iterdir()) == [DIGEST_FILE, "facets.py311.pyc"]
+    assert (where / DIGEST_FILE).read_text().strip() == "one"
+    _fake_cache(where)
+    assert not refresh_cache(str(where), "one")  # unchanged: kept
+    assert len(list(where.glob("*.nb?"))) == 2
+    assert refresh_cache(str(where), "two")  # changed: removed
+    assert not list(where.glob("*.nb?")) and (where / DIGEST_FILE).read_text().strip() == "two"
+
+
+def test_refresh_cache_does_nothing_where_it_cannot_write(monkeypatch, tmp_path):
+    import cablewec._kernels as kernels
+
+    where = _fake_cache(tmp_path / "cache")
+    monkeypatch.setattr(kernels.os, "access", lambda path, mode: False)  # read-only
+    assert not kernels.refresh_cache(str(where), "one")
+    assert len(list(where.glob("*.nb?"))) == 2 and not (where / kernels.DIGEST_FILE).exists()
+    monkeypatch.undo()
+    (tmp_path / "file").write_text("")  # a directory that cannot be made
+    assert not kernels.refresh_cache(str(tmp_path / "file" / "cache"), "one")
+
+
+def test_cache_dir_is_numbas(monkeypatch, tmp_path):
+    """The guard looks where numba caches the kernels: beside the sources, or under
+    NUMBA_CACHE_DIR in numba's own subdirectory; the source digest follows every source file."""
+    import os
+
+    import numba
+    from numba.core.caching import _CacheLocator
+
+    import cablewec._kernels as kernels
+
+    here = os.path.dirname(os.path.abspath(kernels.__file__))
+    monkeypatch.setattr(numba.config, "CACHE_DIR", "")
+    assert kernels.cache_dir() == os.path.join(here, "__pycache__")
+    monkeypatch.setattr(numba.config, "CACHE_DIR", str(tmp_path))
+    assert kernels.cache_dir() == os.path.join(
+        str(tmp_path), _CacheLocator.get_suitable_cache_subpath(kernels.__file__))
+    assert kernels.source_digest() == kernels.source_digest()
+
+
+def test_import_with_stale_sources_clears_the_cache(tmp_path):
+    """Importing the kernel package with a digest of other sources recorded removes the cached
+    kernels before any loads, and records the digest of the sources it has."""
+    import os
+    from pathlib import Path
+
+    from cablewec._kernels import DIGEST_FILE
+    from conftest import ROOT
+
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+    code = "import cablewec._kernels as k\nprint(k.cache_dir())\nprint(k.source_digest())"
+    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env, check=True,
+                         capture_output=True, text=True).stdout.split()
+    where, digest = Path(out[0]), out[1]
+    assert (where / DIGEST_FILE).read_text().strip() == digest
+    _fake_cache(where)
+    subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env, check=True)
+    assert len(list(where.glob("*.nb?"))) == 2  # same sources: kept
+    (where / DIGEST_FILE).write_text("other sources\n")
+    subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env, check=True)
+    assert not list(where.glob("*.nb?")) and (where / DIGEST_FILE).read_text().strip() == digest

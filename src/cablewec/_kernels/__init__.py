@@ -18,6 +18,11 @@ compiled cache.
   :mod:`.tolerance_vectors` (which tolerances each kernel takes, in which order) and
   :mod:`.scratch` (the named per-thread work space).
 
+Cache: numba keys each cached kernel on its own source file only, so after an edit to a helper
+module a caller in another module would load code compiled from the old helper. At import,
+:func:`refresh_cache` compares a digest of all the sources here with the one recorded beside the
+cache and, if they differ, deletes this package's cached kernels first.
+
 Threads: numba's OpenMP layer spins while it waits at the end of a parallel region; on a machine
 whose cores are busy with other work that turns a 1 ms batch into 15 ms. Unless the user set it,
 ``OMP_WAIT_POLICY`` defaults to ``PASSIVE`` here (read once, when the OpenMP runtime starts).
@@ -77,6 +82,92 @@ def _compile_lock():
             fcntl.flock(f, fcntl.LOCK_UN)
 
 
+#: The file beside this package's numba cache holding the digest of the sources it was compiled
+#: from (see :func:`refresh_cache`).
+DIGEST_FILE = "cablewec-kernels.digest"
+
+
+def source_digest() -> str:
+    """SHA-256 of this package's sources (every ``*.py`` here, names and bytes, sorted)."""
+    import glob
+    import hashlib
+
+    h = hashlib.sha256()
+    for path in sorted(glob.glob(os.path.join(os.path.dirname(os.path.abspath(__file__)),
+                                              "*.py"))):
+        h.update(os.path.basename(path).encode() + b"\0")
+        with open(path, "rb") as f:
+            h.update(f.read())
+        h.update(b"\0")
+    return h.hexdigest()
+
+
+def cache_dir() -> str:
+    """The directory numba caches this package's kernels in: under ``NUMBA_CACHE_DIR`` when it is
+    set (numba's ``UserProvidedCacheLocator``), else ``__pycache__`` beside the sources
+    (``InTreeCacheLocator``) or, when that cannot be written, numba's user-wide directory
+    (``UserWideCacheLocator``). The subdirectory name is numba's
+    ``_CacheLocator.get_suitable_cache_subpath`` (a test checks it against numba's)."""
+    import hashlib
+
+    here = os.path.dirname(os.path.abspath(__file__))
+    subpath = f"{os.path.basename(here)}_{hashlib.sha1(here.encode()).hexdigest()}"
+    if numba.config.CACHE_DIR:
+        return os.path.join(numba.config.CACHE_DIR, subpath)
+    in_tree = os.path.join(here, "__pycache__")
+    if os.access(in_tree if os.path.isdir(in_tree) else here, os.W_OK):
+        return in_tree
+    from numba.misc.appdirs import AppDirs
+
+    return os.path.join(AppDirs(appname="numba", appauthor=False).user_cache_dir, subpath)
+
+
+def refresh_cache(where: str, digest: str) -> bool:
+    """Delete the compiled kernels cached in ``where`` (``*.nbi``, ``*.nbc``) unless they were
+    compiled from the sources of ``digest``; then record ``digest`` there. True if it deleted.
+
+    numba keys each cached function on its own file only: after an edit to a helper module a
+    caller in another module would load code compiled from the old helper. Run at import, before
+    any kernel loads. Does nothing when ``where`` cannot be written (a read-only install: nothing
+    in it can be refreshed anyway). Holds :func:`_compile_lock`, so that no other process loads or
+    stores a kernel meanwhile.
+    """
+    import glob
+
+    stamp = os.path.join(where, DIGEST_FILE)
+
+    def recorded():
+        try:
+            with open(stamp) as f:
+                return f.read().strip()
+        except OSError:
+            return None
+
+    if recorded() == digest:  # the common case: no lock, one small read
+        return False
+    try:
+        os.makedirs(where, exist_ok=True)
+    except OSError:
+        return False
+    if not os.access(where, os.W_OK):
+        return False
+    with _compile_lock():
+        if recorded() == digest:  # another process refreshed it meanwhile
+            return False
+        stale = glob.glob(os.path.join(where, "*.nbi")) + glob.glob(os.path.join(where, "*.nbc"))
+        try:
+            for path in stale:
+                with contextlib.suppress(FileNotFoundError):
+                    os.remove(path)
+            tmp = f"{stamp}.{os.getpid()}.tmp"
+            with open(tmp, "w") as f:
+                f.write(digest + "\n")
+            os.replace(tmp, stamp)
+        except OSError:  # half refreshed: the digest is not recorded, the next import retries
+            return bool(stale)
+    return bool(stale)
+
+
 def entry(*outputs: int):
     """Mark a compiled kernel called from Python, with the positions of its output arrays.
 
@@ -123,3 +214,7 @@ def chunk_count(work: int) -> int:
     """Chunks a compiled parallel loop over ``work`` items is cut into: 8 per thread (balance),
     at most one per item."""
     return int(max(1, min(work, 8 * numba.get_num_threads())))
+
+
+with contextlib.suppress(OSError):
+    refresh_cache(cache_dir(), source_digest())
