@@ -50,10 +50,11 @@ def test_crossed_map_matches_independent_lp(tmp_path, capsys):
     assert list(rows[0]) == ["x", "y", "wec", "status", "solver"]
     assert len(rows) == 20
     robot = load_robot(CROSSED)
-    xs, ys = np.linspace(-0.6, 0.6, 5), np.linspace(-0.5, 0.7, 4)
+    # the spec's exact decimals (not linspace's -0.10000000000000003), written as typed
+    xs, ys = [-0.6, -0.3, 0.0, 0.3, 0.6], [-0.5, -0.1, 0.3, 0.7]
     for k, r in enumerate(rows):
         i, j = divmod(k, 4)
-        assert float(r["x"]) == xs[i] and float(r["y"]) == ys[j]
+        assert r["x"] == repr(xs[i]) and r["y"] == repr(ys[j])
         ref = force_wec(robot, [xs[i], ys[j], 0.0], [1.0, 0.0])
         assert r["status"] == "optimal" and r["solver"] == "highs"
         assert _close(float(r["wec"]), ref)

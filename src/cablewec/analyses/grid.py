@@ -1,11 +1,17 @@
 """Regular grids of poses for WEC maps (paper section 3: Fig. 3, 6 and 8 are WEC maps over x, y).
 
 A grid is given as one spec per gridded pose coordinate, ``AXIS=START:STOP:COUNT``: ``COUNT``
-evenly spaced values from ``START`` to ``STOP``, both ends included (``numpy.linspace``). ``AXIS``
+evenly spaced values from ``START`` to ``STOP``, both ends included (:func:`axis_values`). ``AXIS``
 is one of the robot's pose coordinates (:attr:`cablewec.robot.Robot.pose_names`): a position axis
 (``x``, ``y`` / ``x``, ``z`` / ``y``, ``z`` for a planar robot in plane ``"xy"`` / ``"xz"`` /
 ``"yz"``; ``x``, ``y``, ``z`` spatial), in m, or an angle (planar ``angle``; spatial ``rx``,
 ``ry``, ``rz``) in degrees. The coordinates not gridded keep the value of a base pose.
+
+The values are the exact ones of the spec, ``START + i (STOP - START) / (COUNT - 1)`` computed in
+rational arithmetic from the decimal texts, each rounded once to the nearest double: with
+``x=-1:1:201`` the value 7 is -0.93 exactly as ``float("-0.93")`` (not the
+``-0.9299999999999999`` of ``numpy.linspace``), so that a written coordinate is the short text the
+spec implies and reads back to the value computed with.
 
 Poses are enumerated in C order over the specs as given: the first spec varies slowest, so that
 ``values.reshape(grid.shape)[i, j]`` belongs to the first axis' ``i``-th and the second axis'
@@ -17,6 +23,7 @@ from __future__ import annotations
 import difflib
 import math
 from dataclasses import dataclass
+from fractions import Fraction
 
 import numpy as np
 
@@ -27,6 +34,42 @@ from ..robot import Robot
 
 #: Largest number of poses a grid may hold.
 MAX_GRID_POINTS = 10**9
+#: Integers below this are exact doubles (numerators and denominators of :func:`axis_values`).
+_EXACT_INT = 2**53
+
+
+def axis_values(start: str | float, stop: str | float, count: int) -> np.ndarray:
+    """``count`` evenly spaced values from ``start`` to ``stop`` (both included), each the
+    double nearest to the exact value ``start + i (stop - start) / (count - 1)``.
+
+    ``start`` and ``stop`` are decimal texts (as typed; their value is the decimal written) or
+    floats (their exact binary value). The values are computed in rational arithmetic and rounded
+    once, so a value with a short decimal form is that decimal's double: its ``repr`` is the
+    short text. Vectorised where numerator and denominator are exact doubles (one correctly
+    rounded division), else one :class:`fractions.Fraction` per value.
+
+    Examples
+    --------
+    >>> axis_values("-1", "1", 201)[7], float(np.linspace(-1, 1, 201)[7])
+    (np.float64(-0.93), -0.9299999999999999)
+    >>> axis_values("0", "1", 4).tolist()
+    [0.0, 0.3333333333333333, 0.6666666666666666, 1.0]
+    """
+    a, b = Fraction(str(start).strip()) if isinstance(start, str) else Fraction(start), \
+        Fraction(str(stop).strip()) if isinstance(stop, str) else Fraction(stop)
+    n = int(count)
+    if n == 1:
+        return np.array([float(a)])
+    span = n - 1
+    den = math.lcm(a.denominator, b.denominator)
+    ai, bi = a.numerator * (den // a.denominator), b.numerator * (den // b.denominator)
+    # value_i = (ai * span + i (bi - ai)) / (den * span)
+    lo, hi = ai * span, bi * span
+    if max(abs(lo), abs(hi)) < _EXACT_INT and den * span < _EXACT_INT:
+        num = ai * span + np.arange(n, dtype=np.int64) * (bi - ai)
+        return num.astype(np.float64) / np.float64(den * span)
+    return np.array([float(a + (b - a) * Fraction(i, span)) for i in range(n)])
+
 
 
 @dataclass(frozen=True, eq=False)
@@ -140,7 +183,8 @@ def _parse_spec(robot: Robot, spec: str) -> tuple[str, np.ndarray]:
     if len(parts) != 3:
         raise CablewecError(f"{form}, got {spec!r}", field="grid")
     ends = []
-    for label, text in zip(("START", "STOP"), parts[:2], strict=True):
+    texts = parts[:2]
+    for label, text in zip(("START", "STOP"), texts, strict=True):
         try:
             v = read_float(text)
         except ValueError:
@@ -164,7 +208,7 @@ def _parse_spec(robot: Robot, spec: str) -> tuple[str, np.ndarray]:
     if count == 1 and ends[0] != ends[1]:
         raise CablewecError(f"{spec!r} has COUNT 1 but START != STOP; give START == STOP for a "
                             f"single value", field="grid")
-    return name, np.linspace(ends[0], ends[1], count)
+    return name, axis_values(texts[0], texts[1], count)
 
 
 def _base(robot: Robot, base_pose) -> np.ndarray:
