@@ -215,7 +215,7 @@ def test_map_to_xarray_and_pandas_round_trip():
     np.testing.assert_array_equal(ds.x.values, m.grid.axes[0])
     np.testing.assert_array_equal(ds.z.values, m.grid.axes[1])
     assert ds.x.attrs["units"] == "m" and float(ds.angle) == pytest.approx(5)
-    assert ds.angle.attrs["units"] == "deg"
+    assert ds.angle.attrs["units"] == "degree"
     i, j = 2, 1
     assert ds.wec.sel(x=m.grid.axes[0][i], z=m.grid.axes[1][j]).item() == m.values[i, j] or \
         np.isnan(m.values[i, j])
@@ -247,7 +247,7 @@ def test_other_results_to_xarray_and_pandas():
 
     s = cw.sweep(CROSSED, [-0.3, -0.3], step=30)
     sd = s.to_xarray()
-    assert sd.wec.dims == ("direction_angle",) and sd.direction_angle.attrs["units"] == "deg"
+    assert sd.wec.dims == ("direction_angle",) and sd.direction_angle.attrs["units"] == "degree"
     assert json.loads(sd.attrs["exact_min"]) == s.exact_min
     assert s.to_pandas()["status"].dtype == "category"
     s3 = cw.sweep(SPATIAL, [0.2, 0.4, 0], directions=20)

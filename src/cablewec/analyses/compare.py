@@ -237,14 +237,17 @@ class Comparison(Labelled):
             cols[k] = np.concatenate([p[k] for p in parts])
         return cols
 
-    def to_xarray(self):
+    def to_xarray(self, *, labels: bool = True):
         """The comparison as an :class:`xarray.Dataset` over ``robot`` (the robots' names) and
         the grid's axes (:func:`cablewec.io.labelled.comparison_dataset`): every map's ``wec``,
         ``status``, ``solver``, ``in_workspace`` ``(k, *grid.shape)``, and per robot ``(k,)``
-        the table of :meth:`rows`."""
+        the table of :meth:`rows`.
+        ``labels=False``: ``status`` / ``solver`` as ``int8`` codes with the CF ``flag_values``
+        / ``flag_meanings``, the data set the ``.nc`` / ``.zarr`` outputs hold
+        (:mod:`cablewec.io.gridded`)."""
         from ..io.labelled import comparison_dataset
 
-        return comparison_dataset(self)
+        return comparison_dataset(self, labels=labels)
 
     def to_pandas(self, *, table: bool = False):
         """The maps as one long DataFrame indexed by ``robot`` and the grid's axes (``status``

@@ -71,6 +71,9 @@ class PoseList:
     def pose_dim(self) -> int:
         return len(self.pose_names)
 
+    def is_angle(self, name: str) -> bool:
+        return self.pose_names.index(name) >= self.dim
+
     def coordinates(self, start: int = 0, stop: int | None = None) -> dict[str, np.ndarray]:
         """``pose`` (the index in the file) and the coordinates of :attr:`names` of poses
         ``start:stop`` (m, degrees)."""

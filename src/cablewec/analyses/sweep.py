@@ -108,14 +108,17 @@ class WecSweep(Labelled):
         """Statuses as text (``"optimal"``, ``"infeasible"`` ...), shape ``(D,)``."""
         return np.array(STATUS_NAMES, dtype=str)[self.status]
 
-    def to_xarray(self):
+    def to_xarray(self, *, labels: bool = True):
         """The sweep as an :class:`xarray.Dataset` (:func:`cablewec.io.labelled.sweep_dataset`):
         ``wec``, ``status``, ``solver`` over the directions ``(D,)`` -- planar dimension
         ``direction_angle`` (deg), spatial ``direction`` with coordinates ``dx, dy, dz``; the
-        pose (degrees), the query and the exact minimum in the attributes."""
+        pose (degrees), the query and the exact minimum in the attributes.
+        ``labels=False``: ``status`` / ``solver`` as ``int8`` codes with the CF ``flag_values``
+        / ``flag_meanings``, the data set the ``.nc`` / ``.zarr`` outputs hold
+        (:mod:`cablewec.io.gridded`)."""
         from ..io.labelled import sweep_dataset
 
-        return sweep_dataset(self)
+        return sweep_dataset(self, labels=labels)
 
     def plot(self):
         """The figure of ``cablewec plot polar``: the WEC along every direction drawn to scale

@@ -64,14 +64,17 @@ class MapResult(Labelled):
         """Who answered, as text (``"engine"``, ``"highs"``), shape ``grid.shape``."""
         return np.array(SOLVERS, dtype=str)[self.solver_codes]
 
-    def to_xarray(self):
+    def to_xarray(self, *, labels: bool = True):
         """The map as an :class:`xarray.Dataset` over the grid's axes, named after them
         (:func:`cablewec.io.labelled.map_dataset`): ``wec`` (unit in its attributes; NaN where
         not optimal), ``status`` and ``solver`` (text), ``in_workspace``; each of shape
-        ``grid.shape``; the robot, the query and the grid in the attributes."""
+        ``grid.shape``; the robot, the query and the grid in the attributes.
+        ``labels=False``: ``status`` / ``solver`` as ``int8`` codes with the CF ``flag_values``
+        / ``flag_meanings``, the data set the ``.nc`` / ``.zarr`` outputs hold
+        (:mod:`cablewec.io.gridded`)."""
         from ..io.labelled import map_dataset
 
-        return map_dataset(self)
+        return map_dataset(self, labels=labels)
 
     def plot(self, *, style: str = "3d"):
         """The figure of ``cablewec plot map``: isolines of the WEC over the workspace, its

@@ -257,13 +257,16 @@ class Workspace(Labelled):
     tension: tuple = field(default=(), repr=False)
     robot: Robot | None = field(default=None, repr=False)
 
-    def to_xarray(self):
+    def to_xarray(self, *, labels: bool = True):
         """The workspace as an :class:`xarray.Dataset` over the grid's axes
         (:func:`cablewec.io.labelled.workspace_dataset`): ``inside`` (bool) and ``solver``
-        (text), shape ``grid.shape``; kind, size and unit in the attributes."""
+        (text), shape ``grid.shape``; kind, size and unit in the attributes.
+        ``labels=False``: ``status`` / ``solver`` as ``int8`` codes with the CF ``flag_values``
+        / ``flag_meanings``, the data set the ``.nc`` / ``.zarr`` outputs hold
+        (:mod:`cablewec.io.gridded`)."""
         from ..io.labelled import workspace_dataset
 
-        return workspace_dataset(self)
+        return workspace_dataset(self, labels=labels)
 
     def plot(self):
         """The figure of ``cablewec workspace --out``: member grid points shaded, the outline

@@ -99,7 +99,8 @@ def compare_command(
                                  size=comparison_size(comp))
             written = write_outputs(figs, tables, figure,
                                     comp.columns, meta=comp.meta(),
-                                    categories={"status": MAP_STATUS_NAMES})
+                                    categories={"status": MAP_STATUS_NAMES},
+                                    dataset=lambda: comp.to_xarray(labels=False))
             if table is not None:
                 write_table(table, table_columns(comp.rows()), meta=comp.meta())
                 written.append(str(table))

@@ -23,7 +23,7 @@ from .common import (
     query_options,
     robot_from,
 )
-from .outputs import report
+from .outputs import once, report
 from .progress import ProgressOpt, interruptible, progress_bar
 
 GridOpt = Annotated[list[str] | None, typer.Option(
@@ -41,8 +41,9 @@ BasePoseOpt = Annotated[str | None, typer.Option(
     "x,y,z[,rx,ry,rz] (m, degrees), or a name from the robot file's [poses]. Default all 0.",
     allow_dash=True, metavar="POSE")]
 OutOpt = Annotated[list[Path] | None, typer.Option(
-    "--out", "-o", help="Write one row per pose to FILE (.csv, .npz, .nc or .mat), atomically; "
-    "repeat for several formats (all are written, or none is replaced).",
+    "--out", "-o", help="Write the map to FILE, atomically: .csv, .npz, .mat one row per pose; "
+    ".nc (CF NetCDF) or .zarr (a Zarr directory store) one dimension per grid axis (--poses: "
+    "per pose). Repeat for several formats (all are written, or none is replaced).",
     show_default=False, metavar="FILE")]
 ResumeOpt = Annotated[bool, typer.Option(
     "--resume", help="Checkpoint finished chunks in FILE.partial/ and resume from it if present "
@@ -167,9 +168,11 @@ def map_command(
                             chunk_size=DEFAULT_MAP_CHUNK if chunk is None else chunk,
                             checkpoint=checkpoint, keep=bool(outs))
             with output_transaction():
+                ds = once(lambda: m.to_xarray(labels=False))
                 for target in outs:
                     write_table(target, m.columns(categorical=True), meta=m.meta(),
-                                categories={"status": STATUS_NAMES, "solver": SOLVERS})
+                                categories={"status": STATUS_NAMES, "solver": SOLVERS},
+                                dataset=ds)
             if checkpoint is not None:
                 checkpoint.remove()
         finally:

@@ -35,24 +35,43 @@ def figure_from(draw: Callable[[object], None], size: tuple[float, float] | None
 
 def write_outputs(figs: list[Path], tables: list[Path], figure: Callable[[], object] | None,
                   columns: Callable[[], dict], meta: dict | None = None,
-                  categories: dict | None = None) -> list[str]:
+                  categories: dict | None = None,
+                  dataset: Callable[[], object] | None = None) -> list[str]:
     """Draw (once) and save the figures, write the tables, all or none; returns the paths
-    written."""
+    written. ``dataset``: makes the gridded data set that ``.nc`` and ``.zarr`` tables hold
+    (called once, if one is asked for)."""
     from ..io.output import output_transaction
 
     with output_transaction():
-        return _write_outputs(figs, tables, figure, columns, meta, categories)
+        return _write_outputs(figs, tables, figure, columns, meta, categories, dataset)
 
 
-def _write_outputs(figs, tables, figure, columns, meta, categories) -> list[str]:
+def once(make: Callable[[], object] | None) -> Callable[[], object] | None:
+    """``make`` called at most once: later calls return its first result."""
+    if make is None:
+        return None
+    kept: list = []
+
+    def get():
+        if not kept:
+            kept.append(make())
+        return kept[0]
+
+    return get
+
+
+def _write_outputs(figs, tables, figure, columns, meta, categories, dataset) -> list[str]:
     from ..io.output import write_table
     from ..plots import save_figure
 
     written = []
     if tables:
-        cols = columns()
+        cols = once(columns)
+        ds = once(dataset)
         for p in tables:
-            write_table(p, cols, meta=meta, categories=categories)
+            gridded = ds is not None and p.suffix.lower() in (".nc", ".zarr")
+            write_table(p, {} if gridded else cols(), meta=meta, categories=categories,
+                        dataset=ds)
             written.append(str(p))
     if figs and figure is not None:
         import matplotlib

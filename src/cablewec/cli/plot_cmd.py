@@ -167,7 +167,8 @@ def plot_map_command(
 
         written = write_outputs(figs, tables, figure_from(lambda fig: draw_map(fig, wm, style)),
                                 wm.columns, meta=wm.meta(),
-                                categories={"status": MAP_STATUS_NAMES})
+                                categories={"status": MAP_STATUS_NAMES},
+                                dataset=lambda: wm.to_xarray(labels=False))
     d = wm.to_dict()
     emit(d, written, json_out, map_text(d))
 
@@ -217,7 +218,8 @@ def polar_command(
 
         written = write_outputs(figs, tables, figure_from(lambda fig: draw_polar(fig, sw)),
                                 sw.columns, meta=sw.meta(),
-                                categories={"status": STATUS_NAMES})
+                                categories={"status": STATUS_NAMES},
+                                dataset=lambda: sw.to_xarray(labels=False))
     d = sw.to_dict()
     lo, hi = d["sampled_min"], d["sampled_max"]
     text = (f"{robot.name}: WEC along {d['directions']} directions; min "

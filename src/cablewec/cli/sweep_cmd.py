@@ -22,7 +22,7 @@ from .common import (
     query_options,
     robot_from,
 )
-from .outputs import report
+from .outputs import once, report
 from .progress import ProgressOpt, interruptible, progress_bar
 
 StepOpt = Annotated[float | None, typer.Option(
@@ -105,7 +105,8 @@ def sweep_command(
             s = wec_sweep(robot, p[0], q, step_deg=step, count=count, solver=solver,
                           progress=cb)
         with output_transaction():
+            ds = once(lambda: s.to_xarray(labels=False))
             for target in outs:
                 write_table(target, s.columns(), meta=s.meta(),
-                            categories={"status": STATUS_NAMES})
+                            categories={"status": STATUS_NAMES}, dataset=ds)
     report(s.to_dict(), outs, robot, json_out, summary_text)

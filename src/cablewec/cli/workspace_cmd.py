@@ -91,6 +91,7 @@ def workspace_command(
         figure = figure_from(lambda fig: draw_workspace(fig, ws, robot))
         written = write_outputs(figs, tables, figure, ws.table,
                                 meta={"analysis": "workspace", "robot": robot.to_dict(),
-                                      "summary": ws.to_dict()})
+                                      "summary": ws.to_dict()},
+                                dataset=lambda: ws.to_xarray(labels=False))
     d = ws.to_dict()
     emit(d, written, json_out, text_summary(d))

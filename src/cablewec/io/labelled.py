@@ -4,13 +4,18 @@ Every result's ``.to_xarray()`` and ``.to_pandas()`` is built here; xarray and p
 imported only when one is called. Conventions:
 
 * maps and workspaces have one dimension per grid axis, named after it (``x``, ``y``, ``z``,
-  ``angle`` ...), with the axis values as coordinates (``units``: ``m`` or ``deg``); the pose
+  ``angle`` ...), with the axis values as coordinates (``units``: ``m`` or ``degree``); the pose
   coordinates not gridded are scalar coordinates (their base-pose value). ``values[i, j]`` of a
-  result is ``ds.wec.sel(x=axes[0][i], y=axes[1][j])``;
+  result is ``ds.wec.sel(x=axes[0][i], y=axes[1][j])``. A map over a list of poses
+  (:class:`~cablewec.analyses.pose_list.PoseList`) is not a grid: its dimension is ``pose`` (the
+  index in the file) and its coordinates are variables over ``pose``;
 * ``status`` and ``solver`` are text labels (``"optimal"``, ``"infeasible"`` ... ``"outside"``);
   their ``categories`` attribute lists every label, and :func:`frame` makes them pandas
-  categoricals with those categories;
-* attributes are plain numbers and text (NetCDF-safe): the robot's name, the objective, the
+  categoricals with those categories. With ``labels=False`` (what the ``.nc`` and ``.zarr``
+  files hold, :mod:`cablewec.io.gridded`) they are ``int8`` codes with the CF attributes
+  ``flag_values`` / ``flag_meanings`` instead;
+* attributes are plain numbers and text (NetCDF-safe): ``Conventions`` (``CF-1.8``), the
+  robot's name and its whole definition as JSON text (``robot_definition``), the objective, the
   unit, and the query and grid as JSON text (``json.loads(ds.attrs["query"])``).
 """
 
@@ -33,17 +38,50 @@ def _categorical(names) -> dict:
     return {"categories": " ".join(names)}
 
 
+def flag_variable(dims, codes, names, labels: bool, long_name: str) -> tuple:
+    """A coded variable: text labels with a ``categories`` attribute (``labels``), or ``int8``
+    codes ``names[code]`` with the CF ``flag_values`` / ``flag_meanings``."""
+    if labels:
+        return (dims, _labels(names, codes), {**_categorical(names), "long_name": long_name})
+    return (dims, np.asarray(codes).astype(np.int8),
+            {"long_name": long_name, "flag_values": np.arange(len(names), dtype=np.int8),
+             "flag_meanings": " ".join(n.replace(" ", "_") for n in names)})
+
+
 def _axis_attrs(grid, name: str) -> dict:
     angle = grid.is_angle(name)
-    return {"units": "deg" if angle else "m",
-            "long_name": f"platform {'angle' if angle else 'position'} {name}"}
+    attrs = {"units": "degree" if angle else "m",
+             "long_name": f"platform {'angle' if angle else 'position'} {name}"}
+    if not angle:
+        attrs["axis"] = name.upper()
+    return attrs
+
+
+def is_pose_list(grid) -> bool:
+    """Is ``grid`` a list of poses (a dimension ``pose``) rather than a grid?"""
+    return not hasattr(grid, "axes")
+
+
+def grid_dims(grid) -> tuple[str, ...]:
+    """The dimensions of data over ``grid``: its axes, or ``("pose",)`` for a pose list."""
+    return ("pose",) if is_pose_list(grid) else tuple(grid.names)
 
 
 def grid_coords(grid) -> dict:
     """Coordinates of a grid: one per gridded axis, and a scalar one per pose coordinate not
-    gridded (its base-pose value; angles in degrees)."""
-    coords = {n: (n, np.asarray(a, float), _axis_attrs(grid, n))
-              for n, a in zip(grid.names, grid.axes, strict=True)}
+    gridded (its base-pose value; angles in degrees). A pose list: ``pose`` (the index in its
+    file) and its coordinates over ``pose``."""
+    if is_pose_list(grid):
+        cols = grid.coordinates()
+        coords = {"pose": ("pose", np.asarray(cols.pop("pose"), np.int32),
+                           {"long_name": "index of the pose in its file"})}
+        for n, v in cols.items():
+            attrs = _axis_attrs(grid, n)
+            attrs.pop("axis", None)
+            coords[n] = ("pose", np.asarray(v, float), attrs)
+    else:
+        coords = {n: (n, np.asarray(a, float), _axis_attrs(grid, n))
+                  for n, a in zip(grid.names, grid.axes, strict=True)}
     for j, n in enumerate(grid.pose_names):
         if n not in coords:
             v = float(np.degrees(grid.base[j]) if j >= grid.dim else grid.base[j]) + 0.0
@@ -51,8 +89,23 @@ def grid_coords(grid) -> dict:
     return coords
 
 
+#: CF conventions the data sets (and so the ``.nc`` / ``.zarr`` files) follow.
+CONVENTIONS = "CF-1.8"
+REFERENCE = ("Boschetti G., Trevisani A. (2018), Cable robot performance evaluation by wrench "
+             "exertion capability, Robotics 7(2):15")
+
+
+def cf_attrs(title: str) -> dict:
+    """The global attributes every data set starts with: ``Conventions``, ``title``,
+    ``source`` (cablewec and its version), ``references``."""
+    from .. import __version__
+
+    return {"Conventions": CONVENTIONS, "title": title, "source": f"cablewec {__version__}",
+            "references": REFERENCE}
+
+
 def _robot_attrs(robot) -> dict:
-    d = {"robot": robot.name, "model": robot.model}
+    d = {"robot": robot.name, "robot_definition": _json(robot.to_dict()), "model": robot.model}
     if robot.planar:
         d["plane"] = robot.plane
     if robot.source:
@@ -66,26 +119,29 @@ def _query_attrs(query) -> dict:
             "query": _json(q)}
 
 
-def map_dataset(wmap):
+def map_dataset(wmap, *, labels: bool = True):
     """A WEC map (:class:`~cablewec.analyses.wec_map.WecMap` or
     :class:`~cablewec.analyses.compare.WorkspaceMap`) as a Dataset over the grid's axes:
     ``wec`` (NaN where not optimal or outside the workspace), ``status``, ``solver``,
-    ``in_workspace``."""
+    ``in_workspace``; ``labels=False``: statuses and solvers as CF flag codes."""
     import xarray as xr
 
     g = wmap.grid
-    dims = g.names
+    dims = grid_dims(g)
     unit = wmap.unit
     what = "force along d" if wmap.query.objective == "force" else "torque about d"
     data = {
         "wec": (dims, np.asarray(wmap.values, float),
                 {"units": unit, "long_name": f"WEC ({what})"}),
-        "status": (dims, wmap.status_labels, _categorical(wmap.status_categories)),
-        "solver": (dims, wmap.solver_labels, _categorical(_solver_names())),
+        "status": flag_variable(dims, wmap.status, wmap.status_categories, labels,
+                                "status of the WEC linear program"),
+        "solver": flag_variable(dims, wmap.solver_codes, _solver_names(), labels,
+                                "solver that answered"),
         "in_workspace": (dims, np.asarray(wmap.workspace.mask, bool),
                          {"long_name": f"in the {wmap.workspace.kind} workspace"}),
     }
-    attrs = {"analysis": wmap.meta()["analysis"], **_robot_attrs(wmap.robot),
+    attrs = {**cf_attrs(f"WEC map of {wmap.robot.name}, {what}"),
+             "analysis": wmap.meta()["analysis"], **_robot_attrs(wmap.robot),
              **_query_attrs(wmap.query), "workspace": wmap.workspace.kind,
              "grid": _json(g.to_dict())}
     return xr.Dataset(data, coords=grid_coords(g), attrs=attrs)
@@ -97,19 +153,22 @@ def _solver_names():
     return SOLVERS
 
 
-def workspace_dataset(ws):
+def workspace_dataset(ws, *, labels: bool = True):
     """A :class:`~cablewec.analyses.workspace.Workspace` as a Dataset over the grid's axes:
-    ``inside`` and ``solver``; its size, unit and kind in the attributes."""
+    ``inside`` and ``solver`` (``labels=False``: CF flag codes); its size, unit and kind in the
+    attributes."""
     import xarray as xr
 
     from ..analyses.workspace import KIND_NAMES
 
     g = ws.grid
-    dims = g.names
+    dims = grid_dims(g)
     data = {"inside": (dims, np.asarray(ws.mask, bool),
                        {"long_name": f"in the {KIND_NAMES[ws.kind]}"}),
-            "solver": (dims, _labels(_solver_names(), ws.solver), _categorical(_solver_names()))}
-    attrs = {"analysis": "workspace", "kind": ws.kind, "name": KIND_NAMES[ws.kind],
+            "solver": flag_variable(dims, ws.solver, _solver_names(), labels,
+                                    "solver that answered")}
+    attrs = {**cf_attrs(f"{KIND_NAMES[ws.kind]} of {ws.robot_name}"),
+             "analysis": "workspace", "kind": ws.kind, "name": KIND_NAMES[ws.kind],
              "size": ws.size, "size_unit": ws.unit, "grid": _json(g.to_dict())}
     if ws.robot is not None:
         attrs = {**attrs, **_robot_attrs(ws.robot)}
@@ -121,10 +180,11 @@ def workspace_dataset(ws):
     return xr.Dataset(data, coords=grid_coords(g), attrs=attrs)
 
 
-def sweep_dataset(sw):
+def sweep_dataset(sw, *, labels: bool = True):
     """A :class:`~cablewec.analyses.sweep.WecSweep` as a Dataset over its directions: planar
     dimension ``direction_angle`` (deg), spatial ``direction`` with coordinates ``dx, dy, dz``;
-    ``wec``, ``status``, ``solver``; the pose and the exact minimum in the attributes."""
+    ``wec``, ``status``, ``solver`` (``labels=False``: CF flag codes); the pose and the exact
+    minimum in the attributes."""
     import xarray as xr
 
     from ..pose import pose_to_degrees
@@ -133,20 +193,22 @@ def sweep_dataset(sw):
     if robot.planar:
         dim = "direction_angle"
         coords = {dim: (dim, np.asarray(sw.directions, float),
-                        {"units": "deg", "long_name": "direction angle from +p toward +q"})}
+                        {"units": "degree", "long_name": "direction angle from +p toward +q"})}
     else:
         dim = "direction"
         d = np.asarray(sw.directions, float)
-        coords = {dim: (dim, np.arange(d.shape[0])),
+        coords = {dim: (dim, np.arange(d.shape[0], dtype=np.int32)),
                   **{f"d{a}": (dim, d[:, k], {"units": "1", "long_name": f"direction {a}"})
                      for k, a in enumerate("xyz")}}
     names = sw.status_categories
     data = {"wec": ((dim,), np.asarray(sw.values, float), {"units": sw.batch.unit,
                                                            "long_name": "WEC"}),
-            "status": ((dim,), sw.status_labels, _categorical(names)),
-            "solver": ((dim,), _labels(_solver_names(), sw.batch.solver[0]),
-                       _categorical(_solver_names()))}
-    attrs = {"analysis": "wec_sweep", **_robot_attrs(robot), **_query_attrs(sw.query),
+            "status": flag_variable((dim,), sw.status, names, labels,
+                                    "status of the WEC linear program"),
+            "solver": flag_variable((dim,), sw.batch.solver[0], _solver_names(), labels,
+                                    "solver that answered")}
+    attrs = {**cf_attrs(f"WEC of {robot.name} over all directions"),
+             "analysis": "wec_sweep", **_robot_attrs(robot), **_query_attrs(sw.query),
              "pose": pose_to_degrees(robot, sw.pose[None])[0].tolist(),
              "pose_names": " ".join(robot.pose_names),
              "exact_min": _json(sw.exact_min), "exact_min_note": sw.exact_note or ""}
@@ -197,14 +259,14 @@ def point_dataset(res):
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
-def comparison_dataset(comp):
+def comparison_dataset(comp, *, labels: bool = True):
     """A :class:`~cablewec.analyses.compare.Comparison` as a Dataset over ``robot`` and the
     grid's axes: the maps' ``wec``, ``status``, ``solver``, ``in_workspace``, and per robot
     the table of ``compare --table`` (``workspace_points``, ``workspace_size``, ``feasible``,
-    ``wec_min``, ``wec_mean``, ``wec_max``)."""
+    ``wec_min``, ``wec_mean``, ``wec_max``); ``labels=False``: CF flag codes."""
     import xarray as xr
 
-    maps = [map_dataset(m) for m in comp.maps]
+    maps = [map_dataset(m, labels=labels) for m in comp.maps]
     names = [m.robot.name for m in comp.maps]
     label = names if len(set(names)) == len(names) else [f"{i + 1}: {n}"
                                                          for i, n in enumerate(names)]
@@ -218,7 +280,8 @@ def comparison_dataset(comp):
         ds[key] = ("robot", vals, {"units": comp.unit} if key.startswith("wec") else {})
     ds["workspace_size"].attrs["units"] = rows[0]["workspace_size_unit"]
     ds = ds.assign_coords(robot_file=("robot", [str(m.robot.source or "") for m in comp.maps]))
-    ds.attrs = {"analysis": "compare", "unit": comp.unit, "workspace": comp.maps[0].workspace.kind,
+    ds.attrs = {**cf_attrs(f"WEC maps of {', '.join(label)}"), "analysis": "compare",
+                "unit": comp.unit, "workspace": comp.maps[0].workspace.kind,
                 "objective": comp.maps[0].query.objective, "query": _json(comp.spec),
                 "grid": maps[0].attrs["grid"]}
     return ds

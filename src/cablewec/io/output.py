@@ -1,4 +1,4 @@
-"""Writing result tables (CSV, NPZ, NetCDF, MATLAB) atomically and deterministically.
+"""Writing result tables (CSV, NPZ, NetCDF, MATLAB, Zarr) atomically and deterministically.
 
 Every file goes through :func:`atomic_path`: it is written to a temporary file in the target's
 directory, flushed to disk (``fsync``) and moved over the target with ``os.replace``. An
@@ -16,9 +16,13 @@ without formatting every row (a 10^6-row map's statuses). How each format stores
   to the same double (``repr``), NaN as an empty field. ``meta`` is not written.
 * ``.npz`` -- one array per column (text as a fixed-width unicode array), ``meta`` as JSON in the
   entry ``cablewec_meta``; read with ``numpy.load`` (no pickles).
-* ``.nc`` -- NetCDF classic (64-bit offsets), one variable per column over the dimension ``row``;
-  text columns as integer codes with the CF attributes ``flag_values`` / ``flag_meanings``;
-  ``meta`` as global attributes (non-scalar values as JSON text).
+* ``.nc`` -- NetCDF classic (64-bit offsets). Results over a grid (maps, workspaces,
+  comparisons, sweeps: ``write_table(..., dataset=...)``) are written as a gridded CF data set,
+  one dimension per axis (:mod:`cablewec.io.gridded`); other tables as one variable per column
+  over the dimension ``row``, text columns as integer codes with the CF attributes
+  ``flag_values`` / ``flag_meanings``, ``meta`` as global attributes (non-scalar values as
+  JSON text).
+* ``.zarr`` -- a Zarr directory store holding what ``.nc`` holds (:mod:`cablewec.io.gridded`).
 * ``.mat`` -- MATLAB 5 file (``scipy.io.savemat``), one variable per column (text as a char
   matrix), ``meta`` as JSON text in ``cablewec_meta``.
 """
@@ -42,7 +46,7 @@ import numpy as np
 
 from ..errors import CablewecError, WriteError
 
-SUFFIXES = (".csv", ".npz", ".nc", ".mat")
+SUFFIXES = (".csv", ".npz", ".nc", ".mat", ".zarr")
 #: Name of the metadata entry in ``.npz`` and ``.mat`` files.
 META_NAME = "cablewec_meta"
 #: Fixed text of the 116-byte MATLAB 5 file header (the default carries the current date).
@@ -163,6 +167,25 @@ class _Staged:
     tmp: Path
     target: Path
     mode: int
+    directory: bool = False  # a directory store (.zarr), :mod:`cablewec.io.gridded`
+
+    def discard(self) -> None:
+        if self.directory:
+            import shutil
+
+            shutil.rmtree(self.tmp, ignore_errors=True)
+        else:
+            with contextlib.suppress(OSError):
+                os.unlink(self.tmp)
+
+    def commit(self) -> None:
+        if self.directory:
+            from .gridded import replace_directory
+
+            replace_directory(self.tmp, self.target)
+        else:
+            os.chmod(self.tmp, self.mode)
+            os.replace(self.tmp, self.target)
 
 
 #: The staging list of the innermost :func:`output_transaction`, or None.
@@ -202,19 +225,16 @@ def output_transaction() -> Iterator[None]:
         yield
     except BaseException:
         for st in staged:
-            with contextlib.suppress(OSError):
-                os.unlink(st.tmp)
+            st.discard()
         raise
     finally:
         _STAGE.reset(token)
     for i, st in enumerate(staged):
         try:
-            os.chmod(st.tmp, st.mode)
-            os.replace(st.tmp, st.target)
+            st.commit()
         except OSError as e:
             for rest in staged[i:]:
-                with contextlib.suppress(OSError):
-                    os.unlink(rest.tmp)
+                rest.discard()
             raise write_failed(st.target, e) from None
     for directory in {st.target.parent for st in staged}:
         _fsync_dir(directory)
@@ -483,6 +503,33 @@ def _nc_attr(v):
     return json.dumps(v, allow_nan=False)
 
 
+def _nc_variables(cols: dict[str, np.ndarray], categories: Mapping[str, Sequence[str]],
+                  target: Path) -> Iterator[tuple[str, np.ndarray, dict]]:
+    """The NetCDF-3 variables ``(name, data, attrs)`` of a flat table's columns: text as
+    integer codes with ``flag_values`` / ``flag_meanings``, booleans as ``int8``."""
+    for name, arr in cols.items():
+        kind = "c" if isinstance(arr, Categorical) else arr.dtype.kind
+        attrs = {}
+        if kind in "cU":
+            if kind == "c":
+                cats, data = _categorical_codes(arr, categories.get(name), name, target)
+            else:
+                cats = _categories(arr, categories.get(name), name, target)
+                data = _encode(arr, cats)
+            attrs = {"flag_values": np.arange(len(cats), dtype=data.dtype),
+                     "flag_meanings": " ".join(c.replace(" ", "_") for c in cats)}
+        elif kind == "b":
+            data = arr.astype(np.int8)
+        elif kind in "iu":
+            if arr.size and (arr.min() < -(2**31) or arr.max() >= 2**31):
+                raise CablewecError(f"column {name!r} does not fit NetCDF int32",
+                                    source=str(target))
+            data = arr.astype(np.int8 if arr.dtype.itemsize == 1 else np.int32)
+        else:
+            data = arr.astype(np.float64)
+        yield name, data, attrs
+
+
 def _write_nc(target: Path, cols: dict[str, np.ndarray], meta: dict | None,
               categories: Mapping[str, Sequence[str]]) -> None:
     from scipy.io import netcdf_file
@@ -496,33 +543,23 @@ def _write_nc(target: Path, cols: dict[str, np.ndarray], meta: dict | None,
             for k, v in (meta or {}).items():
                 setattr(nc, k, _nc_attr(v))
             nc.createDimension("row", rows)
-            for name, arr in cols.items():
-                kind = "c" if isinstance(arr, Categorical) else arr.dtype.kind
-                attrs = {}
-                if kind == "c":
-                    cats, data = _categorical_codes(arr, categories.get(name), name, target)
-                    attrs = {"flag_values": np.arange(len(cats), dtype=data.dtype),
-                             "flag_meanings": " ".join(c.replace(" ", "_") for c in cats)}
-                elif kind == "U":
-                    cats = _categories(arr, categories.get(name), name, target)
-                    data = _encode(arr, cats)
-                    attrs = {"flag_values": np.arange(len(cats), dtype=data.dtype),
-                             "flag_meanings": " ".join(c.replace(" ", "_") for c in cats)}
-                elif kind == "b":
-                    data = arr.astype(np.int8)
-                elif kind in "iu":
-                    if arr.size and (arr.min() < -(2**31) or arr.max() >= 2**31):
-                        raise CablewecError(f"column {name!r} does not fit NetCDF int32",
-                                            source=str(target))
-                    data = arr.astype(np.int8 if arr.dtype.itemsize == 1 else np.int32)
-                else:
-                    data = arr.astype(np.float64)
+            for name, data, attrs in _nc_variables(cols, categories, target):
                 var = nc.createVariable(name, data.dtype, ("row",))
                 var[:] = data
                 for k, v in attrs.items():
                     setattr(var, k, v)
         finally:
             nc.close()
+
+
+def table_dataset(cols: dict[str, np.ndarray], meta: dict | None,
+                  categories: Mapping[str, Sequence[str]], target: Path):
+    """A flat table as an :class:`xarray.Dataset` over ``row``, encoded as ``.nc`` stores it
+    (for ``.zarr`` outputs of tables without a grid)."""
+    import xarray as xr
+
+    data = {name: ("row", d, attrs) for name, d, attrs in _nc_variables(cols, categories, target)}
+    return xr.Dataset(data, attrs={k: _nc_attr(v) for k, v in (meta or {}).items()})
 
 
 def _write_mat(target: Path, cols: dict[str, np.ndarray], meta: dict | None) -> None:
@@ -568,7 +605,14 @@ def check_outputs(paths: Iterable, *, inputs: Iterable = (),
         if target.suffix.lower() not in suffixes:
             raise CablewecError(f"unknown {what} format {target.suffix or '(no suffix)'!r}; use "
                                 f"one of {', '.join(suffixes)}", source=str(target))
-        _check_directory(target)
+        if target.suffix.lower() == ".zarr":
+            from .gridded import check_store
+
+            if not target.parent.is_dir():
+                _check_directory(target)
+            check_store(target)
+        else:
+            _check_directory(target)
         for src in ins:
             if _same_file(target, src):
                 raise CablewecError(f"is an input of this command ({src}); writing it would "
@@ -583,13 +627,15 @@ def check_outputs(paths: Iterable, *, inputs: Iterable = (),
 
 
 def write_table(path, columns: Mapping[str, np.ndarray], *, meta: Mapping | None = None,
-                categories: Mapping[str, Sequence[str]] | None = None) -> Path:
+                categories: Mapping[str, Sequence[str]] | None = None,
+                dataset=None) -> Path:
     """Write a table of columns to ``path``, the format chosen by its suffix, atomically.
 
     Parameters
     ----------
     path : str or Path
-        Target file; its suffix is one of ``.csv``, ``.npz``, ``.nc``, ``.mat``.
+        Target file; its suffix is one of ``.csv``, ``.npz``, ``.nc``, ``.mat`` or ``.zarr``
+        (a directory store).
     columns : mapping of str to ndarray (or :class:`Categorical`), each shape (R,)
         Column name (a letter, then letters, digits or ``_``) to values: float (NaN for "no
         value"), integer, boolean or text.
@@ -599,6 +645,10 @@ def write_table(path, columns: Mapping[str, np.ndarray], *, meta: Mapping | None
     categories : mapping of str to sequence of str, optional
         For text columns in ``.nc``: the list of possible values, whose index is the stored code
         (default: the sorted distinct values).
+    dataset : xarray.Dataset or callable returning one, optional
+        The same data over a grid (:mod:`cablewec.io.labelled`, ``labels=False``): ``.nc`` and
+        ``.zarr`` write it (:func:`cablewec.io.gridded.write_dataset`) rather than the flat
+        columns over one dimension ``row``; the callable is called only for those formats.
 
     Returns
     -------
@@ -620,6 +670,10 @@ def write_table(path, columns: Mapping[str, np.ndarray], *, meta: Mapping | None
     """
     (target,) = check_outputs([path])
     suffix = target.suffix.lower()
+    if dataset is not None and suffix in (".nc", ".zarr"):
+        from .gridded import write_dataset
+
+        return write_dataset(target, dataset() if callable(dataset) else dataset)
     cols = _columns(columns, target)
     meta_d = None if meta is None else _jsonable(meta)
     if suffix == ".csv":
@@ -628,6 +682,10 @@ def write_table(path, columns: Mapping[str, np.ndarray], *, meta: Mapping | None
         _write_npz(target, cols, meta_d)
     elif suffix == ".nc":
         _write_nc(target, cols, meta_d, categories or {})
+    elif suffix == ".zarr":
+        from .gridded import write_dataset
+
+        write_dataset(target, table_dataset(cols, meta_d, categories or {}, target))
     else:
         _write_mat(target, cols, meta_d)
     return target
@@ -637,7 +695,8 @@ def read_table(path) -> dict[str, np.ndarray]:
     """Read back a table written by :func:`write_table` (columns only), for tests and scripts.
 
     CSV columns come back as float where every field parses as a number (empty -> NaN), else
-    as text. NetCDF text columns are decoded through their ``flag_meanings``.
+    as text. NetCDF and Zarr coded columns are decoded through their ``flag_meanings``; a data
+    set over a grid comes back as rows in C order (:func:`cablewec.io.gridded.table_columns`).
     """
     target = Path(path)
     suffix = target.suffix.lower()
@@ -658,19 +717,10 @@ def read_table(path) -> dict[str, np.ndarray]:
     if suffix == ".npz":
         with np.load(target, allow_pickle=False) as z:
             return {k: z[k] for k in z.files if k != META_NAME}
-    if suffix == ".nc":
-        from scipy.io import netcdf_file
+    if suffix in (".nc", ".zarr"):
+        from .gridded import read_dataset, table_columns
 
-        out = {}
-        with netcdf_file(target, "r", mmap=False) as nc:
-            for name, var in nc.variables.items():
-                data = np.array(var[:])
-                meanings = getattr(var, "flag_meanings", None)
-                if meanings is not None:
-                    labels = np.array(meanings.decode().split(" "), dtype=str)
-                    data = labels[data.astype(int)]
-                out[name] = data
-        return out
+        return table_columns(read_dataset(target, labels=True))
     if suffix == ".mat":
         from scipy.io import loadmat
 

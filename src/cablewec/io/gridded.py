@@ -1,0 +1,224 @@
+"""Gridded data sets as files: CF NetCDF (``.nc``) and Zarr (``.zarr``), through xarray.
+
+A map, a workspace, a comparison or a sweep is written as its labelled data set
+(:mod:`cablewec.io.labelled`, ``labels=False``): one dimension per grid axis with coordinate
+variables (``units`` ``m`` / ``degree``, ``long_name``, ``axis``), ``wec`` in N or N m with NaN
+(``_FillValue``) where not optimal, ``status`` and ``solver`` as ``int8`` codes with
+``flag_values`` / ``flag_meanings``, the robot, the query and the grid in global attributes
+(``Conventions = "CF-1.8"``). A table without a grid (``compare --table``, a point's cables)
+keeps the flat layout of :func:`cablewec.io.output.write_table` (one dimension ``row``).
+
+``.nc`` is written with ``xarray.Dataset.to_netcdf(engine="scipy")``: NetCDF 3 with 64-bit
+offsets, which xarray, Panoply, MATLAB's ``ncread`` and every netCDF library read, and which
+records no time: the same input gives the same bytes. NetCDF 4 (HDF5) was measured too: with
+h5netcdf 1.x / h5py 3.16 two writes of one map gave the same bytes as well (h5py does not track
+object times by default), but it adds an HDF5 library (h5py) to the dependencies for nothing a
+map needs (float64 and int8 variables, text attributes), and HDF5's byte layout depends on the
+library versions; NetCDF 3 is written by scipy, already a dependency.
+
+``.zarr`` is a directory store (``xarray.Dataset.to_zarr``, Zarr format 2 -- the one most Zarr
+readers open: zarr-python 2 and 3, MATLAB's ``zarrread`` -- with consolidated metadata): its
+chunks are separate files, for maps too large to handle as one file; its content is the same
+for the same input (compressed chunks and JSON metadata, no time).
+
+Both are atomic as every output (:mod:`cablewec.io.output`): a ``.nc`` through
+:func:`~cablewec.io.output.atomic_path`, a ``.zarr`` written into a temporary directory beside
+the target and renamed over it when complete (an existing store is replaced; a path that exists
+but is not a Zarr store is refused before any work, :func:`check_store`).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import shutil
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import CablewecError
+from .output import (
+    _STAGE,
+    _fsync_dir,
+    _pid_alive,
+    _Staged,
+    _temp_prefix,
+    atomic_path,
+    write_failed,
+)
+
+#: Suffixes of the files written as data sets.
+DATASET_SUFFIXES = (".nc", ".zarr")
+_ZARR_MARKERS = ("zarr.json", ".zgroup", ".zattrs")
+
+
+def is_zarr_store(path) -> bool:
+    """Is ``path`` a directory holding a Zarr store (format 2 or 3)?"""
+    p = Path(path)
+    return p.is_dir() and any((p / m).is_file() for m in _ZARR_MARKERS)
+
+
+def check_store(target: Path) -> None:
+    """Refuse a ``.zarr`` output over something that is not a Zarr store (a file, a directory
+    of other things): replacing it would destroy it."""
+    if target.exists() and not is_zarr_store(target):
+        what = "a directory" if target.is_dir() else "a file"
+        raise CablewecError(f"exists and is {what}, not a Zarr store: it would be replaced; "
+                            f"choose another output name", source=str(target))
+
+
+def _encoding(ds) -> dict:
+    """Per-variable encoding: coordinates without ``_FillValue`` (CF: coordinate variables
+    have no missing values), float data with NaN as ``_FillValue``."""
+    enc = {}
+    for name, var in ds.variables.items():
+        if name in ds.coords:
+            enc[name] = {"_FillValue": None}
+        elif var.dtype.kind == "f":
+            enc[name] = {"_FillValue": np.nan}
+    return enc
+
+
+def write_dataset(path, ds) -> Path:
+    """Write the data set ``ds`` to ``path`` (``.nc`` or ``.zarr``) atomically.
+
+    Parameters
+    ----------
+    path : str or Path
+        ``.nc``: NetCDF 3 (64-bit offsets); ``.zarr``: a Zarr directory store.
+    ds : xarray.Dataset
+        As :mod:`cablewec.io.labelled` makes it with ``labels=False`` (no text data variables
+        with many values; attributes numbers, text or lists of numbers).
+
+    Returns
+    -------
+    Path
+    """
+    target = Path(path)
+    suffix = target.suffix.lower()
+    if suffix == ".nc":
+        with atomic_path(target) as tmp:
+            ds.to_netcdf(tmp, engine="scipy", format="NETCDF3_64BIT", encoding=_encoding(ds))
+    elif suffix == ".zarr":
+        check_store(target)
+        with atomic_directory(target) as tmp:
+            ds.to_zarr(tmp, mode="w", encoding=_encoding(ds), consolidated=True,
+                       zarr_format=2)
+    else:
+        raise CablewecError(f"not a data set format {target.suffix!r}; use one of "
+                            f"{', '.join(DATASET_SUFFIXES)}", source=str(target))
+    return target
+
+
+def read_dataset(path, *, labels: bool = False):
+    """Open a ``.nc`` or ``.zarr`` file written by cablewec as a loaded (in memory)
+    :class:`xarray.Dataset`; ``labels``: flag codes as text (:func:`decode_flags`)."""
+    import xarray as xr
+
+    target = Path(path)
+    if target.suffix.lower() == ".zarr":
+        with xr.open_zarr(target) as ds:
+            out = ds.load()
+    else:
+        with xr.open_dataset(target, engine="scipy") as ds:
+            out = ds.load()
+    return decode_flags(out) if labels else out
+
+
+def decode_flags(ds):
+    """``ds`` with every variable carrying ``flag_values`` / ``flag_meanings`` as text labels
+    (and a ``categories`` attribute), as ``to_xarray()`` of the result gives them."""
+    ds = ds.copy()
+    for name in list(ds.variables):
+        var = ds[name]
+        meanings = var.attrs.get("flag_meanings")
+        if meanings is None:
+            continue
+        labels = meanings.split(" ")
+        attrs = {k: v for k, v in var.attrs.items() if k not in ("flag_values", "flag_meanings")}
+        text = np.array(labels, dtype=str)[np.asarray(var.values).astype(np.intp)]
+        ds[name] = (var.dims, text, {"categories": meanings, **attrs})
+    return ds
+
+
+# -- atomic directories ----------------------------------------------------------------------------
+def _stale_directories(target: Path) -> None:
+    prefix, suffix = _temp_prefix(target), f".tmp{target.suffix}"
+    with contextlib.suppress(OSError):
+        for name in os.listdir(target.parent):
+            if not (name.startswith(prefix) and (name.endswith(suffix) or name.endswith(".old"))):
+                continue
+            pid_text = name[len(prefix):].split(".", 1)[0]
+            if pid_text.isdigit() and not _pid_alive(int(pid_text)):
+                shutil.rmtree(target.parent / name, ignore_errors=True)
+
+
+def replace_directory(tmp: Path, target: Path) -> None:
+    """Move the complete directory ``tmp`` over ``target`` (an earlier store is moved aside,
+    then deleted): ``target`` is always either the old store or the new one."""
+    old = None
+    if target.exists():
+        old = target.parent / f"{_temp_prefix(target)}{os.getpid()}.{tmp.name[-8:]}.old"
+        os.replace(target, old)
+    try:
+        os.replace(tmp, target)
+    except OSError:
+        if old is not None:
+            os.replace(old, target)
+        raise
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
+
+
+@contextlib.contextmanager
+def atomic_directory(path) -> Iterator[Path]:
+    """A temporary directory to fill in place of the directory ``path``; it replaces ``path``
+    only when the block ends normally (inside an
+    :func:`~cablewec.io.output.output_transaction`: when the transaction ends). On an error or
+    an interruption it is removed and ``path`` is untouched."""
+    target = Path(path)
+    if not target.parent.is_dir():
+        raise CablewecError(f"directory {str(target.parent)!r} does not exist",
+                            source=str(target))
+    _stale_directories(target)
+    try:
+        tmp = Path(tempfile.mkdtemp(prefix=f"{_temp_prefix(target)}{os.getpid()}.",
+                                    suffix=f".tmp{target.suffix}", dir=target.parent))
+    except OSError as e:
+        raise write_failed(target, e) from None
+    stage = _STAGE.get()
+    try:
+        yield tmp
+        if stage is not None:
+            stage.append(_Staged(tmp, target, 0, directory=True))
+            return
+        replace_directory(tmp, target)
+    except OSError as e:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise write_failed(target, e) from None
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    _fsync_dir(target.parent)
+
+
+def table_columns(ds) -> dict[str, np.ndarray]:
+    """A data set as table columns, one row per point of its data variables' dimensions in C
+    order (the first slowest, as ``--out FILE.csv`` writes a map): every coordinate (broadcast;
+    a scalar one repeated), then every data variable, each raveled."""
+    import xarray as xr
+
+    names = list(ds.data_vars)
+    if not names:
+        return {}
+    dims = ds[names[0]].dims
+    out: dict[str, np.ndarray] = {}
+    for name in [*ds.coords, *names]:
+        var = ds[name]
+        if set(var.dims) - set(dims):
+            continue
+        full = xr.broadcast(var, ds[names[0]])[0].transpose(*dims)
+        out[name] = np.asarray(full.values).ravel()
+    return out
