@@ -50,10 +50,11 @@ def test_crossed_map_matches_independent_lp(tmp_path, capsys):
     assert list(rows[0]) == ["x", "y", "wec", "status", "solver"]
     assert len(rows) == 20
     robot = load_robot(CROSSED)
-    xs, ys = np.linspace(-0.6, 0.6, 5), np.linspace(-0.5, 0.7, 4)
+    # the spec's exact decimals (not linspace's -0.10000000000000003), written as typed
+    xs, ys = [-0.6, -0.3, 0.0, 0.3, 0.6], [-0.5, -0.1, 0.3, 0.7]
     for k, r in enumerate(rows):
         i, j = divmod(k, 4)
-        assert float(r["x"]) == xs[i] and float(r["y"]) == ys[j]
+        assert r["x"] == repr(xs[i]) and r["y"] == repr(ys[j])
         ref = force_wec(robot, [xs[i], ys[j], 0.0], [1.0, 0.0])
         assert r["status"] == "optimal" and r["solver"] == "highs"
         assert _close(float(r["wec"]), ref)
@@ -144,7 +145,10 @@ def test_spatial_columns_and_formats_agree(tmp_path, capsys):
     assert list(t) == ["x", "y", "z", "rz", "wec", "status", "solver"]
     assert t["y"].tolist() == [0.1] * 6 and t["rz"].tolist() == [0, 30] * 3
     for suffix, other in tables.items():
-        assert list(other) == list(t), suffix
+        if suffix == ".nc":  # gridded: every pose coordinate and in_workspace besides
+            assert set(t) < set(other) and {"rx", "ry", "in_workspace"} <= set(other)
+        else:
+            assert list(other) == list(t), suffix
         for k in t:
             if t[k].dtype.kind == "f":
                 assert np.array_equal(other[k], t[k], equal_nan=True), (suffix, k)
