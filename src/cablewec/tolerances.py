@@ -82,6 +82,20 @@ ANGLE_STEP_RTOL = 1e-9
 #: S has full rank and the largest tension factor of a self-stress S z = 0, 0 <= z <= 1, exceeds
 #: this (dimensionless; 0 on the SEW's boundary).
 SEW_TF_MIN = 1e-9
+#: SEW by the engine (m > n + 2, analyses/workspace.py): a pose is inside when the engine
+#: certifies TF >= SEW_TF_INSIDE (tensions in [SEW_TF_INSIDE, 1] balance w_e = 0: at a bound this
+#: far above the engine's 1e-9 band of borderline cases a pose outside the SEW is a clear
+#: infeasibility, not a case for HiGHS) ...
+SEW_TF_INSIDE = 1e-6
+#: ... outside when a facet normal certifies TF <= SEW_TF_OUTSIDE; a pose in between (TF within
+#: [1e-10, 1e-6], or a certificate that failed) goes to the HiGHS TF LP. So the engine agrees
+#: with HiGHS whenever HiGHS's TF is within 0.9 SEW_TF_MIN of the exact one (its feasibility
+#: tolerance is 1e-10 of the tensions).
+SEW_TF_OUTSIDE = 1e-10
+#: ... inside is certified when both all-fixed WEC values (tensions in [SEW_TF_INSIDE, 1],
+#: w_e = 0) exceed this fraction of the pose's wrench scale sum_i |s_i|: ten times the engine's
+#: agreement tolerance, so that the exact values are positive.
+SEW_WEC_MARGIN_RTOL = 1e-8
 #: Statically Feasible Workspace (analyses/workspace.py), engine route: a pose is in the SFW when
 #: the all-fixed WEC along +d and along -d are both >= -SFW_ATOL_RTOL * (largest tension bound),
 #: i.e. 0 lies in the interval of achievable values (0 on the SFW's boundary).

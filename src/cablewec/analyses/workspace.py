@@ -16,9 +16,11 @@ Definitions (decided; see ``docs/analyses.md``)
   and makes it hold too (numbers in ``docs/analyses.md``). A robot with ``m <= n`` cables has an
   empty SEW. Computed as the tension factor of the best self-stress
   (:mod:`cablewec.analyses.tension_factor`, ``bounded=False``, ``w_e = 0``):
-  in the SEW iff rank S = n and that factor exceeds ``tolerances.SEW_TF_MIN``; with
-  ``solver="auto"`` closed forms answer ``m = n + 1`` (the self-stress minors) and ``m = n + 2``
-  (:func:`positive_kernel_2d`), HiGHS the rest.
+  in the SEW iff rank S = n and that factor exceeds ``tolerances.SEW_TF_MIN``. Unless
+  ``solver="highs"``, closed forms answer ``m = n + 1`` (the self-stress minors) and ``m = n + 2``
+  (:func:`positive_kernel_2d`); for ``m > n + 2`` the engine answers (:func:`_sew_engine`: the
+  TF bounded below by a static-feasibility query, above by :func:`tf_upper_bound`), HiGHS only
+  the poses whose TF lies between ``SEW_TF_OUTSIDE`` and ``SEW_TF_INSIDE`` or not certified.
 * **SFW** -- the poses at which static equilibrium against the external wrench (gravity, the
   file's external wrench and the query's extra wrench) can be obtained with tensions inside their
   bounds: ``exists tau_min <= tau <= tau_max`` with ``S tau + w_e = 0`` (an LP feasibility).
@@ -35,6 +37,7 @@ estimates: the size is the number of member grid points times the grid cell, the
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -55,6 +58,8 @@ from .grid import Grid, parse_grid
 from .tension_factor import _tension_bounds, tension_factor_raw
 
 KINDS = ("sew", "sfw")
+#: Poses per engine batch of the SEW (m > n + 2): bounds the memory of W and of the facet normals.
+SEW_CHUNK = 65536
 KIND_NAMES = {"sew": "Static Equilibrium Workspace", "sfw": "Statically Feasible Workspace",
               "grid": "whole grid"}
 
@@ -114,10 +119,143 @@ def positive_kernel_2d(S: np.ndarray) -> np.ndarray:
                                                                     axis=1)
 
 
+def tf_upper_bound(S: np.ndarray, stop: float = 0.0, block: int = 64,
+                   chunk: int = 1 << 17) -> np.ndarray:
+    """A certified upper bound on the best self-stress's tension factor, ``(P,)``.
+
+    ``TF = max { r : S z = 0, r <= z_i <= 1 }`` (the SEW's LP). For any vector ``c``, with
+    ``a = S.T c``, ``P = sum_i max(a_i, 0)`` and ``N = sum_i max(-a_i, 0)``, every such ``z``
+    has ``r P <= sum_{a_i > 0} a_i z_i = sum_{a_i < 0} |a_i| z_i <= N``: ``TF <= N / P`` (and
+    ``P / N`` for ``-c``). ``c`` needs no accuracy: only the rounding of ``a`` counts, bounded by
+    ``2 n eps sum_j |c_j| |S_ji|`` and added against the bound. The candidates are the normals
+    of every (n - 1)-subset of columns (:func:`_subset_normals`), ``block`` subsets at a time; a
+    pose whose bound is already at most ``stop`` is not tried further. When the pose is not in
+    wrench closure the cone ``{c : S.T c >= 0}`` of a full-rank ``S`` has an extreme ray, normal
+    to n - 1 independent columns, whose ``N`` is 0 up to rounding: the bound is then of the order
+    of the rounding (1e-15). (Over all facet normals ``min(N / P, P / N)`` is the TF itself: the
+    facets of ``{S z : t <= z <= 1}`` have these normals for every t.) ``inf`` where no subset
+    gives a finite bound.
+    """
+    S = np.asarray(S, float)
+    P, n, m = S.shape
+    subsets = np.array(list(itertools.combinations(range(m), n - 1)), dtype=np.int64)
+    out = np.full(P, np.inf)
+    eps = np.finfo(float).eps
+    for k0 in range(0, subsets.shape[0], block):
+        sub = subsets[k0:k0 + block]
+        todo = np.flatnonzero(out > stop)
+        step = max(1, chunk // sub.shape[0])
+        for a0 in range(0, todo.size, step):
+            idx = todo[a0:a0 + step]
+            Sc = S[idx]
+            # the subsets' columns, one array (C, K) per coordinate: (n - 1, n, C, K)
+            c = _subset_normals(np.ascontiguousarray(np.transpose(Sc[:, :, sub], (3, 1, 0, 2))))
+            a = np.zeros((idx.size, sub.shape[0], m))
+            e = np.zeros_like(a)
+            for r in range(n):
+                a += c[r][:, :, None] * Sc[:, None, r, :]
+                e += np.abs(c[r])[:, :, None] * np.abs(Sc[:, None, r, :])
+            e *= 2.0 * n * eps
+            pos_lo = np.sum(np.maximum(a - e, 0.0), axis=2)
+            pos_hi = np.sum(np.maximum(a + e, 0.0), axis=2)
+            neg_lo = np.sum(np.maximum(-a - e, 0.0), axis=2)
+            neg_hi = np.sum(np.maximum(e - a, 0.0), axis=2)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                b = np.minimum(np.where(pos_lo > 0, neg_hi / pos_lo, np.inf),
+                               np.where(neg_lo > 0, pos_hi / neg_lo, np.inf))
+            out[idx] = np.minimum(out[idx], np.min(b, axis=1) * (1 + 4 * m * eps))
+    return out
+
+
+def _subset_normals(cols: np.ndarray) -> np.ndarray:
+    """Unit vectors normal to n - 1 vectors in R^n: ``cols`` ``(n - 1, n, *batch)`` (vector,
+    coordinate, batch) -> ``(n, *batch)``.
+
+    Modified Gram--Schmidt, twice, then the unit vector e_k with the largest residual, projected
+    onto the complement (twice). Vectorised over the batch with one contiguous array per
+    coordinate: one LAPACK call per small matrix costs microseconds, far more than its
+    arithmetic. A dependent subset gives some unit vector (any vector gives a valid bound in
+    :func:`tf_upper_bound`; only a normal gives a tight one).
+    """
+    k, n = cols.shape[:2]
+    Q = np.zeros_like(cols)
+    for j in range(k):
+        v = cols[j].copy()
+        scale = np.sqrt(np.sum(v * v, axis=0))
+        for _ in range(2):
+            for i in range(j):
+                v -= np.sum(Q[i] * v, axis=0) * Q[i]
+        norm = np.sqrt(np.sum(v * v, axis=0))
+        Q[j] = np.where(norm > 1e-12 * scale, v / np.where(norm > 0, norm, 1.0), 0.0)
+    best = np.argmax(1.0 - np.sum(Q * Q, axis=0), axis=0)  # (batch): e_k farthest from span Q
+    c = (np.arange(n).reshape((n,) + (1,) * best.ndim) == best).astype(float)
+    for _ in range(2):
+        for i in range(k):
+            c -= np.sum(Q[i] * c, axis=0) * Q[i]
+    return c / np.sqrt(np.sum(c * c, axis=0))
+
+
+def _fixed_frames(frame: np.ndarray, planar: bool) -> np.ndarray:
+    """``frame`` and the frame turned by 180 degrees about its last force axis (d and o / o1
+    reversed, in the torque block too: still a frame), ``(2, n, n)``: the all-fixed WEC along
+    +d and -d bound the interval of forces along d achievable with the rest of the wrench at 0."""
+    turn = np.diag([-1.0, -1.0, 1.0] if planar else [-1.0, -1.0, 1.0, -1.0, -1.0, 1.0])
+    return np.stack([frame, frame @ turn])
+
+
+def _sew_engine(robot: Robot, S: np.ndarray):
+    """Wrench closure of full-rank ``S`` ``(F, n, m)`` by the engine: ``inside (F,)``,
+    ``solver (F,)``, equal to the HiGHS TF route's ``TF > SEW_TF_MIN``.
+
+    In this order:
+
+    * **inside** when ``TF >= SEW_TF_INSIDE`` is certified. ``TF >= t`` iff ``S z = 0`` has a
+      solution with ``t <= z <= 1`` (scale the best self-stress to max 1): a static-feasibility
+      query with ``w_e = 0`` and those bounds, answered as the SFW is -- the all-fixed WEC along
+      +d and -d bound the interval of forces along d reachable with the rest of the wrench at
+      0. When both exceed ``SEW_WEC_MARGIN_RTOL * sum_i |s_i|`` (ten times the engine's
+      agreement tolerance) the exact values are positive, 0 is inside the interval and
+      ``TF >= SEW_TF_INSIDE > SEW_TF_MIN``. The threshold itself cannot be asked this way: at
+      bounds ``[SEW_TF_MIN, 1]`` every pose outside the SEW is within ``SEW_TF_MIN sum_i |s_i|``
+      of feasible, inside the engine's 1e-9 band of borderline cases, and would go to HiGHS
+      (measured: 268 of 534 outside poses of a 10-cable grid; none at 1e-6).
+    * **outside** when :func:`tf_upper_bound` certifies ``TF <= SEW_TF_OUTSIDE``.
+    * the rest (TF between the two, or a certificate that failed): the HiGHS TF LP itself,
+      ``TF > SEW_TF_MIN`` -- the HiGHS route's own answer.
+
+    The engine's answer is the HiGHS route's whenever HiGHS's TF is within
+    ``SEW_TF_MIN - SEW_TF_OUTSIDE`` of the exact one (its feasibility tolerance is 1e-10 of the
+    tensions). ``solver`` is HiGHS wherever HiGHS solved an LP for the pose (a case the engine
+    handed over, or the TF LP).
+    """
+    from ..solvers.engine import solve_batch
+
+    F, n, m = S.shape
+    q = equilibrium_query(robot, tension=(tol.SEW_TF_INSIDE, 1.0))
+    W = np.concatenate([S, np.zeros((F, n, 1))], axis=2)
+    values, status, w, _ = solve_batch(W, _fixed_frames(q.frame, robot.planar), q)
+    low = np.min(np.where(status == OPTIMAL, values, -np.inf), axis=1)
+    inside = low > tol.SEW_WEC_MARGIN_RTOL * np.sum(np.linalg.norm(S, axis=1), axis=1)
+    who = np.max(w, axis=1).astype(np.int8)
+    rest = np.flatnonzero(~inside)
+    if rest.size:
+        hard = rest[tf_upper_bound(S[rest], stop=tol.SEW_TF_OUTSIDE) > tol.SEW_TF_OUTSIDE]
+        if hard.size:
+            value, _, st, _ = tension_factor_raw(robot, np.zeros((hard.size, robot.pose_dim)),
+                                                 S[hard], np.zeros((hard.size, n)),
+                                                 robot.t_min, robot.t_max, bounded=False,
+                                                 solver="highs")
+            inside[hard] = (st == OPTIMAL) & (np.nan_to_num(value, nan=0.0) > tol.SEW_TF_MIN)
+            who[hard] = BY_HIGHS
+    return inside, who
+
+
 def _sew(robot: Robot, poses, solver, progress):
     """Wrench closure: rank S = n and a strictly positive self-stress. Full-rank poses only are
-    tested (the others are outside): closed forms for m = n + 1 (the self-stress minors) and
-    m = n + 2 (:func:`positive_kernel_2d`) unless ``solver="highs"``, else the TF LP (HiGHS)."""
+    tested (the others are outside): unless ``solver="highs"``, closed forms for m = n + 1 (the
+    self-stress minors) and m = n + 2 (:func:`positive_kernel_2d`), the engine for m > n + 2
+    (:func:`_sew_engine`; ``solver="auto"`` sends a job of at most ``choice.SMALL_JOB_LPS``
+    poses to HiGHS whole); else the TF LP (HiGHS)."""
     P, n, m = poses.shape[0], robot.n, robot.m
     S = structure_matrix(robot, poses, strict=False)
     invalid = ~np.all(np.isfinite(S), axis=(1, 2))
@@ -134,6 +272,13 @@ def _sew(robot: Robot, poses, solver, progress):
         inside[full] = positive_kernel_2d(S[full])
         if progress is not None:
             progress(P, P)
+        return inside, invalid, who
+    if m > n + 2 and resolve(solver, P) == "engine":
+        for a in range(0, full.size, SEW_CHUNK):
+            idx = full[a:a + SEW_CHUNK]
+            inside[idx], who[idx] = _sew_engine(robot, S[idx])
+            if progress is not None:
+                progress(P - full.size + idx.size + a, P)
         return inside, invalid, who
     value, _, status, w = tension_factor_raw(robot, poses[full], S[full], np.zeros((full.size, n)),
                                              robot.t_min, robot.t_max, bounded=False,
@@ -164,10 +309,7 @@ def _sfw_highs(robot, poses, t_min, t_max, extra, progress):
 
 def _sfw_engine(robot, poses, t_min, t_max, extra, progress):
     q = equilibrium_query(robot, tension=(t_min, t_max), extra_wrench=extra)
-    # -d: the frame turned by 180 degrees about its last force axis (d and o / o1 reversed, in
-    # the torque block too: still a frame; every other component is fixed at 0 anyway)
-    turn = np.diag([-1.0, -1.0, 1.0] if robot.planar else [-1.0, -1.0, 1.0, -1.0, -1.0, 1.0])
-    frames = np.stack([q.frame, q.frame @ turn])
+    frames = _fixed_frames(q.frame, robot.planar)
     batch = evaluate(robot, poses, q, directions=frames, solver="engine", progress=progress)
     atol = tol.SFW_ATOL_RTOL * max(float(np.max(t_max)), 1e-300)
     ok = np.all(batch.status == OPTIMAL, axis=1)
