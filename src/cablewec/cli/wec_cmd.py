@@ -50,7 +50,7 @@ def wec_command(
           --torque
       cablewec wec examples/spatial_8.toml --pose 0,0,0,10,20,0 --euler XYZ
       cablewec wec examples/spatial_8.toml --pose 0,0,0 --quat 0.9659,0,0,0.2588
-      cablewec wec examples/spatial_8.toml --pose P --direction +z
+      cablewec wec examples/planar_crossed.toml --pose P --direction +x
     """
     from ..evaluate import wec
     from ..robot import PLANE_AXES
