@@ -105,3 +105,14 @@ def test_cli_wec_says_who_answered(capsys):
     assert h["solver"] == "highs" and e["solver"] == "engine"
     assert h["status"] == e["status"] == "optimal"
     assert abs(h["value"] - e["value"]) <= 1e-9 * max(1.0, abs(h["value"]))
+
+
+def test_a_sweep_with_its_exact_minimum_stays_on_the_engine(monkeypatch):
+    """The exact minimum over all directions loads the compiled code anyway: its small sweep is
+    the engine's too (HiGHS would only add its own start-up)."""
+    monkeypatch.setattr(choice, "SMALL_JOB_LPS", 40)
+    r = load_robot(EXAMPLES / "planar_crossed.toml")
+    s = wec_sweep(r, [0.1, 0.2, 0.0], make_query(r), step_deg=10)
+    assert s.exact_min is not None and np.all(s.batch.solver == BY_ENGINE)
+    assert choice.resolve("auto", 1, compiled_anyway=True) == "engine"
+    assert choice.resolve("highs", 1, compiled_anyway=True) == "highs"

@@ -253,7 +253,8 @@ def wec_sweep(robot: Robot, pose, query: Query, *, step_deg: float | None = None
                                 "not an angle step", field="step_deg")
         dirs = sphere_directions(DEFAULT_SPHERE_COUNT if count is None else count)
         lp_dirs = dirs
-    solver = resolve(solver, len(dirs))  # once for the whole sweep, not per chunk
+    # once for the whole sweep, not per chunk; the exact minimum loads the compiled code anyway
+    solver = resolve(solver, len(dirs), compiled_anyway=exact and is_paper_default(query))
     t0 = time.perf_counter()
 
     def compute(start: int, stop: int) -> dict[str, np.ndarray]:

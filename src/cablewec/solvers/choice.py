@@ -6,8 +6,9 @@
   only for the cases it cannot certify (marked in the result's ``solver``).
 * ``"auto"`` (the default) -- ``"engine"``, except for a *small job*: at most
   :data:`SMALL_JOB_LPS` LPs in all (one pose and one direction is one LP), which HiGHS answers
-  whole. The engine's compiled code costs about 1.4 s to load in a fresh process (numba's
-  start-up) and more to compile on first use, while HiGHS answers an LP in 1-2 ms: below the
+  whole, unless the job loads the compiled code anyway (a sweep's exact minimum over all
+  directions). The engine's compiled code costs about 1.4 s to load in a fresh process (numba's
+  start-up) and more to compile on first use, while HiGHS answers an LP in 2-4 ms: below the
   threshold the reference answers sooner, and the answer is the reference's own.
 
 The rule depends on the size of the job only (never on chance or on what is compiled), so the
@@ -21,9 +22,10 @@ from ..errors import CablewecError
 
 SOLVER_NAMES = ("auto", "engine", "highs")
 
-#: Jobs of at most this many LPs go to HiGHS under ``solver="auto"`` (about 1-2 s of HiGHS, the
-#: time the engine needs to start in a fresh process).
-SMALL_JOB_LPS = 1000
+#: Jobs of at most this many LPs go to HiGHS under ``solver="auto"`` (about 0.4-0.8 s of HiGHS,
+#: less than the 1.4 s the engine needs to start in a fresh process; measured by
+#: ``benchmarks/bench_startup.py``).
+SMALL_JOB_LPS = 200
 
 
 def check_solver(solver: str) -> None:
@@ -33,13 +35,18 @@ def check_solver(solver: str) -> None:
                             field="solver")
 
 
-def resolve(solver: str, lps: int) -> str:
+def resolve(solver: str, lps: int, *, compiled_anyway: bool = False) -> str:
     """``"engine"`` or ``"highs"``: who answers a job of ``lps`` LPs asked with ``solver``.
+
+    ``compiled_anyway``: the job loads the compiled code whoever answers its LPs (then a small
+    job gains nothing from HiGHS).
 
     >>> resolve("auto", 1), resolve("auto", 10**6), resolve("engine", 1), resolve("highs", 10**6)
     ('highs', 'engine', 'engine', 'highs')
+    >>> resolve("auto", 1, compiled_anyway=True)
+    'engine'
     """
     check_solver(solver)
     if solver == "auto":
-        return "highs" if lps <= SMALL_JOB_LPS else "engine"
+        return "highs" if lps <= SMALL_JOB_LPS and not compiled_anyway else "engine"
     return solver
