@@ -72,8 +72,20 @@ def axis_values(start: str | float, stop: str | float, count: int) -> np.ndarray
 
 
 
+class PoseCoordinates:
+    """What a grid and a pose list share: a robot's pose coordinates ``pose_names``, the first
+    ``dim`` of them positions (m), the rest angles (degrees)."""
+
+    @property
+    def pose_dim(self) -> int:
+        return len(self.pose_names)
+
+    def is_angle(self, name: str) -> bool:
+        return self.pose_names.index(name) >= self.dim
+
+
 @dataclass(frozen=True, eq=False)
-class Grid:
+class Grid(PoseCoordinates):
     """A regular grid of poses.
 
     Attributes
@@ -109,13 +121,6 @@ class Grid:
     def size(self) -> int:
         """Number of poses P."""
         return math.prod(self.shape)
-
-    @property
-    def pose_dim(self) -> int:
-        return len(self.pose_names)
-
-    def is_angle(self, name: str) -> bool:
-        return self.pose_names.index(name) >= self.dim
 
     def coordinates(self, start: int = 0, stop: int | None = None) -> dict[str, np.ndarray]:
         """The gridded coordinates of poses ``start:stop`` as people read them (m, degrees).

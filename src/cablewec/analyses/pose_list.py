@@ -31,12 +31,13 @@ from ..numbers import read_float
 from ..orientations import DEFAULT_EULER, check_sequence
 from ..pose import pose_to_degrees, spatial_angles
 from ..robot import Robot
+from .grid import PoseCoordinates
 
 QUATERNION_COLUMNS = ("qw", "qx", "qy", "qz")
 
 
 @dataclass(frozen=True, eq=False)
-class PoseList:
+class PoseList(PoseCoordinates):
     """Poses in file order.
 
     Attributes
@@ -66,13 +67,6 @@ class PoseList:
     @property
     def shape(self) -> tuple[int, ...]:
         return (self.size,)
-
-    @property
-    def pose_dim(self) -> int:
-        return len(self.pose_names)
-
-    def is_angle(self, name: str) -> bool:
-        return self.pose_names.index(name) >= self.dim
 
     def coordinates(self, start: int = 0, stop: int | None = None) -> dict[str, np.ndarray]:
         """``pose`` (the index in the file) and the coordinates of :attr:`names` of poses
