@@ -23,7 +23,7 @@ from .common import (
     query_options,
     robot_from,
 )
-from .outputs import once, report
+from .outputs import report, write_outputs
 from .progress import ProgressOpt, interruptible, progress_bar
 
 GridOpt = Annotated[list[str] | None, typer.Option(
@@ -114,7 +114,7 @@ def map_command(
     from ..analyses.grid import parse_grid
     from ..analyses.wec_map import STATUS_NAMES, WRITTEN_BYTES_PER_POSE, wec_map
     from ..errors import CablewecError
-    from ..io.output import check_outputs, output_transaction, write_table
+    from ..io.output import check_outputs
     from ..io.runs import Checkpoint, file_digest, sidecar_path
     from ..resources import check_memory
     from ..result import SOLVERS
@@ -167,12 +167,9 @@ def map_command(
                 m = wec_map(robot, g, q, solver=solver, progress=cb,
                             chunk_size=DEFAULT_MAP_CHUNK if chunk is None else chunk,
                             checkpoint=checkpoint, keep=bool(outs))
-            with output_transaction():
-                ds = once(lambda: m.to_xarray(labels=False))
-                for target in outs:
-                    write_table(target, m.columns(categorical=True), meta=m.meta(),
-                                categories={"status": STATUS_NAMES, "solver": SOLVERS},
-                                dataset=ds)
+            write_outputs([], outs, None, lambda: m.columns(categorical=True), meta=m.meta(),
+                          categories={"status": STATUS_NAMES, "solver": SOLVERS},
+                          dataset=lambda: m.to_xarray(labels=False))
             if checkpoint is not None:
                 checkpoint.remove()
         finally:
