@@ -21,16 +21,14 @@ from __future__ import annotations
 
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
-EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
-
 
 def _robots():
-    """The planar crossed, 2- and 4-cable suspended and spatial 8-cable robots, written here so
-    that the warm-up does not depend on the examples folder (absent from a wheel install)."""
+    """A planar 4-cable robot, planar suspended ones with 2 cables (m < n) and 4 cables under
+    gravity, and a spatial 8-cable robot, shaped like the paper's and written here so that the
+    warm-up does not depend on the examples folder (absent from a wheel install)."""
     from .robot import Robot
 
     crossed = Robot(model="planar", plane="xy", anchors=[[-1, -1], [1, -1], [1, 1], [-1, 1]],
