@@ -169,12 +169,12 @@ class WecMap(MapResult):
             elif j < g.dim:
                 cols[name] = np.full(g.size, g.base[j])
         cols["wec"] = batch.values[:, 0]
-        status = Categorical(batch.status[:, 0], tuple(STATUS_NAMES))
-        solver = Categorical(batch.solver[:, 0], tuple(SOLVERS))
         if categorical:
-            cols["status"], cols["solver"] = status, solver
+            cols["status"] = Categorical(batch.status[:, 0], self.status_categories)
+            cols["solver"] = Categorical(batch.solver[:, 0], SOLVERS)
         else:
-            cols["status"], cols["solver"] = status.strings(), solver.strings()
+            cols["status"] = self.status_labels.ravel()
+            cols["solver"] = self.solver_labels.ravel()
         return cols
 
     def meta(self) -> dict:
