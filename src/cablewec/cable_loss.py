@@ -76,11 +76,7 @@ def lost_sets(m: int, lose: int) -> np.ndarray:
 def without_cables(robot: Robot, lost) -> Robot:
     """The robot with the cables ``lost`` (0-based indices) removed; the rest in their order."""
     keep = np.setdiff1d(np.arange(robot.m), np.asarray(lost, dtype=np.int64))
-    pulleys = {} if robot.pulley_radius is None else {
-        "pulley_radius": robot.pulley_radius[keep], "pulley_axis": robot.pulley_axis[keep]}
-    return dataclasses.replace(robot, anchors=robot.anchors[keep],
-                               attachments=robot.attachments[keep], t_min=robot.t_min[keep],
-                               t_max=robot.t_max[keep], **pulleys)
+    return robot.select_cables(keep)
 
 
 def query_without(query: Query, lost) -> Query:

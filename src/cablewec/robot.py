@@ -325,6 +325,43 @@ class Robot:
         """True if the centre of mass or the wrench point is off the platform frame's origin."""
         return bool(np.any(self.com != 0.0) or np.any(self.wrench_point != 0.0))
 
+    def select_cables(self, cables) -> Robot:
+        """A copy with only the cables ``cables`` (0-based indices), in that order: each keeps
+        its anchor, pulley, attachment and tension bounds.
+
+        Examples
+        --------
+        >>> r = Robot(model="planar", plane="xy", anchors=[[-1, 0], [1, 0], [0, 1]],
+        ...           attachments=[[0, 0]] * 3, t_min=[0] * 3, t_max=[10, 20, 30])
+        >>> r.select_cables([2, 0]).t_max.tolist()
+        [30.0, 10.0]
+        """
+        idx = np.asarray(cables, dtype=np.int64)
+        pulleys = {} if self.pulley_radius is None else {
+            "pulley_radius": self.pulley_radius[idx], "pulley_axis": self.pulley_axis[idx]}
+        return dataclasses.replace(self, anchors=self.anchors[idx],
+                                   attachments=self.attachments[idx], t_min=self.t_min[idx],
+                                   t_max=self.t_max[idx], **pulleys)
+
+    def with_anchor_order(self, order) -> Robot:
+        """A copy whose cable ``i`` runs to anchor ``order[i]`` (0-based, a permutation): the
+        topology (cable-to-anchor assignment) changes; each anchor keeps its pulley, each cable
+        its attachment and tension bounds."""
+        idx = np.asarray(order, dtype=np.int64)
+        if sorted(idx.tolist()) != list(range(self.m)):
+            raise CablewecError(f"an anchor order is a permutation of 0..{self.m - 1}, got "
+                                f"{idx.tolist()}", field="topology")
+        pulleys = {} if self.pulley_radius is None else {
+            "pulley_radius": self.pulley_radius[idx], "pulley_axis": self.pulley_axis[idx]}
+        return dataclasses.replace(self, anchors=self.anchors[idx], **pulleys)
+
+    def with_layout(self, *, anchors=None, attachments=None) -> Robot:
+        """A copy with other anchors ``(m, k)`` (world) and / or attachments ``(m, k)``
+        (platform frame); validated as any robot."""
+        return dataclasses.replace(self, anchors=self.anchors if anchors is None else anchors,
+                                   attachments=(self.attachments if attachments is None
+                                                else attachments))
+
     def with_tension(self, t_min=None, t_max=None) -> Robot:
         """A copy with other tension bounds (scalars or shape (m,))."""
         return dataclasses.replace(self, t_min=self.t_min if t_min is None else t_min,

@@ -167,6 +167,9 @@ class Task:
         The verdict is "pass" when at least this fraction of the region is capable (default 1:
         everywhere).
     source : str
+    design : DesignSpec or None
+        The file's ``[design]`` table (:mod:`cablewec.design`): what ``cablewec optimise`` may
+        change; unused by ``check``.
     """
 
     name: str
@@ -175,6 +178,7 @@ class Task:
     requirements: tuple[Requirement, ...]
     required_fraction: float = 1.0
     source: str = field(default="<task>", compare=False)
+    design: object = None
 
     def check_robot(self, robot: Robot) -> None:
         """Refuse a robot of another kind than the task's."""

@@ -192,7 +192,7 @@ def requirement_values(robot: Robot, req: Requirement, poses, *, lose: int = 0,
         extra = q.extra_wrench if np.any(q.extra_wrench) else None
         found = []
         for s in sets:
-            rs, qs = without_cables(robot, s), query_without(q, s)
+            rs, qs = (robot, q) if not k else (without_cables(robot, s), query_without(q, s))
             found.append(min_wec(rs, poses, objective=req.objective,
                                  tension=(qs.t_min, qs.t_max), extra_wrench=extra,
                                  plane=req.plane))

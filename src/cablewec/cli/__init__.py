@@ -13,6 +13,7 @@ from . import (  # noqa: F401  (each module registers its command)
     check_cmd,
     compare_cmd,
     map_cmd,
+    optimise_cmd,
     paper_cmd,
     plot_cmd,
     sweep_cmd,

@@ -64,18 +64,34 @@ class _Requirement(_Strict):
     external_wrench: list[float] | None = None
 
 
+class _Design(_Strict):
+    vary: list[str] | None = None
+    objective: str | None = None
+    lose: int = 0
+    anchor_offset: dict[str, list[float]] | None = None
+    anchor_box: Any = None
+    attachment_offset: dict[str, list[float]] | None = None
+    attachment_box: Any = None
+    t_max: list[float] | None = None
+    method: str | None = None
+    budget: int | None = None
+    seed: int | None = None
+
+
 class _TaskFile(_Strict):
     name: str | None = None
     robot_kind: Literal["planar", "spatial"]
     required_fraction: float = 1.0
     region: _Region
     requirement: list[_Requirement]
+    design: _Design | None = None
 
 
 _KEYS = {
     (): list(_TaskFile.model_fields),
     ("region",): list(_Region.model_fields),
     ("requirement",): list(_Requirement.model_fields),
+    ("design",): list(_Design.model_fields),
 }
 
 
@@ -219,6 +235,53 @@ class _Reader:
                            minimum=minimum, options=opts, field=fld)
 
 
+    def ranges(self, val, field: str) -> dict:
+        """``{axis: (lo, hi)}`` from ``{ x = [lo, hi], ... }``."""
+        if not isinstance(val, dict) or not val:
+            self.fail(field, f"expected a table of axes {{ x = [lo, hi], ... }}, got "
+                             f"{_short(val)}")
+        out = {}
+        for axis, v in val.items():
+            if not isinstance(v, list) or len(v) != 2:
+                self.fail(f"{field}.{axis}", f"expected [lo, hi], got {_short(v)}")
+            lo, hi = (self.number(x, f"{field}.{axis}") for x in v)
+            if lo > hi:
+                self.fail(f"{field}.{axis}", f"min {lo:g} > max {hi:g}")
+            out[axis] = (lo, hi)
+        return out
+
+    def point_boxes(self, d, which: str):
+        from ..design import PointBoxes
+
+        offset, box = getattr(d, f"{which}_offset"), getattr(d, f"{which}_box")
+        if offset is not None and box is not None:
+            self.fail(f"design.{which}_box", f"give {which}_offset or {which}_box, not both")
+        if offset is not None:
+            fld = f"design.{which}_offset"
+            return PointBoxes(offset=self.ranges(offset, fld), field=fld)
+        if box is not None:
+            fld = f"design.{which}_box"
+            items = box if isinstance(box, list) else [box]
+            if not items:
+                self.fail(fld, "an empty list of boxes")
+            return PointBoxes(boxes=tuple(self.ranges(b, f"{fld}[{i + 1}]" if isinstance(
+                box, list) else fld) for i, b in enumerate(items)), field=fld)
+        return None
+
+    def design(self, d: _Design):
+        from ..design import DesignSpec
+
+        t_max = None
+        if d.t_max is not None:
+            t_max = tuple(self.vector(d.t_max, 2, "design.t_max", "the t_max range [lo, hi] (N)"))
+        kw = {k: getattr(d, k) for k in ("objective", "method", "budget", "seed")
+              if getattr(d, k) is not None}
+        return DesignSpec(vary=tuple(d.vary or ()), lose=d.lose,
+                          anchors=self.point_boxes(d, "anchor"),
+                          attachments=self.point_boxes(d, "attachment"), t_max=t_max,
+                          source=self.source, **kw)
+
+
 def task_from_dict(data: dict, *, source: str = "<task>") -> Task:
     """Validate a parsed task file (a dict as ``tomllib`` returns it) into a :class:`Task`;
     a poses file is found relative to ``source``'s folder."""
@@ -259,8 +322,9 @@ def task_from_dict(data: dict, *, source: str = "<task>") -> Task:
     region = Region(grid=grid, poses=poses, euler=reg.euler,
                     orientations=np.array(orients, dtype=float))
     name = f.name if f.name is not None else Path(source).stem
+    design = None if f.design is None else rd.design(f.design)
     return Task(name=name, robot_kind=f.robot_kind, region=region, requirements=reqs,
-                required_fraction=frac, source=source)
+                required_fraction=frac, source=source, design=design)
 
 
 def load_task(path) -> Task:
