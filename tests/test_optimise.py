@@ -33,10 +33,10 @@ def planar_task(requirements, design=None, grid=None):
     return task_from_dict(d, source="t.toml")
 
 
-def suspended_task(budget=120, grid=None):
+def suspended_task(budget=200, grid=None):
     t = load_task(TASKS / "suspended_anchors.toml")
     d = {"robot_kind": "planar",
-         "region": {"grid": grid or {"x": [-0.4, 0.4, 5], "z": [-0.6, -0.2, 3]}},
+         "region": {"grid": grid or {"x": [-0.4, 0.4, 3], "z": [-0.6, -0.2, 3]}},
          "requirement": [
              {"name": "push +x", "directions": "+x", "min": 10.0,
               "bound": {"f_o": [0.0, 5.0]}},

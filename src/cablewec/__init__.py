@@ -31,6 +31,7 @@ from .errors import AngleWarning, CablewecError, CablewecWarning, InvalidPoseErr
 _LAZY = {
     "wec": "api", "map": "api", "sweep": "api", "workspace": "api", "compare": "api",
     "check": "api", "load_task": "io.task_file", "CheckResult": "analyses.check",
+    "optimise": "api", "OptimiseResult": "analyses.optimise",
     "evaluate": "evaluate",
     "Grid": "analyses.grid", "parse_grid": "analyses.grid",
     "WecMap": "analyses.wec_map", "WecSweep": "analyses.sweep",
@@ -90,6 +91,7 @@ __all__ = [
     "Grid",
     "InvalidPoseError",
     "Kind",
+    "OptimiseResult",
     "Query",
     "Robot",
     "Status",
@@ -106,6 +108,7 @@ __all__ = [
     "load_task",
     "make_query",
     "map",
+    "optimise",
     "parse_grid",
     "parse_pose",
     "read_caspr",

@@ -13,6 +13,8 @@ function                command                     returns
                                                     Comparison`
 :func:`check`           ``cablewec check``          :class:`~cablewec.analyses.check.
                                                     CheckResult`
+:func:`optimise`        ``cablewec optimise``       :class:`~cablewec.analyses.optimise.
+                                                    OptimiseResult`
 ======================  ==========================  ===========================================
 
 One argument order everywhere: the robot (a :class:`~cablewec.robot.Robot` or the path of its
@@ -46,7 +48,7 @@ import numpy as np
 from .errors import AngleWarning, CablewecError
 from .query_spec import QueryOptions
 
-__all__ = ["check", "compare", "map", "sweep", "wec", "workspace"]
+__all__ = ["check", "compare", "map", "optimise", "sweep", "wec", "workspace"]
 
 _QUERY_DOC = """\
     query : Query, optional
@@ -536,16 +538,69 @@ def check(robot, task, *, lose: int = 0, solver: str = "auto",
     ('fail', 0.692)
     """
     from .analyses.check import check as check_task
+
+    return check_task(_robot(robot), _task(task), lose=lose, solver=solver, progress=progress)
+
+
+def _task(task):
+    """A :class:`~cablewec.task.Task`, or one read from the path of its file."""
     from .task import Task
 
-    r = _robot(robot)
     if isinstance(task, Task):
-        t = task
-    elif isinstance(task, str | os.PathLike):
+        return task
+    if isinstance(task, str | os.PathLike):
         from .io.task_file import load_task
 
-        t = load_task(task)
-    else:
-        raise CablewecError(f"task must be a Task or the path of a task file (TOML), got "
-                            f"{type(task).__name__}", field="task")
-    return check_task(r, t, lose=lose, solver=solver, progress=progress)
+        return load_task(task)
+    raise CablewecError(f"task must be a Task or the path of a task file (TOML), got "
+                        f"{type(task).__name__}", field="task")
+
+
+def optimise(robot, task, *, vary: Sequence[str] | None = None, objective: str | None = None,
+             lose: int | None = None, method: str | None = None, budget: int | None = None,
+             seed: int | None = None, solver: str = "auto", runner=None,
+             progress: Callable[[int, int], None] | None = None):
+    """Search the layout of ``robot`` for ``task`` (``cablewec optimise``, issue 13): what the
+    task file's ``[design]`` table names (anchors and attachments in their boxes, the
+    cable-to-anchor topology, t_max), maximising the worst margin or the capable fraction
+    (:mod:`cablewec.analyses.optimise`).
+
+    Parameters
+    ----------
+    robot : Robot or path
+        The start layout.
+    task : Task or path
+        With a ``[design]`` table, or ``vary`` given.
+    vary, objective, lose, method, budget, seed
+        Override the task file's ``[design]`` entries (:mod:`cablewec.design`).
+    solver : {"auto", "engine", "highs"}
+    runner : cablewec.distribute.Runner, optional
+        Where the batches of candidates run (default: this process).
+    progress : callable(done, total), optional
+
+    Returns
+    -------
+    OptimiseResult
+        ``best`` (a Robot), ``best_check`` / ``start_check`` (CheckResult), ``history``,
+        ``to_dict()``, ``columns()``.
+
+    Examples
+    --------
+    >>> import cablewec as cw
+    >>> res = cw.optimise("examples/planar_straight.toml",
+    ...                   "examples/tasks/planar_topology.toml")
+    >>> res.status.value, [i + 1 for i in res.best_candidate.order]
+    ('improved', [2, 1, 4, 3])
+    """
+    import dataclasses
+
+    from .analyses.optimise import optimise as run
+    from .design import DesignSpec
+
+    r, t = _robot(robot), _task(task)
+    spec = t.design if t.design is not None else DesignSpec(source=t.source)
+    over = {k: v for k, v in (("vary", None if vary is None else tuple(vary)),
+                              ("objective", objective), ("lose", lose), ("method", method),
+                              ("budget", budget), ("seed", seed)) if v is not None}
+    space = dataclasses.replace(spec, **over).resolve(r)
+    return run(r, t, space, runner=runner, progress=progress, solver=solver)
