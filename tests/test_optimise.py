@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import json
 import math
@@ -250,3 +251,13 @@ def test_cli_bad_input(capsys, tmp_path, args, needle, monkeypatch):
     err = capsys.readouterr().err.strip()
     assert code == 2 and len(err.splitlines()) == 1 and needle in err
     assert not list(tmp_path.iterdir())
+
+
+def test_differential_evolution_within_budget():
+    r = load_robot(EXAMPLES / "suspended_3a.toml")
+    t = suspended_task(budget=60)
+    res = optimise(r, t, dataclasses.replace(t.design, method="de").resolve(r))
+    stages = res.history["stage"]
+    assert 0 < np.sum(stages == "layout") <= 60
+    assert res.best_score >= res.start_score
+    assert res.best_score == np.max(res.history["score"])

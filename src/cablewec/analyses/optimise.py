@@ -60,6 +60,8 @@ SAMPLE_POINTS = 64
 T_MAX_RTOL = 1e-6
 #: CMA-ES's initial step in the unit box.
 CMA_SIGMA0 = 0.3
+#: Differential evolution's population per coordinate.
+DE_POPULATION = 10
 
 
 class OptimiseStatus(enum.Enum):
@@ -343,8 +345,7 @@ def _continuous(s: _Search, rng: np.random.Generator) -> None:
         return np.array([-sc.score for sc in s.run("layout", cands)])
 
     if space.method == "de" or d == 1:
-        pop = 10
-        _de(batch, d, x0, pop, max(1, budget // (pop * d) - 1), int(rng.integers(2**31)))
+        _de(batch, d, x0, DE_POPULATION, budget, int(rng.integers(2**31)))
         return
     import cma
 
@@ -362,15 +363,28 @@ def _continuous(s: _Search, rng: np.random.Generator) -> None:
         es.tell(X, f.tolist())
 
 
-def _de(batch, d, x0, pop, maxiter, seed) -> None:
-    """scipy's differential evolution, each generation one batch."""
+def _de(batch, d, x0, pop, budget, seed) -> None:
+    """scipy's differential evolution, each generation one batch, stopped before a generation
+    would take it past ``budget`` evaluations."""
     from scipy.optimize import differential_evolution
 
+    pop = min(pop, budget // (2 * d))  # the first population and generation fit the budget
+    size = pop * d
+    used = 0
+
     def vec(x):
+        nonlocal used
+        used += np.asarray(x).shape[1]
         return batch(np.atleast_2d(np.asarray(x).T))
 
-    differential_evolution(vec, [(0.0, 1.0)] * d, popsize=pop, maxiter=maxiter, seed=seed,
-                           polish=False, tol=0.0, x0=x0, updating="deferred", vectorized=True)
+    def enough(*_args, **_kw) -> bool:
+        return used + size > budget
+
+    if size < 5:  # scipy's smallest population: the budget is too small for a search
+        return
+    differential_evolution(vec, [(0.0, 1.0)] * d, popsize=pop, maxiter=10**6, seed=seed,
+                           polish=False, tol=0.0, atol=0.0, x0=x0, updating="deferred",
+                           vectorized=True, callback=enough)
 
 
 def _passes(s: _Search, sc: Score) -> bool:
