@@ -237,7 +237,8 @@ def test_cli_writes_everything(capsys, tmp_path):
 
 
 @pytest.mark.parametrize("args, needle", [
-    (["--vary", "wings"], "design.vary"),
+    (["--vary", "wings"], "--vary"),
+    (["--objective", "fast"], "--objective"),
     (["--out", "best.csv"], "toml"),
     (["--budget", "0"], "budget"),
 ])

@@ -84,12 +84,20 @@ def summary_text(d: dict) -> str:
 def _design(task, vary, objective, method, budget, seed, lose):
     import dataclasses
 
-    from ..design import DesignSpec
+    from ..design import METHODS, OBJECTIVES, VARIABLES, DesignSpec
+    from ..errors import CablewecError
 
     spec = task.design if task.design is not None else DesignSpec(source=task.source)
     over = {}
     if vary is not None:
         over["vary"] = tuple(v.strip() for v in vary.split(",") if v.strip())
+    for flag, given, allowed in (("--vary", over.get("vary", ()), VARIABLES),
+                                 ("--objective", (objective,) if objective else (), OBJECTIVES),
+                                 ("--method", (method,) if method else (), METHODS)):
+        for v in given:
+            if v not in allowed:
+                raise CablewecError(f"unknown {flag[2:]} {v!r}: one of {', '.join(allowed)}",
+                                    field=flag)
     for k, v in (("objective", objective), ("method", method), ("budget", budget),
                  ("seed", seed), ("lose", lose)):
         if v is not None:
