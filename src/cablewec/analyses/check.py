@@ -424,7 +424,7 @@ def _check_size(robot: Robot, task: Task) -> None:
 
 def check(robot: Robot, task: Task, *, lose: int = 0, solver: str = "auto",
           progress: Callable[[int, int], None] | None = None,
-          chunk_size: int = DEFAULT_CHECK_CHUNK) -> CheckResult:
+          chunk_size: int = DEFAULT_CHECK_CHUNK, runner=None) -> CheckResult:
     """Check ``robot`` against ``task``: each requirement over the region, the capable
     workspace, the verdict.
 
@@ -444,6 +444,10 @@ def check(robot: Robot, task: Task, *, lose: int = 0, solver: str = "auto",
         Called after each chunk of poses of each requirement.
     chunk_size : int
         Poses per chunk.
+    runner : cablewec.distribute.Runner, optional
+        Where the chunks (of every requirement, one stream) are computed
+        (:func:`cablewec.distribute.runner`); None: in this process. The result is the same
+        whichever computes it.
 
     Returns
     -------
@@ -466,16 +470,29 @@ def check(robot: Robot, task: Task, *, lose: int = 0, solver: str = "auto",
     total = P * len(task.requirements)
     chunk = max(1, int(chunk_size))
     sets = math.comb(robot.m, k)
-    results = []
-    for ri, req in enumerate(task.requirements):
-        D = len(req.directions) if req.mode == "list" else 1
-        who = resolve(solver, P * D * sets)
-        parts = []
-        for start in range(0, P, chunk):
-            stop = min(P, start + chunk)
-            parts.append(requirement_values(robot, req, flat[start:stop], lose=k, solver=who))
+    reqs = task.requirements
+    who = [resolve(solver, P * (len(r.directions) if r.mode == "list" else 1) * sets)
+           for r in reqs]  # once per requirement, here: the workers get the choice made
+    bounds = [(ri, start, min(P, start + chunk)) for ri in range(len(reqs))
+              for start in range(0, P, chunk)]
+
+    def compute(item):
+        ri, poses = item
+        return requirement_values(robot, reqs[ri], poses, lose=k, solver=who[ri])
+
+    items = ((ri, flat[start:stop]) for ri, start, stop in bounds)
+    computed = runner.imap(compute, items) if runner is not None else map(compute, items)
+    done: list[list] = [[] for _ in reqs]
+    try:
+        for (ri, _, stop), part in zip(bounds, computed, strict=True):
+            done[ri].append(part)
             if progress is not None:
                 progress(ri * P + stop, total)
+    finally:
+        if runner is not None:
+            computed.close()
+    results = []
+    for req, parts in zip(reqs, done, strict=True):
         values = np.concatenate([p[0] for p in parts]).reshape(N, O)
         status = np.concatenate([p[1] for p in parts]).reshape(N, O)
         direction = np.concatenate([p[2] for p in parts]).reshape(N, O, -1)

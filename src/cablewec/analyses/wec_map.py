@@ -223,7 +223,7 @@ class WecMap(MapResult):
 def wec_map(robot: Robot, grid: Grid, query: Query, *, solver: str = "auto",
             progress: Callable[[int, int], None] | None = None,
             chunk_size: int = DEFAULT_MAP_CHUNK, checkpoint: Checkpoint | None = None,
-            keep: bool = True, lose: int = 0) -> WecMap:
+            keep: bool = True, lose: int = 0, runner=None) -> WecMap:
     """The WEC of ``query`` (Eq. 7, the query's own direction) at every pose of ``grid``.
 
     Parameters
@@ -246,6 +246,10 @@ def wec_map(robot: Robot, grid: Grid, query: Query, *, solver: str = "auto",
     lose : int
         Cable failure: 1 or 2, the worst case over every set of that many cables lost at each
         pose (:mod:`cablewec.cable_loss`); 0 (default) the intact robot.
+    runner : cablewec.distribute.Runner, optional
+        Where the chunks are computed (:func:`cablewec.distribute.runner`: a local pool of
+        processes, a Dask cluster); None: in this process, whose kernels already use every
+        core. The values are the same bytes whichever computes them.
 
     Returns
     -------
@@ -285,7 +289,7 @@ def wec_map(robot: Robot, grid: Grid, query: Query, *, solver: str = "auto",
             worst[:] = merge_counts(worst, set_counts(a["lost"]))
 
     run = run_chunks(grid.size, compute, chunk_size=chunk_size, checkpoint=checkpoint,
-                     progress=progress, keep=keep, on_chunk=on_chunk)
+                     progress=progress, keep=keep, on_chunk=on_chunk, runner=runner)
     seconds = time.perf_counter() - t0
     batch = None
     if keep:

@@ -9,7 +9,18 @@ from typing import Annotated
 import typer
 
 from .app import app
-from .common import JsonOpt, LoseOpt, OutsOpt, RobotArg, SolverOpt, fmt, robot_from, sets_text
+from .common import (
+    JsonOpt,
+    LoseOpt,
+    OutsOpt,
+    RobotArg,
+    SchedulerOpt,
+    SolverOpt,
+    WorkersOpt,
+    fmt,
+    robot_from,
+    sets_text,
+)
 from .outputs import emit, figure_from, split_outs, write_outputs
 from .progress import ProgressOpt, interruptible, progress_bar
 
@@ -60,6 +71,8 @@ def check_command(
     solver: SolverOpt = "auto",
     out: OutsOpt = None,
     json_out: JsonOpt = False,
+    workers: WorkersOpt = None,
+    scheduler: SchedulerOpt = None,
     progress: ProgressOpt = None,
 ) -> None:
     """Check a robot against a task: for each requirement its minimum over the region and where
@@ -80,6 +93,7 @@ def check_command(
           --lose 1 -o capable.png -o capable.csv --json
     """
     from ..analyses.check import check
+    from ..distribute import runner
     from ..io.task_file import load_task
 
     robot = robot_from(robot_file)
@@ -93,8 +107,9 @@ def check_command(
             raise CablewecError(f"{t}: a check writes .csv, .npz or .mat data (one row per "
                                 f"point), not a gridded data set", field="--out")
     with interruptible():
-        with progress_bar("check", progress) as cb:
-            res = check(robot, task, lose=lose, solver=solver, progress=cb)
+        with runner(scheduler=scheduler, workers=workers) as work, \
+                progress_bar("check", progress) as cb:
+            res = check(robot, task, lose=lose, solver=solver, progress=cb, runner=work)
         written = write_outputs(figs, tables, figure_from(lambda fig: _draw(fig, res)),
                                 res.columns, meta=res.meta())
     emit(res.to_dict(), written, json_out, summary_text(res.to_dict()))

@@ -64,6 +64,15 @@ LoseOpt = Annotated[int, typer.Option(
     "--lose", help="Cable failure: the worst case over every set of K cables lost (K = 1 or "
     "2; their columns removed from W), and which set it is (1-based cable numbers); ties go "
     "to the lowest set. 0: the intact robot.", metavar="K")]
+WorkersOpt = Annotated[int | None, typer.Option(
+    "--workers", min=1, help="Compute the chunks in a pool of N local processes (one kernel "
+    "thread each). Default: in this process, whose kernels already use every core. See "
+    "docs/distributed.md.", show_default=False, metavar="N")]
+SchedulerOpt = Annotated[str | None, typer.Option(
+    "--scheduler", help="Compute the chunks on the workers of a running Dask scheduler "
+    "(tcp://HOST:PORT; needs cablewec[distributed]), or 'local' for a Dask cluster of "
+    "--workers processes here. Same results, byte for byte.", show_default=False,
+    metavar="ADDRESS")]
 
 # options of the figure commands (plot, workspace, compare)
 OutsOpt = Annotated[list[Path] | None, typer.Option(

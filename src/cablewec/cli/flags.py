@@ -35,6 +35,8 @@ FLAGS = {
     "depth": "--depth",
     "tolerance": "--tolerance",
     "samples": "--samples",
+    "workers": "--workers",
+    "scheduler": "--scheduler",
 }
 #: ... and where a command names it otherwise.
 COMMAND_FLAGS = {

@@ -19,7 +19,9 @@ from .common import (
     QuatOpt,
     QueryOptions,
     RobotArg,
+    SchedulerOpt,
     SolverOpt,
+    WorkersOpt,
     fmt,
     pose_from,
     query_options,
@@ -88,6 +90,8 @@ def map_command(
     json_out: JsonOpt = False,
     resume: ResumeOpt = False,
     chunk: ChunkOpt = None,
+    workers: WorkersOpt = None,
+    scheduler: SchedulerOpt = None,
     progress: ProgressOpt = None,
 ) -> None:
     """The WEC of one query at every pose of a grid (a WEC map, paper Fig. 3, 6, 8).
@@ -116,9 +120,12 @@ def map_command(
           --out trajectory_wec.csv
       cablewec map examples/spatial_8.toml -g x=-0.5:0.5:21 -g y=-0.5:0.5:21 \\
           --direction +z --lose 1 --out lose1.csv
+      cablewec map examples/spatial_8.toml -g x=-0.5:0.5:41 -g y=-0.5:0.5:41 \\
+          --lose 2 --workers 2 --out lose2.csv
     """
     from ..analyses.grid import parse_grid
     from ..analyses.wec_map import STATUS_NAMES, WRITTEN_BYTES_PER_POSE, wec_map
+    from ..distribute import runner
     from ..errors import CablewecError
     from ..io.output import check_outputs
     from ..io.runs import Checkpoint, file_digest, sidecar_path
@@ -152,7 +159,7 @@ def map_command(
                             field="--resume")
     note = (f"finished chunks are kept in {sidecar_path(out)}/; rerun with --resume to continue"
             if resume else None)
-    with interruptible(note):
+    with interruptible(note), runner(scheduler=scheduler, workers=workers) as work:
         checkpoint = None
         if resume:
             inputs = {"analysis": "map", "robot_file_sha256": file_digest(robot_file),
@@ -174,7 +181,8 @@ def map_command(
             with progress_bar("map", progress) as cb:
                 m = wec_map(robot, g, q, solver=solver, progress=cb,
                             chunk_size=DEFAULT_MAP_CHUNK if chunk is None else chunk,
-                            checkpoint=checkpoint, keep=bool(outs), lose=lose)
+                            checkpoint=checkpoint, keep=bool(outs), lose=lose,
+                            runner=work)
             write_outputs([], outs, None, lambda: m.columns(categorical=True), meta=m.meta(),
                           categories={"status": STATUS_NAMES, "solver": SOLVERS},
                           dataset=lambda: m.to_xarray(labels=False))

@@ -248,7 +248,7 @@ def run_chunks(total: int, compute: Callable[[int, int], Mapping[str, np.ndarray
                chunk_size: int, checkpoint: Checkpoint | None = None,
                progress: Callable[[int, int], None] | None = None,
                on_chunk: Callable[[Mapping[str, np.ndarray]], None] | None = None,
-               keep: bool = True) -> RunResult:
+               keep: bool = True, runner=None) -> RunResult:
     """Run ``compute(start, stop)`` over the chunks of ``total`` items and concatenate.
 
     Parameters
@@ -266,6 +266,11 @@ def run_chunks(total: int, compute: Callable[[int, int], Mapping[str, np.ndarray
     keep : bool
         Keep and concatenate the chunks' arrays; with False the result holds no arrays and
         memory stays that of one chunk whatever ``total`` is.
+    runner : cablewec.distribute.Runner, optional
+        Where the chunks not in the checkpoint are computed (:meth:`Runner.imap`: a local pool
+        of processes, a Dask cluster); ``compute`` must then pickle with cloudpickle. Saving,
+        ``on_chunk``, ``progress`` and the concatenation stay here, in chunk order, so the
+        arrays are those of a serial run. None: in this process.
 
     Returns
     -------
@@ -277,20 +282,34 @@ def run_chunks(total: int, compute: Callable[[int, int], Mapping[str, np.ndarray
     parts: list[Mapping[str, np.ndarray]] = []
     resumed = 0
     bounds = chunk_bounds(total, size)
-    for i, (start, stop) in enumerate(bounds):
-        got = checkpoint.load(i, stop - start) if checkpoint is not None else None
-        if got is None:
-            got = {k: np.asarray(v) for k, v in compute(start, stop).items()}
-            if checkpoint is not None:
-                checkpoint.save(i, got)
-        else:
-            resumed += 1
-        if on_chunk is not None:
-            on_chunk(got)
-        if keep:
-            parts.append(got)
-        if progress is not None:
-            progress(stop, total)
+    # with a runner, the workers compute the chunks not saved in the checkpoint; one saved but
+    # unreadable (it is discarded when loaded) is then computed here
+    saved = checkpoint.resumed if checkpoint is not None else frozenset()
+    computed = None
+    if runner is not None:
+        computed = runner.imap(lambda ab: compute(*ab),
+                               [b for i, b in enumerate(bounds) if i not in saved])
+    try:
+        for i, (start, stop) in enumerate(bounds):
+            got = (checkpoint.load(i, stop - start)
+                   if checkpoint is not None and (runner is None or i in saved) else None)
+            if got is None:
+                part = (next(computed) if computed is not None and i not in saved
+                        else compute(start, stop))
+                got = {k: np.asarray(v) for k, v in part.items()}
+                if checkpoint is not None:
+                    checkpoint.save(i, got)
+            else:
+                resumed += 1
+            if on_chunk is not None:
+                on_chunk(got)
+            if keep:
+                parts.append(got)
+            if progress is not None:
+                progress(stop, total)
+    finally:
+        if computed is not None:
+            computed.close()  # cancels the tasks not yet collected (an error, Ctrl-C)
     if not bounds:
         raise CablewecError("nothing to compute: the run has no items")
     arrays = ({k: np.concatenate([p[k] for p in parts], axis=0) for k in parts[0]}
