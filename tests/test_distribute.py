@@ -198,3 +198,33 @@ def test_the_cli_does_not_import_dask_at_start():
                        timeout=60)
     assert r.returncode == 0, r.stderr
     assert r.stdout.strip() == "[]"
+
+
+def test_resume_on_a_cluster_computes_only_the_missing_chunks(cluster, tmp_path):
+    from cablewec.io.runs import Checkpoint, run_chunks
+
+    def compute(start, stop):
+        return {"v": np.sqrt(np.arange(start, stop, dtype=float)), "i": np.arange(start, stop)}
+
+    def interrupted(start, stop):
+        if start >= 20:
+            raise KeyboardInterrupt
+        return compute(start, stop)
+
+    out = tmp_path / "run.npz"
+    open_ = lambda: Checkpoint.open(out, inputs={"a": 1}, total=95, chunk_size=10,  # noqa: E731
+                                    default_chunk=10)
+    ck = open_()
+    with pytest.raises(KeyboardInterrupt):
+        run_chunks(95, interrupted, chunk_size=10, checkpoint=ck)
+    ck.release()
+    (ck.directory / "chunk_000001.npz").write_bytes(b"torn")  # recomputed here, with a note
+    ck = open_()
+    assert ck.resumed == {0, 1}
+    with runner(scheduler=cluster.scheduler_address) as r:
+        got = run_chunks(95, lambda a, b: interrupted(a, b) if a < 20 else compute(a, b),
+                         chunk_size=10, checkpoint=ck, runner=r)
+    ck.remove()
+    ref = compute(0, 95)
+    assert got.resumed_chunks == 1 and got.chunks == 10
+    assert all(got.arrays[k].tobytes() == ref[k].tobytes() for k in ref)
