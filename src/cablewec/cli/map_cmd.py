@@ -120,8 +120,6 @@ def map_command(
           --out trajectory_wec.csv
       cablewec map examples/spatial_8.toml -g x=-0.5:0.5:21 -g y=-0.5:0.5:21 \\
           --direction +z --lose 1 --out lose1.csv
-      cablewec map examples/spatial_8.toml -g x=-0.5:0.5:41 -g y=-0.5:0.5:41 \\
-          --lose 2 --workers 2 --out lose2.csv
     """
     from ..analyses.grid import parse_grid
     from ..analyses.wec_map import STATUS_NAMES, WRITTEN_BYTES_PER_POSE, wec_map
