@@ -228,3 +228,13 @@ def test_resume_on_a_cluster_computes_only_the_missing_chunks(cluster, tmp_path)
     ref = compute(0, 95)
     assert got.resumed_chunks == 1 and got.chunks == 10
     assert all(got.arrays[k].tobytes() == ref[k].tobytes() for k in ref)
+
+
+def test_a_worker_running_other_code_refuses(cluster, monkeypatch):
+    import cablewec.distribute as d
+
+    monkeypatch.setattr(d, "_DIGEST", ["0" * 64])  # as if this process ran other sources
+    with runner(scheduler=cluster.scheduler_address) as r, \
+            pytest.raises(CablewecError, match="runs other cablewec code") as e:
+        r.map(abs, [-1])
+    assert e.value.field == "scheduler"

@@ -324,8 +324,8 @@ class DaskRunner(Runner):
         token = uuid.uuid4().hex
         # the function is a task's result, held by the cluster: a lost worker's copy is
         # recomputed like any other task's
-        shipped = client.submit(_identity, (token, cloudpickle.dumps(fn)), pure=False,
-                                key=f"cablewec-function-{token}")
+        shipped = client.submit(_identity, (token, cloudpickle.dumps(fn), code_digest()),
+                                pure=False, key=f"cablewec-function-{token}")
         pending: deque = deque()
         source = iter(items)
         window = IN_FLIGHT_PER_WORKER * max(1, sum(client.nthreads().values()) or self.workers)
@@ -372,12 +372,37 @@ def _run_dask_task(shipped, item):
         numba = sys.modules["numba"]
         numba.set_num_threads(min(numba.config.NUMBA_NUM_THREADS,
                                   int(os.environ["NUMBA_NUM_THREADS"])))
-    token, payload = shipped
+    token, payload, digest = shipped
+    if digest != code_digest():
+        import socket
+
+        raise CablewecError(f"the Dask worker on {socket.gethostname()} runs other cablewec "
+                            f"code ({code_digest()[:12]}, here {digest[:12]}): its results "
+                            f"could differ; install the same cablewec on every worker",
+                            field="scheduler")
     fn = _function(token, payload, None)
     try:
         return True, fn(item)
     except CablewecError as e:
         return False, _error_parts(e)
+
+
+_DIGEST: list = []
+
+
+def code_digest() -> str:
+    """SHA-256 of this cablewec's Python sources (names and bytes; computed once): a Dask
+    worker running other code refuses the task rather than give other numbers."""
+    if not _DIGEST:
+        import hashlib
+        from pathlib import Path
+
+        root = Path(__file__).resolve().parent
+        h = hashlib.sha256()
+        for path in sorted(root.rglob("*.py")):
+            h.update(path.relative_to(root).as_posix().encode() + b"\0" + path.read_bytes())
+        _DIGEST.append(h.hexdigest())
+    return _DIGEST[0]
 
 
 def _quiet_logs(distributed_module):
