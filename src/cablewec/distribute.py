@@ -353,10 +353,15 @@ class DaskRunner(Runner):
     def close(self) -> None:
         client, self.client = self.client, None
         cluster, self._cluster = self._cluster, None
-        if client is not None:
-            client.close()
-        if cluster is not None:
-            cluster.close()
+        if client is None and cluster is None:
+            return
+        import distributed
+
+        with _quiet_logs(distributed):  # a stopped run's workers are killed: no warnings
+            if client is not None:
+                client.close()
+            if cluster is not None:
+                cluster.close()
 
 
 def _identity(x):
@@ -475,7 +480,10 @@ def _abandon(client) -> None:
 
 
 def _local_cluster(distributed, workers: int):
-    """A Dask cluster of ``workers`` single-threaded processes on this machine."""
+    """A Dask cluster of ``workers`` single-threaded processes on this machine (quiet: errors
+    reach the caller as exceptions, not as log lines)."""
+    import logging
+
     return distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                    dashboard_address=None,
+                                    dashboard_address=None, silence_logs=logging.CRITICAL,
                                     env={"NUMBA_NUM_THREADS": "1"})
