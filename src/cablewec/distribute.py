@@ -162,8 +162,9 @@ class ProcessRunner(Runner):
         return self._pool
 
     def imap(self, fn, items):
-        import cloudpickle
         from concurrent.futures.process import BrokenProcessPool
+
+        import cloudpickle
 
         payload = cloudpickle.dumps(fn)
         token = uuid.uuid4().hex
