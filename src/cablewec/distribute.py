@@ -228,16 +228,19 @@ class ProcessRunner(Runner):
 
 
 def _stop_pool(pool) -> None:
-    """Shut a pool down without waiting for its running tasks: the processes are terminated."""
-    procs = dict(getattr(pool, "_processes", None) or {})
+    """Shut a pool down: idle processes exit by themselves (within a second); those still
+    running a task (an interrupted or failed run) are terminated."""
+    import time
+
+    procs = list((getattr(pool, "_processes", None) or {}).values())
     pool.shutdown(wait=False, cancel_futures=True)
-    for p in procs.values():
-        try:
+    deadline = time.monotonic() + 1.0
+    for p in procs:
+        p.join(timeout=max(0.0, deadline - time.monotonic()))
+    for p in procs:
+        if p.is_alive():
             p.terminate()
-        except Exception:  # noqa: BLE001  (already gone)
-            pass
-    for p in procs.values():
-        p.join(timeout=5)
+            p.join(timeout=5)
 
 
 def _init_pool_process() -> None:
