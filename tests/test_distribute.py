@@ -99,6 +99,12 @@ def test_map_on_a_cluster_writes_the_same_bytes(cluster, tmp_path, capsys, suffi
                      "--scheduler", cluster.scheduler_address)
     assert rc == 0, err
     assert here.read_bytes() == there.read_bytes()
+    if suffix == ".csv":  # and in a local pool
+        pool = tmp_path / f"pool{suffix}"
+        rc, _, err = run(capsys, "map", SUSP4, "--bound", "f_o=0:5", *MAP, "-o", pool,
+                         "--workers", "2")
+        assert rc == 0, err
+        assert here.read_bytes() == pool.read_bytes()
 
 
 def test_check_on_a_cluster_writes_the_same_bytes(cluster, tmp_path, capsys):
