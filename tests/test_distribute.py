@@ -244,3 +244,46 @@ def test_a_worker_running_other_code_refuses(cluster, monkeypatch):
             pytest.raises(CablewecError, match="runs other cablewec code") as e:
         r.map(abs, [-1])
     assert e.value.field == "scheduler"
+
+
+def test_optimise_on_a_cluster_with_a_worker_killed_is_the_same_search(cluster, tmp_path):
+    """Candidate evaluations as Dask tasks: the first batch task anywhere kills its worker;
+    the search's history and best layout equal the in-process run's, bit for bit."""
+    from cablewec import load_robot
+    from cablewec.analyses import optimise as opt
+    from cablewec.io.task_file import task_from_dict
+
+    robot = load_robot(EXAMPLES / "suspended_3a.toml")
+    task = task_from_dict({
+        "robot_kind": "planar", "region": {"grid": {"x": [-0.4, 0.4, 3], "z": [-0.6, -0.2, 2]}},
+        "requirement": [{"name": "push", "directions": "+x", "min": 10.0,
+                         "bound": {"f_o": [0.0, 5.0]}}],
+        "design": {"vary": ["anchors"], "anchor_offset": {"x": [-0.4, 0.4]}, "budget": 24}},
+        source="t.toml")
+    space = task.design.resolve(robot)
+    here = opt.optimise(robot, task, space)
+    marker = tmp_path / "killed"
+    real = opt._evaluate
+
+    def evaluate_or_die(args):
+        if not marker.exists():
+            marker.touch()
+            os._exit(1)
+        return real(args)
+
+    class Killing:
+        """A runner whose tasks run ``evaluate_or_die`` on the cluster."""
+
+        def __init__(self, r):
+            self.r, self.kind, self.workers = r, r.kind, r.workers
+
+        def map(self, fn, items):
+            return self.r.map(evaluate_or_die, items)
+
+    with runner(scheduler=cluster.scheduler_address) as r:
+        there = opt.optimise(robot, task, space, runner=Killing(r))
+    assert marker.exists()
+    for k, v in here.history.items():
+        assert np.array_equal(v, there.history[k], equal_nan=v.dtype.kind == "f"), k
+    assert here.best.anchors.tobytes() == there.best.anchors.tobytes()
+    assert there.ran_on["kind"] == "dask"

@@ -60,6 +60,8 @@ SAMPLE_POINTS = 64
 T_MAX_RTOL = 1e-6
 #: CMA-ES's initial step in the unit box.
 CMA_SIGMA0 = 0.3
+#: Candidate-points from which the command line scores candidates in a pool of processes.
+POOL_MIN_WORK = 2_000_000
 #: Differential evolution's population per coordinate.
 DE_POPULATION = 10
 
@@ -148,6 +150,7 @@ class OptimiseResult:
     start_score: float
     best_score: float
     resumed_batches: int = 0
+    ran_on: dict = field(default_factory=lambda: {"kind": "serial", "workers": 1})
     seconds: float = field(default=0.0, compare=False)
 
     @property
@@ -173,7 +176,7 @@ class OptimiseResult:
                 "pruned": int(np.sum(self.history["complete"] == 0)),
                 "topologies": self.topologies, "t_max_sizing": self.t_max_sizing,
                 "start": self._layout(self.start, self.start_check, self.start_score),
-                "best": best, "resumed_batches": self.resumed_batches,
+                "best": best, "resumed_batches": self.resumed_batches, "ran_on": self.ran_on,
                 "seconds": float(self.seconds)}
 
     def columns(self) -> dict[str, np.ndarray]:
@@ -430,6 +433,21 @@ def expected_evaluations(robot: Robot, space: DesignSpace) -> int:
     return n
 
 
+def default_workers(robot: Robot, task: Task, space: DesignSpace) -> int:
+    """Processes the command line scores candidates in by default: one per core for a search of
+    at least :data:`POOL_MIN_WORK` candidate-points (a pool takes seconds to start: measured,
+    the exhaustive spatial topology search ran 1.4x faster on a 2-process pool, a 300-candidate
+    planar search 1.8x slower), else 1 (this process)."""
+    import os
+
+    reg = task.region
+    points = (math.prod(n for *_, n in reg.grid) if reg.grid else 0) + (
+        0 if reg.poses is None else 1000)
+    work = expected_evaluations(robot, space) * points * reg.orientations.shape[0]
+    cores = os.cpu_count() or 1
+    return cores if cores > 1 and work >= POOL_MIN_WORK else 1
+
+
 def optimise(robot: Robot, task: Task, space: DesignSpace, *, runner=None,
              checkpoint=None, progress: Callable[[int, int], None] | None = None,
              solver: str = "auto") -> OptimiseResult:
@@ -507,4 +525,6 @@ def optimise(robot: Robot, task: Task, space: DesignSpace, *, runner=None,
         status=OptimiseStatus.IMPROVED if improved else OptimiseStatus.NOT_IMPROVED,
         history=s.history(robot), topologies=topo, t_max_sizing=sizing,
         start_score=start_score, best_score=best_score, resumed_batches=s.resumed,
+        ran_on={"kind": getattr(runner, "kind", "serial"),
+                "workers": int(getattr(runner, "workers", 1))},
         seconds=time.perf_counter() - t0)

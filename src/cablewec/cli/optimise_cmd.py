@@ -11,7 +11,7 @@ import typer
 
 from .app import app
 from .check_cmd import TaskArg
-from .common import JsonOpt, RobotArg, SolverOpt, fmt, robot_from
+from .common import JsonOpt, RobotArg, SchedulerOpt, SolverOpt, fmt, robot_from
 from .outputs import emit
 from .progress import ProgressOpt, interruptible, progress_bar
 
@@ -46,6 +46,10 @@ ConvergenceOpt = Annotated[Path | None, typer.Option(
 CompareOpt = Annotated[Path | None, typer.Option(
     "--compare", help="Start-vs-best figure (.png, .svg, .pdf).", show_default=False,
     metavar="FILE")]
+WorkersOpt = Annotated[int | None, typer.Option(
+    "--workers", min=1, help="Score the candidates in a pool of N local processes (1: in this "
+    "process). Default: a pool of one process per core for a search of at least 2e6 "
+    "candidate-points, else this process.", show_default=False, metavar="N")]
 ResumeOpt = Annotated[bool, typer.Option(
     "--resume", help="Keep finished batches in BEST.toml.partial/ and resume from it if "
     "present (same robot, task, design and seed).")]
@@ -62,7 +66,11 @@ def summary_text(d: dict) -> str:
         how = "all" if t["exhaustive"] else "searched"
         lines.append(f"topologies: {t['count']} ({how}; {t['evaluated']} scored everywhere, "
                      f"{t['pruned']} skipped by their bound)")
-    lines.append(f"{d['evaluations']} evaluations in {d['seconds']:.3g} s"
+    on = d["ran_on"]
+    where = ("" if on["kind"] == "serial" else
+             f" on {on['workers']} local processes" if on["kind"] == "processes" else
+             f" on a Dask cluster ({on['workers']} workers)")
+    lines.append(f"{d['evaluations']} evaluations in {d['seconds']:.3g} s{where}"
                  + (f", {d['resumed_batches']} batches resumed" if d["resumed_batches"] else ""))
     for name in ("start", "best"):
         L = d[name]
@@ -121,6 +129,8 @@ def optimise_command(
     convergence: ConvergenceOpt = None,
     compare: CompareOpt = None,
     resume: ResumeOpt = False,
+    workers: WorkersOpt = None,
+    scheduler: SchedulerOpt = None,
     solver: SolverOpt = "auto",
     json_out: JsonOpt = False,
     progress: ProgressOpt = None,
@@ -140,7 +150,8 @@ def optimise_command(
       cablewec optimise examples/suspended_3a.toml \\
           examples/tasks/suspended_anchors.toml --out best_s3.toml --json
     """
-    from ..analyses.optimise import expected_evaluations, optimise
+    from ..analyses.optimise import default_workers, expected_evaluations, optimise
+    from ..distribute import runner
     from ..errors import CablewecError
     from ..io.output import SUFFIXES, check_outputs, output_transaction
     from ..io.robot_toml import write_robot
@@ -183,10 +194,13 @@ def optimise_command(
         elif sidecar_path(out).exists():
             print(f"cablewec: note: {sidecar_path(out)} is left from an interrupted run; use "
                   f"--resume to continue it", file=sys.stderr)
+        if scheduler is None and workers is None:
+            workers = default_workers(robot, task, space)
         try:
-            with progress_bar("optimise", progress) as cb:
+            with runner(scheduler=scheduler, workers=workers) as work, \
+                    progress_bar("optimise", progress) as cb:
                 res = optimise(robot, task, space, checkpoint=checkpoint, progress=cb,
-                               solver=solver)
+                               solver=solver, runner=None if work.kind == "serial" else work)
             written = _write(res, out, tables[0], figs, write_robot, output_transaction)
             if checkpoint is not None:
                 checkpoint.remove()
