@@ -31,6 +31,7 @@ command line starts as fast without it.
 
 from __future__ import annotations
 
+import itertools
 import os
 import sys
 import uuid
@@ -182,15 +183,13 @@ class ProcessRunner(Runner):
         source = iter(items)
         restarts = 0
         window = IN_FLIGHT_PER_WORKER * self.workers
+        def submit(item):
+            blob = cloudpickle.dumps(item)
+            return [blob, self._executor().submit(_run_pool_task, ship, blob)]
+
         try:
             while True:
-                while len(pending) < window:
-                    try:
-                        item = next(source)
-                    except StopIteration:
-                        break
-                    blob = cloudpickle.dumps(item)
-                    pending.append([blob, self._executor().submit(_run_pool_task, ship, blob)])
+                _top_up(pending, source, window, submit)
                 if not pending:
                     return
                 try:
@@ -225,6 +224,17 @@ class ProcessRunner(Runner):
 
     def close(self) -> None:
         self._discard_pool()
+
+
+def _top_up(pending: deque, source: Iterator, window: int, submit: Callable) -> None:
+    """Submit items of ``source`` (``pending.append(submit(item))``, in item order) until
+    ``window`` are in flight or the items run out."""
+    while len(pending) < window:
+        try:
+            item = next(source)
+        except StopIteration:
+            return
+        pending.append(submit(item))
 
 
 def _stop_pool(pool) -> None:
@@ -333,17 +343,15 @@ class DaskRunner(Runner):
         pending: deque = deque()
         source = iter(items)
         window = IN_FLIGHT_PER_WORKER * max(1, sum(client.nthreads().values()) or self.workers)
-        n = 0
+        numbers = itertools.count()
+
+        def submit(item):
+            return client.submit(_run_dask_task, shipped, item, pure=False,
+                                 key=f"cablewec-task-{token}-{next(numbers)}")
+
         try:
             while True:
-                while len(pending) < window:
-                    try:
-                        item = next(source)
-                    except StopIteration:
-                        break
-                    pending.append(client.submit(_run_dask_task, shipped, item, pure=False,
-                                                 key=f"cablewec-task-{token}-{n}"))
-                    n += 1
+                _top_up(pending, source, window, submit)
                 if not pending:
                     return
                 ok, value = pending[0].result()

@@ -71,6 +71,15 @@ def _file_points(ax, result, near=None):
                       vmin=-MARGIN_CLIP, vmax=MARGIN_CLIP)
 
 
+def margin_colorbar(fig, mesh, cax) -> None:
+    """The worst margin's colour bar in ``cax`` (hidden without a ``mesh``)."""
+    if mesh is None:
+        cax.set_axis_off()
+        return
+    cb = fig.colorbar(mesh, cax=cax)
+    cb.set_label("worst margin, fraction of the required minimum (grey: not feasible)")
+
+
 def draw_check(fig, result) -> None:
     """Fill ``fig`` with the check's figure (see the module docstring)."""
     reg = result.region
@@ -120,11 +129,7 @@ def draw_check(fig, result) -> None:
         ax.set_xlabel(f"{x_name} (m)")
         if len(names) != 1:
             ax.set_ylabel(f"{names[1] if len(names) >= 2 else names_all[1]} (m)")
-    if mesh is not None:
-        cb = fig.colorbar(mesh, cax=cax)
-        cb.set_label("worst margin, fraction of the required minimum (grey: not feasible)")
-    else:
-        cax.set_axis_off()
+    margin_colorbar(fig, mesh, cax)
     fig.suptitle(f"{result.task.name}: {result.verdict.upper()}, capable "
                  f"{100 * result.capable_fraction:.1f} %"
                  + (f" (any {result.lose} cable{'s' if result.lose > 1 else ''} lost)"

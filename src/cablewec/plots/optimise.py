@@ -92,6 +92,7 @@ def draw_start_vs_best(fig, result) -> None:
     import matplotlib
     from matplotlib.colors import TwoSlopeNorm
 
+    from .check import margin_colorbar
     from .robot_sketch import draw_robot
 
     checks = [result.start_check, result.best_check]
@@ -130,11 +131,6 @@ def draw_start_vs_best(fig, result) -> None:
         ax.set_aspect("equal", adjustable="datalim")
         ax.set_title(f"{name}: worst margin {float(np.min(chk.worst_margin)):.4g}, capable "
                      f"{100 * chk.capable_fraction:.1f} %{where}", fontsize=9)
-    cax = fig.add_subplot(gs[:, 2])
-    if mesh is not None:
-        cb = fig.colorbar(mesh, cax=cax)
-        cb.set_label("worst margin, fraction of the required minimum (grey: not feasible)")
-    else:
-        cax.set_axis_off()
+    margin_colorbar(fig, mesh, fig.add_subplot(gs[:, 2]))
     fig.suptitle(f"{result.task.name}: start vs best ({result.space.objective} of "
                  f"{'+'.join(result.space.vary)})", fontsize=10)
