@@ -262,3 +262,37 @@ def test_differential_evolution_within_budget():
     assert 0 < np.sum(stages == "layout") <= 60
     assert res.best_score >= res.start_score
     assert res.best_score == np.max(res.history["score"])
+
+
+def test_attachments_in_their_boxes():
+    r = load_robot(EXAMPLES / "planar_straight.toml")
+    t = planar_task([{"name": "turn", "objective": "torque", "directions": "all", "min": 2.0}],
+                    {"vary": ["attachments"], "attachment_offset": {"x": [-0.1, 0.1],
+                                                                    "y": [-0.05, 0.05]},
+                     "budget": 40, "seed": 1})
+    sp = t.design.resolve(r)
+    res = optimise(r, t, sp)
+    assert sp.dimension == 8 and res.best.anchors.tolist() == r.anchors.tolist()
+    assert np.all(np.abs(res.best.attachments[:, 0] - r.attachments[:, 0]) <= 0.1 + 1e-12)
+    assert np.all(np.abs(res.best.attachments[:, 1] - r.attachments[:, 1]) <= 0.05 + 1e-12)
+    assert res.best_score >= res.start_score
+    assert res.evaluations <= 41
+
+
+def test_topology_searched_beyond_the_exhaustive_limit():
+    import dataclasses as dc
+
+    base = load_robot(EXAMPLES / "planar_crossed.toml")
+    angles = np.radians(np.arange(9) * 40.0)
+    r = dc.replace(base, anchors=np.c_[np.cos(angles), np.sin(angles)] * 1.2,
+                   attachments=np.c_[np.cos(angles[::-1]), np.sin(angles[::-1])] * 0.1,
+                   t_min=np.full(9, 5.0), t_max=np.full(9, 100.0))
+    t = planar_task([{"name": "turn", "objective": "torque", "directions": "all", "min": 1.0}],
+                    {"vary": ["topology"], "budget": 30, "seed": 4},
+                    grid={"x": [-0.2, 0.2, 2], "y": [-0.2, 0.2, 2]})
+    res = optimise(r, t, t.design.resolve(r))
+    assert math.factorial(9) > 100_000 and not res.topologies["exhaustive"]
+    assert 1 < res.evaluations <= 1 + 30 + 36
+    assert res.best_score == np.max(res.history["score"]) >= res.start_score
+    again = optimise(r, t, t.design.resolve(r))  # seeded: the same search
+    assert np.array_equal(again.history["anchor_order"], res.history["anchor_order"])
