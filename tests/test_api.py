@@ -62,6 +62,9 @@ def test_readme_python_section_runs(tmp_path, monkeypatch):
     assert scope["res"].status.value == "optimal"
     assert scope["ds"].wec.dims == ("x", "y")
     assert scope["c"].to_pandas(table=True).shape[0] == 4
+    assert scope["best"].best_check.verdict == "pass"
+    assert cw.load_robot(tmp_path / "best_planar.toml").anchors.tolist() == \
+        scope["best"].best.anchors.tolist()
     for png in ("crossed_map.png", "polar.png", "fig6.png"):
         assert (tmp_path / png).stat().st_size > 1000
 
