@@ -262,8 +262,12 @@ def test_cli_refuses_uncovered_query(capsys):
     (CROSSED, "+x", 100.0, 0.02, 0.0), (SPATIAL, "+z", 5.0, 0.01, 0.0),
     (CROSSED, "+x", 100.0, 0.02, 2.0), (SPATIAL, "+z", 5.0, 0.01, 0.5)])
 def test_tension_enclosure_holds_the_solved_tensions(robot_file, direction, v, half, turn):
-    """The mean-value enclosure of the basic tensions (analyses/tension_proof.py) against the
-    tensions solved at random poses of each box from the tool's own frame rows."""
+    """The tension test (analyses/tension_proof.py) against the tool's own frame rows at random
+    poses of each box: the affine tensions ``t(p) = tau_c + K (p - p_c)`` lie in their
+    enclosure, the residual ``y - A(p) t(p)`` in its mean-value enclosure, and where the box is
+    proven, HiGHS finds the correction ``|c| <= h`` with ``A(p) c = r(p)``."""
+    from scipy.optimize import linprog
+
     from cablewec.analyses import tension_proof as TP
     from cablewec.analyses.box_enclosures import frame_matrices
     from cablewec.query import frame_rows
@@ -280,27 +284,78 @@ def test_tension_enclosure_holds_the_solved_tensions(robot_file, direction, v, h
     lo[:, :d], hi[:, :d] = c - half, c + half
     lo[:, -1], hi[:, -1] = -turn, turn  # the planar angle / rz, degrees
     rows = frame_matrices(robot, query.frame, lo, hi)
-    f = np.full(B, v)
-    C._tension_test(p, rows, lo, hi, f, np.ones(B, bool))
+    proven = C._tension_test(p, rows, lo, hi, np.ones(B, bool))
     L = TP._last
-    checked = 0
-    for b in range(B):
-        acc_lo, acc_hi = L["acc"].lo[b], L["acc"].hi[b]
-        if not (np.all(np.isfinite(acc_lo)) and np.all(np.isfinite(acc_hi))):
-            continue
+    cols = list(range(d)) + ([robot.pose_dim - 1] if turn else [])
+    checked = solved = 0
+    for j, b in enumerate(L["idx"]):
         pts = lo[b] + rng.random((50, robot.pose_dim)) * (hi[b] - lo[b])
+        pc = 0.5 * lo[b] + 0.5 * hi[b]
+        t = L["tau_c"][j] + (pts[:, cols] - pc[cols]) @ L["K"][j].T  # (50, m)
         pts[:, d:] = np.radians(pts[:, d:])
         M = frame_rows(wrench_matrix(robot, pts), query)
         A, bb = M[:, :, :-1], M[:, :, -1]
         y = np.zeros(robot.n)
         y[query.objective_index] = v
-        basic, nb, tau_n = L["basic"][b], L["nb"][b], L["tau_n"][b]
-        tb = np.linalg.solve(A[:, :, basic], (y[None] - bb - A[:, :, nb] @ tau_n)[..., None])
-        tb = tb[..., 0]
-        slack = 1e-9 * (1 + np.abs(tb))
-        assert np.all(tb >= acc_lo - slack) and np.all(tb <= acc_hi + slack), b
+        r = y[None] - bb - np.einsum("pnm,pm->pn", A, t)
+        T, R = L["T"], L["r"]
+        ts, rs = 1e-9 * (1 + np.abs(t)), 1e-9 * (1 + np.abs(r))
+        assert np.all(t >= T.lo[j] - ts) and np.all(t <= T.hi[j] + ts), b
+        assert np.all(r >= R.lo[j] - rs) and np.all(r <= R.hi[j] + rs), b
         checked += 1
-    assert checked > B // 2
+        if proven[b]:
+            h = L["h"][j]
+            for k in range(5):
+                res = linprog(np.zeros(robot.m), A_eq=A[k], b_eq=r[k],
+                              bounds=list(zip(-h, h)), method="highs")
+                assert res.status == 0, (b, k)
+                solved += 1
+    assert checked > B // 3 and solved > 0, (checked, solved)
+
+
+@pytest.mark.parametrize("robot_file, direction, half, turn", [
+    (CROSSED, "+x", 0.05, 3.0), (SPATIAL, "+z", 0.03, 2.0)])
+def test_affine_enclosures_hold_for_random_gains(robot_file, direction, half, turn):
+    """``affine_enclosures`` for random centre tensions and gains K (not the first-order ones,
+    so the residual has a first-order part): the residual ``y - A(p) t(p)`` at random poses lies
+    in the enclosure. Dropping the ``A K`` term of the derivative makes this fail."""
+    from cablewec.analyses import tension_proof as TP
+    from cablewec.analyses.box_enclosures import frame_matrices
+    from cablewec.query import frame_rows
+    from cablewec.robot import PLANE_AXES
+    from cablewec.wrench_matrix import wrench_matrix
+
+    robot = load_robot(robot_file)
+    query = make_query(robot, direction=direction)
+    rng = np.random.default_rng(9)
+    B, d, m = 40, robot.dim, robot.m
+    c = rng.uniform(-0.6, 0.6, (B, d))
+    lo, hi = np.zeros((B, robot.pose_dim)), np.zeros((B, robot.pose_dim))
+    lo[:, :d], hi[:, :d] = c - half, c + half
+    lo[:, -1], hi[:, -1] = -turn, turn
+    pc = 0.5 * lo + 0.5 * hi
+    rows = frame_matrices(robot, query.frame, lo, hi)
+    centre = frame_matrices(robot, query.frame, pc, pc)
+    axes = [PLANE_AXES[robot.plane][j] for j in range(2)] if robot.planar else [0, 1, 2]
+    rot = PLANE_AXES[robot.plane][2] if robot.planar else 2
+    dAs = TP.frame_derivatives(robot, query.frame, rows, axes, rot)
+    cols = list(range(d)) + [robot.pose_dim - 1]
+    delta = C.Interval(lo[:, cols], hi[:, cols]) - C.Interval(pc[:, cols])
+    y = C.Interval(rng.normal(size=(B, robot.n))) - rows.b
+    tau_c = rng.uniform(1.0, 9.0, (B, m))
+    K = rng.normal(scale=20.0, size=(B, m, len(cols)))
+    K[..., -1] *= 0.05  # per degree
+    T, R = TP.affine_enclosures(rows.A, centre.A, dAs, y, delta, tau_c, K)
+    pts = lo[:, None] + rng.random((B, 40, robot.pose_dim)) * (hi - lo)[:, None]
+    t = tau_c[:, None] + np.einsum("bmk,bpk->bpm", K, pts[..., cols] - pc[:, None, cols])
+    rad = pts.copy()
+    rad[..., d:] = np.radians(rad[..., d:])
+    M = frame_rows(wrench_matrix(robot, rad.reshape(-1, robot.pose_dim)), query)
+    A, bb = M[:, :, :-1].reshape(B, 40, robot.n, m), M[:, :, -1].reshape(B, 40, robot.n)
+    r = y.mid()[:, None] + rows.b.mid()[:, None] - bb - np.einsum("bpnm,bpm->bpn", A, t)
+    tol_r = 1e-9 * (1 + np.abs(r))
+    assert np.all(r >= R.lo[:, None] - tol_r) and np.all(r <= R.hi[:, None] + tol_r)
+    assert np.all(t >= T.lo[:, None] - 1e-9) and np.all(t <= T.hi[:, None] + 1e-9)
 
 
 def test_torque_objective_boxes_hold_under_sampling():

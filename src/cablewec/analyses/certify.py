@@ -349,11 +349,12 @@ def _rotation_axis(robot: Robot, fixed_angles: np.ndarray) -> tuple[int | None, 
     return 2, plain and bool(np.all(fixed_angles[:2]))
 
 
-def _tension_test(p: _Problem, rows, box_lo: np.ndarray, box_hi: np.ndarray, f: np.ndarray,
+def _tension_test(p: _Problem, rows, box_lo: np.ndarray, box_hi: np.ndarray,
                   todo: np.ndarray) -> np.ndarray:
-    """The tension test (:mod:`cablewec.analyses.tension_proof`) on the boxes ``todo`` that are
-    boxes of positions, or of positions and one angle about a world axis (planar angle; spatial
-    rz with rx, ry fixed) for robots whose weight has no lever, for objective values ``f``."""
+    """The tension test (:mod:`cablewec.analyses.tension_proof`, for ``f = v``) on the boxes
+    ``todo`` that are boxes of positions, or of positions and one angle about a world axis
+    (planar angle; spatial rz with rx, ry fixed) for robots whose wrench point is the platform
+    origin and whose weight has no lever."""
     robot, q = p.robot, p.query
     dim = robot.dim
     fixed = box_lo[:, dim:] == box_hi[:, dim:]  # (B, angles)
@@ -363,6 +364,9 @@ def _tension_test(p: _Problem, rows, box_lo: np.ndarray, box_hi: np.ndarray, f: 
     if allowed:
         turning = ~fixed[:, -1] & np.all(fixed[:, :-1], axis=1)
     out = np.zeros(box_lo.shape[0], bool)
+    t_min, t_max = np.asarray(q.t_min, float), np.asarray(q.t_max, float)
+    e = np.zeros(robot.n)
+    e[p.obj] = 1.0
     for sel, rot in ((todo & still, None), (todo & turning, axis)):
         idx = np.flatnonzero(sel)
         if idx.size == 0:
@@ -372,15 +376,12 @@ def _tension_test(p: _Problem, rows, box_lo: np.ndarray, box_hi: np.ndarray, f: 
         pc[:, dim:] = np.where(lo[:, dim:] == hi[:, dim:], lo[:, dim:], pc[:, dim:])
         centre = frame_matrices(robot, q.frame, pc, pc, q.extra_wrench)
         sub = BoxRows(**{k: getattr(rows, k)[idx] for k in ("A", "b", "length", "v", "r", "u")})
-        e = np.zeros(robot.n)
-        e[p.obj] = 1.0
-        y = Interval(f[idx, None]) * Interval(e) + (Interval(p.fixed) - sub.b)
+        y = Interval(p.v) * Interval(e) + (Interval(p.fixed) - sub.b)
         cols = list(range(dim)) + ([robot.pose_dim - 1] if rot is not None else [])
         delta = Interval(lo[:, cols], hi[:, cols]) - Interval(pc[:, cols])
         axes = [PLANE_AXES[robot.plane][j] for j in range(2)] if robot.planar else [0, 1, 2]
-        out[idx] = tension_proof(robot, q.frame, sub, centre, y, delta, axes,
-                                 np.asarray(q.t_min, float), np.asarray(q.t_max, float), p.mid,
-                                 rot_axis=rot)
+        out[idx] = tension_proof(robot, q.frame, sub, centre, y, delta, axes, t_min, t_max,
+                                 p.mid, rot_axis=rot)
     return out
 
 
@@ -408,7 +409,6 @@ def box_verdicts(p: _Problem, box_lo: np.ndarray, box_hi: np.ndarray) -> np.ndar
         slack = Interval(hc.lo) - Interval(pert) - Interval(nd.mag())
         proven |= np.all(slack.lo + _PLANTED_ERROR * hc.lo >= 0, axis=1)
     proven &= np.any(hc.lo > 0, axis=1)  # G_c has rank n: the facets describe Z0_c
-    proven |= _tension_test(p, rows, box_lo, box_hi, cand[:, 1], ~proven)
     # refuted: F bounds the objective over the box; a separating +-nu for every f in [v, F]
     e = np.zeros((B, 1, robot.n))
     e[..., p.obj] = 1.0
@@ -426,6 +426,9 @@ def box_verdicts(p: _Problem, box_lo: np.ndarray, box_hi: np.ndarray) -> np.ndar
         ne = nobj if sgn > 0 else -nobj
         low = Interval(nv.lo) - Interval(H) + span * Interval(np.minimum(ne.lo, 0.0))
         refuted |= np.any(low.lo > 0, axis=1)
+    und = ~proven & ~refuted
+    guess = (hc.mid() - np.abs(nd0.mid() + p.v * nobj.mid())).min(axis=1) > 0  # centre: WEC >= v?
+    proven |= _tension_test(p, rows, box_lo, box_hi, und & guess)
     bad = ~(np.all(rows.length.lo > p.min_length, axis=1) & np.all(A.finite(), axis=(1, 2))
             & np.all(b.finite(), axis=1) & np.isfinite(F))
     out = np.full(B, Verdict.UNDECIDED, dtype=np.int8)

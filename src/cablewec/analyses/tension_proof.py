@@ -36,14 +36,19 @@ from .. import _intervals as iv
 from .._intervals import Interval
 from ..robot import Robot
 from ..wrench_matrix import planar_rows
-from .box_enclosures import BoxRows, cross
+from .box_enclosures import BoxRows, cross, row_ranges
 
 #: Largest number of basic sets C(m, n) compared by condition number (more: by tension margins).
 MAX_BASES = 64
 #: Trial values per held tension (m - n <= 3) when choosing ``tau*_N``.
 HELD_TRIALS = 9
-#: Passes of the mean-value enclosure (each narrows the tensions the next one's derivative uses).
-PASSES = 3
+#: Zoomed grids after the first (each ZOOM_FACTOR times the last one's window, ZOOM_TRIALS
+#: points per held tension) when choosing the centre tensions (:func:`_choose`).
+ZOOM_STAGES = 4
+ZOOM_TRIALS = 5
+ZOOM_FACTOR = 0.35
+#: Reweighting passes for the gain K (:func:`_choose`).
+LAWSON_PASSES = 4
 
 
 def _solve(R: np.ndarray, A: Interval, rhs: Interval):
@@ -70,12 +75,121 @@ def _solve(R: np.ndarray, A: Interval, rhs: Interval):
     return x, Minv, ok
 
 
+def _choose(Acm: np.ndarray, dAm: list[np.ndarray], ym: np.ndarray, hw: np.ndarray,
+            t_min: np.ndarray, t_max: np.ndarray, basic: np.ndarray, nb: np.ndarray):
+    """Centre tensions ``tau_c`` ``(B, m)`` and the gain ``K`` ``(B, m, d)`` of the affine
+    tension policy ``tau_c + K (p - p_c)``, chosen in floating point (any choice is valid: the
+    proof checks it). Candidates ``tau_c`` on the affine set ``A_c tau = y_c``: the held
+    tensions ``tau_N`` on a grid of their bounds, ``tau_B`` solved. For each, ``K`` is the
+    weighted least-norm solution of the first-order condition ``A_c K_k = -(dA/dp_k) tau_c``
+    (weights the squared margins, so a cable near a bound moves little); the candidate with the
+    largest least ``margin_i - sum_k |K_ik| hw_k`` (relative to the tension range) wins."""
+    B, n, m = Acm.shape
+    rows_i = np.arange(B)[:, None]
+    k = m - n
+    rng = np.maximum(t_max - t_min, 1e-300)
+    Ab = np.nan_to_num(Acm[rows_i, :, basic].transpose(0, 2, 1))  # (B, n, n)
+    An = np.nan_to_num(Acm[rows_i, :, nb].transpose(0, 2, 1))  # (B, n, k)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        Rm = np.linalg.pinv(Ab)
+    base = np.einsum("bij,bj->bi", Rm, np.nan_to_num(ym))
+    Gm = Rm @ An  # (B, n, k)
+    Acz = np.nan_to_num(Acm)
+    dAz = [np.nan_to_num(d) for d in dAm]
+
+    def evaluate(cand):  # (B, K, k) held tensions -> tau, K, score, margins, weights, J
+        tb = base[:, None, :] - np.einsum("bik,bjk->bji", Gm, cand)  # (B, K, n)
+        tau = np.empty((B, cand.shape[1], m))
+        tau[rows_i, :, basic] = tb.transpose(0, 2, 1)
+        tau[rows_i, :, nb] = cand.transpose(0, 2, 1)
+        marg = np.minimum(tau - t_min, t_max - tau)  # (B, K, m)
+        Wt = np.maximum(marg, 1e-6 * rng) ** 2
+        Aw = Acz[:, None] * Wt[:, :, None, :]  # A W  (B, K, n, m)
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            AWA = np.einsum("bknm,bjm->bknj", Aw, Acz)
+            J = np.stack([np.einsum("bnm,bkm->bkn", d, tau) for d in dAz], -1)
+            try:
+                z = np.linalg.solve(AWA, -J)  # (B, K, n, d)
+            except np.linalg.LinAlgError:
+                z = np.einsum("bkij,bkjd->bkid", np.linalg.pinv(AWA), -J)
+            K = np.einsum("bknm,bknd->bkmd", Aw, z)  # (B, K, m, d)
+            var = np.einsum("bkmd,bd->bkm", np.abs(K), hw)
+            score = ((marg - var) / rng).min(axis=2)
+        return tau, K, np.where(np.isfinite(score), score, -np.inf), marg, Wt, J
+
+    sel = np.arange(B)
+    if k == 0:
+        tau, K, score, marg, Wt, J = evaluate(np.zeros((B, 1, 0)))
+        best = np.zeros(B, np.int64)
+        tau, K, score, marg, W, J = (x[sel, best] for x in (tau, K, score, marg, Wt, J))
+    else:
+        kk = min(k, 3)
+        lo_n, hi_n = t_min[nb], t_max[nb]  # (B, k)
+        centre_n = 0.5 * (lo_n + hi_n)
+        half = 0.5 * (hi_n - lo_n)
+        score = np.full(B, -np.inf)
+        tau = np.zeros((B, m))
+        K = np.zeros((B, m, len(dAm)))
+        marg = W = J = None
+        # a grid over the held tensions' bounds, then grids zoomed around the best so far
+        for stage in range(ZOOM_STAGES + 1):
+            npts = (HELD_TRIALS if k <= 2 else 5) if stage == 0 else ZOOM_TRIALS
+            t = np.linspace(-1.0, 1.0, npts)
+            grid = np.stack(np.meshgrid(*[t] * kk, indexing="ij"), -1).reshape(-1, kk)
+            if k > 3:  # the others held at the middle of the window
+                grid = np.concatenate([grid, np.zeros((grid.shape[0], k - 3))], 1)
+            cand = np.clip(centre_n[:, None, :] + grid[None] * half[:, None, :],
+                           lo_n[:, None, :], hi_n[:, None, :])  # (B, K, k)
+            tau_s, K_s, sc, marg_s, Wt_s, J_s = evaluate(cand)
+            best = np.argmax(sc, axis=1)
+            better = sc[sel, best] > score
+            if marg is None:
+                marg, W, J = marg_s[sel, best], Wt_s[sel, best], J_s[sel, best]
+            upd = better[:, None]
+            tau = np.where(upd, tau_s[sel, best], tau)
+            K = np.where(upd[..., None], np.nan_to_num(K_s[sel, best]), K)
+            marg = np.where(upd, marg_s[sel, best], marg)
+            W = np.where(upd, Wt_s[sel, best], W)
+            J = np.where(upd[..., None], J_s[sel, best], J)
+            score = np.where(better, sc[sel, best], score)
+            centre_n = np.where(upd, cand[sel, best], centre_n)
+            half = half * ZOOM_FACTOR
+    # reweighting (Lawson-like, toward the least largest var_i / margin_i): cables whose
+    # variation uses much of their margin get a smaller weight; kept where it helps
+    for _ in range(LAWSON_PASSES):
+        var = np.einsum("bmd,bd->bm", np.abs(K), hw)
+        ratio = var / np.maximum(marg, 1e-6 * rng)
+        W = W / np.maximum(ratio, 1e-3)
+        W = W / np.maximum(W.max(axis=1, keepdims=True), 1e-300)
+        Aw = Acz * W[:, None, :]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            try:
+                z = np.linalg.solve(np.einsum("bnm,bjm->bnj", Aw, Acz), -J)
+            except np.linalg.LinAlgError:
+                break
+            K2 = np.nan_to_num(np.einsum("bnm,bnd->bmd", Aw, z))
+            s2 = ((marg - np.einsum("bmd,bd->bm", np.abs(K2), hw)) / rng).min(axis=1)
+        better = s2 > score
+        K = np.where(better[:, None, None], K2, K)
+        score = np.where(better, s2, score)
+    return tau, K, score
+
+
 def tension_proof(robot: Robot, frame: np.ndarray, rows: BoxRows, centre: BoxRows,
                   y: Interval, delta: Interval, pos_axes: list[int], t_min: np.ndarray,
-                  t_max: np.ndarray, mid: np.ndarray, rot_axis: int | None = None
-                  ) -> np.ndarray:
+                  t_max: np.ndarray, mid: np.ndarray, rot_axis: int | None = None,
+                  dAs: list[Interval] | None = None) -> np.ndarray:
     """Boxes ``(B,)`` proven by the tension test for the targets ``y`` ``(B, n)`` (enclosing
-    ``f e + w~ - b``, constant over each box).
+    ``f e + w~ - b`` over each box).
+
+    The tensions ``tau(p) = t(p) + P_B c(p)``: the affine policy ``t(p) = tau_c + K delta``
+    (``delta = p - p_c``; :func:`_choose`) and a correction ``c(p)`` on n basic cables with
+    ``A_B(p) c = r(p) = y - A(p) t(p)``, so ``A(p) tau(p) = y`` exactly. By the mean value
+    theorem (per component) ``A(p) t(p)`` lies in ``A(p_c) tau_c + sum_k [(dA/dp_k) t + A K_k]
+    delta_k`` (every factor enclosed over the box), the correction in the enclosure of the
+    preconditioned interval system (:func:`_solve`; ``||I - R A_B|| < 1`` makes every
+    ``A_B(p)`` invertible). If the enclosure of ``tau`` lies within the tension bounds, every
+    pose of the box has tensions within bounds with ``A tau = y``.
 
     Parameters
     ----------
@@ -84,20 +198,16 @@ def tension_proof(robot: Robot, frame: np.ndarray, rows: BoxRows, centre: BoxRow
     delta : Interval, shape (B, len(pos_axes) [+ 1])
         ``p - p_c`` over the box, on the world position axes ``pos_axes``; with ``rot_axis``,
         a last column: the angle's ``theta - theta_c`` in degrees.
+    mid : ndarray
+        Unused (kept for the signature).
     rot_axis : int, optional
         A world axis n about which the box also turns (the planar angle, or a spatial ``rz``
-        with ``rx``, ``ry`` fixed: ``dQ/dtheta = [n]x Q``). Only for robots whose wrench point
-        is the platform origin and whose weight has no lever (then ``y`` does not depend on
-        the angle): ``dr_i = n x r_i``, ``dv_i = -dr_i``, ``du_i = (dv_i - u_i (u_i . dv_i)) /
-        L_i``, the torque row ``dr_i x u_i + r_i x du_i``, per degree (times pi / 180).
+        with ``rx``, ``ry`` fixed: ``dQ/dtheta = [n]x Q``); see :func:`frame_derivatives`.
     """
     A, Ac = rows.A, centre.A
     B, n, m = A.shape
     Acm = Ac.mid()
     ym = y.mid()
-    with np.errstate(invalid="ignore"):
-        pinv = np.linalg.pinv(np.nan_to_num(Acm))
-    tau = mid[None] + np.einsum("bij,bj->bi", pinv, ym - Acm @ mid)
     # the basic set: the n columns of the best-conditioned A_B (every choice when few)
     choices = np.array(list(itertools.combinations(range(m), n)))
     if choices.shape[0] <= MAX_BASES:
@@ -108,66 +218,79 @@ def tension_proof(robot: Robot, frame: np.ndarray, rows: BoxRows, centre: BoxRow
         nb = np.array([[i for i in range(m) if i not in set(row)] for row in basic],
                       dtype=np.int64).reshape(B, m - n)
     else:
-        margin = np.minimum(tau - t_min, t_max - tau) / np.maximum(t_max - t_min, 1e-300)
+        with np.errstate(invalid="ignore"):
+            pinv = np.linalg.pinv(np.nan_to_num(Acm))
+        tau0 = mid[None] + np.einsum("bij,bj->bi", pinv, ym - Acm @ mid)
+        margin = np.minimum(tau0 - t_min, t_max - tau0) / np.maximum(t_max - t_min, 1e-300)
         order = np.argsort(margin, axis=1)
-        nb = order[:, : m - n]  # held at tau*_N: the cables closest to a bound
+        nb = order[:, : m - n]
         basic = np.sort(order[:, m - n:], axis=1)
-    tau_n = np.clip(np.take_along_axis(tau, nb, 1), t_min[nb], t_max[nb])
     rows_i = np.arange(B)[:, None]
-    k = m - n
-    if 0 < k <= 3:  # the held tensions that leave the basic ones deepest inside their bounds
-        Rm = np.linalg.pinv(np.nan_to_num(Acm[rows_i, :, basic].transpose(0, 2, 1)))
-        base = np.einsum("bij,bj->bi", Rm, np.nan_to_num(ym))
-        Gm = Rm @ np.nan_to_num(Acm[rows_i, :, nb].transpose(0, 2, 1))  # (B, n, k)
-        grid = np.stack(np.meshgrid(*[np.linspace(0.0, 1.0, HELD_TRIALS)] * k,
-                                    indexing="ij"), -1).reshape(-1, k)  # (K, k)
-        lo_n, hi_n = t_min[nb], t_max[nb]  # (B, k)
-        cand = lo_n[:, None, :] + grid[None] * (hi_n - lo_n)[:, None, :]  # (B, K, k)
-        tb = base[:, None, :] - np.einsum("bik,bjk->bji", Gm, cand)  # (B, K, n)
-        lo_b, hi_b = t_min[basic][:, None, :], t_max[basic][:, None, :]
-        marg = np.minimum(tb - lo_b, hi_b - tb) / np.maximum(hi_b - lo_b, 1e-300)
-        best = np.argmax(np.where(np.isnan(marg), -np.inf, marg).min(axis=2), axis=1)
-        tau_n = np.clip(cand[np.arange(B), best], lo_n, hi_n)
+    if dAs is None:
+        dAs = frame_derivatives(robot, frame, rows, pos_axes, rot_axis)
+    hw = delta.mag()
+    tau_c, K, score = _choose(Acm, [d.mid() for d in dAs], ym, hw, t_min, t_max, basic, nb)
+    out = np.zeros(B, bool)
+    idx = np.flatnonzero(score > 0)  # the others would fail (an estimate: it only saves time)
+    _last.clear()
+    if idx.size == 0:
+        return out
+    sub = BoxRows(**{k: getattr(rows, k)[idx] for k in ("A", "b", "length", "v", "r", "u")})
+    A, Ac, y, delta = sub.A, Ac[idx], y[idx], delta[idx]
+    dAs = [dA[idx] for dA in dAs]
+    tau_c, K = tau_c[idx], K[idx]
+    Tenc, r = affine_enclosures(A, Ac, dAs, y, delta, tau_c, K)
+    # the correction c, |c| <= h: r(p) in A(p) diag(h) [-1, 1]^m (the zonotope test)
+    h = np.minimum(iv.down(t_max - Tenc.hi), iv.down(Tenc.lo - t_min))  # (B, m)
+    good = np.all(h > 0, axis=1) & np.all(np.isfinite(h), axis=1)
+    h = np.where(good[:, None], h, 0.0)
+    ok = good & zonotope_contains(robot, frame, sub, h, r)
+    acc = Interval(Tenc.lo - h, Tenc.hi + h)
+    out[idx] = ok
+    _last.update(idx=idx, acc=acc, tau_c=tau_c, K=K, h=h, r=r, T=Tenc)  # diagnostics
+    return out
 
-    def cols(X: Interval, idx):
-        return Interval(X.lo[rows_i, :, idx].transpose(0, 2, 1),
-                        X.hi[rows_i, :, idx].transpose(0, 2, 1))
 
-    # R: any matrix; the test ||I - R A_B|| < 1 decides whether it is good enough
-    R = np.linalg.pinv(np.nan_to_num(Acm[rows_i, :, basic].transpose(0, 2, 1)))
-    fixed_part = (cols(A, nb) * Interval(tau_n)[:, None, :]).sum(-1)
-    x_box, Minv, ok_box = _solve(R, cols(A, basic), y - fixed_part)
-    fixed_c = (cols(Ac, nb) * Interval(tau_n)[:, None, :]).sum(-1)
-    x_c, _, ok_c = _solve(R, cols(Ac, basic), y - fixed_c)
-    # the full tension vector over the box
-    tlo = np.empty((B, m))
-    thi = np.empty((B, m))
-    np.put_along_axis(tlo, basic, x_box.lo, 1)
-    np.put_along_axis(thi, basic, x_box.hi, 1)
-    np.put_along_axis(tlo, nb, tau_n, 1)
-    np.put_along_axis(thi, nb, tau_n, 1)
-    dAs = frame_derivatives(robot, frame, rows, pos_axes, rot_axis)
-    x_basic = x_box
-    for _ in range(PASSES):  # each pass's enclosure of tau_B feeds the next one's derivative
-        tlo, thi = np.empty((B, m)), np.empty((B, m))
-        np.put_along_axis(tlo, basic, x_basic.lo, 1)
-        np.put_along_axis(thi, basic, x_basic.hi, 1)
-        np.put_along_axis(tlo, nb, tau_n, 1)
-        np.put_along_axis(thi, nb, tau_n, 1)
-        tfull = Interval(tlo, thi)
-        acc = x_c
-        for a, dA in enumerate(dAs):
-            g = (dA * iv.expand(tfull, (slice(None), None, slice(None)))).sum(-1)  # (B, n)
-            h = iv.point_matmul(R, iv.expand(g, (..., slice(None), None)))
-            h = Interval(h.lo[..., 0], h.hi[..., 0])
-            dtau = -(Minv * iv.expand(h, (slice(None), None, slice(None)))).sum(-1)
-            acc = acc + dtau * iv.expand(delta[:, a], (slice(None), None))
-        x_basic = Interval(np.maximum(acc.lo, x_basic.lo), np.minimum(acc.hi, x_basic.hi))
-    acc = x_basic
-    tb_lo, tb_hi = t_min[basic], t_max[basic]
-    inside = np.all(acc.lo >= tb_lo, axis=1) & np.all(acc.hi <= tb_hi, axis=1)
-    _last.update(acc=acc, basic=basic, nb=nb, tau_n=tau_n, x_c=x_c, x_box=x_box)  # diagnostics
-    return inside & ok_box & ok_c & np.all(np.isfinite(acc.lo) & np.isfinite(acc.hi), axis=1)
+def affine_enclosures(A: Interval, Ac: Interval, dAs: list[Interval], y: Interval,
+                      delta: Interval, tau_c: np.ndarray, K: np.ndarray
+                      ) -> tuple[Interval, Interval]:
+    """Enclosures over B boxes of the affine tensions ``t(p) = tau_c + K delta`` ``(B, m)`` and
+    of the residual ``r(p) = y - A(p) t(p)`` ``(B, n)``, for any point ``tau_c`` ``(B, m)`` and
+    ``K`` ``(B, m, d)``: ``A(p) t(p) = phi(p)`` lies in ``phi(p_c) + sum_k [d phi / d p_k]
+    delta_k`` (mean value theorem per component, p_c in the box), ``d phi / d p_k =
+    (dA/dp_k) t + A K_k`` enclosed over the box (``A``, ``dAs`` over the box, ``Ac`` at p_c)."""
+    d = len(dAs)
+    Tenc = Interval(tau_c)
+    for a in range(d):
+        Tenc = Tenc + Interval(K[..., a]) * iv.expand(delta[:, a], (slice(None), None))
+    phi = (Ac * Interval(tau_c)[:, None, :]).sum(-1)  # (B, n)
+    Te = iv.expand(Tenc, (slice(None), None, slice(None)))
+    for a, dA in enumerate(dAs):
+        grad = (dA * Te).sum(-1) + (A * Interval(K[:, None, :, a])).sum(-1)  # (B, n)
+        phi = phi + grad * iv.expand(delta[:, a], (slice(None), None))
+    return Tenc, y - phi
+
+
+def zonotope_contains(robot: Robot, frame: np.ndarray, rows: BoxRows, h: np.ndarray,
+                      r: Interval) -> np.ndarray:
+    """Boxes ``(B,)`` where ``r(p)`` lies in ``A(p) diag(h) [-1, 1]^m`` at every pose p of the
+    box, for every ``r(p)`` in the enclosure ``r`` ``(B, n)`` and half widths ``h >= 0``
+    ``(B, m)`` (exact doubles): the facet test of :func:`cablewec.analyses.certify.box_verdicts`
+    (point matrix ``G_c = mid(A diag(h))``, its facet normals, cancellation of support
+    functions) with the target ``r`` in place of ``d_f``."""
+    from .certify import _meet, facet_normals, facet_subsets, nu_dot
+
+    B, n, m = rows.A.shape
+    H = Interval(h)[:, None, :]
+    Gc = (rows.A * Interval(h)[:, None, :]).mid()
+    nu = facet_normals(Gc, facet_subsets(m, n))  # (B, J, n)
+    R = _meet(row_ranges(robot, frame, rows, nu), nu_dot(nu, rows.A))  # (B, J, m)
+    Ec = nu_dot(nu, Interval(Gc))
+    hc = Ec.abs().sum(-1)
+    pert = Interval((R * H - Ec).mag()).sum(-1).hi
+    nd = (nu * iv.expand(r, (slice(None), None))).sum(-1)
+    slack = Interval(hc.lo) - Interval(pert) - Interval(nd.mag())
+    return np.all(slack.lo >= 0, axis=1) & np.any(hc.lo > 0, axis=1)
 
 
 #: The last call's enclosures (tension_proof's diagnostics, for tests and benchmarks).
