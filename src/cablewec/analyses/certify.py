@@ -64,7 +64,7 @@ from ..robot import PLANE_AXES, Robot
 from ..wrench_matrix import weight_lever
 from .box_enclosures import BoxRows, frame_matrices, row_ranges
 from .grid import _unknown_axis, base_pose_of, parse_grid, read_ends
-from .tension_proof import tension_proof
+from .tension_proof import dual_refutation, frame_derivatives, tension_proof
 
 
 class Verdict(IntEnum):
@@ -351,10 +351,19 @@ def _rotation_axis(robot: Robot, fixed_angles: np.ndarray) -> tuple[int | None, 
 
 def _tension_test(p: _Problem, rows, box_lo: np.ndarray, box_hi: np.ndarray,
                   todo: np.ndarray) -> np.ndarray:
-    """The tension test (:mod:`cablewec.analyses.tension_proof`, for ``f = v``) on the boxes
-    ``todo`` that are boxes of positions, or of positions and one angle about a world axis
-    (planar angle; spatial rz with rx, ry fixed) for robots whose wrench point is the platform
-    origin and whose weight has no lever."""
+    """The tension test alone on the boxes ``todo`` (see :func:`_derivative_tests`)."""
+    B = box_lo.shape[0]
+    return _derivative_tests(p, rows, box_lo, box_hi, todo, np.zeros(B, bool), None)[0]
+
+
+def _derivative_tests(p: _Problem, rows, box_lo: np.ndarray, box_hi: np.ndarray,
+                      prove: np.ndarray, refute: np.ndarray, nu) -> tuple[np.ndarray, np.ndarray]:
+    """The tests that use derivatives of A (:mod:`cablewec.analyses.tension_proof`): the tension
+    test (for ``f = v``) on the boxes ``prove``, the dual refutation (trial normals ``nu``
+    ``(B, J, n)``) on the boxes ``refute``; for boxes of positions, or of positions and one
+    angle about a world axis (planar angle; spatial rz with rx, ry fixed) for robots whose
+    wrench point is the platform origin and whose weight has no lever (there ``b`` is constant
+    over a box). Returns ``(proven, refuted)``."""
     robot, q = p.robot, p.query
     dim = robot.dim
     fixed = box_lo[:, dim:] == box_hi[:, dim:]  # (B, angles)
@@ -364,11 +373,12 @@ def _tension_test(p: _Problem, rows, box_lo: np.ndarray, box_hi: np.ndarray,
     if allowed:
         turning = ~fixed[:, -1] & np.all(fixed[:, :-1], axis=1)
     out = np.zeros(box_lo.shape[0], bool)
+    refuted = np.zeros(box_lo.shape[0], bool)
     t_min, t_max = np.asarray(q.t_min, float), np.asarray(q.t_max, float)
     e = np.zeros(robot.n)
     e[p.obj] = 1.0
-    for sel, rot in ((todo & still, None), (todo & turning, axis)):
-        idx = np.flatnonzero(sel)
+    for sel, rot in ((still, None), (turning, axis)):
+        idx = np.flatnonzero(sel & (prove | refute))
         if idx.size == 0:
             continue
         lo, hi = box_lo[idx], box_hi[idx]
@@ -380,9 +390,23 @@ def _tension_test(p: _Problem, rows, box_lo: np.ndarray, box_hi: np.ndarray,
         cols = list(range(dim)) + ([robot.pose_dim - 1] if rot is not None else [])
         delta = Interval(lo[:, cols], hi[:, cols]) - Interval(pc[:, cols])
         axes = [PLANE_AXES[robot.plane][j] for j in range(2)] if robot.planar else [0, 1, 2]
-        out[idx] = tension_proof(robot, q.frame, sub, centre, y, delta, axes, t_min, t_max,
-                                 p.mid, rot_axis=rot)
-    return out
+        dAs = frame_derivatives(robot, q.frame, sub, axes, rot)
+        j = np.flatnonzero(refute[idx])
+        if j.size:
+            refuted[idx[j]] = dual_refutation(sub.A[j], centre.A[j], [d[j] for d in dAs], y[j],
+                                              delta[j], nu[idx[j]], p.subsets, p.obj, t_min,
+                                              t_max)
+        j = np.flatnonzero(prove[idx] & ~refuted[idx])
+        if j.size:
+            out[idx[j]] = tension_proof(robot, q.frame, _rows_of(sub, j), _rows_of(centre, j),
+                                        y[j], delta[j], axes, t_min, t_max, p.mid,
+                                        rot_axis=rot, dAs=[d[j] for d in dAs])
+    return out, refuted
+
+
+def _rows_of(rows: BoxRows, j: np.ndarray) -> BoxRows:
+    """The boxes ``j`` of ``rows``."""
+    return BoxRows(**{k: getattr(rows, k)[j] for k in ("A", "b", "length", "v", "r", "u")})
 
 
 def box_verdicts(p: _Problem, box_lo: np.ndarray, box_hi: np.ndarray) -> np.ndarray:
@@ -428,7 +452,10 @@ def box_verdicts(p: _Problem, box_lo: np.ndarray, box_hi: np.ndarray) -> np.ndar
         refuted |= np.any(low.lo > 0, axis=1)
     und = ~proven & ~refuted
     guess = (hc.mid() - np.abs(nd0.mid() + p.v * nobj.mid())).min(axis=1) > 0  # centre: WEC >= v?
-    proven |= _tension_test(p, rows, box_lo, box_hi, und & guess)
+    more_p, more_r = _derivative_tests(p, rows, box_lo, box_hi, und & guess, und & ~guess,
+                                       nu.mid())
+    proven |= more_p
+    refuted |= more_r
     bad = ~(np.all(rows.length.lo > p.min_length, axis=1) & np.all(A.finite(), axis=(1, 2))
             & np.all(b.finite(), axis=1) & np.isfinite(F))
     out = np.full(B, Verdict.UNDECIDED, dtype=np.int8)

@@ -251,6 +251,91 @@ def tension_proof(robot: Robot, frame: np.ndarray, rows: BoxRows, centre: BoxRow
     return out
 
 
+#: Facet normals per box tried by :func:`dual_refutation` (the best by the centre's estimate).
+REFUTE_NORMALS = 2
+
+
+def dual_refutation(A: Interval, Ac: Interval, dAs: list[Interval], y: Interval,
+                    delta: Interval, nu: np.ndarray, subsets: np.ndarray, obj: int,
+                    t_min: np.ndarray, t_max: np.ndarray) -> np.ndarray:
+    """Boxes ``(B,)`` where no tensions within bounds produce ``f e + y0`` for any ``f >= v``
+    at any pose (``y`` ``(B, n)`` encloses ``v e + y0``, constant over each box): an affine
+    Farkas certificate ``nu(p) = nu_c + N (p - p_c)``, the dual of the tension policy.
+
+    For a vector ``nu`` with ``nu_obj >= 0``: if ``f >= v`` were feasible at p with tensions
+    tau, ``nu . y <= nu . (f e + y0) = nu . A(p) tau <= sum_i max(R_i t_min,i, R_i t_max,i)``,
+    ``R_i = nu . A_i(p)``. So the box is refuted if ``g(p) = nu(p) . y - sum_i max(...) > 0``
+    everywhere. ``nu_c`` is a facet normal ``nu_J`` of the middle's zonotope (``(B, J, n)``,
+    made ``nu_obj >= 0``; ``N`` keeps ``nu_obj`` fixed). For the cables i of J, ``R_i`` is near
+    0 at the centre; N solves ``N_k . A_i = -nu_c . dA_i/dp_k`` for them (floating point, any
+    N is valid), so their ``R_i(p)`` are of second order, enclosed by the mean value theorem
+    (``R_i(p_c) + sum_k (N_k . A_i + nu . dA_i/dp_k) delta_k``) and bounded by the four
+    products with the bounds. The other cables take the vertex ``tau*_i`` (``t_max`` where the
+    centre's ``R_i >= 0``, else ``t_min``): ``max(R_i t_min, R_i t_max) <= R_i tau*_i +
+    (t_max,i - t_min,i) max(0, -+R_i)`` (0 where the enclosure of ``R_i`` has the vertex's
+    sign), and ``nu(p) . (y - A(p) tau*)`` (tau* 0 on J) is enclosed by the mean value theorem
+    as one expression."""
+    B, J, n = nu.shape
+    nu = np.where(nu[..., obj:obj + 1] < 0, -nu, nu)
+    nu = nu / np.maximum(np.abs(nu).max(axis=-1, keepdims=True), 1e-300)
+    Acm = np.nan_to_num(Ac.mid())
+    ym = np.nan_to_num(y.mid())
+    Rc = np.einsum("bjn,bnm->bjm", nu, Acm)
+    with np.errstate(invalid="ignore"):
+        est = np.einsum("bjn,bn->bj", nu, ym) - np.maximum(Rc * t_min, Rc * t_max).sum(-1)
+    pick = np.argsort(-np.where(np.isfinite(est), est, -np.inf), axis=1)[:, :REFUTE_NORMALS]
+    out = np.zeros(B, bool)
+    bi = np.arange(B)[:, None]
+    others = [j for j in range(n) if j != obj]
+    d = len(dAs)
+    dAm = [np.nan_to_num(x.mid()) for x in dAs]
+    rng = Interval(t_max) - Interval(t_min)
+    for c in range(pick.shape[1]):
+        jj = pick[:, c]
+        nc = nu[np.arange(B), jj]  # (B, n) point
+        S = subsets[jj]  # (B, n - 1) the cables of J
+        onJ = np.zeros((B, A.shape[-1]), bool)
+        onJ[bi, S] = True
+        # N_k (B, n) with N_k,obj = 0 and N_k . A_c,i = -nc . dA_k,i for i in J
+        Msys = Acm[bi, :, S][:, :, others]  # (B, n - 1, n - 1): rows i in J, columns others
+        N = np.zeros((B, n, d))
+        for k in range(d):
+            rhs = -np.einsum("bn,bnm->bm", nc, dAm[k])[bi, S]  # (B, n - 1)
+            with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+                try:
+                    sol = np.linalg.solve(Msys, rhs[..., None])[..., 0]
+                except np.linalg.LinAlgError:
+                    sol = np.einsum("bij,bj->bi", np.linalg.pinv(Msys), rhs)
+            N[:, others, k] = np.nan_to_num(sol)
+        nuI = Interval(nc)
+        for k in range(d):
+            nuI = nuI + Interval(N[:, :, k]) * iv.expand(delta[:, k], (slice(None), None))
+        # R_i(p) = nu(p) . A_i(p) by the mean value theorem
+        nue = iv.expand(nuI, (slice(None), slice(None), None))  # (B, n, 1)
+        R = (Interval(nc)[:, :, None] * Ac).sum(-2)  # (B, m) at the centre
+        for k in range(d):
+            gk = (Interval(N[:, :, k])[:, :, None] * A).sum(-2) + (nue * dAs[k]).sum(-2)
+            R = R + gk * iv.expand(delta[:, k], (slice(None), None))
+        Rcen = np.einsum("bn,bnm->bm", nc, Acm)
+        top = Rcen >= 0
+        tstar = np.where(onJ, 0.0, np.where(top, t_max, t_min))  # (B, m)
+        # psi(p) = nu(p) . (y - A(p) tau*)
+        ts = Interval(tstar)[:, None, :]
+        psi = (Interval(nc) * (y - (Ac * ts).sum(-1))).sum(-1)  # (B,)
+        for k in range(d):
+            gk = ((Interval(N[:, :, k]) * (y - (A * ts).sum(-1))).sum(-1)
+                  - (nuI * (dAs[k] * ts).sum(-1)).sum(-1))
+            psi = psi + gk * delta[:, k]
+        four = np.maximum(np.maximum(R.lo * t_min, R.lo * t_max),
+                          np.maximum(R.hi * t_min, R.hi * t_max))
+        onj = Interval(iv.up(four) + 1e-300)  # >= max(R_i t_min, R_i t_max), i in J
+        wrong = Interval(np.where(top, np.maximum(-R.lo, 0.0), np.maximum(R.hi, 0.0))) * rng
+        extra = Interval(np.where(onJ, onj.hi, wrong.hi)).sum(-1)
+        with np.errstate(invalid="ignore"):
+            out |= (psi.lo - iv.up(extra.hi)) > 0
+    return out
+
+
 def affine_enclosures(A: Interval, Ac: Interval, dAs: list[Interval], y: Interval,
                       delta: Interval, tau_c: np.ndarray, K: np.ndarray
                       ) -> tuple[Interval, Interval]:
@@ -278,6 +363,7 @@ def zonotope_contains(robot: Robot, frame: np.ndarray, rows: BoxRows, h: np.ndar
     ``(B, m)`` (exact doubles): the facet test of :func:`cablewec.analyses.certify.box_verdicts`
     (point matrix ``G_c = mid(A diag(h))``, its facet normals, cancellation of support
     functions) with the target ``r`` in place of ``d_f``."""
+    from . import certify
     from .certify import _meet, facet_normals, facet_subsets, nu_dot
 
     B, n, m = rows.A.shape
@@ -290,7 +376,8 @@ def zonotope_contains(robot: Robot, frame: np.ndarray, rows: BoxRows, h: np.ndar
     pert = Interval((R * H - Ec).mag()).sum(-1).hi
     nd = (nu * iv.expand(r, (slice(None), None))).sum(-1)
     slack = Interval(hc.lo) - Interval(pert) - Interval(nd.mag())
-    return np.all(slack.lo >= 0, axis=1) & np.any(hc.lo > 0, axis=1)
+    planted = certify._PLANTED_ERROR * hc.lo  # 0: the test hook of tests/test_certify.py
+    return np.all(slack.lo + planted >= 0, axis=1) & np.any(hc.lo > 0, axis=1)
 
 
 #: The last call's enclosures (tension_proof's diagnostics, for tests and benchmarks).
