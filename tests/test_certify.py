@@ -358,6 +358,79 @@ def test_affine_enclosures_hold_for_random_gains(robot_file, direction, half, tu
     assert np.all(t >= T.lo[:, None] - 1e-9) and np.all(t <= T.hi[:, None] + 1e-9)
 
 
+@pytest.mark.parametrize("robot_file, direction, v, half, turn", [
+    (CROSSED, "+x", 100.0, 0.05, 3.0), (SPATIAL, "+z", 5.0, 0.03, 2.0)])
+def test_dual_refutation_enclosures_and_highs(robot_file, direction, v, half, turn):
+    """The dual refutation: ``dual_enclosures`` for random ``nu_c``, N, tau* hold
+    ``nu(p) . A_i(p)`` and ``nu(p) . (y - A(p) tau*)`` computed from the tool's frame rows at
+    random poses (dropping the ``N . A`` term makes this fail); boxes it refutes have WEC < v
+    (or are infeasible) at random poses, by HiGHS."""
+    from cablewec.analyses import tension_proof as TP
+    from cablewec.analyses.box_enclosures import frame_matrices
+    from cablewec.query import frame_rows
+    from cablewec.robot import PLANE_AXES
+    from cablewec.wrench_matrix import wrench_matrix
+
+    robot = load_robot(robot_file)
+    query = make_query(robot, direction=direction)
+    rng = np.random.default_rng(11)
+    B, d, m, n = 40, robot.dim, robot.m, robot.n
+    c = rng.uniform(-0.7, 0.7, (B, d))
+    lo, hi = np.zeros((B, robot.pose_dim)), np.zeros((B, robot.pose_dim))
+    lo[:, :d], hi[:, :d] = c - half, c + half
+    lo[:, -1], hi[:, -1] = -turn, turn
+    pc = 0.5 * lo + 0.5 * hi
+    rows = frame_matrices(robot, query.frame, lo, hi)
+    centre = frame_matrices(robot, query.frame, pc, pc)
+    axes = [PLANE_AXES[robot.plane][j] for j in range(2)] if robot.planar else [0, 1, 2]
+    rot = PLANE_AXES[robot.plane][2] if robot.planar else 2
+    dAs = TP.frame_derivatives(robot, query.frame, rows, axes, rot)
+    cols = list(range(d)) + [robot.pose_dim - 1]
+    delta = C.Interval(lo[:, cols], hi[:, cols]) - C.Interval(pc[:, cols])
+    y = C.Interval(rng.normal(size=(B, n))) - rows.b
+    nc = rng.normal(size=(B, n))
+    N = rng.normal(scale=3.0, size=(B, n, len(cols)))
+    N[..., -1] *= 0.05  # per degree
+    tstar = rng.uniform(0.0, 10.0, (B, m))
+    R, psi = TP.dual_enclosures(rows.A, centre.A, dAs, y, delta, nc, N, tstar)
+    pts = lo[:, None] + rng.random((B, 40, robot.pose_dim)) * (hi - lo)[:, None]
+    nu = nc[:, None] + np.einsum("bnk,bpk->bpn", N, pts[..., cols] - pc[:, None, cols])
+    rad = pts.copy()
+    rad[..., d:] = np.radians(rad[..., d:])
+    M = frame_rows(wrench_matrix(robot, rad.reshape(-1, robot.pose_dim)), query)
+    A, bb = M[:, :, :-1].reshape(B, 40, n, m), M[:, :, -1].reshape(B, 40, n)
+    r_true = np.einsum("bpn,bpnm->bpm", nu, A)
+    yy = y.mid()[:, None] + rows.b.mid()[:, None] - bb
+    psi_true = np.einsum("bpn,bpn->bp", nu, yy - np.einsum("bpnm,bm->bpn", A, tstar))
+    tr, tp = 1e-9 * (1 + np.abs(r_true)), 1e-9 * (1 + np.abs(psi_true))
+    assert np.all(r_true >= R.lo[:, None] - tr) and np.all(r_true <= R.hi[:, None] + tr)
+    assert np.all(psi_true >= psi.lo[:, None] - tp) and np.all(psi_true <= psi.hi[:, None] + tp)
+    # refuted boxes, by HiGHS (a whole region's undecided boxes at a middle depth)
+    region = parse_region(robot, [f"{a}=-0.9:0.9" for a in robot.pose_names[:d]])
+    p = C._problem(robot, query, v)
+    boxes = []
+    for lvl in range(7 if robot.planar else 9):
+        lo_b = region.lo + (region.hi - region.lo) * rng.random((120, d)) * 0.95
+        boxes.append((lo_b, lo_b + (region.hi - region.lo) / 2 ** (lvl / d + 1)))
+    lo_b = np.concatenate([b[0] for b in boxes])
+    hi_b = np.concatenate([b[1] for b in boxes])
+    plo, phi = region.pose_boxes(lo_b, hi_b)
+    rows = frame_matrices(robot, query.frame, plo, phi)
+    Gc = (rows.A * C.Interval(p.h_in)).mid()
+    nuJ = C.facet_normals(Gc, p.subsets).mid()
+    ref = C._derivative_tests(p, rows, plo, phi, np.zeros(len(plo), bool),
+                              np.ones(len(plo), bool), nuJ)[1]
+    idx = np.flatnonzero(ref)
+    assert idx.size > 20, idx.size
+    idx = idx[:60]
+    t = rng.random((idx.size, 10, d))
+    P = np.zeros((idx.size * 10, robot.pose_dim))
+    P[:, :d] = (plo[idx, None, :d] + t * (phi[idx, None, :d] - plo[idx, None, :d])).reshape(-1, d)
+    res = evaluate(robot, P, query, solver="highs")
+    val = np.where(res.status[:, 0] == OPTIMAL, res.values[:, 0], -np.inf)
+    assert np.all(val < v + 1e-9 * v), val.max()
+
+
 def test_torque_objective_boxes_hold_under_sampling():
     """The torque objective (planar t, every force component fixed at 0)."""
     robot = load_robot(CROSSED)

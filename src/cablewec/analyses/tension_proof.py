@@ -307,25 +307,10 @@ def dual_refutation(A: Interval, Ac: Interval, dAs: list[Interval], y: Interval,
                 except np.linalg.LinAlgError:
                     sol = np.einsum("bij,bj->bi", np.linalg.pinv(Msys), rhs)
             N[:, others, k] = np.nan_to_num(sol)
-        nuI = Interval(nc)
-        for k in range(d):
-            nuI = nuI + Interval(N[:, :, k]) * iv.expand(delta[:, k], (slice(None), None))
-        # R_i(p) = nu(p) . A_i(p) by the mean value theorem
-        nue = iv.expand(nuI, (slice(None), slice(None), None))  # (B, n, 1)
-        R = (Interval(nc)[:, :, None] * Ac).sum(-2)  # (B, m) at the centre
-        for k in range(d):
-            gk = (Interval(N[:, :, k])[:, :, None] * A).sum(-2) + (nue * dAs[k]).sum(-2)
-            R = R + gk * iv.expand(delta[:, k], (slice(None), None))
         Rcen = np.einsum("bn,bnm->bm", nc, Acm)
         top = Rcen >= 0
         tstar = np.where(onJ, 0.0, np.where(top, t_max, t_min))  # (B, m)
-        # psi(p) = nu(p) . (y - A(p) tau*)
-        ts = Interval(tstar)[:, None, :]
-        psi = (Interval(nc) * (y - (Ac * ts).sum(-1))).sum(-1)  # (B,)
-        for k in range(d):
-            gk = ((Interval(N[:, :, k]) * (y - (A * ts).sum(-1))).sum(-1)
-                  - (nuI * (dAs[k] * ts).sum(-1)).sum(-1))
-            psi = psi + gk * delta[:, k]
+        R, psi = dual_enclosures(A, Ac, dAs, y, delta, nc, N, tstar)
         four = np.maximum(np.maximum(R.lo * t_min, R.lo * t_max),
                           np.maximum(R.hi * t_min, R.hi * t_max))
         onj = Interval(iv.up(four) + 1e-300)  # >= max(R_i t_min, R_i t_max), i in J
@@ -334,6 +319,32 @@ def dual_refutation(A: Interval, Ac: Interval, dAs: list[Interval], y: Interval,
         with np.errstate(invalid="ignore"):
             out |= (psi.lo - iv.up(extra.hi)) > 0
     return out
+
+
+def dual_enclosures(A: Interval, Ac: Interval, dAs: list[Interval], y: Interval,
+                    delta: Interval, nc: np.ndarray, N: np.ndarray, tstar: np.ndarray
+                    ) -> tuple[Interval, Interval]:
+    """Enclosures over B boxes of ``R_i(p) = nu(p) . A_i(p)`` ``(B, m)`` and of
+    ``psi(p) = nu(p) . (y - A(p) tau*)`` ``(B,)`` for ``nu(p) = nc + N delta`` (points ``nc``
+    ``(B, n)``, ``N`` ``(B, n, d)``, ``tau*`` ``(B, m)``; ``y`` constant over each box), by the
+    mean value theorem with derivatives ``N_k . A_i + nu . dA_i/dp_k`` and
+    ``N_k . (y - A tau*) - nu . (dA/dp_k) tau*`` enclosed over the box."""
+    d = len(dAs)
+    nuI = Interval(nc)
+    for k in range(d):
+        nuI = nuI + Interval(N[:, :, k]) * iv.expand(delta[:, k], (slice(None), None))
+    nue = iv.expand(nuI, (slice(None), slice(None), None))  # (B, n, 1)
+    R = (Interval(nc)[:, :, None] * Ac).sum(-2)  # (B, m) at the centre
+    for k in range(d):
+        gk = (Interval(N[:, :, k])[:, :, None] * A).sum(-2) + (nue * dAs[k]).sum(-2)
+        R = R + gk * iv.expand(delta[:, k], (slice(None), None))
+    ts = Interval(tstar)[:, None, :]
+    psi = (Interval(nc) * (y - (Ac * ts).sum(-1))).sum(-1)  # (B,)
+    for k in range(d):
+        gk = ((Interval(N[:, :, k]) * (y - (A * ts).sum(-1))).sum(-1)
+              - (nuI * (dAs[k] * ts).sum(-1)).sum(-1))
+        psi = psi + gk * delta[:, k]
+    return R, psi
 
 
 def affine_enclosures(A: Interval, Ac: Interval, dAs: list[Interval], y: Interval,
