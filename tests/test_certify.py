@@ -307,7 +307,7 @@ def test_tension_enclosure_holds_the_solved_tensions(robot_file, direction, v, h
             h = L["h"][j]
             for k in range(5):
                 res = linprog(np.zeros(robot.m), A_eq=A[k], b_eq=r[k],
-                              bounds=list(zip(-h, h)), method="highs")
+                              bounds=list(zip(-h, h, strict=True)), method="highs")
                 assert res.status == 0, (b, k)
                 solved += 1
     assert checked > B // 3 and solved > 0, (checked, solved)

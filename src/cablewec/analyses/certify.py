@@ -26,13 +26,19 @@ A box B of poses is tested with interval enclosures of ``A``, ``b`` over B
   n, so the inequalities of all J are a complete facet description of ``Z0_c``), then
   ``d_f(p) + K`` is inside ``Z0_c`` and ``d_f(p)`` inside ``Z0(p)`` at every pose: proven. The
   rank of ``G(p)`` itself never enters: a box holding a singular pose can be proven.
-* **proven**, second test, for boxes of positions only: tensions within bounds that hold the
-  wrench at every pose, by a mean-value enclosure (:mod:`cablewec.analyses.tension_proof`).
+* **proven**, second test, for boxes of positions (and one angle about a world axis, robots
+  with the wrench point at the origin and no lever of the weight) whose centre looks feasible:
+  the affine tension policy ``tau_c + K (p - p_c)`` (K from the first-order condition) plus a
+  correction shown to exist by the zonotope test on the second-order residual
+  (:func:`cablewec.analyses.tension_proof.tension_proof`).
 * **refuted** (WEC < v, or infeasible, at every pose) -- for any vector nu,
   ``x in Z0(p)`` implies ``nu . x <= sum_i |nu . g_i(p)|``. With ``F`` an upper bound of
   ``max f`` over B (the support of ``Z0`` along e), if some ``+-nu_J`` has
   ``nu.d_v - sum_i |nu.g_i| + (F - v) min(nu.e, 0) > 0`` over B (lower bound), no ``f`` in
   ``[v, F]`` is feasible (and none above F): refuted. ``F < v`` refutes too.
+* **refuted**, second test, for the same kinds of boxes whose centre looks infeasible: an
+  affine Farkas certificate ``nu_c + N (p - p_c)`` with ``nu_obj >= 0`` fixed
+  (:func:`cablewec.analyses.tension_proof.dual_refutation`).
 * otherwise **undecided**; so is any box where a cable may have zero length (its direction is
   undefined there) or an enclosure is not finite.
 
@@ -300,6 +306,12 @@ def _problem(robot: Robot, query: Query, v: float) -> _Problem:
                     tol.ZERO_CABLE_LENGTH_RTOL * robot.length_scale)
 
 
+#: Boxes whose largest position side is above this (times the robot's length scale) get the
+#: cone bound (:func:`cablewec.analyses.box_enclosures.row_ranges`) in the facet test; on
+#: smaller ones it rarely changes a verdict and costs a quarter of the time.
+CONE_MIN_SIDE = 0.04
+
+
 #: Trial values of f per box when choosing the one to prove with (:func:`_candidates`).
 CANDIDATE_TRIALS = 17
 
@@ -418,7 +430,13 @@ def box_verdicts(p: _Problem, box_lo: np.ndarray, box_hi: np.ndarray) -> np.ndar
     Gc = (A * Interval(p.h_in)).mid()  # the point generator matrix G_c
     nu = facet_normals(Gc, p.subsets)  # (B, J, n)
     # nu . A_i(p) over the box: the cone bound met with the entry-wise one
-    R = _meet(row_ranges(robot, q.frame, rows, nu), nu_dot(nu, A))  # (B, J, m)
+    R = nu_dot(nu, A)  # (B, J, m)
+    big = np.flatnonzero(np.max(box_hi[:, :robot.dim] - box_lo[:, :robot.dim], axis=1)
+                         > CONE_MIN_SIDE * robot.length_scale)
+    if big.size:  # the cone bound pays on large boxes only (small ones: the derivative tests)
+        Rb = _meet(row_ranges(robot, q.frame, _rows_of(rows, big), nu[big]), R[big])
+        R = Interval(R.lo.copy(), R.hi.copy())
+        R.lo[big], R.hi[big] = Rb.lo, Rb.hi
     Ec = nu_dot(nu, Interval(Gc))  # nu . g_c,i
     hc = Ec.abs().sum(-1)  # (B, J): the support of Z0_c along nu
     pert = Interval((R * Interval(p.h_in) - Ec).mag()).sum(-1).hi  # support of K along nu

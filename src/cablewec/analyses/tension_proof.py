@@ -1,29 +1,21 @@
-"""A second sufficient condition for ``WEC >= v`` over a box of positions: tensions that hold the
-wrench at every pose, by a mean-value enclosure (used by :mod:`cablewec.analyses.certify`).
+"""Tests of a box of poses that use derivatives of the frame rows ``A`` (used by
+:mod:`cablewec.analyses.certify`; the argument in full is in ``docs/certify.md``).
 
-At every pose p of the box we need tensions ``tau(p)`` within bounds with ``A(p) tau(p) = y``,
-``y = f e + w~ - b`` (f >= v; for a box of positions at a fixed orientation ``b`` does not depend
-on p). Choose, at the box centre ``p_c``, tensions ``tau*`` (a least-norm correction of the
-middle of the tension box) and split the cables into n *basic* ones B and m - n others N held
-at ``tau*_N`` (within bounds). Then ``tau_B(p) = A_B(p)^-1 (y - A_N(p) tau*_N)``, and by the
-mean value theorem, component by component,
+* :func:`tension_proof` (WEC >= v on the box): tensions ``tau(p) = t(p) + c(p)`` with the affine
+  policy ``t(p) = tau_c + K (p - p_c)`` (K from the first-order condition
+  ``A_c K_k = -(dA/dp_k) tau_c``, chosen in floating point by :func:`_choose`) and a correction
+  ``c(p)``, ``|c_i| <= h_i`` (the margins left by ``t``), with ``A(p) c(p) = r(p) = y - A(p) t(p)``.
+  ``r`` is enclosed by the mean value theorem (:func:`affine_enclosures`, second order in the
+  box's width); the correction exists if ``r(p)`` lies in the zonotope ``A(p) diag(h) [-1, 1]^m``
+  for every pose, shown by the facet test with cancellation of support functions
+  (:func:`zonotope_contains`).
+* :func:`dual_refutation` (no ``f >= v`` feasible on the box): an affine Farkas certificate
+  ``nu(p) = nu_c + N (p - p_c)`` (:func:`dual_enclosures`).
 
-    tau_B(p) in tau_B(p_c) + sum_k [d tau_B / d p_k] (p_k - p_c,k),
-    d tau_B / d p_k = -A_B^-1 (d A / d p_k) tau,
-
-with ``d u_i / d p = -(I - u_i u_i^T) / L_i`` (the cable vector moves by -dp), the torque rows
-``r_i x du_i`` and every factor enclosed over the box. ``A_B(p)^-1`` is enclosed through the
-preconditioned matrix ``M = R A_B`` (``R`` the inverse of the centre's ``A_B``): with
-``E = I - M``, ``|E| <= Ebar`` and ``||Ebar||_inf < 1``, ``M^-1 = I + E + E^2 + ...`` differs from
-I by at most ``beta = ||Ebar|| / (1 - ||Ebar||)`` in each entry, and the solution of
-``M x = r`` satisfies ``||x||_inf <= ||r||_inf / (1 - ||Ebar||)`` and ``x in r + Ebar |x|``
-(Krawczyk / Neumaier's preconditioned interval systems; Neumaier, *Interval Methods for Systems
-of Equations*, 1990). ``||Ebar|| < 1`` also makes ``A_B(p)`` invertible at every pose, so
-``tau_B`` is differentiable on the box. If the enclosure of ``tau_B`` lies within the basic
-cables' bounds, every pose of the box has tensions within bounds producing ``y``: WEC >= f >= v.
-
-The error of this enclosure is of second order in the box's width (the derivative's
-overestimation times the width), where the facet test's is of first order.
+Derivatives (:func:`frame_derivatives`): ``d u_i / d p = -(I - u_i u_i^T) / L_i`` (the cable
+vector moves by -dp), the torque rows ``r_i x du_i``; for a turn about a world axis n,
+``dr_i = n x r_i``, ``dv_i = -dr_i``, ``du_i = (dv_i - u_i (u_i . dv_i)) / L_i``, torque row
+``dr_i x u_i + r_i x du_i``, per degree. Every factor is enclosed over the box.
 """
 
 from __future__ import annotations
@@ -49,30 +41,6 @@ ZOOM_TRIALS = 5
 ZOOM_FACTOR = 0.35
 #: Reweighting passes for the gain K (:func:`_choose`).
 LAWSON_PASSES = 4
-
-
-def _solve(R: np.ndarray, A: Interval, rhs: Interval):
-    """Enclosure of the solutions of ``A x = rhs`` (every ``A`` in ``A``, ``rhs`` in ``rhs``)
-    preconditioned by ``R``: ``(x, Minv, ok)``: ``x`` ``(B, n)``, ``Minv`` the enclosure of
-    ``(R A)^-1`` ``(B, n, n)``, ``ok`` where ``||I - R A||_inf < 1`` was shown."""
-    n = A.shape[-1]
-    M = iv.point_matmul(R, A)
-    E = Interval(np.eye(n)) - M
-    Ebar = E.mag()
-    norm = Interval(Ebar).sum(-1).hi.max(axis=-1)  # >= ||Ebar||_inf
-    ok = norm < 1.0
-    r = iv.point_matmul(R, iv.expand(rhs, (..., slice(None), None)))
-    r = Interval(r.lo[..., 0], r.hi[..., 0])
-    with np.errstate(divide="ignore", invalid="ignore"):
-        denom = Interval(1.0 - np.where(ok, norm, 0.5))
-        denom = Interval(iv.down(denom.lo), iv.up(denom.hi))  # 1 - norm, enclosed
-        xmax = (Interval(r.mag().max(axis=-1)) / denom).hi  # >= ||x||_inf
-        spread = (Interval(Ebar) * Interval(xmax)[:, None, None]).sum(-1).hi
-        beta2 = (Interval(norm).sqr() / denom).hi  # >= sum_{k >= 2} ||E||^k
-    x = r + Interval(-spread, spread)
-    # M^-1 = I + E + E^2 M^-1, the last term at most beta2 in every entry
-    Minv = Interval(np.eye(n)) + E + Interval(-beta2[:, None, None], beta2[:, None, None])
-    return x, Minv, ok
 
 
 def _choose(Acm: np.ndarray, dAm: list[np.ndarray], ym: np.ndarray, hw: np.ndarray,
@@ -182,14 +150,12 @@ def tension_proof(robot: Robot, frame: np.ndarray, rows: BoxRows, centre: BoxRow
     """Boxes ``(B,)`` proven by the tension test for the targets ``y`` ``(B, n)`` (enclosing
     ``f e + w~ - b`` over each box).
 
-    The tensions ``tau(p) = t(p) + P_B c(p)``: the affine policy ``t(p) = tau_c + K delta``
-    (``delta = p - p_c``; :func:`_choose`) and a correction ``c(p)`` on n basic cables with
-    ``A_B(p) c = r(p) = y - A(p) t(p)``, so ``A(p) tau(p) = y`` exactly. By the mean value
-    theorem (per component) ``A(p) t(p)`` lies in ``A(p_c) tau_c + sum_k [(dA/dp_k) t + A K_k]
-    delta_k`` (every factor enclosed over the box), the correction in the enclosure of the
-    preconditioned interval system (:func:`_solve`; ``||I - R A_B|| < 1`` makes every
-    ``A_B(p)`` invertible). If the enclosure of ``tau`` lies within the tension bounds, every
-    pose of the box has tensions within bounds with ``A tau = y``.
+    The tensions ``tau(p) = t(p) + c(p)``: the affine policy ``t(p) = tau_c + K delta``
+    (``delta = p - p_c``; :func:`_choose`) and a correction ``|c_i| <= h_i`` (``h`` the margins
+    ``t`` leaves within the bounds, rounded down) with ``A(p) c = r(p) = y - A(p) t(p)``, so
+    ``A(p) tau(p) = y``. ``r`` is enclosed by :func:`affine_enclosures`; the correction exists
+    at every pose if ``r(p)`` lies in ``A(p) diag(h) [-1, 1]^m`` (:func:`zonotope_contains`).
+    Boxes whose floating-point estimate of the least margin is not positive are not tested.
 
     Parameters
     ----------
@@ -225,7 +191,6 @@ def tension_proof(robot: Robot, frame: np.ndarray, rows: BoxRows, centre: BoxRow
         order = np.argsort(margin, axis=1)
         nb = order[:, : m - n]
         basic = np.sort(order[:, m - n:], axis=1)
-    rows_i = np.arange(B)[:, None]
     if dAs is None:
         dAs = frame_derivatives(robot, frame, rows, pos_axes, rot_axis)
     hw = delta.mag()
