@@ -66,7 +66,7 @@ def _choose(Acm: np.ndarray, dAm: list[np.ndarray], ym: np.ndarray, hw: np.ndarr
     dAz = [np.nan_to_num(d) for d in dAm]
 
     def evaluate(cand):  # (B, K, k) held tensions -> tau, K, score, margins, weights, J
-        tb = base[:, None, :] - np.einsum("bik,bjk->bji", Gm, cand)  # (B, K, n)
+        tb = base[:, None, :] - cand @ Gm.transpose(0, 2, 1)  # (B, K, n)
         tau = np.empty((B, cand.shape[1], m))
         tau[rows_i, :, basic] = tb.transpose(0, 2, 1)
         tau[rows_i, :, nb] = cand.transpose(0, 2, 1)
@@ -74,14 +74,14 @@ def _choose(Acm: np.ndarray, dAm: list[np.ndarray], ym: np.ndarray, hw: np.ndarr
         Wt = np.maximum(marg, 1e-6 * rng) ** 2
         Aw = Acz[:, None] * Wt[:, :, None, :]  # A W  (B, K, n, m)
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-            AWA = np.einsum("bknm,bjm->bknj", Aw, Acz)
-            J = np.stack([np.einsum("bnm,bkm->bkn", d, tau) for d in dAz], -1)
+            AWA = Aw @ Acz.transpose(0, 2, 1)[:, None]  # (B, K, n, n)
+            J = np.stack([tau @ d.transpose(0, 2, 1) for d in dAz], -1)  # (B, K, n, d)
             try:
                 z = np.linalg.solve(AWA, -J)  # (B, K, n, d)
             except np.linalg.LinAlgError:
                 z = np.einsum("bkij,bkjd->bkid", np.linalg.pinv(AWA), -J)
-            K = np.einsum("bknm,bknd->bkmd", Aw, z)  # (B, K, m, d)
-            var = np.einsum("bkmd,bd->bkm", np.abs(K), hw)
+            K = Aw.transpose(0, 1, 3, 2) @ z  # (B, K, m, d)
+            var = (np.abs(K) @ hw[:, None, :, None])[..., 0]
             score = ((marg - var) / rng).min(axis=2)
         return tau, K, np.where(np.isfinite(score), score, -np.inf), marg, Wt, J
 
