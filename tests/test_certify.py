@@ -431,6 +431,31 @@ def test_dual_refutation_enclosures_and_highs(robot_file, direction, v, half, tu
     assert np.all(val < v + 1e-9 * v), val.max()
 
 
+def test_zonotope_contains_by_hand():
+    """The zonotope test of the tension test at point poses of the planar crossed robot, where
+    ``A`` is exact: 0 and half of a point of ``G [-1, 1]^m`` are inside; the support point
+    ``G sign(G^T w)`` scaled by 1.01 is outside (its distance along w exceeds the support)."""
+    from cablewec.analyses import tension_proof as TP
+    from cablewec.analyses.box_enclosures import frame_matrices
+
+    robot = load_robot(CROSSED)
+    query = make_query(robot, direction="+x")
+    rng = np.random.default_rng(3)
+    P = np.zeros((6, robot.pose_dim))
+    P[:, :2] = rng.uniform(-0.5, 0.5, (6, 2))
+    rows = frame_matrices(robot, query.frame, P, P)
+    h = rng.uniform(0.5, 2.0, (6, robot.m))
+    G = rows.A.mid() * h[:, None, :]
+    s = rng.uniform(-1, 1, (6, robot.m))
+    w = rng.normal(size=(6, robot.n))
+    support = np.einsum("bnm,bm->bn", G, np.sign(np.einsum("bnm,bn->bm", G, w)))
+    cases = [(np.zeros((6, robot.n)), True), (0.5 * np.einsum("bnm,bm->bn", G, s), True),
+             (1.01 * support, False)]
+    for r, inside in cases:
+        got = TP.zonotope_contains(robot, query.frame, rows, h, C.Interval(r))
+        assert np.all(got == inside), (got, inside)
+
+
 def test_torque_objective_boxes_hold_under_sampling():
     """The torque objective (planar t, every force component fixed at 0)."""
     robot = load_robot(CROSSED)
