@@ -306,9 +306,10 @@ def _problem(robot: Robot, query: Query, v: float) -> _Problem:
                     tol.ZERO_CABLE_LENGTH_RTOL * robot.length_scale)
 
 
-#: Boxes whose largest position side is above this (times the robot's length scale) get the
-#: cone bound (:func:`cablewec.analyses.box_enclosures.row_ranges`) in the facet test; on
-#: smaller ones it rarely changes a verdict and costs a quarter of the time.
+#: Spatial boxes whose largest position side is above this (times the robot's length scale) get
+#: the cone bound (:func:`cablewec.analyses.box_enclosures.row_ranges`) in the facet test; on
+#: smaller ones it rarely changes a verdict and costs a quarter of the time (planar boxes, cheap,
+#: always get it: there it keeps the facet test tight enough for the planted-error test).
 CONE_MIN_SIDE = 0.04
 
 
@@ -431,8 +432,8 @@ def box_verdicts(p: _Problem, box_lo: np.ndarray, box_hi: np.ndarray) -> np.ndar
     nu = facet_normals(Gc, p.subsets)  # (B, J, n)
     # nu . A_i(p) over the box: the cone bound met with the entry-wise one
     R = nu_dot(nu, A)  # (B, J, m)
-    big = np.flatnonzero(np.max(box_hi[:, :robot.dim] - box_lo[:, :robot.dim], axis=1)
-                         > CONE_MIN_SIDE * robot.length_scale)
+    big = np.flatnonzero(robot.planar | (np.max(box_hi[:, :robot.dim] - box_lo[:, :robot.dim],
+                                                axis=1) > CONE_MIN_SIDE * robot.length_scale))
     if big.size:  # the cone bound pays on large boxes only (small ones: the derivative tests)
         Rb = _meet(row_ranges(robot, q.frame, _rows_of(rows, big), nu[big]), R[big])
         R = Interval(R.lo.copy(), R.hi.copy())
