@@ -26,13 +26,19 @@ A box B of poses is tested with interval enclosures of ``A``, ``b`` over B
   n, so the inequalities of all J are a complete facet description of ``Z0_c``), then
   ``d_f(p) + K`` is inside ``Z0_c`` and ``d_f(p)`` inside ``Z0(p)`` at every pose: proven. The
   rank of ``G(p)`` itself never enters: a box holding a singular pose can be proven.
-* **proven**, second test, for boxes of positions only: tensions within bounds that hold the
-  wrench at every pose, by a mean-value enclosure (:mod:`cablewec.analyses.tension_proof`).
+* **proven**, second test, for boxes of positions (and one angle about a world axis, robots
+  with the wrench point at the origin and no lever of the weight) whose centre looks feasible:
+  the affine tension policy ``tau_c + K (p - p_c)`` (K from the first-order condition) plus a
+  correction shown to exist by the zonotope test on the second-order residual
+  (:func:`cablewec.analyses.tension_proof.tension_proof`).
 * **refuted** (WEC < v, or infeasible, at every pose) -- for any vector nu,
   ``x in Z0(p)`` implies ``nu . x <= sum_i |nu . g_i(p)|``. With ``F`` an upper bound of
   ``max f`` over B (the support of ``Z0`` along e), if some ``+-nu_J`` has
   ``nu.d_v - sum_i |nu.g_i| + (F - v) min(nu.e, 0) > 0`` over B (lower bound), no ``f`` in
   ``[v, F]`` is feasible (and none above F): refuted. ``F < v`` refutes too.
+* **refuted**, second test, for the same kinds of boxes whose centre looks infeasible: an
+  affine Farkas certificate ``nu_c + N (p - p_c)`` with ``nu_obj >= 0`` fixed
+  (:func:`cablewec.analyses.tension_proof.dual_refutation`).
 * otherwise **undecided**; so is any box where a cable may have zero length (its direction is
   undefined there) or an enclosure is not finite.
 
@@ -64,7 +70,7 @@ from ..robot import PLANE_AXES, Robot
 from ..wrench_matrix import weight_lever
 from .box_enclosures import BoxRows, frame_matrices, row_ranges
 from .grid import _unknown_axis, base_pose_of, parse_grid, read_ends
-from .tension_proof import tension_proof
+from .tension_proof import dual_refutation, frame_derivatives, tension_proof
 
 
 class Verdict(IntEnum):
@@ -300,6 +306,13 @@ def _problem(robot: Robot, query: Query, v: float) -> _Problem:
                     tol.ZERO_CABLE_LENGTH_RTOL * robot.length_scale)
 
 
+#: Spatial boxes whose largest position side is above this (times the robot's length scale) get
+#: the cone bound (:func:`cablewec.analyses.box_enclosures.row_ranges`) in the facet test; on
+#: smaller ones it rarely changes a verdict and costs a quarter of the time (planar boxes, cheap,
+#: always get it: there it keeps the facet test tight enough for the planted-error test).
+CONE_MIN_SIDE = 0.04
+
+
 #: Trial values of f per box when choosing the one to prove with (:func:`_candidates`).
 CANDIDATE_TRIALS = 17
 
@@ -349,11 +362,21 @@ def _rotation_axis(robot: Robot, fixed_angles: np.ndarray) -> tuple[int | None, 
     return 2, plain and bool(np.all(fixed_angles[:2]))
 
 
-def _tension_test(p: _Problem, rows, box_lo: np.ndarray, box_hi: np.ndarray, f: np.ndarray,
+def _tension_test(p: _Problem, rows, box_lo: np.ndarray, box_hi: np.ndarray,
                   todo: np.ndarray) -> np.ndarray:
-    """The tension test (:mod:`cablewec.analyses.tension_proof`) on the boxes ``todo`` that are
-    boxes of positions, or of positions and one angle about a world axis (planar angle; spatial
-    rz with rx, ry fixed) for robots whose weight has no lever, for objective values ``f``."""
+    """The tension test alone on the boxes ``todo`` (see :func:`_derivative_tests`)."""
+    B = box_lo.shape[0]
+    return _derivative_tests(p, rows, box_lo, box_hi, todo, np.zeros(B, bool), None)[0]
+
+
+def _derivative_tests(p: _Problem, rows, box_lo: np.ndarray, box_hi: np.ndarray,
+                      prove: np.ndarray, refute: np.ndarray, nu) -> tuple[np.ndarray, np.ndarray]:
+    """The tests that use derivatives of A (:mod:`cablewec.analyses.tension_proof`): the tension
+    test (for ``f = v``) on the boxes ``prove``, the dual refutation (trial normals ``nu``
+    ``(B, J, n)``) on the boxes ``refute``; for boxes of positions, or of positions and one
+    angle about a world axis (planar angle; spatial rz with rx, ry fixed) for robots whose
+    wrench point is the platform origin and whose weight has no lever (there ``b`` is constant
+    over a box). Returns ``(proven, refuted)``."""
     robot, q = p.robot, p.query
     dim = robot.dim
     fixed = box_lo[:, dim:] == box_hi[:, dim:]  # (B, angles)
@@ -363,8 +386,12 @@ def _tension_test(p: _Problem, rows, box_lo: np.ndarray, box_hi: np.ndarray, f: 
     if allowed:
         turning = ~fixed[:, -1] & np.all(fixed[:, :-1], axis=1)
     out = np.zeros(box_lo.shape[0], bool)
-    for sel, rot in ((todo & still, None), (todo & turning, axis)):
-        idx = np.flatnonzero(sel)
+    refuted = np.zeros(box_lo.shape[0], bool)
+    t_min, t_max = np.asarray(q.t_min, float), np.asarray(q.t_max, float)
+    e = np.zeros(robot.n)
+    e[p.obj] = 1.0
+    for sel, rot in ((still, None), (turning, axis)):
+        idx = np.flatnonzero(sel & (prove | refute))
         if idx.size == 0:
             continue
         lo, hi = box_lo[idx], box_hi[idx]
@@ -372,16 +399,27 @@ def _tension_test(p: _Problem, rows, box_lo: np.ndarray, box_hi: np.ndarray, f: 
         pc[:, dim:] = np.where(lo[:, dim:] == hi[:, dim:], lo[:, dim:], pc[:, dim:])
         centre = frame_matrices(robot, q.frame, pc, pc, q.extra_wrench)
         sub = BoxRows(**{k: getattr(rows, k)[idx] for k in ("A", "b", "length", "v", "r", "u")})
-        e = np.zeros(robot.n)
-        e[p.obj] = 1.0
-        y = Interval(f[idx, None]) * Interval(e) + (Interval(p.fixed) - sub.b)
+        y = Interval(p.v) * Interval(e) + (Interval(p.fixed) - sub.b)
         cols = list(range(dim)) + ([robot.pose_dim - 1] if rot is not None else [])
         delta = Interval(lo[:, cols], hi[:, cols]) - Interval(pc[:, cols])
         axes = [PLANE_AXES[robot.plane][j] for j in range(2)] if robot.planar else [0, 1, 2]
-        out[idx] = tension_proof(robot, q.frame, sub, centre, y, delta, axes,
-                                 np.asarray(q.t_min, float), np.asarray(q.t_max, float), p.mid,
-                                 rot_axis=rot)
-    return out
+        dAs = frame_derivatives(robot, q.frame, sub, axes, rot)
+        j = np.flatnonzero(refute[idx])
+        if j.size:
+            refuted[idx[j]] = dual_refutation(sub.A[j], centre.A[j], [d[j] for d in dAs], y[j],
+                                              delta[j], nu[idx[j]], p.subsets, p.obj, t_min,
+                                              t_max)
+        j = np.flatnonzero(prove[idx] & ~refuted[idx])
+        if j.size:
+            out[idx[j]] = tension_proof(robot, q.frame, _rows_of(sub, j), _rows_of(centre, j),
+                                        y[j], delta[j], axes, t_min, t_max, p.mid,
+                                        rot_axis=rot, dAs=[d[j] for d in dAs])
+    return out, refuted
+
+
+def _rows_of(rows: BoxRows, j: np.ndarray) -> BoxRows:
+    """The boxes ``j`` of ``rows``."""
+    return BoxRows(**{k: getattr(rows, k)[j] for k in ("A", "b", "length", "v", "r", "u")})
 
 
 def box_verdicts(p: _Problem, box_lo: np.ndarray, box_hi: np.ndarray) -> np.ndarray:
@@ -393,7 +431,13 @@ def box_verdicts(p: _Problem, box_lo: np.ndarray, box_hi: np.ndarray) -> np.ndar
     Gc = (A * Interval(p.h_in)).mid()  # the point generator matrix G_c
     nu = facet_normals(Gc, p.subsets)  # (B, J, n)
     # nu . A_i(p) over the box: the cone bound met with the entry-wise one
-    R = _meet(row_ranges(robot, q.frame, rows, nu), nu_dot(nu, A))  # (B, J, m)
+    R = nu_dot(nu, A)  # (B, J, m)
+    big = np.flatnonzero(robot.planar | (np.max(box_hi[:, :robot.dim] - box_lo[:, :robot.dim],
+                                                axis=1) > CONE_MIN_SIDE * robot.length_scale))
+    if big.size:  # the cone bound pays on large boxes only (small ones: the derivative tests)
+        Rb = _meet(row_ranges(robot, q.frame, _rows_of(rows, big), nu[big]), R[big])
+        R = Interval(R.lo.copy(), R.hi.copy())
+        R.lo[big], R.hi[big] = Rb.lo, Rb.hi
     Ec = nu_dot(nu, Interval(Gc))  # nu . g_c,i
     hc = Ec.abs().sum(-1)  # (B, J): the support of Z0_c along nu
     pert = Interval((R * Interval(p.h_in) - Ec).mag()).sum(-1).hi  # support of K along nu
@@ -408,7 +452,6 @@ def box_verdicts(p: _Problem, box_lo: np.ndarray, box_hi: np.ndarray) -> np.ndar
         slack = Interval(hc.lo) - Interval(pert) - Interval(nd.mag())
         proven |= np.all(slack.lo + _PLANTED_ERROR * hc.lo >= 0, axis=1)
     proven &= np.any(hc.lo > 0, axis=1)  # G_c has rank n: the facets describe Z0_c
-    proven |= _tension_test(p, rows, box_lo, box_hi, cand[:, 1], ~proven)
     # refuted: F bounds the objective over the box; a separating +-nu for every f in [v, F]
     e = np.zeros((B, 1, robot.n))
     e[..., p.obj] = 1.0
@@ -426,6 +469,12 @@ def box_verdicts(p: _Problem, box_lo: np.ndarray, box_hi: np.ndarray) -> np.ndar
         ne = nobj if sgn > 0 else -nobj
         low = Interval(nv.lo) - Interval(H) + span * Interval(np.minimum(ne.lo, 0.0))
         refuted |= np.any(low.lo > 0, axis=1)
+    und = ~proven & ~refuted
+    guess = (hc.mid() - np.abs(nd0.mid() + p.v * nobj.mid())).min(axis=1) > 0  # centre: WEC >= v?
+    more_p, more_r = _derivative_tests(p, rows, box_lo, box_hi, und & guess, und & ~guess,
+                                       nu.mid())
+    proven |= more_p
+    refuted |= more_r
     bad = ~(np.all(rows.length.lo > p.min_length, axis=1) & np.all(A.finite(), axis=(1, 2))
             & np.all(b.finite(), axis=1) & np.isfinite(F))
     out = np.full(B, Verdict.UNDECIDED, dtype=np.int8)
