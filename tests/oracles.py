@@ -99,7 +99,8 @@ def pulley_leaving_point(a, k, R, b):
         return (b - P(t)) @ (P(t) - M)
 
     ts = np.linspace(-math.pi, math.pi, 2001)
-    fs = np.array([f(t) for t in ts])
+    Ps = M + R * (np.cos(ts)[:, None] * e + np.sin(ts)[:, None] * k)  # P(t) at every sample
+    fs = np.einsum("ij,ij->i", b - Ps, Ps - M)  # f at every sample (the brackets' signs)
     roots = [brentq(f, ts[i], ts[i + 1], xtol=1e-15, rtol=1e-15)
              for i in np.flatnonzero(np.sign(fs[:-1]) != np.sign(fs[1:]))]
     good = [t for t in roots if (b - P(t)) @ (math.sin(t) * e - math.cos(t) * k) > 0]
