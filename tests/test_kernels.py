@@ -169,23 +169,41 @@ CONCURRENT = textwrap.dedent("""
 """)
 
 
-def test_concurrent_cold_compiles_share_one_cache(tmp_path):
-    """Two processes compile the kernels at once into an empty cache (planar and spatial: other
-    overloads of shared inner functions), then two more run from that cache: all agree with
-    HiGHS."""
+def _cold_then_warm(job):
+    """Two processes into the empty cache at once, then (if both succeeded) two more from it:
+    each process's (returncode, stdout, stderr), in that order."""
     import os
 
     from conftest import ROOT
 
-    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(job.dir / "cache"))
+    done = []
     for _ in range(2):  # cold, then warm
         procs = [subprocess.Popen([sys.executable, "-c", CONCURRENT, name], cwd=ROOT, env=env,
                                   stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
                  for name in ("planar_crossed", "spatial_8")]
+        job.procs += procs
         for p in procs:
             out, err = p.communicate(timeout=900)
-            assert p.returncode == 0 and out.strip() == "ok", err[-3000:]
-    assert any((tmp_path / "cache").rglob("*.nbi"))
+            done.append((p.returncode, out, err))
+        if any(rc != 0 for rc, _, _ in done):
+            break
+    return done
+
+
+def test_concurrent_cold_compiles_share_one_cache(background):
+    """Two processes compile the kernels at once into an empty cache (planar and spatial: other
+    overloads of shared inner functions), then two more run from that cache: all agree with
+    HiGHS. (Real processes with nothing in this one: they run in the background from the end of
+    collection, conftest.BackgroundJob.)"""
+    done = background.result(timeout=1800)
+    for rc, out, err in done:
+        assert rc == 0 and out.strip() == "ok", err[-3000:]
+    assert len(done) == 4
+    assert any((background.dir / "cache").rglob("*.nbi"))
+
+
+test_concurrent_cold_compiles_share_one_cache.background_work = _cold_then_warm
 
 
 def test_compile_lock_without_a_writable_temporary_directory(monkeypatch, tmp_path):
