@@ -2,11 +2,15 @@
 compile nothing (numba's on-disk cache gains no file), so the first command after ``pip install -e``
 (which runs the warm-up, build_support/backend.py) loads compiled code instead of waiting.
 
-Each command runs as its own process, with the engine forced (``--solver engine``) so that the
-small jobs below reach the kernels instead of HiGHS."""
+The commands run after the warm-up in one fresh process, one after the other, with numba's cache
+listed after each: a kernel a command compiles adds its file then (a kernel an earlier command
+loaded was on disk already, so a process of its own would load it too). The engine is forced
+(``--solver engine``) so that the small jobs below reach the kernels instead of HiGHS."""
 
 from __future__ import annotations
 
+import inspect
+import json
 import os
 import subprocess
 import sys
@@ -34,11 +38,31 @@ COMMANDS = [
 ]
 
 
-def cache_files() -> set[str]:
-    where = [KERNELS / "__pycache__"]
+def cache_files(kernels: Path) -> set[str]:
+    where = [kernels / "__pycache__"]
     if os.environ.get("NUMBA_CACHE_DIR"):
         where.append(Path(os.environ["NUMBA_CACHE_DIR"]))
     return {str(p) for d in where if d.is_dir() for p in d.rglob("*.nbc")}
+
+
+#: The commands' process: each command through ``cablewec.cli.main`` (what ``python -m cablewec``
+#: runs), then one JSON line: its exit status, stderr and the cache files it added.
+CHILD = """
+import contextlib, io, json, os, sys
+from pathlib import Path
+from cablewec.cli import main
+""" + inspect.getsource(cache_files) + """
+kernels = Path(sys.argv[1])
+before = cache_files(kernels)
+for args in json.loads(sys.argv[2]):
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        rc = main(args)
+    now = cache_files(kernels)
+    print(json.dumps({"rc": rc, "stderr": err.getvalue(), "new": sorted(now - before)}),
+          flush=True)
+    before = now
+"""
 
 
 def run(*args: str) -> subprocess.CompletedProcess:
@@ -51,11 +75,16 @@ def test_commands_compile_nothing_after_the_warm_up():
     r = run("-m", "cablewec.warmup", "--quiet")
     assert r.returncode == 0, r.stderr
     assert "compiled kernels cached" in r.stderr
-    before = cache_files()
+    before = cache_files(KERNELS)
     assert before, "the warm-up cached no kernel"
-    for cmd in COMMANDS:
-        args = [cmd[0], str(EXAMPLES / cmd[1]), *cmd[2:], "--solver", "engine"]
-        r = run("-m", "cablewec", *args)
-        assert r.returncode == 0, (args, r.stderr)
-        new = cache_files() - before
-        assert not new, (args, sorted(Path(p).name for p in new))
+    commands = [[cmd[0], str(EXAMPLES / cmd[1]), *cmd[2:], "--solver", "engine"]
+                for cmd in COMMANDS]
+    r = run("-c", CHILD, str(KERNELS), json.dumps(commands))
+    assert r.returncode == 0, r.stderr
+    lines = r.stdout.splitlines()
+    assert len(lines) == len(commands), (r.stdout, r.stderr)
+    for args, line in zip(commands, lines, strict=True):
+        done = json.loads(line)
+        assert done["rc"] == 0, (args, done["stderr"])
+        assert not done["new"], (args, [Path(p).name for p in done["new"]])
+    assert not cache_files(KERNELS) - before
