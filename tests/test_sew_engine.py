@@ -112,18 +112,18 @@ def test_poses_near_the_boundary():
     g = parse_grid(r, ["x=-1:1:9", "y=-1:1:9"], [0, 0, 0]).poses()
     h = membership(r, g, solver="highs").inside
     ins, outs = g[h], g[~h]
-    pts = list(g)  # the grid, then the bisections
-    for _ in range(6):
-        lo, hi = ins[rng.integers(len(ins))].copy(), outs[rng.integers(len(outs))].copy()
-        for k in range(60):
-            mid = 0.5 * (lo + hi)
-            if membership(r, [mid], solver="highs").inside[0]:
-                lo = mid
-            else:
-                hi = mid
-            if k >= 8:
-                pts += [lo.copy(), hi.copy()]
-    pts = np.array(pts)
+    pairs = [(ins[rng.integers(len(ins))], outs[rng.integers(len(outs))]) for _ in range(6)]
+    lo = np.array([a for a, _ in pairs])
+    hi = np.array([b for _, b in pairs])
+    steps = []  # the six bisections side by side: one HiGHS membership call per step
+    for k in range(60):
+        mid = 0.5 * (lo + hi)
+        inside = membership(r, mid, solver="highs").inside[:, None]
+        lo, hi = np.where(inside, mid, lo), np.where(inside, hi, mid)
+        if k >= 8:
+            steps.append(np.stack([lo, hi], axis=1))
+    # the grid, then each bisection's (lo, hi) pairs in turn
+    pts = np.concatenate([g, np.stack(steps, axis=1).reshape(-1, g.shape[1])])
     tf = _tf(r, pts)
     a = membership(r, pts, solver="engine")
     h = membership(r, pts, solver="highs")
