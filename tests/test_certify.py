@@ -313,24 +313,21 @@ def test_tension_enclosure_holds_the_solved_tensions(robot_file, direction, v, h
     assert checked > B // 3 and solved > 0, (checked, solved)
 
 
-@pytest.mark.parametrize("robot_file, direction, half, turn", [
-    (CROSSED, "+x", 0.05, 3.0), (SPATIAL, "+z", 0.03, 2.0)])
-def test_affine_enclosures_hold_for_random_gains(robot_file, direction, half, turn):
-    """``affine_enclosures`` for random centre tensions and gains K (not the first-order ones,
-    so the residual has a first-order part): the residual ``y - A(p) t(p)`` at random poses lies
-    in the enclosure. Dropping the ``A K`` term of the derivative makes this fail."""
+def _random_boxes(robot_file, direction, *, seed, spread, half, turn, count=40):
+    """``count`` seeded boxes (positions within +-``spread``, half-width ``half``; the last
+    angle within +-``turn`` degrees) and what the derivative tests need of them: the robot, its
+    query, the generator, the boxes' ends and centres, their frame-row enclosures and the
+    centres', the enclosed derivatives, the varied coordinates and their offsets."""
     from cablewec.analyses import tension_proof as TP
     from cablewec.analyses.box_enclosures import frame_matrices
-    from cablewec.query import frame_rows
     from cablewec.robot import PLANE_AXES
-    from cablewec.wrench_matrix import wrench_matrix
 
     robot = load_robot(robot_file)
     query = make_query(robot, direction=direction)
-    rng = np.random.default_rng(9)
-    B, d, m = 40, robot.dim, robot.m
-    c = rng.uniform(-0.6, 0.6, (B, d))
-    lo, hi = np.zeros((B, robot.pose_dim)), np.zeros((B, robot.pose_dim))
+    rng = np.random.default_rng(seed)
+    d = robot.dim
+    c = rng.uniform(-spread, spread, (count, d))
+    lo, hi = np.zeros((count, robot.pose_dim)), np.zeros((count, robot.pose_dim))
     lo[:, :d], hi[:, :d] = c - half, c + half
     lo[:, -1], hi[:, -1] = -turn, turn
     pc = 0.5 * lo + 0.5 * hi
@@ -341,6 +338,22 @@ def test_affine_enclosures_hold_for_random_gains(robot_file, direction, half, tu
     dAs = TP.frame_derivatives(robot, query.frame, rows, axes, rot)
     cols = list(range(d)) + [robot.pose_dim - 1]
     delta = C.Interval(lo[:, cols], hi[:, cols]) - C.Interval(pc[:, cols])
+    return robot, query, rng, lo, hi, pc, rows, centre, dAs, cols, delta
+
+
+@pytest.mark.parametrize("robot_file, direction, half, turn", [
+    (CROSSED, "+x", 0.05, 3.0), (SPATIAL, "+z", 0.03, 2.0)])
+def test_affine_enclosures_hold_for_random_gains(robot_file, direction, half, turn):
+    """``affine_enclosures`` for random centre tensions and gains K (not the first-order ones,
+    so the residual has a first-order part): the residual ``y - A(p) t(p)`` at random poses lies
+    in the enclosure. Dropping the ``A K`` term of the derivative makes this fail."""
+    from cablewec.analyses import tension_proof as TP
+    from cablewec.query import frame_rows
+    from cablewec.wrench_matrix import wrench_matrix
+
+    robot, query, rng, lo, hi, pc, rows, centre, dAs, cols, delta = _random_boxes(
+        robot_file, direction, seed=9, spread=0.6, half=half, turn=turn)
+    B, d, m = lo.shape[0], robot.dim, robot.m
     y = C.Interval(rng.normal(size=(B, robot.n))) - rows.b
     tau_c = rng.uniform(1.0, 9.0, (B, m))
     K = rng.normal(scale=20.0, size=(B, m, len(cols)))
@@ -368,25 +381,11 @@ def test_dual_refutation_enclosures_and_highs(robot_file, direction, v, half, tu
     from cablewec.analyses import tension_proof as TP
     from cablewec.analyses.box_enclosures import frame_matrices
     from cablewec.query import frame_rows
-    from cablewec.robot import PLANE_AXES
     from cablewec.wrench_matrix import wrench_matrix
 
-    robot = load_robot(robot_file)
-    query = make_query(robot, direction=direction)
-    rng = np.random.default_rng(11)
-    B, d, m, n = 40, robot.dim, robot.m, robot.n
-    c = rng.uniform(-0.7, 0.7, (B, d))
-    lo, hi = np.zeros((B, robot.pose_dim)), np.zeros((B, robot.pose_dim))
-    lo[:, :d], hi[:, :d] = c - half, c + half
-    lo[:, -1], hi[:, -1] = -turn, turn
-    pc = 0.5 * lo + 0.5 * hi
-    rows = frame_matrices(robot, query.frame, lo, hi)
-    centre = frame_matrices(robot, query.frame, pc, pc)
-    axes = [PLANE_AXES[robot.plane][j] for j in range(2)] if robot.planar else [0, 1, 2]
-    rot = PLANE_AXES[robot.plane][2] if robot.planar else 2
-    dAs = TP.frame_derivatives(robot, query.frame, rows, axes, rot)
-    cols = list(range(d)) + [robot.pose_dim - 1]
-    delta = C.Interval(lo[:, cols], hi[:, cols]) - C.Interval(pc[:, cols])
+    robot, query, rng, lo, hi, pc, rows, centre, dAs, cols, delta = _random_boxes(
+        robot_file, direction, seed=11, spread=0.7, half=half, turn=turn)
+    B, d, m, n = lo.shape[0], robot.dim, robot.m, robot.n
     y = C.Interval(rng.normal(size=(B, n))) - rows.b
     nc = rng.normal(size=(B, n))
     N = rng.normal(scale=3.0, size=(B, n, len(cols)))
