@@ -187,6 +187,14 @@ def test_t_max_sized_by_bisection():
     assert check(res.best, t).verdict == "pass"
     assert check(r.with_tension(t_max=tm * (1 - 2e-6)), t).verdict == "fail"
     assert res.best_check.verdict == "pass"
+    # its figures draw headless: the bisection alone, and the start vs best
+    from cablewec.plots.figures import make_figure
+    from cablewec.plots.optimise import draw_convergence, draw_start_vs_best
+
+    conv = make_figure(lambda fig: draw_convergence(fig, res))
+    assert len(conv.axes) == 1 and conv.axes[0].get_xlabel() == "bisection step"
+    both = make_figure(lambda fig: draw_start_vs_best(fig, res))
+    assert len(both.axes) == 3  # two maps and the colour bar
 
 
 # -- resume --------------------------------------------------------------------------------------

@@ -21,6 +21,12 @@ def draw_convergence(fig, result) -> None:
     h = result.history
     stage = h["stage"]
     sized = np.any(stage == "t_max")
+    searched = np.any((stage != "t_max") & (stage != "start"))
+    if sized and not searched:  # t_max alone: the bisection is the whole search
+        _draw_sizing(fig.add_subplot(1, 1, 1), result)
+        fig.suptitle(f"{result.task.name}: the smallest t_max that passes, "
+                     f"{result.evaluations} evaluations", fontsize=10)
+        return
     gs = fig.add_gridspec(1, 2 if sized else 1, width_ratios=[2, 1] if sized else [1])
     ax = fig.add_subplot(gs[0, 0])
     search = stage != "t_max"
@@ -32,7 +38,8 @@ def draw_convergence(fig, result) -> None:
             ax.plot(ev[sel], score[sel], ".", color=color, ms=3, alpha=0.6,
                     label=f"{name} ({int(np.sum(stage == name))})")
     ax.step(ev, best, where="post", color="tab:green", lw=1.6, label="best so far")
-    ax.axhline(result.start_score, color="0.4", ls="--", lw=0.9, label="start")
+    ax.axhline(result.start_score, color="0.4", ls="--", lw=0.9,
+               label="start as given" if sized else "start")
     pruned = int(np.sum(~done))
     ax.set_xlabel("evaluation")
     ax.set_ylabel("worst relative margin" if result.space.objective == "margin"
@@ -44,20 +51,27 @@ def draw_convergence(fig, result) -> None:
     ax.legend(loc="lower right", fontsize=7,
               title=f"{pruned} skipped (bound)" if pruned else None, title_fontsize=7)
     if sized:
-        ax2 = fig.add_subplot(gs[0, 1])
-        t = h["t_max"][stage == "t_max"]
-        ok = h["capable_fraction"][stage == "t_max"] >= result.task.required_fraction
-        ax2.plot(np.arange(t.size)[ok], t[ok], "o", color="tab:green", ms=4, label="passes")
-        ax2.plot(np.arange(t.size)[~ok], t[~ok], "o", color="tab:red", ms=4, label="fails")
-        ax2.set_xlabel("bisection step")
-        ax2.set_ylabel("t_max (N)")
-        ax2.legend(loc="best", fontsize=7)
-        s = result.t_max_sizing
-        ax2.set_title(f"t_max {s['t_max']:.6g} N" if s["t_max"] is not None
-                      else "no t_max in the range passes", fontsize=9)
+        _draw_sizing(fig.add_subplot(gs[0, 1]), result)
     fig.suptitle(f"{result.task.name}: {result.space.objective} of "
                  f"{'+'.join(result.space.vary)}, {result.evaluations} evaluations",
                  fontsize=10)
+
+
+def _draw_sizing(ax, result) -> None:
+    """The t_max bisection: each step's t_max, green where the task passes, red where not."""
+    h = result.history
+    sel = h["stage"] == "t_max"
+    t = h["t_max"][sel]
+    ok = h["capable_fraction"][sel] >= result.task.required_fraction
+    steps = np.arange(t.size)
+    ax.plot(steps[ok], t[ok], "o", color="tab:green", ms=4, label="passes")
+    ax.plot(steps[~ok], t[~ok], "o", color="tab:red", ms=4, label="fails")
+    ax.set_xlabel("bisection step")
+    ax.set_ylabel("t_max (N)")
+    ax.legend(loc="best", fontsize=7)
+    s = result.t_max_sizing
+    ax.set_title(f"t_max {s['t_max']:.6g} N" if s["t_max"] is not None
+                 else "no t_max in the range passes", fontsize=9)
 
 
 def _map_slice(res):
