@@ -64,6 +64,8 @@ def test_design_space_by_hand():
     assert moved.anchors.tolist() == [[-1.5, 1.0], [-0.5, 1.0], [0.75, 1.0]]
     assert moved.attachments.tolist() == r.attachments.tolist()
     assert np.allclose(sp.encode(moved), [0.0, 1.0, 0.25])
+    assert task_from_dict({**_base(), "design": {"vary": "topology"}},
+                          source="t").design.vary == ("topology",)
     # absolute boxes, one for all
     t2 = task_from_dict({**_base(), "design": {"vary": ["anchors"],
                                               "anchor_box": {"x": [-2.0, 2.0]}}}, source="t")
@@ -85,6 +87,9 @@ def _base():
     ({"vary": ["t_max"], "t_max": [1.0, 50.0]}, "design.t_max"),  # below t_min = 5
     ({"vary": ["topology"], "objective": "best"}, "design.objective"),
     ({"vary": ["topology"], "colour": 1}, "design.colour"),
+    ({"vary": ["topology"], "seed": -1}, "design.seed"),
+    ({"vary": ["topology"], "lose": 5}, "design.lose"),
+    ({"vary": ["anchors"], "anchor_offset": {"x": [0.1, 0.3]}}, "design.anchor_offset.x"),
 ])
 def test_design_errors(design, field):
     r = load_robot(EXAMPLES / "suspended_3a.toml")
@@ -242,6 +247,15 @@ def test_cli_writes_everything(capsys, tmp_path):
     assert float(np.min(again.worst_margin)) == d["best"]["worst_margin"]
     lines = (tmp_path / "best.history.csv").read_text().splitlines()
     assert lines[0].startswith("eval,stage,anchor_order") and len(lines) == 25
+
+
+def test_cli_json_where_a_layout_is_infeasible_somewhere(capsys, tmp_path):
+    code = main(["optimise", str(EXAMPLES / "planar_straight.toml"),
+                 str(TASKS / "planar_topology.toml"), "--lose", "1", "--json", "--no-progress",
+                 "--out", str(tmp_path / "b.toml")])
+    d = json.loads(capsys.readouterr().out)
+    assert code in (0, None) and d["start"]["worst_margin"] is None  # -inf: null, not a crash
+    assert d["start"]["requirements"][0]["min_value"] is None
 
 
 @pytest.mark.parametrize("args, needle", [

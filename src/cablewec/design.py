@@ -76,6 +76,11 @@ class PointBoxes:
                                         field=f"{self.field}.{axis}")
                 j = axes.index(axis)
                 if self.offset is not None:
+                    if not a <= 0.0 <= b:
+                        raise CablewecError(
+                            f"an offset box [{a:g}, {b:g}] must hold 0 (the start robot's "
+                            f"point: the search starts there)", source=source,
+                            field=f"{self.field}.{axis}")
                     lo[i, j], hi[i, j] = points[i, j] + a, points[i, j] + b
                 else:
                     lo[i, j], hi[i, j] = a, b
@@ -140,6 +145,15 @@ class DesignSpec:
         if self.budget < 1:
             raise CablewecError(f"budget must be at least 1 evaluation, got {self.budget}",
                                 source=src, field="design.budget")
+        if self.seed < 0:
+            raise CablewecError(f"seed must be a whole number >= 0, got {self.seed}",
+                                source=src, field="design.seed")
+        from .cable_loss import check_lose
+
+        try:
+            check_lose(self.lose, robot.m)
+        except CablewecError as e:
+            raise CablewecError(e.message, source=src, field="design.lose") from None
         bounds = {}
         for name, spec, pts in (("anchors", self.anchors, robot.anchors),
                                 ("attachments", self.attachments, robot.attachments)):

@@ -159,7 +159,8 @@ class OptimiseResult:
 
     def _layout(self, robot: Robot, res: CheckResult, score: float) -> dict:
         d = res.to_dict()
-        return {"score": score, "worst_margin": float(np.min(res.worst_margin)),
+        worst = float(np.min(res.worst_margin))
+        return {"score": score, "worst_margin": worst if math.isfinite(worst) else None,
                 "capable_fraction": res.capable_fraction, "verdict": res.verdict,
                 "capable_measure": d["capable_measure"], "requirements": d["requirements"],
                 "anchors": robot.anchors.tolist(), "attachments": robot.attachments.tolist(),
@@ -505,6 +506,8 @@ def optimise(robot: Robot, task: Task, space: DesignSpace, *, runner=None,
     if space.dimension:
         _continuous(s, rng)
     sizing = _size_t_max(s) if "t_max" in space.vary else None
+    if progress is not None:
+        progress(total, total)  # the search is done (the total was an upper bound)
     best_c = s.best
     if sizing is not None and sizing["t_max"] is not None:
         best_c = Candidate(best_c.order, best_c.u, sizing["t_max"])

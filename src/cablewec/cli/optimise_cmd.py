@@ -74,7 +74,9 @@ def summary_text(d: dict) -> str:
                  + (f", {d['resumed_batches']} batches resumed" if d["resumed_batches"] else ""))
     for name in ("start", "best"):
         L = d[name]
-        lines.append(f"{name}: worst margin {fmt(L['worst_margin'], 6)}, capable "
+        worst = ("-inf (infeasible somewhere)" if L["worst_margin"] is None
+                 else fmt(L["worst_margin"], 6))
+        lines.append(f"{name}: worst margin {worst}, capable "
                      f"{100 * L['capable_fraction']:.1f} %, {L['verdict'].upper()}"
                      + (f", anchor order {' '.join(map(str, L['anchor_order']))}"
                         if name == "best" and t else ""))
@@ -183,9 +185,9 @@ def optimise_command(
         if resume:
             keys = {"analysis": "optimise", "robot_file_sha256": file_digest(robot_file),
                     "task_file_sha256": file_digest(task_file), "solver": solver,
-                    "design": {"vary": list(space.vary), "objective": space.objective,
-                               "lose": space.lose, "method": space.method,
-                               "budget": space.budget, "seed": space.seed}}
+                    "vary": list(space.vary), "objective": space.objective,
+                    "lose": space.lose, "method": space.method, "budget": space.budget,
+                    "seed": space.seed}
             if task.region.poses:
                 keys["poses_file_sha256"] = file_digest(task.region.poses)
             checkpoint = Checkpoint.open(out, inputs=keys,

@@ -231,7 +231,9 @@ def _differences(old: Mapping, new: Mapping) -> str:
     keys = sorted(set(old) | set(new))
     diff = [k for k in keys if json.dumps(old.get(k), sort_keys=True, allow_nan=True)
             != json.dumps(new.get(k), sort_keys=True, allow_nan=True)]
-    return ", ".join(diff) + " differ" if diff else "the inputs differ"
+    if not diff:
+        return "the inputs differ"
+    return ", ".join(diff) + (" differs" if len(diff) == 1 else " differ")
 
 
 @dataclass(frozen=True)

@@ -65,7 +65,7 @@ class _Requirement(_Strict):
 
 
 class _Design(_Strict):
-    vary: list[str] | None = None
+    vary: list[str] | str | None = None
     objective: str | None = None
     lose: int = 0
     anchor_offset: dict[str, list[float]] | None = None
@@ -276,7 +276,8 @@ class _Reader:
             t_max = tuple(self.vector(d.t_max, 2, "design.t_max", "the t_max range [lo, hi] (N)"))
         kw = {k: getattr(d, k) for k in ("objective", "method", "budget", "seed")
               if getattr(d, k) is not None}
-        return DesignSpec(vary=tuple(d.vary or ()), lose=d.lose,
+        vary = [d.vary] if isinstance(d.vary, str) else (d.vary or [])
+        return DesignSpec(vary=tuple(vary), lose=d.lose,
                           anchors=self.point_boxes(d, "anchor"),
                           attachments=self.point_boxes(d, "attachment"), t_max=t_max,
                           source=self.source, **kw)

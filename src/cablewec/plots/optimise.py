@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+OBJECTIVE_NAMES = {"margin": "worst margin", "capable": "capable fraction"}
 STAGE_COLORS = {"start": "k", "topology": "tab:blue", "layout": "tab:orange",
                 "t_max": "tab:purple"}
 
@@ -43,7 +44,7 @@ def draw_convergence(fig, result) -> None:
     pruned = int(np.sum(~done))
     ax.set_xlabel("evaluation")
     ax.set_ylabel("worst relative margin" if result.space.objective == "margin"
-                  else "capable fraction")
+                  else "capable fraction (+ a tie-breaker <= 0.001)")
     lo = min(np.nanmin(best), result.start_score)
     hi = np.nanmax(best)
     pad = 0.1 * max(hi - lo, 1e-9)
@@ -52,8 +53,8 @@ def draw_convergence(fig, result) -> None:
               title=f"{pruned} skipped (bound)" if pruned else None, title_fontsize=7)
     if sized:
         _draw_sizing(fig.add_subplot(gs[0, 1]), result)
-    fig.suptitle(f"{result.task.name}: {result.space.objective} of "
-                 f"{'+'.join(result.space.vary)}, {result.evaluations} evaluations",
+    fig.suptitle(f"{result.task.name}: {OBJECTIVE_NAMES[result.space.objective]}, varying "
+                 f"{', '.join(result.space.vary)}; {result.evaluations} evaluations",
                  fontsize=10)
 
 
@@ -145,6 +146,12 @@ def draw_start_vs_best(fig, result) -> None:
         ax.set_aspect("equal", adjustable="datalim")
         ax.set_title(f"{name}: worst margin {float(np.min(chk.worst_margin)):.4g}, capable "
                      f"{100 * chk.capable_fraction:.1f} %{where}", fontsize=9)
+    maps = [a for a in fig.axes if a.name != "3d"]
+    if not spatial and len(maps) == 2:  # one extent for both layouts
+        for get, put in (("get_xlim", "set_xlim"), ("get_ylim", "set_ylim")):
+            lims = np.array([getattr(a, get)() for a in maps])
+            for a in maps:
+                getattr(a, put)(lims[:, 0].min(), lims[:, 1].max())
     margin_colorbar(fig, mesh, fig.add_subplot(gs[:, 2]))
-    fig.suptitle(f"{result.task.name}: start vs best ({result.space.objective} of "
-                 f"{'+'.join(result.space.vary)})", fontsize=10)
+    fig.suptitle(f"{result.task.name}: start vs best ({OBJECTIVE_NAMES[result.space.objective]},"
+                 f" varying {', '.join(result.space.vary)})", fontsize=10)
