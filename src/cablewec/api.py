@@ -103,16 +103,20 @@ def _doc(func):
 # -- inputs --------------------------------------------------------------------------------------
 def _robot(robot):
     """A Robot, or one loaded from a TOML path."""
+    from .io.robot_file import load_robot
     from .robot import Robot
 
-    if isinstance(robot, Robot):
-        return robot
-    if isinstance(robot, str | os.PathLike):
-        from .io.robot_file import load_robot
+    return _loaded(robot, Robot, load_robot, "robot", "robot file")
 
-        return load_robot(robot)
-    raise CablewecError(f"robot must be a Robot or the path of a robot file (TOML), got "
-                        f"{type(robot).__name__}", field="robot")
+
+def _loaded(value, kind: type, load, field: str, what: str):
+    """``value`` if it is a ``kind``, else ``load(value)`` for a path; refused otherwise."""
+    if isinstance(value, kind):
+        return value
+    if isinstance(value, str | os.PathLike):
+        return load(value)
+    raise CablewecError(f"{field} must be a {kind.__name__} or the path of a {what} (TOML), got "
+                        f"{type(value).__name__}", field=field)
 
 
 def _outside_level() -> int:
@@ -544,16 +548,10 @@ def check(robot, task, *, lose: int = 0, solver: str = "auto",
 
 def _task(task):
     """A :class:`~cablewec.task.Task`, or one read from the path of its file."""
+    from .io.task_file import load_task
     from .task import Task
 
-    if isinstance(task, Task):
-        return task
-    if isinstance(task, str | os.PathLike):
-        from .io.task_file import load_task
-
-        return load_task(task)
-    raise CablewecError(f"task must be a Task or the path of a task file (TOML), got "
-                        f"{type(task).__name__}", field="task")
+    return _loaded(task, Task, load_task, "task", "task file")
 
 
 def optimise(robot, task, *, vary: Sequence[str] | None = None, objective: str | None = None,
@@ -592,15 +590,10 @@ def optimise(robot, task, *, vary: Sequence[str] | None = None, objective: str |
     >>> res.status.value, [i + 1 for i in res.best_candidate.order]
     ('improved', [2, 1, 4, 3])
     """
-    import dataclasses
-
     from .analyses.optimise import optimise as run
-    from .design import DesignSpec
+    from .design import task_design
 
     r, t = _robot(robot), _task(task)
-    spec = t.design if t.design is not None else DesignSpec(source=t.source)
-    over = {k: v for k, v in (("vary", None if vary is None else tuple(vary)),
-                              ("objective", objective), ("lose", lose), ("method", method),
-                              ("budget", budget), ("seed", seed)) if v is not None}
-    space = dataclasses.replace(spec, **over).resolve(r)
+    space = task_design(t).with_overrides(vary=vary, objective=objective, lose=lose,
+                                          method=method, budget=budget, seed=seed).resolve(r)
     return run(r, t, space, runner=runner, progress=progress, solver=solver)

@@ -19,6 +19,7 @@ per anchor or attachment coordinate whose box is not a single value (``x = lo + 
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -185,6 +186,12 @@ class DesignSpec:
                            attachment_bounds=bounds.get("attachments"), t_max_range=t_range,
                            method=self.method, budget=int(self.budget), seed=int(self.seed))
 
+    def with_overrides(self, **given) -> DesignSpec:
+        """A copy with each entry given (not None: ``vary``, ``objective``, ``lose``,
+        ``method``, ``budget``, ``seed``) in place of the table's."""
+        over = {k: tuple(v) if k == "vary" else v for k, v in given.items() if v is not None}
+        return dataclasses.replace(self, **over)
+
     def to_dict(self) -> dict:
         def boxes(b):
             if b is None:
@@ -195,6 +202,11 @@ class DesignSpec:
                 "anchors": boxes(self.anchors), "attachments": boxes(self.attachments),
                 "t_max": None if self.t_max is None else list(self.t_max),
                 "method": self.method, "budget": self.budget, "seed": self.seed}
+
+
+def task_design(task) -> DesignSpec:
+    """A task's ``[design]`` table, or an empty one (everything from overrides)."""
+    return task.design if task.design is not None else DesignSpec(source=task.source)
 
 
 @dataclass(frozen=True, eq=False)
@@ -240,33 +252,34 @@ class DesignSpace:
     def _flat_bounds(self) -> np.ndarray:
         return np.concatenate([b.reshape(-1, 2) for b in self._parts()])[self.free]
 
+    def _flat(self, robot: Robot) -> np.ndarray:
+        """The varied kinds' coordinates of ``robot``: anchors then attachments, flat."""
+        parts = [np.asarray(pts, dtype=float).ravel()
+                 for pts, b in ((robot.anchors, self.anchor_bounds),
+                                (robot.attachments, self.attachment_bounds)) if b is not None]
+        return np.concatenate(parts)
+
+    def coordinates(self, u) -> np.ndarray:
+        """The free coordinates (m) at unit coordinates ``u`` ``(..., d)`` (clipped to
+        ``[0, 1]``)."""
+        u = np.clip(np.asarray(u, dtype=float), 0.0, 1.0)
+        b = self._flat_bounds() if self.dimension else np.zeros((0, 2))
+        return b[:, 0] + u * (b[:, 1] - b[:, 0])
+
     def encode(self, robot: Robot) -> np.ndarray:
         """``(d,)`` the robot's free coordinates in ``[0, 1]``."""
         if self.dimension == 0:
             return np.zeros(0)
-        vals = []
-        if self.anchor_bounds is not None:
-            vals.append(robot.anchors.ravel())
-        if self.attachment_bounds is not None:
-            vals.append(robot.attachments.ravel())
-        x = np.concatenate(vals)[self.free]
         b = self._flat_bounds()
+        x = self._flat(robot)[self.free]
         return np.clip((x - b[:, 0]) / (b[:, 1] - b[:, 0]), 0.0, 1.0)
 
     def decode(self, robot: Robot, u) -> Robot:
         """The robot with its free coordinates at ``u`` ``(d,)`` in ``[0, 1]`` (clipped)."""
         if self.dimension == 0:
             return robot
-        u = np.clip(np.asarray(u, dtype=float), 0.0, 1.0)
-        b = self._flat_bounds()
-        x = b[:, 0] + u * (b[:, 1] - b[:, 0])
-        vals = []
-        if self.anchor_bounds is not None:
-            vals.append(np.array(robot.anchors, dtype=float).ravel())
-        if self.attachment_bounds is not None:
-            vals.append(np.array(robot.attachments, dtype=float).ravel())
-        flat = np.concatenate(vals)
-        flat[self.free] = x
+        flat = self._flat(robot)
+        flat[self.free] = self.coordinates(u)
         m, k = robot.anchors.shape
         kw = {}
         at = 0

@@ -337,11 +337,9 @@ class Robot:
         [30.0, 10.0]
         """
         idx = np.asarray(cables, dtype=np.int64)
-        pulleys = {} if self.pulley_radius is None else {
-            "pulley_radius": self.pulley_radius[idx], "pulley_axis": self.pulley_axis[idx]}
         return dataclasses.replace(self, anchors=self.anchors[idx],
                                    attachments=self.attachments[idx], t_min=self.t_min[idx],
-                                   t_max=self.t_max[idx], **pulleys)
+                                   t_max=self.t_max[idx], **self._pulleys_of(idx))
 
     def with_anchor_order(self, order) -> Robot:
         """A copy whose cable ``i`` runs to anchor ``order[i]`` (0-based, a permutation): the
@@ -351,9 +349,13 @@ class Robot:
         if sorted(idx.tolist()) != list(range(self.m)):
             raise CablewecError(f"an anchor order is a permutation of 0..{self.m - 1}, got "
                                 f"{idx.tolist()}", field="topology")
-        pulleys = {} if self.pulley_radius is None else {
-            "pulley_radius": self.pulley_radius[idx], "pulley_axis": self.pulley_axis[idx]}
-        return dataclasses.replace(self, anchors=self.anchors[idx], **pulleys)
+        return dataclasses.replace(self, anchors=self.anchors[idx], **self._pulleys_of(idx))
+
+    def _pulleys_of(self, idx: np.ndarray) -> dict:
+        """The pulleys of the anchors ``idx``, in that order, as keywords of a copy."""
+        if self.pulley_radius is None:
+            return {}
+        return {"pulley_radius": self.pulley_radius[idx], "pulley_axis": self.pulley_axis[idx]}
 
     def with_layout(self, *, anchors=None, attachments=None) -> Robot:
         """A copy with other anchors ``(m, k)`` (world) and / or attachments ``(m, k)``

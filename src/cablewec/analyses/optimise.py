@@ -195,6 +195,10 @@ class OptimiseResult:
                 "budget": self.space.budget}
 
 
+#: The fields of a Score, each one array of a checkpointed batch.
+SCORE_FIELDS = tuple(f.name for f in dataclasses.fields(Score))
+
+
 class _Search:
     """The state of a search: history, best, batches (checkpointed)."""
 
@@ -225,24 +229,13 @@ class _Search:
                 got = None
         if got is not None:
             self.resumed += 1
-            scores = [Score(score=float(s), worst_margin=float(w), capable_fraction=float(f),
-                            infeasible=int(n), worst_point=int(p), points=int(k),
-                            complete=bool(c))
-                      for s, w, f, n, p, k, c in zip(got["score"], got["worst_margin"],
-                                                     got["capable_fraction"], got["infeasible"],
-                                                     got["worst_point"], got["points"],
-                                                     got["complete"], strict=True)]
+            scores = [Score(**{n: got[n][i].item() for n in SCORE_FIELDS})
+                      for i in range(len(cands))]
         else:
             scores = self._compute(cands, hard)
             if self.checkpoint is not None:
-                self.checkpoint.save(self.batch, {
-                    "key": key, "score": np.array([s.score for s in scores]),
-                    "worst_margin": np.array([s.worst_margin for s in scores]),
-                    "capable_fraction": np.array([s.capable_fraction for s in scores]),
-                    "infeasible": np.array([s.infeasible for s in scores]),
-                    "worst_point": np.array([s.worst_point for s in scores]),
-                    "points": np.array([s.points for s in scores]),
-                    "complete": np.array([s.complete for s in scores])})
+                self.checkpoint.save(self.batch, {"key": key, **{
+                    n: np.array([getattr(sc, n) for sc in scores]) for n in SCORE_FIELDS}})
         self.batch += 1
         for c, s in zip(cands, scores, strict=True):
             if s.complete and s.score > self.best_score:
@@ -268,10 +261,9 @@ class _Search:
     def history(self, robot: Robot) -> dict[str, np.ndarray]:
         space = self.space
         names = space.coordinate_names(robot)
-        flat_bounds = (space._flat_bounds() if space.dimension else np.zeros((0, 2)))
         rows = self.rows
-        u = np.array([r[1].u for r in rows], dtype=float).reshape(len(rows), space.dimension)
-        x = flat_bounds[:, 0] + u * (flat_bounds[:, 1] - flat_bounds[:, 0])
+        x = space.coordinates(np.array([r[1].u for r in rows], dtype=float)
+                              .reshape(len(rows), space.dimension))
         cols: dict[str, np.ndarray] = {
             "eval": np.arange(len(rows)),
             "stage": np.array([r[0] for r in rows], dtype=str),

@@ -92,27 +92,19 @@ def summary_text(d: dict) -> str:
 
 
 def _design(task, vary, objective, method, budget, seed, lose):
-    import dataclasses
-
-    from ..design import METHODS, OBJECTIVES, VARIABLES, DesignSpec
+    from ..design import METHODS, OBJECTIVES, VARIABLES, task_design
     from ..errors import CablewecError
 
-    spec = task.design if task.design is not None else DesignSpec(source=task.source)
-    over = {}
-    if vary is not None:
-        over["vary"] = tuple(v.strip() for v in vary.split(",") if v.strip())
-    for flag, given, allowed in (("--vary", over.get("vary", ()), VARIABLES),
+    names = None if vary is None else [v.strip() for v in vary.split(",") if v.strip()]
+    for flag, given, allowed in (("--vary", names or (), VARIABLES),
                                  ("--objective", (objective,) if objective else (), OBJECTIVES),
                                  ("--method", (method,) if method else (), METHODS)):
         for v in given:
             if v not in allowed:
                 raise CablewecError(f"unknown {flag[2:]} {v!r}: one of {', '.join(allowed)}",
                                     field=flag)
-    for k, v in (("objective", objective), ("method", method), ("budget", budget),
-                 ("seed", seed), ("lose", lose)):
-        if v is not None:
-            over[k] = v
-    return dataclasses.replace(spec, **over)
+    return task_design(task).with_overrides(vary=names, objective=objective, method=method,
+                                            budget=budget, seed=seed, lose=lose)
 
 
 @app.command("optimise", short_help="Search the layout for a task: anchors, attachments, "

@@ -28,6 +28,20 @@ def _varying(grid):
     return [grid.names[j] for j in keep], [grid.axes[j] for j in keep], keep
 
 
+def grid_arrays(result):
+    """A check's grid part on its axes of more than one point: ``(names, values, margin,
+    capable)``, the arrays shaped by those axes; ``([], [], None, None)`` without a grid."""
+    reg = result.region
+    g = reg.grid_size
+    if not g:
+        return [], [], None, None
+    names, values, keep = _varying(reg.grid)
+    squeeze = tuple(j for j in range(len(reg.grid.shape)) if j not in keep)
+    m = np.squeeze(result.worst_margin[:g].reshape(reg.grid.shape), axis=squeeze)
+    c = np.squeeze(result.capable[:g].reshape(reg.grid.shape), axis=squeeze)
+    return names, values, m, c
+
+
 def _panel(ax, x, y, margin, capable, mappable_kw):
     import matplotlib
 
@@ -83,20 +97,11 @@ def margin_colorbar(fig, mesh, cax) -> None:
 def draw_check(fig, result) -> None:
     """Fill ``fig`` with the check's figure (see the module docstring)."""
     reg = result.region
-    margin = result.worst_margin
-    capable = result.capable
-    g = reg.grid_size
     kw = {"vmin": -MARGIN_CLIP, "vmax": MARGIN_CLIP}
-    files = reg.size > g
+    files = reg.size > reg.grid_size
     names_all = result.robot.axis_names
     mesh = None
-    names, values = [], []
-    if g:
-        grid = reg.grid
-        names, values, keep = _varying(grid)
-        squeeze = tuple(j for j in range(len(grid.shape)) if j not in keep)
-        m = np.squeeze(margin[:g].reshape(grid.shape), axis=squeeze)
-        c = np.squeeze(capable[:g].reshape(grid.shape), axis=squeeze)
+    names, values, m, c = grid_arrays(result)
     if len(names) == 3:
         k = values[2].size
         picks = np.unique(np.linspace(0, k - 1, min(k, MAX_SLICES)).round().astype(int))

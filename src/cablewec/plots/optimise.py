@@ -79,18 +79,11 @@ def _map_slice(res):
     """The worst margin and capability on two position axes of a check's grid (a 3-axis grid:
     its slice of the lowest worst margin along the last axis): (names, x, y, margin, capable,
     title) or None without a 2-axis grid."""
-    from .check import _varying
+    from .check import grid_arrays
 
-    reg = res.region
-    g = reg.grid_size
-    if not g:
-        return None
-    names, values, keep = _varying(reg.grid)
+    names, values, m, c = grid_arrays(res)
     if len(names) < 2:
         return None
-    squeeze = tuple(j for j in range(len(reg.grid.shape)) if j not in keep)
-    m = np.squeeze(res.worst_margin[:g].reshape(reg.grid.shape), axis=squeeze)
-    c = np.squeeze(res.capable[:g].reshape(reg.grid.shape), axis=squeeze)
     title = ""
     if m.ndim == 3:
         k = int(np.argmin(np.min(np.where(np.isfinite(m), m, -np.inf), axis=(0, 1))))
