@@ -13,9 +13,11 @@ Each command runs as a fresh process (the installed ``cablewec`` script, as a us
   the warm-up itself takes into an empty cache, the install's extra cost.
 
 Printed per command beside the issue's targets (cold = installed). For the two big maps the
-end-to-end ratio to a per-LP HiGHS loop on the same poses is printed too: HiGHS is timed on a
-seeded sample of the poses (``HIGHS_SAMPLE``) and its per-LP time multiplied by the number of
-poses (a loop over all 10^6 poses would take half an hour).
+end-to-end ratio to a per-LP HiGHS loop on the same poses is printed too, for the loop through
+``scipy.optimize.linprog`` (the reference the standard names; the targets are for it) and through
+cablewec's own HiGHS route (highspy, about 3x faster per LP): HiGHS is timed on a seeded sample
+of the poses (``HIGHS_SAMPLE``) and its per-LP time multiplied by the number of poses (a loop
+over all 10^6 poses would take half an hour).
 """
 
 from __future__ import annotations
@@ -57,6 +59,7 @@ COMMANDS = [
     ("map spatial 101^2x21 csv", ["map", EX / "spatial_8.toml", "-g", "x=-.5:.5:101", "-g",
                                   "y=-.5:.5:101", "-g", "z=-.5:.5:21", "--direction", "-y",
                                   "--out", "OUT/s.csv"], None, None),
+    ("paper --out DIR", ["paper", "--out", "OUT/paper"], 45.0, 20.0),
 ]
 RATIOS = {"map planar 1001^2 csv": (EX / "planar_crossed.toml", "+x", (1001, 1001), (300, 500)),
           "map spatial 101^2x21 csv": (EX / "spatial_8.toml", "-y", (101, 101, 21), (100, 200))}
@@ -94,10 +97,14 @@ def warm_up(cache: Path | None) -> float:
     return time.perf_counter() - t0
 
 
-def highs_per_lp(robot_file: Path, direction: str, shape) -> float:
-    """Seconds per LP of a per-LP HiGHS loop on a seeded sample of the map's poses."""
+def highs_per_lp(robot_file: Path, direction: str, shape, *, via: str) -> float:
+    """Seconds per LP of a per-LP HiGHS loop on a seeded sample of the map's poses: cablewec's
+    HiGHS route (``via="highspy"``, what ``--solver highs`` runs), or the same LPs through
+    ``scipy.optimize.linprog(method="highs")`` (``via="linprog"``, the reference the project's
+    standard names, as the earlier sessions measured)."""
     import cablewec as cw
     from cablewec.analyses.grid import parse_grid
+    from cablewec.solvers import highs
 
     robot = cw.load_robot(robot_file)
     names = ("x", "y", "z")[: len(shape)]
@@ -106,9 +113,18 @@ def highs_per_lp(robot_file: Path, direction: str, shape) -> float:
     idx = np.random.default_rng(0).choice(g.size, HIGHS_SAMPLE, replace=False)
     poses = np.vstack([g.pose_chunk(int(i), int(i) + 1) for i in np.sort(idx)])
     q = cw.make_query(robot, direction=direction)
-    t0 = time.perf_counter()
-    cw.evaluate(robot, poses, q, solver="highs")
-    return (time.perf_counter() - t0) / HIGHS_SAMPLE
+    own = highs._linprog
+    if via == "linprog":
+        sys.path.insert(0, str(ROOT / "tests"))
+        from oracles import use_linprog
+
+        use_linprog()
+    try:
+        t0 = time.perf_counter()
+        cw.evaluate(robot, poses, q, solver="highs")
+        return (time.perf_counter() - t0) / HIGHS_SAMPLE
+    finally:
+        highs._linprog = own
 
 
 def main(argv=None) -> int:
@@ -148,12 +164,14 @@ def main(argv=None) -> int:
     for label, (robot_file, direction, shape, targets) in RATIOS.items():
         if label not in results:
             continue
-        per_lp = highs_per_lp(robot_file, direction, shape)
-        total = per_lp * int(np.prod(shape))
         c, w = results[label]
-        print(f"end to end vs a per-LP HiGHS loop, {label}: HiGHS {per_lp * 1e6:.0f} us/LP "
-              f"({total:.0f} s for {int(np.prod(shape))} poses); ratio installed {total / c:.0f}x "
-              f"(target >= {targets[0]}x), warm {total / w:.0f}x (target >= {targets[1]}x)")
+        for via in ("linprog", "highspy"):
+            per_lp = highs_per_lp(robot_file, direction, shape, via=via)
+            total = per_lp * int(np.prod(shape))
+            print(f"end to end vs a per-LP HiGHS loop ({via}), {label}: {per_lp * 1e6:.0f} us/LP "
+                  f"({total:.0f} s for {int(np.prod(shape))} poses); ratio installed "
+                  f"{total / c:.0f}x (target >= {targets[0]}x), warm {total / w:.0f}x "
+                  f"(target >= {targets[1]}x)")
     return 0
 
 

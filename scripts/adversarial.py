@@ -67,12 +67,14 @@ from adversarial_cases import (  # noqa: E402
     make_group,
 )
 from adversarial_check import Report, check_group, reference  # noqa: E402
+from oracles import use_linprog  # noqa: E402
 
 
 def _worker_init() -> None:
     import numba
 
     numba.set_num_threads(1)
+    use_linprog()
 
 
 def _check_range(args) -> Report:
@@ -203,6 +205,7 @@ def main(argv=None) -> int:
                     help="print one group of this seed case by case")
     ap.add_argument("--json", action="store_true", help="print the report as JSON")
     args = ap.parse_args(argv)
+    use_linprog()  # HiGHS through scipy's linprog here; the pool's processes do it at start
     if args.replay is not None:
         return replay(args.seed, args.replay)
     t0 = time.perf_counter()

@@ -2,9 +2,10 @@
 
 Each case is one (robot, pose, direction, query): the engine (``solver="engine"``,
 :func:`cablewec.solvers.engine.solve_batch`) and one HiGHS LP per case
-(:func:`cablewec.solvers.highs.reference_batch`) on the same wrench matrices, from
-:func:`cablewec.wrench_matrix.wrench_matrix`. Families: random planar and spatial robots with 2 to
-12 cables, gravity on and off, rotated platforms, random directions, queries with every other
+(:func:`cablewec.solvers.highs.reference_batch`, its HiGHS calls made by
+``scipy.optimize.linprog(method="highs")``: ``oracles.use_linprog``) on the same wrench
+matrices, from :func:`cablewec.wrench_matrix.wrench_matrix`. Families: random planar and spatial
+robots with 2 to 12 cables, gravity on and off, rotated platforms, random directions, queries with every other
 component fixed (zero or random values) or with bounded and free components; the paper's robots;
 near-singular platforms (tiny or point platforms), duplicated and nearly parallel cables, cables
 with pinned tensions.
@@ -37,6 +38,7 @@ from cablewec.wrench_matrix import wrench_matrix
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # the shared case code
 from cases import families  # noqa: E402
+from oracles import use_linprog  # noqa: E402
 
 
 def main(argv=None) -> int:
@@ -44,6 +46,7 @@ def main(argv=None) -> int:
     ap.add_argument("--cases", type=int, default=100_000, help="number of cases (default 1e5)")
     ap.add_argument("--seed", type=int, default=0)
     a = ap.parse_args(argv)
+    use_linprog()  # HiGHS through scipy's linprog, the reference, for the engine's handovers too
     rng = np.random.default_rng(a.seed)
     done = 0
     fam_count: Counter = Counter()

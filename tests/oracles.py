@@ -541,3 +541,16 @@ def positive_self_stress(S, margin=1e-7) -> bool:
     res = linprog(c, A_ub=A_ub, b_ub=np.zeros(m), A_eq=np.hstack([S, np.zeros((n, 1))]),
                   b_eq=np.zeros(n), bounds=[(0, 1)] * m + [(None, None)], method="highs")
     return res.status == 0 and -res.fun > margin
+
+
+def use_linprog() -> None:
+    """From now on in this process, cablewec's one HiGHS call (``solvers.highs._linprog``,
+    highspy) is ``scipy.optimize.linprog(method="highs")`` itself, with the same options: the
+    scripts' arbiter is the reference the project's standard names (``tests/test_highs.py``
+    checks the two calls agree)."""
+    from cablewec.solvers import highs
+
+    def call(c, *, bounds, **kw):
+        return linprog(c, bounds=bounds, method="highs", options=dict(tol.HIGHS_OPTIONS), **kw)
+
+    highs._linprog = call

@@ -309,3 +309,82 @@ def test_two_cable_suspended_eq9_closed_form(solver):
         if x0 == 0.0:
             assert abs(res.value) <= ATOL
     assert outcomes.count(True) >= 3 and outcomes.count(False) >= 1, outcomes
+
+
+# -- the HiGHS call itself (highspy) against scipy's linprog(method="highs") -------------------
+
+def _random_lp(rng):
+    """A seeded LP of every shape the solvers hand over: inequality rows, equality rows, both or
+    none, sparse rows, an unbounded variable; feasible, infeasible and unbounded ones."""
+    n = int(rng.integers(1, 10))
+    kw = {}
+    for name, rows in (("ub", int(rng.integers(0, 6))), ("eq", int(rng.integers(0, 4)))):
+        if rows:
+            A = rng.normal(size=(rows, n))
+            A[rng.random(A.shape) < 0.3] = 0.0  # zeros: absent from the CSC matrix
+            kw[f"A_{name}"], kw[f"b_{name}"] = A, rng.normal(size=rows)
+    lo = rng.uniform(-2.0, 0.0, n)
+    hi = lo + rng.uniform(0.0, 3.0, n)
+    if rng.random() < 0.2:
+        hi[0] = np.inf
+    if rng.random() < 0.1:
+        lo[-1] = -np.inf
+    return rng.normal(size=n), np.column_stack([lo, hi]), kw
+
+
+def test_highs_call_is_linprogs():
+    """``_linprog`` hands HiGHS (highspy) the LP scipy's ``linprog(method="highs")`` hands it:
+    on 3000 seeded LPs the same status (optimal, infeasible, unbounded) and the same solution
+    within 1e-9 (bit for bit when the two HiGHS builds agree, as 1.12 and 1.15 did here on all
+    but a handful)."""
+    from scipy.optimize import linprog
+
+    rng = np.random.default_rng(2026)
+    seen = {0: 0, 2: 0, 3: 0}
+    exact = 0
+    for _ in range(3000):
+        c, bounds, kw = _random_lp(rng)
+        want = linprog(c, bounds=bounds, method="highs", options=dict(tol.HIGHS_OPTIONS), **kw)
+        got = reference._linprog(c, bounds=bounds, **kw)
+        assert got.status == want.status, (want.message, got.message)
+        seen[want.status] += 1
+        if want.status == 0:
+            assert np.allclose(got.x, want.x, rtol=1e-9, atol=1e-9), (got.x, want.x)
+            exact += bool(np.array_equal(got.x, want.x))
+    assert min(seen.values()) >= 20, seen  # every outcome exercised
+    assert exact >= 0.95 * seen[0]
+
+
+def test_highs_call_by_hand():
+    """min -x - y s.t. x + y <= 1.5, x - y = 0.5, 0 <= x, y <= 1: x = 1, y = 0.5 (worked by
+    hand); x + y <= -1 with x, y >= 0 is infeasible; min -x with x unbounded above is
+    unbounded."""
+    r = reference._linprog([-1.0, -1.0], A_ub=[[1.0, 1.0]], b_ub=[1.5], A_eq=[[1.0, -1.0]],
+                           b_eq=[0.5], bounds=np.array([[0.0, 1.0], [0.0, 1.0]]))
+    assert r.status == 0 and np.allclose(r.x, [1.0, 0.5], atol=1e-12)
+    r = reference._linprog([0.0, 0.0], A_ub=[[1.0, 1.0]], b_ub=[-1.0],
+                           bounds=np.array([[0.0, 1.0], [0.0, 1.0]]))
+    assert r.status == 2 and r.x is None
+    r = reference._linprog([-1.0], bounds=np.array([[0.0, np.inf]]))
+    assert r.status == 3 and r.x is None
+
+
+def test_solving_an_lp_does_not_import_scipy_optimize():
+    """``cablewec wec`` (HiGHS) imports highspy, neither scipy.optimize (0.4-0.9 s of start-up)
+    nor numba."""
+    import subprocess
+    import sys
+
+    from conftest import EXAMPLES
+
+    code = ("import contextlib, io, sys\n"
+            "from cablewec.cli import main\n"
+            "with contextlib.redirect_stdout(io.StringIO()):\n"
+            f"    rc = main(['wec', {str(EXAMPLES / 'suspended_4.toml')!r}, '--pose', '-0.2,0.2',"
+            " '--direction', '+x', '--bound', 'f_o=0:5'])\n"
+            "print(rc, sorted(m for m in ('scipy.optimize', 'numba', 'highspy')"
+            " if m in sys.modules))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=300)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "0 ['highspy']"

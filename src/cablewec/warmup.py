@@ -11,7 +11,8 @@ It runs small jobs of every kind through the engine (``solver="engine"``), one p
 signature: the paper-default queries (planar fused, spatial, one pose with many directions, many
 poses with one), the bounded and free queries of the tiny-LP simplex (and its ``m < n`` route),
 with and without tensions, the exact extremes over all directions (planar and spatial, force and
-torque), and the statically feasible workspace. The kernels are compiled from the argument types
+torque), a robot with pulleys (wrench matrices given), and the statically feasible
+workspace. The kernels are compiled from the argument types
 alone (``_kernels.entry`` makes every input C-contiguous and writable), so these few calls cover
 what any robot file and command line reach; ``tests/test_warmup.py`` checks that the README's
 commands compile nothing new afterwards.
@@ -19,6 +20,7 @@ commands compile nothing new afterwards.
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 import time
 
@@ -89,6 +91,14 @@ def jobs():
                 (f"{kind} bounded, tensions", run(robot, bq, 2, tensions=True)),
                 (f"{kind} bounded, many directions", run(robot, bq, 1, 64)),
                 (f"{kind} free", run(robot, fq, 64))]
+    # A robot with pulleys hands the engine its wrench matrices (as the engine's retries do):
+    # the tiny LP then rotates given W's into the direction frame (frame_rows_batch) instead
+    # of building them from the poses. One signature whatever the robot.
+    axes = np.zeros((spatial.m, 3))
+    axes[:, 2] = 1.0
+    pulleyed = dataclasses.replace(spatial, pulley_radius=0.05, pulley_axis=axes)
+    out += [("spatial with pulleys, bounded",
+             run(pulleyed, make_query(pulleyed, bound={"f_o1": (0.0, 5.0)}), 16))]
     for robot in (susp2, susp4):
         q9 = make_query(robot, bound={"f_o": (0.0, 5.0)})
         out += [(f"suspended {robot.m} Eq. 9", run(robot, q9, 64)),

@@ -168,6 +168,37 @@ def refresh_cache(where: str, digest: str) -> bool:
     return bool(stale)
 
 
+def _load_without_registries(kernel) -> bool:
+    """Let ``kernel`` load its cached code without numba's lowering registries; True if it can.
+
+    numba's ``Cache.load_overload`` refreshes the CPU target before it loads: it imports and
+    installs every lowering registry (about 0.4-0.6 s of imports, measured), which only a
+    *compilation* uses. Loading machine code from the cache needs the NRT runtime alone, so this
+    kernel's cache gets a ``load_overload`` that initialises the runtime and loads, nothing more.
+    The code loaded is the cache's own, byte for byte, so results are unchanged; a cache miss
+    still compiles through numba's pipeline, which refreshes the target itself. When the
+    installed numba lacks the internals this relies on, the kernel loads the ordinary way
+    (slower, never different); ``tests/test_kernels_cache.py`` checks that this numba has them.
+    """
+    cache = getattr(kernel, "_cache", None)
+    try:
+        from numba.core.runtime import rtsys
+
+        load = cache._load_overload
+        guard = cache._guard_against_spurious_io_errors
+    except (AttributeError, ImportError):  # pragma: no cover - another numba's internals
+        return False
+
+    def load_overload(sig, target_context):
+        rtsys.initialize(target_context)
+        with guard():
+            return load(sig, target_context)
+        return None  # the guard swallowed an I/O error: compile instead
+
+    cache.load_overload = load_overload
+    return True
+
+
 def entry(*outputs: int):
     """Mark a compiled kernel called from Python, with the positions of its output arrays.
 
@@ -181,6 +212,7 @@ def entry(*outputs: int):
 
     def wrap(kernel):
         ready = set()
+        call_fast_load = _load_without_registries(kernel)
 
         @functools.wraps(kernel)
         def call(*args):
@@ -205,6 +237,7 @@ def entry(*outputs: int):
             return kernel(*args)
 
         call.kernel = kernel
+        call.fast_load = call_fast_load
         return call
 
     return wrap

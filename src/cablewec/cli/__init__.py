@@ -28,7 +28,7 @@ try:  # typer >= 0.20 ships its own copy of click
 except ImportError:  # pragma: no cover
     from click import exceptions as _cx
 
-__all__ = ["app", "main"]
+__all__ = ["app", "main", "script"]
 
 
 def _quiet_stdout() -> None:
@@ -102,5 +102,23 @@ def main(argv: list[str] | None = None) -> int:
     return rv if isinstance(rv, int) else 0
 
 
+def script() -> int:
+    """The ``cablewec`` script and ``python -m cablewec``: :func:`main`, then a quick exit.
+
+    Before the interpreter shuts down, every live object is moved out of the garbage
+    collector's reach (``gc.freeze``): the collections of the shutdown then skip them, which
+    saved about 0.1 s of a map's exit (numba's and the table's objects, measured); they are
+    still freed as the process ends. Nothing is skipped that writes: every output file is closed
+    (and renamed into place) before :func:`main` returns, and the interpreter still flushes the
+    standard streams and runs its exit handlers. Not done by :func:`main` itself, which tests and
+    scripts call many times in one process.
+    """
+    import gc
+
+    code = main()
+    gc.freeze()
+    return code
+
+
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    sys.exit(script())

@@ -38,7 +38,6 @@ import math
 import os
 import re
 import tempfile
-import zipfile
 import zlib
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
@@ -47,7 +46,19 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import CablewecError, WriteError
+from .deflate import (
+    MIN_LONG_RUN,
+    ZLIB_WORTH,
+    bit_view,
+    deflate,
+    deflate_long_runs,
+    deflate_repeats,
+    few_runs,
+    runs,
+    shrink_ratio,
+)
 from .float_text import float_cells
+from .zip_archive import Member, write_zip
 
 SUFFIXES = (".csv", ".npz", ".nc", ".mat", ".zarr")
 #: Name of the metadata entry in ``.npz`` and ``.mat`` files.
@@ -55,7 +66,6 @@ META_NAME = "cablewec_meta"
 #: Fixed text of the 116-byte MATLAB 5 file header (the default carries the current date).
 MAT_HEADER = b"MATLAB 5.0 MAT-file, written by cablewec"
 _NAME_RE = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
-_ZIP_DATE = (1980, 1, 1, 0, 0, 0)
 _CSV_CHUNK = 65536
 _UNIQUE_SAMPLE = 256
 _COMPRESS_SAMPLE = 65536
@@ -466,26 +476,39 @@ def _csv_rows(columns: list[np.ndarray]) -> bytes:
 
 
 def _write_csv(target: Path, cols: dict[str, np.ndarray]) -> None:
+    """Rows in chunks of ``_CSV_CHUNK``, formatted by two threads (numpy's passes release the
+    GIL) and written in order: the same bytes as one thread."""
     names = list(cols)
     rows = next(iter(cols.values())).shape[0]
+
+    def chunk(start: int) -> bytes:
+        stop = min(rows, start + _CSV_CHUNK)
+        cells = []
+        for n in names:
+            try:
+                cells.append(_csv_cells(cols[n][start:stop]))
+            except _NulInText:  # refused; the temporary file is removed, nothing replaced
+                raise CablewecError(f"column {n!r} holds a NUL character",
+                                    source=str(target)) from None
+        return _csv_rows(cells)
+
+    starts = range(0, rows, _CSV_CHUNK)
     with atomic_open(target, "wb") as f:
         f.write((",".join(names) + "\n").encode("utf-8"))
-        for start in range(0, rows, _CSV_CHUNK):
-            stop = min(rows, start + _CSV_CHUNK)
-            cells = []
-            for n in names:
-                try:
-                    cells.append(_csv_cells(cols[n][start:stop]))
-                except _NulInText:  # refused; the temporary file is removed, nothing replaced
-                    raise CablewecError(f"column {n!r} holds a NUL character",
-                                        source=str(target)) from None
-            f.write(_csv_rows(cells))
+        if len(starts) < 4:
+            for start in starts:
+                f.write(chunk(start))
+            return
+        from concurrent.futures import ThreadPoolExecutor
 
-
-def _npy_bytes(arr: np.ndarray) -> bytes:
-    buf = io.BytesIO()
-    np.lib.format.write_array(buf, np.asarray(arr), allow_pickle=False)
-    return buf.getvalue()
+        with ThreadPoolExecutor(max_workers=2) as pool:
+            pending = []
+            for start in starts:  # at most three chunks in memory at once
+                pending.append(pool.submit(chunk, start))
+                if len(pending) == 3:
+                    f.write(pending.pop(0).result())
+            for job in pending:
+                f.write(job.result())
 
 
 def _compressible(data) -> bool:
@@ -496,18 +519,89 @@ def _compressible(data) -> bool:
     return len(zlib.compress(sample, 1)) <= _COMPRESS_WORTH * len(sample)
 
 
+def _npy_header(dtype: np.dtype, shape: tuple[int, ...]) -> bytes:
+    """The ``.npy`` header ``np.save`` writes for an array of ``dtype`` and ``shape`` (C order):
+    format 1.0, or 2.0 when the header outgrows it."""
+    d = np.lib.format.header_data_from_array_1_0(np.empty((0,), dtype))
+    d["shape"] = tuple(shape)
+    buf = io.BytesIO()
+    try:
+        np.lib.format.write_array_header_1_0(buf, d)
+    except ValueError:  # pragma: no cover - a header over 64 KiB (not a table's column)
+        buf = io.BytesIO()
+        np.lib.format.write_array_header_2_0(buf, d)
+    return buf.getvalue()
+
+
+def _text_codes(col) -> tuple[np.ndarray, np.ndarray] | None:
+    """A text column as (labels, codes): a categorical column's labels (fixed-width unicode, as
+    wide as the longest) with its codes, a 1-D unicode array's distinct values (its own width)
+    with their indices; None for any other column. Equal labels get one code, so that a
+    categorical column and its text are written the same."""
+    if isinstance(col, Categorical):
+        labels = np.array(col.labels, dtype=str)
+        uniq, canon = np.unique(labels, return_inverse=True)
+        return uniq, canon.reshape(-1)[col.codes]
+    arr = np.asarray(col)
+    if arr.dtype.kind == "U" and arr.ndim == 1:
+        uniq, codes = np.unique(arr, return_inverse=True)
+        return uniq, codes.reshape(-1)
+    return None
+
+
+def _npz_member(name: str, col) -> Member:
+    """One column as the NPZ member ``NAME.npy``: the bytes ``np.save`` writes for it (a
+    categorical column as its text), deflated (:mod:`cablewec.io.deflate`)
+
+    * by runs of one cell, without building the text, for a text column of few runs;
+    * by zlib where a sample shrinks at least ``ZLIB_WORTH`` times (grid coordinates);
+    * else with its long runs of one value as repeats and the rest stored, where it has such
+      runs (a WEC column's NaN stretches); else stored as it is.
+
+    A categorical column and its text give the same bytes.
+    """
+    text = _text_codes(col)
+    if text is not None:
+        labels, codes = text
+        header = _npy_header(labels.dtype, codes.shape)
+        starts, lengths = runs(codes)
+        if few_runs(lengths, codes.size):
+            cell = [bytes(c) for c in labels.view(np.uint8).reshape(labels.size, -1)]
+            pieces, crc, size = deflate_repeats([cell[k] for k in codes[starts].tolist()],
+                                                lengths, prefix=header)
+            return Member(name, pieces, crc, size, True)
+        col = labels[codes]
+    arr = np.asarray(col)
+    if not arr.flags.c_contiguous:
+        arr = arr.copy(order="C")
+    header = _npy_header(arr.dtype, arr.shape)
+    data = memoryview(arr.reshape(-1).view(np.uint8))
+    if shrink_ratio(data) >= ZLIB_WORTH:
+        return Member(name, *deflate(data, prefix=header), True)
+    bits = bit_view(arr)
+    if bits is not None:
+        starts, lengths = runs(bits)
+        long = lengths >= MIN_LONG_RUN
+        if long.any():
+            return Member(name, *deflate_long_runs(data, arr.dtype.itemsize, starts[long],
+                                                   lengths[long], prefix=header), True)
+    return Member(name, [header, data], zlib.crc32(data, zlib.crc32(header)),
+                  len(header) + data.nbytes, False)
+
+
 def _write_npz(target: Path, cols: dict[str, np.ndarray], meta: dict | None) -> None:
-    entries = {name: _as_text(arr) for name, arr in cols.items()}
+    """The columns (and the metadata, as JSON text) as ``.npy`` members of a zip archive, what
+    ``np.savez_compressed`` would hold for them; the members are compressed by two threads
+    (zlib releases the GIL) and written in order (:mod:`cablewec.io.zip_archive`)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    entries = dict(cols)
     if meta is not None:
         entries[META_NAME] = np.array(json.dumps(meta, allow_nan=False))
-    with atomic_open(target, "wb") as f, zipfile.ZipFile(f, "w") as z:
-        for name, arr in entries.items():
-            data = _npy_bytes(arr)
-            info = zipfile.ZipInfo(name + ".npy", date_time=_ZIP_DATE)
-            info.compress_type = (zipfile.ZIP_DEFLATED if _compressible(data)
-                                  else zipfile.ZIP_STORED)
-            info.external_attr = 0o644 << 16
-            z.writestr(info, data, compresslevel=1)
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        members = list(pool.map(lambda kv: _npz_member(kv[0] + ".npy", kv[1]), entries.items()))
+    with atomic_open(target, "wb") as f:
+        write_zip(f, members)
 
 
 def _nc_attr(v):
@@ -579,29 +673,52 @@ def table_dataset(cols: dict[str, np.ndarray], meta: dict | None,
     return xr.Dataset(data, attrs={k: _nc_attr(v) for k, v in (meta or {}).items()})
 
 
-def _write_mat(target: Path, cols: dict[str, np.ndarray], meta: dict | None) -> None:
-    """One ``savemat`` per variable, compressed or not as :func:`_compressible` says, the data
-    elements joined after one header (a MAT 5 file is a header and a sequence of independent
-    data elements, each variable one element)."""
+def _mat_element(name: str, value) -> list:
+    """One variable's data element: a float64 or ASCII text column built and compressed here
+    (:mod:`cablewec.io.mat_elements`; a categorical column as its text), anything else by
+    ``savemat`` (compressed or not as :func:`_compressible` says)."""
+    from .mat_elements import column_element, compressed
+
+    text = None if isinstance(value, str) else _text_codes(value)
+    if text is not None:
+        labels, codes = text
+        element = column_element(name, codes, tuple(labels.tolist()),
+                                 width=labels.dtype.itemsize // 4)
+    else:
+        element = None if isinstance(value, str) else column_element(name, value)
+    if element is not None:
+        return compressed(element)
     from scipy.io import savemat
 
-    mdict: dict = {name: _as_text(arr) for name, arr in cols.items()}
+    value = _as_text(value) if not isinstance(value, str) else value
+    raw = np.asarray(value)
+    one = io.BytesIO()  # the sample is read through a view: no copy of the column
+    savemat(one, {name: value}, oned_as="column",
+            do_compression=raw.dtype.kind in "OSU"
+            or _compressible(memoryview(np.ascontiguousarray(raw)).cast("B")))
+    return [one.getbuffer()[128:]]
+
+
+def _write_mat(target: Path, cols: dict[str, np.ndarray], meta: dict | None) -> None:
+    """A MAT 5 file: the header (its date replaced by fixed text), then one data element per
+    variable (:func:`_mat_element`), built by two threads (zlib releases the GIL) and written
+    in order."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from scipy.io import savemat
+
+    mdict: dict = dict(cols)
     if meta is not None:
         mdict[META_NAME] = json.dumps(meta, allow_nan=False)
-    parts = [MAT_HEADER.ljust(116, b" ")]
-    for k, (name, value) in enumerate(mdict.items()):
-        raw = np.asarray(value)
-        one = io.BytesIO()  # the sample is read through a view: no copy of the column
-        savemat(one, {name: value}, oned_as="column",
-                do_compression=raw.dtype.kind in "OSU"
-                or _compressible(memoryview(np.ascontiguousarray(raw)).cast("B")))
-        data = one.getbuffer()
-        parts.append(data[116:] if k == 0 else data[128:])
-    if len(parts) == 1:  # no variable: the header alone
-        one = io.BytesIO()
-        savemat(one, {})
-        parts.append(one.getbuffer()[116:])
-    atomic_write_bytes(target, b"".join(parts))
+    empty = io.BytesIO()
+    savemat(empty, {})
+    parts = [MAT_HEADER.ljust(116, b" "), empty.getbuffer()[116:128]]
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        for element in pool.map(lambda kv: _mat_element(*kv), mdict.items()):
+            parts += element
+    with atomic_open(target, "wb") as f:
+        for part in parts:
+            f.write(part)
 
 
 def _same_file(a: Path, b: Path) -> bool:

@@ -1,6 +1,13 @@
-"""Every HiGHS call of cablewec (``scipy.optimize.linprog``, method "highs"), in one place.
+"""Every HiGHS call of cablewec, in one place.
 
-* :func:`solve_lp` -- the one call of ``linprog``: each constraint row (and the objective) scaled
+HiGHS is called through ``highspy`` (its own Python package), handed each LP exactly as
+``scipy.optimize.linprog(method="highs")`` hands it (:func:`_linprog`): the same dense-to-CSC
+matrix, row bounds, options and status mapping. It answers the same LP as that reference, and
+the suite checks it against ``linprog`` itself (``tests/test_highs.py``). Importing
+``scipy.optimize`` costs 0.4-0.9 s of every command that solves an LP (it pulls in
+scipy.special, linalg and fft); ``highspy`` imports in about 0.02 s.
+
+* :func:`solve_lp` -- the one solve: each constraint row (and the objective) scaled
   by a power of two (exact) that brings its largest coefficient into [0.5, 1), and the
   variables in a power-of-two unit. HiGHS drops matrix entries below 1e-9 in absolute value,
   which silently deleted the torque rows of a small platform (or of a millimetre-scale robot)
@@ -39,11 +46,72 @@ from ..query import Kind, rotate_rows
 from ..result import INFEASIBLE, INVALID_POSE, OPTIMAL, SOLVER_ERROR
 
 
-def _linprog(c, **kw):
-    """The one ``linprog`` call (HiGHS, ``HIGHS_OPTIONS``); scipy is imported on first use."""
-    from scipy.optimize import linprog
+class _Outcome:
+    """What :func:`_linprog` returns: ``linprog``'s ``status`` code (0 optimal, 2 infeasible,
+    anything else no verdict), ``x`` (optimal only) and HiGHS's ``message``."""
 
-    return linprog(c, method="highs", options=dict(tol.HIGHS_OPTIONS), **kw)
+    __slots__ = ("status", "x", "message")
+
+    def __init__(self, status: int, x, message: str):
+        self.status, self.x, self.message = status, x, message
+
+
+def _csc(A: np.ndarray):
+    """A dense matrix ``(rows, cols)`` as CSC arrays (start, index, value) of its nonzeros, row
+    indices ascending in each column: what ``scipy.sparse.csc_array(A)`` holds."""
+    nz = A.T != 0
+    start = np.concatenate([[0], np.cumsum(nz.sum(axis=1))]).astype(np.int32)
+    index = np.nonzero(nz)[1].astype(np.int32)
+    return start, index, A.T[nz]
+
+
+def _linprog(c, *, bounds, A_ub=None, b_ub=None, A_eq=None, b_eq=None) -> _Outcome:
+    """``min c.x`` s.t. ``A_ub x <= b_ub``, ``A_eq x = b_eq``, ``bounds[:, 0] <= x <=
+    bounds[:, 1]`` by HiGHS, with ``HIGHS_OPTIONS``: the LP ``scipy.optimize.linprog(c, ...,
+    method="highs")`` hands HiGHS (rows ``A_ub`` then ``A_eq`` with row bounds ``(-inf, b_ub]``
+    and ``[b_eq, b_eq]``, the matrix's nonzeros column-wise, dual simplex strategy, no output),
+    and its status mapping (``kOptimal`` 0; ``kInfeasible`` and ``kModelError`` 2; ``kUnbounded``
+    3; anything else 4)."""
+    import highspy
+
+    c = np.asarray(c, float)
+    n = c.size
+    A = [np.reshape(np.asarray(M, float), (-1, n)) for M in (A_ub, A_eq) if M is not None]
+    A = np.vstack(A) if A else np.zeros((0, n))
+    b_ub = np.zeros(0) if A_ub is None else np.asarray(b_ub, float).ravel()
+    b_eq = np.zeros(0) if A_eq is None else np.asarray(b_eq, float).ravel()
+    inf = highspy.kHighsInf
+    bounds = np.asarray(bounds, float)
+    lp = highspy.HighsLp()
+    lp.num_col_ = n
+    lp.num_row_ = A.shape[0]
+    lp.col_cost_ = c
+    lp.col_lower_ = np.clip(bounds[:, 0], -inf, inf)
+    lp.col_upper_ = np.clip(bounds[:, 1], -inf, inf)
+    lp.row_lower_ = np.concatenate([np.full(b_ub.size, -inf), b_eq])
+    lp.row_upper_ = np.clip(np.concatenate([b_ub, b_eq]), -inf, inf)
+    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+    lp.a_matrix_.num_col_ = n
+    lp.a_matrix_.num_row_ = A.shape[0]
+    lp.a_matrix_.start_, lp.a_matrix_.index_, lp.a_matrix_.value_ = _csc(A)
+    h = highspy.Highs()
+    h.setOptionValue("output_flag", False)
+    h.setOptionValue("log_to_console", False)
+    h.setOptionValue("simplex_strategy", 1)  # dual, as linprog sets it
+    for key, val in tol.HIGHS_OPTIONS.items():
+        h.setOptionValue(key, ("on" if val else "off") if key == "presolve" else val)
+    if h.passModel(lp) == highspy.HighsStatus.kError:
+        return _Outcome(4, None, "HiGHS refused the model")
+    h.run()
+    ms = h.getModelStatus()
+    message = h.modelStatusToString(ms)
+    if ms == highspy.HighsModelStatus.kOptimal:
+        return _Outcome(0, np.array(h.getSolution().col_value, float), message)
+    if ms in (highspy.HighsModelStatus.kInfeasible, highspy.HighsModelStatus.kModelError):
+        return _Outcome(2, None, message)
+    if ms == highspy.HighsModelStatus.kUnbounded:
+        return _Outcome(3, None, message)
+    return _Outcome(4, None, message)
 
 
 def solve_lp(c, *, A_ub=None, b_ub=None, A_eq=None, b_eq=None, lo, hi,
