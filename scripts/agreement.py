@@ -3,9 +3,9 @@
 Each case is one (robot, pose, direction, query): the engine (``solver="engine"``,
 :func:`cablewec.solvers.engine.solve_batch`) and one HiGHS LP per case
 (:func:`cablewec.solvers.highs.reference_batch`, its HiGHS calls made by
-``scipy.optimize.linprog(method="highs")``: ``oracles.use_linprog``) on the same wrench
-matrices, from :func:`cablewec.wrench_matrix.wrench_matrix`. Families: random planar and spatial
-robots with 2 to 12 cables, gravity on and off, rotated platforms, random directions, queries with every other
+``scipy.optimize.linprog(method="highs")``: ``oracles.use_linprog``) on the same wrench matrices,
+from :func:`cablewec.wrench_matrix.wrench_matrix`. Families: random planar and spatial robots with
+2 to 12 cables, gravity on and off, rotated platforms, random directions, queries with every other
 component fixed (zero or random values) or with bounded and free components; the paper's robots;
 near-singular platforms (tiny or point platforms), duplicated and nearly parallel cables, cables
 with pinned tensions.
