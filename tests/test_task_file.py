@@ -121,3 +121,27 @@ def test_orientation_forms(tmp_path):
     assert np.array_equal(t.region.orientations, [[0, 0, 0], [5, 0, 90]])
     t = load_task(write(tmp_path, GOOD.replace("orientation = [0.0, 0.0, 0.0]", "")))
     assert t.region.orientations.tolist() == [[0, 0, 0]]
+
+
+@pytest.mark.parametrize("command", ["check", "optimise"])
+def test_swapped_robot_and_task_files_are_named_as_such(command, capsys, tmp_path):
+    """The task file first and the robot file second: one line saying which is which."""
+    task = str(EXAMPLES / "tasks" / "planar_crossed.toml")
+    robot = str(EXAMPLES / "planar_crossed.toml")
+    args = [command, task, robot] + (["--out", str(tmp_path / "b.toml")]
+                                     if command == "optimise" else [])
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "this is a task file, not a robot file" in err
+    with pytest.raises(CablewecError, match="this is a robot file, not a task file"):
+        load_task(robot)
+    assert not (tmp_path / "b.toml").exists()
+
+
+def test_a_design_variable_named_twice_is_refused():
+    from cablewec.design import DesignSpec
+    from cablewec.io.robot_file import load_robot
+
+    robot = load_robot(EXAMPLES / "planar_crossed.toml")
+    with pytest.raises(CablewecError, match="'topology' is named twice"):
+        DesignSpec(vary=("topology", "topology")).resolve(robot)

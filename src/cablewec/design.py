@@ -133,6 +133,9 @@ class DesignSpec:
             if v not in VARIABLES:
                 raise CablewecError(f"unknown design variable {v!r}: one of "
                                     f"{', '.join(VARIABLES)}", source=src, field="design.vary")
+        for i, v in enumerate(self.vary):
+            if v in self.vary[:i]:
+                raise CablewecError(f"{v!r} is named twice", source=src, field="design.vary")
         if not self.vary:
             raise CablewecError("nothing to vary: name at least one of "
                                 f"{', '.join(VARIABLES)} (design.vary or --vary)", source=src,

@@ -186,6 +186,9 @@ def _finite(val: float, src: str, field: str) -> float:
 
 def robot_from_dict(data: dict, *, source: str = "<robot>") -> Robot:
     """Validate a parsed robot file (a dict as ``tomllib`` returns it) into a :class:`Robot`."""
+    if isinstance(data, dict) and "model" not in data and {"requirement", "region"} & set(data):
+        raise CablewecError("this is a task file, not a robot file (the robot file comes first: "
+                            "cablewec check ROBOT TASK)", source=source)
     try:
         f = _RobotFile.model_validate(data)
     except ValidationError as e:

@@ -286,6 +286,9 @@ class _Reader:
 def task_from_dict(data: dict, *, source: str = "<task>") -> Task:
     """Validate a parsed task file (a dict as ``tomllib`` returns it) into a :class:`Task`;
     a poses file is found relative to ``source``'s folder."""
+    if isinstance(data, dict) and "requirement" not in data and {"model", "cable"} & set(data):
+        raise CablewecError("this is a robot file, not a task file (the robot file comes first: "
+                            "cablewec check ROBOT TASK)", source=source)
     try:
         f = _TaskFile.model_validate(data)
     except ValidationError as e:
