@@ -202,6 +202,25 @@ def test_t_max_sized_by_bisection():
     assert len(both.axes) == 3  # two maps and the colour bar
 
 
+def test_start_vs_best_keeps_one_extent_without_a_word(caplog):
+    """Both planar panels get one extent; matplotlib keeps it (equal aspect by the axes' box)
+    instead of moving a limit again and logging "Ignoring fixed y limits" on stderr."""
+    import logging
+
+    from cablewec.plots.figures import make_figure
+    from cablewec.plots.optimise import draw_start_vs_best
+
+    r = load_robot(EXAMPLES / "suspended_3a.toml")
+    t = suspended_task(budget=20)
+    res = optimise(r, t, t.design.resolve(r))
+    with caplog.at_level(logging.WARNING, logger="matplotlib"):
+        fig = make_figure(lambda fig: draw_start_vs_best(fig, res))
+    assert not [rec for rec in caplog.records if rec.name.startswith("matplotlib")]
+    maps = [a for a in fig.axes if a.get_xlabel() == "x (m)"]
+    assert len(maps) == 2
+    assert maps[0].get_xlim() == maps[1].get_xlim() and maps[0].get_ylim() == maps[1].get_ylim()
+
+
 # -- resume --------------------------------------------------------------------------------------
 def test_interrupted_search_resumes_to_the_same_result(tmp_path):
     r = load_robot(EXAMPLES / "suspended_3a.toml")

@@ -136,7 +136,9 @@ def draw_start_vs_best(fig, result) -> None:
             where = ""
         if not spatial:
             draw_robot(robot, pose, ax=ax, cable_color="0.25", alpha=0.8)
-        ax.set_aspect("equal", adjustable="datalim")
+        # "box": the extent set below is kept (with "datalim" matplotlib would move one limit
+        # again, and say so on stderr)
+        ax.set_aspect("equal", adjustable="box")
         ax.set_title(f"{name}: worst margin {float(np.min(chk.worst_margin)):.4g}, capable "
                      f"{100 * chk.capable_fraction:.1f} %{where}", fontsize=9)
     maps = [a for a in fig.axes if a.name != "3d"]
