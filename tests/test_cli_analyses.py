@@ -138,6 +138,12 @@ def test_compare_json_table_and_text(capsys, tmp_path):
     assert np.allclose(t["wec_max"], [r["wec_max"] for r in comp.rows()])
     rc, out, err = _run(capsys, args + ["--no-progress"])
     assert rc == 0 and "planar 4 cables, crossed" in out and "WEC min" in out
+    # --table is repeatable, as -o is: every file written, the same rows in each
+    more = [tmp_path / f"rows2.{s}" for s in ("csv", "npz", "mat")]
+    d = _json(capsys, args + [a for t in more for a in ("--table", str(t))])
+    assert d["written"] == [str(t) for t in more]
+    for t in more:
+        assert np.allclose(read_table(t)["wec_max"], [r["wec_max"] for r in comp.rows()])
 
 
 @pytest.mark.parametrize("args, field", [

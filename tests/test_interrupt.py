@@ -185,3 +185,41 @@ def test_sigterm_handler_is_restored():
         os.kill(os.getpid(), signal.SIGTERM)
         time.sleep(5)
     assert signal.getsignal(signal.SIGTERM) == before
+
+
+def test_no_python_code_runs_inside_numpy_for_the_query_codes():
+    """numpy looks up ``__array_ufunc__`` on the type of a non-builtin scalar and drops what the
+    lookup raises, a KeyboardInterrupt too; an IntEnum's lookup runs ``EnumType.__getattr__``
+    (Python), so a Ctrl-C landing there during ``kind == Kind.FIXED`` (HiGHS's answer check,
+    per LP) was lost. The codes are builtin ints: no frame of the enum module runs inside those
+    numpy calls. The same check fails on an IntEnum (shown first, so that this test can fail)."""
+    import enum
+    import sys
+
+    import numpy as np
+
+    from cablewec.analyses.certify import Verdict
+    from cablewec.query import Kind
+
+    def frames_during(fn):
+        seen = []
+
+        def prof(frame, event, arg):
+            if event == "call" and frame.f_code.co_filename.endswith("enum.py"):
+                seen.append(frame.f_code.co_name)
+
+        sys.setprofile(prof)
+        try:
+            fn()
+        finally:
+            sys.setprofile(None)
+        return seen
+
+    Old = enum.IntEnum("Old", {"FIXED": 1})
+    kind = np.array([0, 1, 2, 1], dtype=np.int8)
+    assert "__getattr__" in frames_during(lambda: kind == Old.FIXED)
+    for code in (Kind.OBJECTIVE, Kind.FIXED, Kind.BOUNDED, Kind.FREE, Verdict.UNDECIDED,
+                 Verdict.PROVEN, Verdict.REFUTED):
+        assert type(code) is int
+        assert frames_during(lambda c=code: (kind == c) | (kind != c)) == []
+        assert frames_during(lambda c=code: np.full(3, c, dtype=np.int8)) == []

@@ -311,3 +311,20 @@ def test_categorical_codes_are_checked(tmp_path):
     with pytest.raises(CablewecError, match="NUL"):
         write_table(tmp_path / "n.csv", {"s": output.Categorical(np.array([0]), ("a\x00",))})
     assert not list(tmp_path.iterdir())
+
+
+def test_nc_table_with_text_beyond_ascii(tmp_path):
+    """A robot named "Roboter für Übung" in a flat table (compare --table t.nc): scipy's
+    NetCDF-3 writer takes only ASCII text attributes, so such text is written as UTF-8 bytes,
+    which xarray reads back as the text (was a UnicodeEncodeError traceback)."""
+    import xarray as xr
+
+    labels = ("Roboter für Übung", "suspended 4")
+    path = tmp_path / "t.nc"
+    write_table(path, {"robot": output.Categorical(np.array([0, 1]), labels),
+                       "v": np.array([1.0, 2.0])},
+                meta={"note": "Übung", "n": 1})
+    back = read_table(path)
+    assert back["robot"].tolist() == ["Roboter_für_Übung", "suspended_4"]  # CF: no blanks
+    with xr.open_dataset(path) as ds:
+        assert ds.attrs["note"] == "Übung" and ds.attrs["n"] == 1

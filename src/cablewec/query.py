@@ -22,7 +22,6 @@ import difflib
 import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
-from enum import IntEnum
 
 import numpy as np
 
@@ -38,8 +37,15 @@ from .errors import CablewecError
 from .robot import Robot
 
 
-class Kind(IntEnum):
-    """Role of a direction-frame component in the query."""
+class Kind:
+    """Role of a direction-frame component in the query: the codes of :attr:`Query.kind`.
+
+    Plain ints, not an ``IntEnum``: numpy looks up ``__array_ufunc__`` (and the like) on the type
+    of every scalar that is not a builtin, an enum's failed lookup runs Python code
+    (``EnumType.__getattr__``), and numpy drops whatever that code raises, a KeyboardInterrupt
+    too: a Ctrl-C arriving during ``kind == Kind.FIXED`` was lost and the command ran on (a new
+    user's trial: 1 HiGHS map in 10-20; ``tests/test_interrupt.py``).
+    """
 
     OBJECTIVE = 0
     FIXED = 1
@@ -107,7 +113,7 @@ class Query:
     def to_dict(self) -> dict:
         comps = {}
         for j, name in enumerate(self.names):
-            kd = Kind(int(self.kind[j]))
+            kd = int(self.kind[j])
             if kd == Kind.FIXED:
                 comps[name] = {"fixed": float(self.lo[j]) + 0.0}
             elif kd == Kind.BOUNDED:

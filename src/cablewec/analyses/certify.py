@@ -54,7 +54,6 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
-from enum import IntEnum
 from fractions import Fraction
 
 import numpy as np
@@ -73,8 +72,9 @@ from .grid import _unknown_axis, base_pose_of, parse_grid, read_ends
 from .tension_proof import dual_refutation, frame_derivatives, tension_proof
 
 
-class Verdict(IntEnum):
-    """What a box of poses is, for the WEC bound ``WEC >= min_value``."""
+class Verdict:
+    """What a box of poses is, for the WEC bound ``WEC >= min_value``: plain int codes (not an
+    ``IntEnum``, whose numpy lookups can swallow a Ctrl-C: :class:`cablewec.query.Kind`)."""
 
     UNDECIDED = 0
     PROVEN = 1

@@ -32,9 +32,9 @@ from .progress import ProgressOpt, interruptible, progress_bar
 RobotsArg = Annotated[list[Path], typer.Argument(
     help="Robot files (TOML) of one model (and plane), e.g. examples/planar_straight.toml "
     "examples/planar_crossed.toml", show_default=False, metavar="ROBOT_FILE...")]
-TableOpt = Annotated[Path | None, typer.Option(
+TableOpt = Annotated[list[Path] | None, typer.Option(
     "--table", help="Write the comparison table (one row per robot) to FILE (.csv, .npz, .nc, "
-    ".mat).", show_default=False, metavar="FILE")]
+    ".mat); repeatable.", show_default=False, metavar="FILE")]
 
 
 def table_columns(rows: list[dict]) -> dict:
@@ -95,11 +95,11 @@ def compare_command(
     robots = [robot_from(p) for p in robot_files]
     spec = query_opts.spec()
     inputs = list(robot_files) + ([poses] if poses is not None else [])
-    if table is not None:  # a data file; distinct from every --out and from the robots
-        check_outputs([table], inputs=inputs, what="table")
-    figs, tables = split_outs(list(out or []) + ([table] if table is not None else []),
-                              inputs)
-    tables = [t for t in tables if table is None or t != table]
+    table = list(table or [])
+    if table:  # data files; distinct from every --out, from each other and from the robots
+        check_outputs(table, inputs=inputs, what="table")
+    figs, tables = split_outs(list(out or []) + table, inputs)
+    tables = [t for t in tables if t not in table]
     no_figures_of_pose_lists(figs, poses)
     with interruptible():
         with progress_bar("compare", progress) as cb:
@@ -114,9 +114,9 @@ def compare_command(
                                     comp.columns, meta=comp.meta(),
                                     categories={"status": MAP_STATUS_NAMES},
                                     dataset=lambda: comp.to_xarray(labels=False))
-            if table is not None:
-                write_table(table, table_columns(comp.rows()), meta=comp.meta())
-                written.append(str(table))
+            for t in table:
+                write_table(t, table_columns(comp.rows()), meta=comp.meta())
+                written.append(str(t))
     d = comp.to_dict()
     if json_out:
         out_d = dict(d)

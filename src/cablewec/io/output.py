@@ -604,9 +604,16 @@ def _write_npz(target: Path, cols: dict[str, np.ndarray], meta: dict | None) -> 
         write_zip(f, members)
 
 
+def _nc_text(v: str):
+    """A text attribute as scipy's NetCDF-3 writer takes it: ASCII as it is, anything else as
+    UTF-8 bytes (scipy would fail on it; xarray decodes such bytes back to the text, as it
+    writes them itself)."""
+    return v if v.isascii() else v.encode("utf-8")
+
+
 def _nc_attr(v):
     if isinstance(v, str):
-        return v
+        return _nc_text(v)
     if isinstance(v, bool):
         return int(v)
     if isinstance(v, int | float):
@@ -658,7 +665,7 @@ def _write_nc(target: Path, cols: dict[str, np.ndarray], meta: dict | None,
                 var = nc.createVariable(name, data.dtype, ("row",))
                 var[:] = data
                 for k, v in attrs.items():
-                    setattr(var, k, v)
+                    setattr(var, k, _nc_text(v) if isinstance(v, str) else v)
         finally:
             nc.close()
 
@@ -769,7 +776,22 @@ def check_outputs(paths: Iterable, *, inputs: Iterable = (),
                 raise CablewecError(f"is given twice as an output (also as {prev})",
                                     source=str(target))
         out.append(target)
+    for directory in {t.parent for t in out}:
+        _probe_writable(directory, next(t for t in out if t.parent == directory))
     return out
+
+
+def _probe_writable(directory: Path, target: Path) -> None:
+    """Refuse, before any work, an output directory nothing can be created in (read-only, a
+    pseudo file system such as /sys, no permission): a new file is made there and removed."""
+    try:
+        fd, name = tempfile.mkstemp(prefix=f"{_temp_prefix(target)}probe.", dir=directory)
+    except OSError as e:
+        raise CablewecError(f"cannot write in {str(directory)!r}: {e.strerror or e}",
+                            source=str(target)) from None
+    os.close(fd)
+    with contextlib.suppress(OSError):
+        os.unlink(name)
 
 
 def write_table(path, columns: Mapping[str, np.ndarray], *, meta: Mapping | None = None,

@@ -70,7 +70,7 @@ def query_text(query: Query) -> str:
                       ", ".join(component_tex(query.names[j]) for j in fixed) + " = 0")
         fixed = []
     for j, name in enumerate(query.names):
-        kd = Kind(int(query.kind[j]))
+        kd = int(query.kind[j])
         if kd == Kind.FIXED and j in fixed:
             parts.append(f"{component_tex(name)} = {_g(query.lo[j])}")
         elif kd == Kind.BOUNDED:
