@@ -578,3 +578,22 @@ def test_thin_workspace_has_no_area(capsys):
                               "-g", "x=-1:1:41", "-g", "z=-1:1:41", "--json"])
     d = json.loads(out)
     assert d["thin"] is False and d["size"] > 2.0
+
+
+def test_an_unwritable_output_directory_is_refused_before_the_work(tmp_path, capsys,
+                                                                   monkeypatch):
+    """A directory nothing can be created in is found by check_outputs (one probe file), so
+    the map is never computed (it used to be, then the write failed)."""
+    import cablewec.analyses.wec_map as map_mod
+
+    def erofs(*a, **k):
+        raise OSError(errno.EROFS, "Read-only file system")
+
+    def no_work(*a, **k):
+        raise AssertionError("the map was computed")
+
+    monkeypatch.setattr(output.tempfile, "mkstemp", erofs)
+    monkeypatch.setattr(map_mod, "wec_map", no_work)
+    rc, _, err = run(capsys, ["map", CROSSED, *GRID, "--out", tmp_path / "m.npz"])
+    assert rc == 1 and "Read-only file system" in err and err.count("\n") == 1
+    assert list(tmp_path.iterdir()) == []

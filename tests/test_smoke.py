@@ -41,3 +41,12 @@ def test_crossed_robot_at_p_matches_vertex_enumeration():
     res = wec(robot, pose, make_query(robot, direction="+x"), solver="highs")
     assert res.status.value == "optimal"
     assert abs(res.value - expected) <= 1e-9 * abs(expected)
+
+
+def test_version(capsys):
+    from importlib.metadata import version
+
+    from cablewec.cli import main
+
+    assert main(["--version"]) == 0
+    assert capsys.readouterr().out == f"cablewec {version('cablewec')}\n"

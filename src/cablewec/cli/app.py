@@ -24,8 +24,23 @@ app = typer.Typer(
 )
 
 
+def _version(value: bool) -> None:
+    if value:
+        from importlib.metadata import PackageNotFoundError, version
+
+        try:
+            v = version("cablewec")
+        except PackageNotFoundError:  # pragma: no cover - run from a source tree
+            v = "(not installed)"
+        print(f"cablewec {v}")
+        raise typer.Exit()
+
+
 @app.callback()
-def _root() -> None:
+def _root(
+    show_version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
+                                      help="Print the version and exit."),
+) -> None:
     """Wrench Exertion Capability of cable-driven parallel robots."""
 
 

@@ -783,12 +783,13 @@ def check_outputs(paths: Iterable, *, inputs: Iterable = (),
 
 def _probe_writable(directory: Path, target: Path) -> None:
     """Refuse, before any work, an output directory nothing can be created in (read-only, a
-    pseudo file system such as /sys, no permission): a new file is made there and removed."""
+    pseudo file system such as /sys, no permission): a new file is made there and removed. The
+    error is the one the write itself would have given (:func:`write_failed`, exit status 1),
+    only sooner."""
     try:
         fd, name = tempfile.mkstemp(prefix=f"{_temp_prefix(target)}probe.", dir=directory)
     except OSError as e:
-        raise CablewecError(f"cannot write in {str(directory)!r}: {e.strerror or e}",
-                            source=str(target)) from None
+        raise write_failed(target, e) from None
     os.close(fd)
     with contextlib.suppress(OSError):
         os.unlink(name)
