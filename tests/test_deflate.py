@@ -110,6 +110,8 @@ def _mat_cases(rng):
             ("a_long_name", rng.normal(size=3), None),
             ("status", rng.integers(0, 3, R), ("optimal", "infeasible", "singular")),
             ("s", np.array([1, 1, 0]), ("", "ab")),
+            ("short", np.array([0]), ("ab",)),  # 2 bytes of data: the small element format
+            ("four", np.array([0, 0, 0, 0]), ("a",)),
             ("one", np.array([0]), ("abcdefghi",))]
 
 

@@ -56,14 +56,17 @@ def _block(data: bytes) -> bytes:
     return c.compress(data) + c.flush(zlib.Z_FULL_FLUSH)
 
 
-def deflate(data, *, prefix: bytes = b"", suffix: bytes = b"") -> tuple[list[bytes], int, int]:
-    """``prefix + data + suffix`` deflated at level 1: ``(pieces, crc32, size)``, the
-    compressed stream being ``b"".join(pieces)`` and ``size`` the uncompressed length."""
+def deflate(data, *, prefix: bytes = b"", suffix: bytes = b"",
+            check=zlib.crc32) -> tuple[list[bytes], int, int]:
+    """``prefix + data + suffix`` deflated at level 1: ``(pieces, checksum, size)``, the
+    compressed stream being ``b"".join(pieces)``, the checksum ``check`` of the uncompressed
+    bytes (``zlib.crc32`` for a zip member, ``zlib.adler32`` for a zlib stream) and ``size``
+    their length."""
     c = zlib.compressobj(1, zlib.DEFLATED, -15)
     view = memoryview(data).cast("B")
     pieces = [c.compress(prefix), c.compress(view), c.compress(suffix), c.flush(zlib.Z_FINISH)]
-    crc = zlib.crc32(suffix, zlib.crc32(view, zlib.crc32(prefix)))
-    return pieces, crc, len(prefix) + view.nbytes + len(suffix)
+    total = check(suffix, check(view, check(prefix)))
+    return pieces, total, len(prefix) + view.nbytes + len(suffix)
 
 
 def shrink_ratio(data) -> float:

@@ -46,7 +46,7 @@ def _matrix(name: str, mclass: int, shape: tuple[int, int], mdtype: int,
     body = [struct.pack("<IIII", _miUINT32, 8, mclass, 0)]
     body += _sub(_miINT32, struct.pack("<ii", *shape))
     body += _sub(_miINT8, name.encode("latin1"))
-    if data.nbytes <= 4:  # pragma: no cover - a column of rows has more
+    if data.nbytes <= 4:  # a short text of few rows: the small format, as savemat writes it
         body += _sub(mdtype, data)
         data = memoryview(b"")
     else:
@@ -99,8 +99,7 @@ def compressed(element: tuple[bytes, memoryview, bytes]) -> list:
     head, data, tail = element
     if shrink_ratio(data) < ZLIB_WORTH:
         return [head, data, tail]
-    pieces, _, _ = deflate(data, prefix=head, suffix=tail)
-    adler = zlib.adler32(tail, zlib.adler32(data, zlib.adler32(head)))
+    pieces, adler, _ = deflate(data, prefix=head, suffix=tail, check=zlib.adler32)
     stream = [b"\x78\x01", *pieces, struct.pack(">I", adler)]
     return [struct.pack("<II", _miCOMPRESSED, sum(memoryview(p).nbytes for p in stream)),
             *stream]

@@ -142,6 +142,19 @@ def _temp_prefix(target: Path) -> str:
     return f".{target.name}."
 
 
+def _new_temporary(target: Path) -> Path:
+    """A new empty file ``.NAME.PID.XXXX.tmpSUFFIX`` beside ``target`` (the name
+    :func:`remove_stale_temporaries` knows); an operating-system error is the write's one-line
+    error (:func:`write_failed`)."""
+    try:
+        fd, name = tempfile.mkstemp(prefix=f"{_temp_prefix(target)}{os.getpid()}.",
+                                    suffix=f".tmp{target.suffix}", dir=target.parent)
+        os.close(fd)
+    except OSError as e:
+        raise write_failed(target, e) from None
+    return Path(name)
+
+
 def _pid_alive(pid: int) -> bool:
     try:
         os.kill(pid, 0)
@@ -281,13 +294,7 @@ def atomic_path(path, *, defer: bool = True) -> Iterator[Path]:
     directory = _check_directory(target)
     mode = _new_file_mode(target)
     remove_stale_temporaries(target)
-    try:
-        fd, name = tempfile.mkstemp(prefix=f"{_temp_prefix(target)}{os.getpid()}.",
-                                    suffix=f".tmp{target.suffix}", dir=directory)
-        os.close(fd)
-    except OSError as e:
-        raise write_failed(target, e) from None
-    tmp = Path(name)
+    tmp = _new_temporary(target)
     stage = _STAGE.get() if defer else None
     try:
         yield tmp
@@ -570,7 +577,8 @@ def _npz_member(name: str, col) -> Member:
             pieces, crc, size = deflate_repeats([cell[k] for k in codes[starts].tolist()],
                                                 lengths, prefix=header)
             return Member(name, pieces, crc, size, True)
-        col = labels[codes]
+        if isinstance(col, Categorical):
+            col = labels[codes]
     arr = np.asarray(col)
     if not arr.flags.c_contiguous:
         arr = arr.copy(order="C")
@@ -697,7 +705,7 @@ def _mat_element(name: str, value) -> list:
         return compressed(element)
     from scipy.io import savemat
 
-    value = _as_text(value) if not isinstance(value, str) else value
+    value = _as_text(value)
     raw = np.asarray(value)
     one = io.BytesIO()  # the sample is read through a view: no copy of the column
     savemat(one, {name: value}, oned_as="column",
@@ -776,23 +784,16 @@ def check_outputs(paths: Iterable, *, inputs: Iterable = (),
                 raise CablewecError(f"is given twice as an output (also as {prev})",
                                     source=str(target))
         out.append(target)
-    for directory in {t.parent for t in out}:
-        _probe_writable(directory, next(t for t in out if t.parent == directory))
+    # An output directory nothing can be created in (read-only, a pseudo file system such as
+    # /sys, no permission) is refused before any work: one temporary is made in each and
+    # removed, with the error the write itself would give (exit status 1), only sooner.
+    probed = set()
+    for target in out:
+        if target.parent not in probed:
+            probed.add(target.parent)
+            with contextlib.suppress(OSError):
+                os.unlink(_new_temporary(target))
     return out
-
-
-def _probe_writable(directory: Path, target: Path) -> None:
-    """Refuse, before any work, an output directory nothing can be created in (read-only, a
-    pseudo file system such as /sys, no permission): a new file is made there and removed. The
-    error is the one the write itself would have given (:func:`write_failed`, exit status 1),
-    only sooner."""
-    try:
-        fd, name = tempfile.mkstemp(prefix=f"{_temp_prefix(target)}probe.", dir=directory)
-    except OSError as e:
-        raise write_failed(target, e) from None
-    os.close(fd)
-    with contextlib.suppress(OSError):
-        os.unlink(name)
 
 
 def write_table(path, columns: Mapping[str, np.ndarray], *, meta: Mapping | None = None,
