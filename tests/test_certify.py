@@ -499,3 +499,45 @@ def test_frame_derivatives_enclose_finite_differences(robot_file, direction):
               - frame_rows(wrench_matrix(robot, dn), query)[:, :, :-1]) / (2 * h)
         tol = 1e-6 * (1 + np.abs(fd))
         assert np.all(fd >= dAs[k].lo - tol) and np.all(fd <= dAs[k].hi + tol), k
+
+
+# -- the refinement's limits (issue 22, items 7 and 8) --------------------------------------------
+
+def test_default_refines_until_one_percent_undecided(crossed):
+    """The default (no depth, no tolerance) refines until the undecided boxes measure at most 1 %
+    of the region, and says so; the fixed depth 12 of before left 5.7 %.undecided."""
+    robot, query, region = crossed
+    res = certify(robot, region=region, query=query, min_value=100.0)
+    m = res.measures()
+    assert m["undecided"] <= 0.01 * region.measure
+    assert res.stopped.startswith("undecided below 1%") and res.to_dict()["stopped"] == res.stopped
+    old = certify(robot, region=region, query=query, min_value=100.0, depth=12)
+    assert old.measures()["undecided"] > 0.05 * region.measure and old.stopped == "depth 12"
+
+
+def test_time_limit_stops_before_a_level_would_pass_it(crossed):
+    robot, query, region = crossed
+    res = certify(robot, region=region, query=query, min_value=100.0, undecided_target=0.0,
+                  time_limit=0.05)
+    assert res.stopped.startswith("time limit 0.05 s")
+    assert res.seconds < 2.0 and res.measures()["undecided"] > 0
+
+
+@pytest.mark.parametrize("tolerance, needle", [(1e-300, "floating-point resolution"),
+                                               (1e-12, "needs 82 bisections")])
+def test_tolerance_past_the_resolution_or_depth_is_refused(crossed, tolerance, needle):
+    robot, query, region = crossed
+    from cablewec.errors import CablewecError
+
+    with pytest.raises(CablewecError, match=needle):
+        certify(robot, region=region, query=query, min_value=100.0, tolerance=tolerance)
+    # the smallest tolerance the message offers is accepted, and its depth is what it takes
+    assert C.bisections_for(region, C.smallest_tolerance(region)) <= C.MAX_DEPTH
+    res = certify(robot, region=region, query=query, min_value=100.0, tolerance=0.5)
+    assert res.depth <= C.bisections_for(region, 0.5) == 4
+
+
+def test_cli_tolerance_refused_one_line(capsys):
+    code, out, err = _run(capsys, ["certify", str(CROSSED), "-g", "x=-1:1", "-g", "y=-1:1",
+                                   "--direction", "+x", "--min", "100", "--tolerance", "1e-300"])
+    assert code == 2 and err.count("\n") == 1 and "--tolerance" in err and out == ""

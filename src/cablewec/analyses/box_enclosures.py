@@ -27,10 +27,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _intervals as iv
+from .. import tolerances as tol
 from .._intervals import Interval
+from ..features import ALL
 from ..pose import embed
 from ..robot import PLANE_AXES, Robot
 from ..wrench_matrix import constant_wrench, planar_rows, weight_lever
+
+#: The robot features (:mod:`cablewec.features`) these enclosures cover: all of them (point
+#: anchors and swivel pulleys, a centre of mass and a wrench point off the origin, a constant
+#: external wrench).
+SUPPORTED = ALL
 
 
 def _rotation(axis: str, c: Interval, s: Interval) -> Interval:
@@ -120,6 +127,54 @@ def cross(a: Interval, b: Interval) -> Interval:
     return iv.stack([c(1, 2), c(2, 0), c(0, 1)], -1)
 
 
+def pulley_cable_vectors(robot: Robot, v: Interval, min_length: float) -> Interval:
+    """Enclosures of the cable vectors ``C_i - b_i`` ``(B, m, 3)`` of a robot with swivel
+    pulleys, from enclosures of the point-model vectors ``v_i = a_i - b_i`` (``b_i`` the
+    attachment point's world position): the free part of each cable, from the point ``C_i``
+    where it leaves its wheel to the platform (:mod:`cablewec.pulleys`, Pott 2018).
+
+    With ``w = b - a = -v``, ``z = w . k``, the radial part ``w - z k`` of length ``s`` and unit
+    vector ``e_r``, ``ds = s - R``, ``|d|^2 = ds^2 + z^2``, ``l = sqrt(|d|^2 - R^2)``::
+
+        sin beta = (l ds + R z) / |d|^2,   cos beta = (l z - R ds) / |d|^2,
+        C - b = v + R (1 - cos beta) e_r + R sin beta k,
+
+    each step in outward-rounded interval arithmetic (``e_r`` by the monotone enclosure of
+    :func:`unit_vectors`, ``sin beta`` and ``cos beta`` met with ``[-1, 1]``), so the result
+    contains the exact vector at every pose of the box. A cable whose box may reach the
+    engine's degenerate poses -- the attachment point within ``min_length`` of the swivel axis
+    (where ``e_r`` is undefined, or the pulley turns over) or with a free length ``l`` of at
+    most ``min_length`` (on or inside the wheel) -- gets NaN rows: the box is then undecided.
+    Cables without a pulley keep ``v``."""
+    pul = np.flatnonzero(robot.pulley_radius > 0)
+    k = embed(robot, robot.pulley_axis)[pul]  # (q, 3) unit swivel axes, exact doubles
+    R = Interval(robot.pulley_radius[pul])  # (q,)
+    vp = v[:, pul]
+    w = -vp
+    z = (w * Interval(k)).sum(-1)  # (B, q)
+    radial = w - iv.expand(z, (Ellipsis, None)) * Interval(k)
+    e_r, s = unit_vectors(radial)
+    ds = s - R
+    dd = ds.sqr() + z.sqr()
+    l2 = dd - R.sqr()
+    lf = l2.sqrt()
+    with np.errstate(invalid="ignore", divide="ignore"):
+        inv = dd.reciprocal()
+        sin_b = (lf * ds + R * z) * inv
+        cos_b = (lf * z - R * ds) * inv
+    sin_b = Interval(np.maximum(sin_b.lo, -1.0), np.minimum(sin_b.hi, 1.0))
+    cos_b = Interval(np.maximum(cos_b.lo, -1.0), np.minimum(cos_b.hi, 1.0))
+    E = (Ellipsis, None)
+    out = vp + iv.expand(R * (1.0 - cos_b), E) * e_r + iv.expand(R * sin_b, E) * Interval(k)
+    bad = ~((s.lo > min_length) & (l2.lo > min_length * min_length) & out.finite().all(-1))
+    lo, hi = v.lo.copy(), v.hi.copy()
+    plo, phi = out.lo.copy(), out.hi.copy()
+    plo[bad] = np.nan
+    phi[bad] = np.nan
+    lo[:, pul], hi[:, pul] = plo, phi
+    return Interval(lo, hi)
+
+
 def frame_matrices(robot: Robot, frame: np.ndarray, box_lo: np.ndarray, box_hi: np.ndarray,
                    extra_wrench=None) -> tuple[Interval, Interval, Interval]:
     """Enclosures over pose boxes of the frame rows ``A = T^T S`` and ``b = T^T w_e`` (Eq. 1-3).
@@ -143,6 +198,7 @@ def frame_matrices(robot: Robot, frame: np.ndarray, box_lo: np.ndarray, box_hi: 
     B = box_lo.shape[0]
     box = Interval(box_lo, box_hi)
     dim = robot.dim
+    min_length = tol.ZERO_CABLE_LENGTH_RTOL * robot.length_scale
     p = embed_interval(robot, box[:, :dim])
     Q = orientation(robot, box[:, dim:])
     pw = Interval(embed(robot, robot.wrench_point))
@@ -154,6 +210,8 @@ def frame_matrices(robot: Robot, frame: np.ndarray, box_lo: np.ndarray, box_hi: 
         p = p + iv.matvec(Q, Interval(np.broadcast_to(pw.lo, (B, 3))))
     pe = Interval(p.lo[:, None, :], p.hi[:, None, :])
     v = Interval(anchors[None]) - pe - r  # (B, m, 3)
+    if robot.has_pulleys:
+        v = pulley_cable_vectors(robot, v, min_length)
     u, length = unit_vectors(v)
     t = cross(r, u)
     S6 = iv.stack([u[..., k] for k in range(3)] + [t[..., k] for k in range(3)], -2)  # (B,6,m)

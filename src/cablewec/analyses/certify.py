@@ -63,10 +63,13 @@ from .. import tolerances as tol
 from .._intervals import Interval
 from ..errors import CablewecError
 from ..evaluate import evaluate
+from ..features import covers, require_features
 from ..query import Kind, Query
 from ..result import OPTIMAL
 from ..robot import PLANE_AXES, Robot
 from ..wrench_matrix import weight_lever
+from . import box_enclosures
+from . import tension_proof as _tension_proof
 from .box_enclosures import BoxRows, frame_matrices, row_ranges
 from .grid import _unknown_axis, base_pose_of, parse_grid, read_ends
 from .tension_proof import dual_refutation, frame_derivatives, tension_proof
@@ -378,6 +381,8 @@ def _derivative_tests(p: _Problem, rows, box_lo: np.ndarray, box_hi: np.ndarray,
     wrench point is the platform origin and whose weight has no lever (there ``b`` is constant
     over a box). Returns ``(proven, refuted)``."""
     robot, q = p.robot, p.query
+    if not covers(robot, _tension_proof.SUPPORTED):  # its derivatives are the point model's
+        return np.zeros(box_lo.shape[0], bool), np.zeros(box_lo.shape[0], bool)
     dim = robot.dim
     fixed = box_lo[:, dim:] == box_hi[:, dim:]  # (B, angles)
     still = np.all(fixed, axis=1)
@@ -487,9 +492,12 @@ def box_verdicts(p: _Problem, box_lo: np.ndarray, box_hi: np.ndarray) -> np.ndar
 # -- branch and prune ---------------------------------------------------------------------------
 #: Boxes tested per batch: bounds the memory of the enclosures (spatial: about 60 MB).
 CERTIFY_CHUNK = 1024
-#: Default bisections per axis when neither depth nor tolerance is given (planar x, y: depth 16,
-#: 3 s for the crossed robot; spatial x, y, z: depth 18, a few minutes).
-DEFAULT_DEPTH_PER_AXIS = 6
+#: Most bisections of a box (a level per bisection).
+MAX_DEPTH = 64
+#: Default time budget (s) of a refinement that neither depth nor tolerance bounds: it stops at
+#: an undecided measure below ``undecided_target`` (1 %) of the region or before a level that
+#: would end past this.
+DEFAULT_TIME_LIMIT = 60.0
 #: Largest number of boxes one level may test: past it the undecided boxes are not split
 #: (they stay undecided, and the summary says the limit was reached). About 1 ms per spatial box:
 #: a level of this size takes tens of minutes on 2 cores.
@@ -510,7 +518,7 @@ class CertifyResult:
     min_value : float
     unit : str
     depth : int
-        Bisections allowed.
+        The deepest level of bisections the refinement reached.
     tolerance : float or None
     boxes_tested : int
         Boxes the test ran on (every level of the loop).
@@ -518,6 +526,10 @@ class CertifyResult:
         The loop stopped early: the next level would have exceeded ``MAX_LEVEL_BOXES``.
     seconds : float
         Wall time of the branch and prune.
+    stopped : str
+        What ended the refinement: every box decided, the undecided target, the time limit,
+        the depth, the tolerance or the box limit.
+    time_limit : float or None
     sampled : dict or None
         The sampled estimate (:func:`sample_region`): grid counts, the fraction of grid poses
         with WEC >= v, its measure, seconds.
@@ -539,6 +551,8 @@ class CertifyResult:
     boxes_tested: int
     box_limit_reached: bool
     seconds: float
+    stopped: str
+    time_limit: float | None
     sampled: dict | None
     sample_grid: object | None
     sample_values: np.ndarray | None
@@ -584,6 +598,8 @@ class CertifyResult:
             "tolerance": self.tolerance,
             "boxes_tested": self.boxes_tested,
             "box_limit_reached": self.box_limit_reached,
+            "stopped": self.stopped,
+            "time_limit": self.time_limit,
             "seconds": self.seconds,
             "sampled": self.sampled,
             "query": self.query,
@@ -606,6 +622,30 @@ class CertifyResult:
         return cols
 
 
+def bisections_for(region: Region, tolerance: float) -> int:
+    """Bisections that bring every side of the region's boxes to at most ``tolerance``: the sum
+    over axes of ``ceil(log2(width / tolerance))`` (0 for an axis already that narrow)."""
+    w = np.asarray(region.hi - region.lo, float)
+    with np.errstate(divide="ignore"):
+        per = np.ceil(np.log2(np.maximum(w / tolerance, 1.0)))
+    return int(np.sum(per)) if np.all(np.isfinite(per)) else MAX_DEPTH + 1
+
+
+def smallest_tolerance(region: Region) -> float:
+    """The smallest tolerance :func:`bisections_for` keeps within ``MAX_DEPTH``: the one that
+    halves every axis the same number of times, ``MAX_DEPTH`` in all."""
+    w = np.asarray(region.hi - region.lo, float)
+    k = int(np.sum(w > 0))
+    return max(float(np.max(w)) / 2.0 ** (MAX_DEPTH // max(k, 1)), resolution(region))
+
+
+def resolution(region: Region) -> float:
+    """The region's floating-point resolution: 64 ulps of its largest coordinate magnitude. A
+    box side below it cannot be bisected into distinct halves reliably."""
+    big = float(np.max(np.maximum(np.abs(region.lo), np.abs(region.hi)), initial=0.0))
+    return 64.0 * float(np.spacing(max(big, np.finfo(float).tiny)))
+
+
 def _split(lo: np.ndarray, hi: np.ndarray, scale: np.ndarray):
     """Bisect boxes ``(B, k)`` along their widest axis relative to ``scale``."""
     axis = np.argmax((hi - lo) / scale, axis=1)
@@ -621,6 +661,7 @@ def _split(lo: np.ndarray, hi: np.ndarray, scale: np.ndarray):
 def certify(robot: Robot, *, region: Region, query: Query, min_value: float,
             depth: int | None = None, tolerance: float | None = None,
             samples: int | None = None, solver: str = "auto",
+            undecided_target: float = 0.01, time_limit: float | None = None,
             progress: Callable[[int, int], None] | None = None) -> CertifyResult:
     """Split ``region`` into boxes proven / refuted / undecided for ``WEC >= min_value``.
 
@@ -635,11 +676,19 @@ def certify(robot: Robot, *, region: Region, query: Query, min_value: float,
     min_value : float
         The bound v (N or N m).
     depth : int, optional
-        Bisections allowed (a box of depth d has been halved d times along some axis).
-        Default ``DEFAULT_DEPTH_PER_AXIS`` per axis when ``tolerance`` is not given either.
-        A level never tests more than ``MAX_LEVEL_BOXES`` boxes.
+        Bisections allowed (a box of depth d has been halved d times along some axis), at most
+        ``MAX_DEPTH``. A level never tests more than ``MAX_LEVEL_BOXES`` boxes.
     tolerance : float, optional
-        Boxes whose every side is at most this (m, degrees) are not split further.
+        Boxes whose every side is at most this (m, degrees) are not split further; without
+        ``depth``, the depth is the bisections this takes (:func:`bisections_for`), and a
+        tolerance that would take more than ``MAX_DEPTH`` is refused.
+    undecided_target : float
+        Without ``depth`` and ``tolerance`` (the default): refine until the undecided boxes
+        measure at most this fraction of the region, or until ``time_limit``.
+    time_limit : float, optional
+        Seconds: no level is started that the boxes-per-second rate so far says would end past
+        it (default ``DEFAULT_TIME_LIMIT`` when neither depth nor tolerance is given, else
+        none). ``CertifyResult.stopped`` says what ended the refinement.
     samples : int, optional
         Points per axis of the sampled estimate (the WEC on a grid over the region, ends
         included, by ``solver``); None: no estimate.
@@ -656,56 +705,103 @@ def certify(robot: Robot, *, region: Region, query: Query, min_value: float,
     The test of one box is :func:`box_verdicts`; its soundness argument is in the module
     docstring and ``docs/certify.md``.
     """
+    require_features(robot, box_enclosures.SUPPORTED, analysis="certify")
     check_query(robot, query)
     v = float(min_value)
     if not math.isfinite(v) or abs(v) > tol.MAX_INPUT_MAGNITUDE:
         raise CablewecError(f"the minimum value must be a finite number at most "
                             f"{tol.MAX_INPUT_MAGNITUDE:g} in magnitude, got {min_value}",
                             field="min_value")
-    if depth is not None and (int(depth) != depth or depth < 0 or depth > 64):
-        raise CablewecError(f"depth must be an integer from 0 to 64, got {depth}", field="depth")
+    if depth is not None and (int(depth) != depth or depth < 0 or depth > MAX_DEPTH):
+        raise CablewecError(f"depth must be an integer from 0 to {MAX_DEPTH}, got {depth}",
+                            field="depth")
     if tolerance is not None and not (math.isfinite(tolerance) and tolerance > 0):
         raise CablewecError(f"tolerance must be a positive number, got {tolerance}",
                             field="tolerance")
-    k = len(region.names)
+    if time_limit is not None and not (math.isfinite(time_limit) and time_limit > 0):
+        raise CablewecError(f"the time limit must be a positive number of seconds, got "
+                            f"{time_limit}", field="time_limit")
+    if not (math.isfinite(undecided_target) and 0 <= undecided_target < 1):
+        raise CablewecError(f"the undecided target must be a fraction in [0, 1), got "
+                            f"{undecided_target}", field="undecided_target")
+    adaptive = depth is None and tolerance is None
+    if tolerance is not None:
+        needed = bisections_for(region, tolerance)
+        if tolerance < resolution(region):
+            raise CablewecError(
+                f"a tolerance of {tolerance:g} is below the region's floating-point resolution "
+                f"({resolution(region):.3g}): give at least {smallest_tolerance(region):.3g}",
+                field="tolerance")
+        if needed > MAX_DEPTH and depth is None:
+            raise CablewecError(
+                f"a tolerance of {tolerance:g} needs {needed} bisections of this region, more "
+                f"than the {MAX_DEPTH} allowed: give a larger one (at least "
+                f"{smallest_tolerance(region):.3g}) or a depth", field="tolerance")
+        if depth is None:
+            depth = needed
     if depth is None:
-        depth = 64 if tolerance is not None else DEFAULT_DEPTH_PER_AXIS * k
+        depth = MAX_DEPTH
+        if time_limit is None:
+            time_limit = DEFAULT_TIME_LIMIT
     depth = int(depth)
     p = _problem(robot, query, v)
     t0 = time.perf_counter()
     scale = region.hi - region.lo
+    total = region.measure
     lo, hi = region.lo[None].copy(), region.hi[None].copy()
     done_lo, done_hi, done_v = [], [], []
     tested = 0
     limited = False
+    stopped = "every box decided"
+    undecided_measure = total
+    kept_undecided = 0.0
+    reached = 0
     for level in range(depth + 1):
+        reached = level
         verdict = np.empty(lo.shape[0], np.int8)
         for s in range(0, lo.shape[0], CERTIFY_CHUNK):
             plo, phi = region.pose_boxes(lo[s:s + CERTIFY_CHUNK], hi[s:s + CERTIFY_CHUNK])
             verdict[s:s + CERTIFY_CHUNK] = box_verdicts(p, plo, phi)
         tested += lo.shape[0]
-        if progress is not None:
-            progress(level + 1, depth + 1)
         und = verdict == Verdict.UNDECIDED
+        undecided_measure = kept_undecided + float(np.prod(hi[und] - lo[und], axis=1).sum())
+        if progress is not None:
+            if adaptive:
+                left = undecided_measure / total if total > 0 else 0.0
+                progress(int(round(1000 * min(1.0, (1 - left) / (1 - undecided_target)))), 1000)
+            else:
+                progress(level + 1, depth + 1)
         if level == depth:
             keep = np.ones(lo.shape[0], bool)
+            stopped = f"depth {depth}" if und.any() else stopped
         elif tolerance is not None:
             keep = ~und | np.all(hi - lo <= tolerance, axis=1)
         else:
             keep = ~und
+        split = und & ~keep
+        elapsed = time.perf_counter() - t0
+        rate = tested / max(elapsed, 1e-9)  # boxes per second so far
+        if level < depth and split.any():
+            if adaptive and total > 0 and undecided_measure <= undecided_target * total:
+                keep[:] = True
+                split[:] = False
+                stopped = f"undecided below {100 * undecided_target:g}% of the region"
+            elif time_limit is not None and elapsed + 2 * int(split.sum()) / rate > time_limit:
+                keep[:] = True
+                split[:] = False
+                stopped = f"time limit {time_limit:g} s (the next level would pass it)"
+            elif 2 * int(split.sum()) > MAX_LEVEL_BOXES:
+                keep[:] = True
+                split[:] = False
+                limited = True
+                stopped = f"box limit (a level would test more than {MAX_LEVEL_BOXES:g} boxes)"
+        elif level < depth and und.any():
+            stopped = "tolerance (every undecided box is at most that size)"
         done_lo.append(lo[keep])
         done_hi.append(hi[keep])
         done_v.append(verdict[keep])
-        if level == depth:
-            break
-        split = und & ~keep
+        kept_undecided += float(np.prod(hi[keep & und] - lo[keep & und], axis=1).sum())
         if not split.any():
-            break
-        if 2 * int(split.sum()) > MAX_LEVEL_BOXES:
-            done_lo.append(lo[split])
-            done_hi.append(hi[split])
-            done_v.append(verdict[split])
-            limited = True
             break
         lo, hi = _split(lo[split], hi[split], scale)
     seconds = time.perf_counter() - t0
@@ -714,8 +810,9 @@ def certify(robot: Robot, *, region: Region, query: Query, min_value: float,
         sampled, grid, values = sample_region(robot, region, query, v, samples, solver=solver)
     return CertifyResult(region=region, lo=np.concatenate(done_lo), hi=np.concatenate(done_hi),
                          verdict=np.concatenate(done_v), min_value=v, unit=query.unit,
-                         depth=depth, tolerance=tolerance, boxes_tested=tested,
-                         box_limit_reached=limited, seconds=seconds,
+                         depth=reached, tolerance=tolerance, boxes_tested=tested,
+                         box_limit_reached=limited, seconds=seconds, stopped=stopped,
+                         time_limit=time_limit,
                          sampled=sampled, sample_grid=grid, sample_values=values,
                          query=query.to_dict(), robot=robot.name)
 

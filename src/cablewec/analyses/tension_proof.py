@@ -26,9 +26,15 @@ import numpy as np
 
 from .. import _intervals as iv
 from .._intervals import Interval
+from ..features import ALL
 from ..robot import Robot
 from ..wrench_matrix import planar_rows
 from .box_enclosures import BoxRows, cross, row_ranges
+
+#: The robot features (:mod:`cablewec.features`) whose derivatives :func:`frame_derivatives`
+#: writes: all but swivel pulleys (whose cable direction moves with the leaving point; certify
+#: then uses its facet tests alone).
+SUPPORTED = ALL - {"pulleys"}
 
 #: Largest number of basic sets C(m, n) compared by condition number (more: by tension margins).
 MAX_BASES = 64

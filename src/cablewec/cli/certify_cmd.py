@@ -30,11 +30,16 @@ MinOpt = Annotated[float, typer.Option("--min", help="The bound to certify: WEC 
                                        "or N m with --torque).", metavar="VALUE",
                                        show_default=False)]
 DepthOpt = Annotated[int | None, typer.Option(
-    "--depth", min=0, max=64, help="Bisections allowed (default 6 per axis, or unlimited with "
-    "--tolerance; a level tests at most 2e6 boxes).", show_default=False, metavar="N")]
+    "--depth", min=0, max=64, help="Bisections allowed (at most 64; a level tests at most 2e6 "
+    "boxes). Default: refine until the undecided boxes are below 1% of the region or the time "
+    "limit.", show_default=False, metavar="N")]
 ToleranceOpt = Annotated[float | None, typer.Option(
-    "--tolerance", help="Do not split boxes whose every side is at most T (m, degrees).",
-    show_default=False, metavar="T")]
+    "--tolerance", help="Do not split boxes whose every side is at most T (m, degrees); the "
+    "depth is then what T takes (refused past 64 bisections).", show_default=False,
+    metavar="T")]
+TimeLimitOpt = Annotated[float | None, typer.Option(
+    "--time-limit", help="Start no level of bisections that would end past S seconds (default "
+    "60 without --depth and --tolerance, else none).", show_default=False, metavar="S")]
 SamplesOpt = Annotated[int | None, typer.Option(
     "--samples", help="Points per axis of the sampled estimate (WEC on a grid over the region; "
     "0: none). Default 201 for two axes, 41 for three, 15 for four or more.",
@@ -62,9 +67,8 @@ def text_summary(d: dict) -> str:
     if s:
         lines.append(f"sampled   {s['measure']:.6g} {u} ({100 * s['fraction']:.2f}% of "
                      f"{s['points']} grid poses have WEC >= {d['min_value']:g})")
-    lines.append(f"{d['boxes_tested']} boxes tested, depth {d['depth']}, {d['seconds']:.3g} s"
-                 + (" (stopped: a level would exceed the box limit)"
-                    if d["box_limit_reached"] else ""))
+    lines.append(f"{d['boxes_tested']} boxes tested, depth {d['depth']}, {d['seconds']:.3g} s; "
+                 f"stopped by: {d['stopped']}")
     return "\n".join(lines)
 
 
@@ -78,6 +82,7 @@ def certify_command(
     query_opts: QueryOptions = QUERY_DEFAULTS,
     depth: DepthOpt = None,
     tolerance: ToleranceOpt = None,
+    time_limit: TimeLimitOpt = None,
     samples: SamplesOpt = None,
     solver: SolverOpt = "auto",
     out: BoxOutOpt = None,
@@ -85,7 +90,8 @@ def certify_command(
     progress: ProgressOpt = None,
 ) -> None:
     """Prove or refute WEC >= --min over whole boxes of poses (interval enclosures with outward
-    rounding in a branch and prune loop); boxes at the depth or size limit stay undecided.
+    rounding in a branch and prune loop); boxes at the depth, size or time limit stay
+    undecided, and the summary says which limit stopped it.
 
     Covers the paper-default query: every component but the objective fixed (--fix may change
     the fixed values). docs/certify.md has the argument.
@@ -119,7 +125,7 @@ def certify_command(
         with progress_bar("certify", progress) as cb:
             res = certify(robot, region=region, query=query, min_value=min_value, depth=depth,
                           tolerance=tolerance, samples=n_samples or None, solver=solver,
-                          progress=cb)
+                          time_limit=time_limit, progress=cb)
         from ..io.output import output_transaction
 
         d = res.to_dict()
