@@ -388,3 +388,20 @@ def test_solving_an_lp_does_not_import_scipy_optimize():
                          timeout=300)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "0 ['highspy']"
+
+
+def test_model_error_and_non_finite_data_are_solver_errors(monkeypatch):
+    """HiGHS's kModelError is a fault of the model, not a verdict: status 4 (no answer), where
+    linprog says "infeasible". A NaN cost or matrix entry, which HiGHS reads as optimal, is never
+    handed to it."""
+    import highspy
+
+    box = np.array([[0.0, 1.0], [0.0, 1.0]])
+    r = reference._linprog([np.nan, 1.0], bounds=box)
+    assert r.status == 4 and r.x is None
+    r = reference._linprog([1.0, 1.0], A_ub=[[np.nan, 1.0]], b_ub=[1.0], bounds=box)
+    assert r.status == 4 and r.x is None
+    monkeypatch.setattr(highspy.Highs, "getModelStatus",
+                        lambda self: highspy.HighsModelStatus.kModelError)
+    r = reference._linprog([1.0, 1.0], bounds=box)
+    assert r.status == 4 and r.x is None

@@ -70,8 +70,10 @@ def _linprog(c, *, bounds, A_ub=None, b_ub=None, A_eq=None, b_eq=None) -> _Outco
     bounds[:, 1]`` by HiGHS, with ``HIGHS_OPTIONS``: the LP ``scipy.optimize.linprog(c, ...,
     method="highs")`` hands HiGHS (rows ``A_ub`` then ``A_eq`` with row bounds ``(-inf, b_ub]``
     and ``[b_eq, b_eq]``, the matrix's nonzeros column-wise, dual simplex strategy, no output),
-    and its status mapping (``kOptimal`` 0; ``kInfeasible`` and ``kModelError`` 2; ``kUnbounded``
-    3; anything else 4)."""
+    and its status mapping (``kOptimal`` 0; ``kInfeasible`` 2; ``kUnbounded`` 3; anything else,
+    ``kModelError`` too, 4: a solver error. linprog maps ``kModelError`` to "infeasible", a
+    verdict on the robot for what is a fault of the model handed to HiGHS; here it is never
+    reported as an answer)."""
     import highspy
 
     c = np.asarray(c, float)
@@ -82,6 +84,10 @@ def _linprog(c, *, bounds, A_ub=None, b_ub=None, A_eq=None, b_eq=None) -> _Outco
     b_eq = np.zeros(0) if A_eq is None else np.asarray(b_eq, float).ravel()
     inf = highspy.kHighsInf
     bounds = np.asarray(bounds, float)
+    if not (np.all(np.isfinite(c)) and np.all(np.isfinite(A)) and not np.any(np.isnan(b_ub))
+            and not np.any(np.isnan(b_eq)) and not np.any(np.isnan(bounds))):
+        # HiGHS reads a NaN cost or matrix entry as optimal: never hand it one
+        return _Outcome(4, None, "non-finite LP data (NaN or infinite coefficients)")
     lp = highspy.HighsLp()
     lp.num_col_ = n
     lp.num_row_ = A.shape[0]
@@ -107,7 +113,7 @@ def _linprog(c, *, bounds, A_ub=None, b_ub=None, A_eq=None, b_eq=None) -> _Outco
     message = h.modelStatusToString(ms)
     if ms == highspy.HighsModelStatus.kOptimal:
         return _Outcome(0, np.array(h.getSolution().col_value, float), message)
-    if ms in (highspy.HighsModelStatus.kInfeasible, highspy.HighsModelStatus.kModelError):
+    if ms == highspy.HighsModelStatus.kInfeasible:
         return _Outcome(2, None, message)
     if ms == highspy.HighsModelStatus.kUnbounded:
         return _Outcome(3, None, message)
