@@ -68,8 +68,9 @@ def spatial(cluster: bool) -> None:
           f"{loop / 86400:.1f} days for every layout everywhere; ratio {loop / secs:.0f}x")
     if cluster:
         try:
-            from cablewec.distribute import runner
             from distributed import Client, LocalCluster
+
+            from cablewec.distribute import runner
         except ImportError as e:
             print(f"  (no 2-worker cluster: {e})")
             return

@@ -145,8 +145,8 @@ def test_spatial_columns_and_formats_agree(tmp_path, capsys):
     assert list(t) == ["x", "y", "z", "rz", "wec", "status", "solver"]
     assert t["y"].tolist() == [0.1] * 6 and t["rz"].tolist() == [0, 30] * 3
     for suffix, other in tables.items():
-        if suffix == ".nc":  # gridded: every pose coordinate and in_workspace besides
-            assert set(t) < set(other) and {"rx", "ry", "in_workspace"} <= set(other)
+        if suffix == ".nc":  # gridded: every pose coordinate besides (scalar: the base pose)
+            assert set(other) - set(t) == {"rx", "ry"}
         else:
             assert list(other) == list(t), suffix
         for k in t:

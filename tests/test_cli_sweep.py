@@ -49,11 +49,11 @@ def test_planar_sweep_matches_independent_lp(tmp_path, capsys):
                                     "--out", str(out), "--solver", "highs"])
     assert rc == 0 and err == "" and "12 directions" in stdout
     rows = _rows(out)
-    assert list(rows[0]) == ["angle_deg", "wec", "status"]
-    assert [float(r["angle_deg"]) for r in rows] == list(range(0, 360, 30))
+    assert list(rows[0]) == ["direction_angle", "wec", "status", "solver"]
+    assert [float(r["direction_angle"]) for r in rows] == list(range(0, 360, 30))
     robot = load_robot(CROSSED)
     for r in rows:
-        ref = planar_wec(robot, -0.2, 0.2, math.radians(float(r["angle_deg"])))
+        ref = planar_wec(robot, -0.2, 0.2, math.radians(float(r["direction_angle"])))
         assert r["status"] == "optimal" and _close(float(r["wec"]), ref)
 
 
@@ -65,7 +65,7 @@ def test_suspended_sweep_has_infeasible_directions(tmp_path, capsys):
     robot = load_robot(SUSP3B)
     seen = set()
     for r in _rows(out):
-        ref = planar_wec(robot, -0.2, 0.2, math.radians(float(r["angle_deg"])))
+        ref = planar_wec(robot, -0.2, 0.2, math.radians(float(r["direction_angle"])))
         seen.add(r["status"])
         if ref is None:
             assert r["status"] == "infeasible" and r["wec"] == ""
@@ -80,7 +80,7 @@ def test_spatial_sweep_matches_independent_lp(tmp_path, capsys):
                              "--out", str(out)])
     assert rc == 0
     rows = _rows(out)
-    assert list(rows[0]) == ["dx", "dy", "dz", "wec", "status"]
+    assert list(rows[0]) == ["dx", "dy", "dz", "wec", "status", "solver"]
     assert len(rows) == 24
     robot = load_robot(SPATIAL)
     for r in rows:
@@ -226,9 +226,9 @@ def test_subprocess_sweep_writes_npz(tmp_path):
     assert r.returncode == 0, r.stderr
     assert "written:" in r.stdout and r.stderr == ""
     with np.load(out) as z:
-        assert z["angle_deg"].tolist() == [0, 90, 180, 270]
+        assert z["direction_angle"].tolist() == [0, 90, 180, 270]
         robot = load_robot(CROSSED)
-        for a, v in zip(z["angle_deg"], z["wec"], strict=True):
+        for a, v in zip(z["direction_angle"], z["wec"], strict=True):
             assert _close(float(v), planar_wec(robot, -0.2, 0.2, math.radians(a)))
         meta = json.loads(str(z["cablewec_meta"]))
     assert meta["analysis"] == "wec_sweep" and meta["pose"] == [-0.2, 0.2, 0.0]

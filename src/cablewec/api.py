@@ -45,6 +45,7 @@ from numbers import Real
 
 import numpy as np
 
+from . import arguments
 from .errors import AngleWarning, CablewecError
 from .query_spec import QueryOptions
 
@@ -81,10 +82,13 @@ _GRID_DOC = """\
     pose : str or array_like, optional
         Base pose: the coordinates not gridded (the orientation), as ``--pose`` text or numbers
         ``(pose_dim,)`` (m; angles per ``degrees``). Default all 0.
-    poses : path-like, optional
+    poses : path-like or array_like, optional
         Instead of ``grid``: a CSV file of poses, evaluated in file order (``--poses``,
         :mod:`cablewec.analyses.pose_list`); the coordinates it does not give come from
-        ``pose``. Results are then over a ``pose`` dimension (no workspace size or outline).
+        ``pose``. Or the poses as an array ``(P, pose_dim)`` (or ``(P, dim)``, the positions),
+        in the units of the file: m, angles in degrees unless ``degrees=False`` (in the
+        ``euler`` convention). Results are then over a ``pose`` dimension (no workspace size or
+        outline).
     euler : str, optional
         The Euler convention of the poses file's angle columns (``--euler``)."""
 
@@ -158,12 +162,9 @@ def _pose(robot, pose, degrees: bool, label: str = "pose") -> np.ndarray:
 
 def _spec_text(robot, name: str, value, degrees: bool) -> str:
     """``AXIS=START:STOP:COUNT`` from a mapping entry ``name: (start, stop, count)``."""
-    try:
-        start, stop, count = value
-        start, stop = float(start), float(stop)
-    except (TypeError, ValueError):
-        raise CablewecError(f"grid axis {name!r} is (start, stop, count), got {value!r}",
-                            field="grid") from None
+    start, stop, count = _triple(value, f"grid axis {name!r} is (start, stop, count)")
+    start = arguments.real(start, "grid", what=f"START of grid axis {name!r}")
+    stop = arguments.real(stop, "grid", what=f"STOP of grid axis {name!r}")
     if isinstance(count, bool) or not isinstance(count, int | np.integer):
         raise CablewecError(f"COUNT of grid axis {name!r} must be a whole number, got "
                             f"{count!r}", field="grid")
@@ -171,6 +172,14 @@ def _spec_text(robot, name: str, value, degrees: bool) -> str:
         check_radians([start, stop], f"grid axis {name!r}")
         start, stop = math.degrees(start), math.degrees(stop)
     return f"{name}={start!r}:{stop!r}:{int(count)}"
+
+
+def _triple(value, what: str) -> tuple:
+    if not isinstance(value, str | bytes | Mapping) and isinstance(value, Sequence | np.ndarray):
+        items = tuple(value) if np.ndim(value) == 1 else ()
+        if len(items) == 3:
+            return items
+    raise CablewecError(f"{what}, got {arguments.describe(value)}", field="grid")
 
 
 def _grid_specs(robot, grid, degrees: bool) -> list[str] | None:
@@ -213,13 +222,38 @@ def _grid(robot, grid, pose, *, count: int, slices: int, degrees: bool, poses=No
 
     check_pose_source(grid_given=grid is not None, poses=poses, euler=euler)
     if poses is not None:
-        return read_pose_list(robot, poses, euler=euler,
+        return read_pose_list(robot, _pose_source(robot, poses, degrees), euler=euler,
                               base=base_pose_of(robot, _base(robot, None, pose, degrees)))
     specs = _grid_specs(robot, grid, degrees)
     base = _base(robot, grid, pose, degrees)
     if specs is None:
         return default_grid(robot, count=count, slices=slices, base_pose=base)
     return parse_grid(robot, specs, base)
+
+
+def _pose_source(robot, poses, degrees: bool):
+    """``poses`` as :func:`~cablewec.analyses.pose_list.read_pose_list` takes it: a path as
+    given, an array with its angles in degrees (the file's units)."""
+    if isinstance(poses, str | os.PathLike):
+        return poses
+    arr = arguments.floats(poses, "poses", what="pose values")
+    if not degrees and arr.ndim == 2 and arr.shape[1] > robot.dim:
+        check_radians(arr[:, robot.dim:], "poses angles")
+        arr = arr.copy()
+        arr[:, robot.dim:] = np.degrees(arr[:, robot.dim:])
+    return arr
+
+
+def _common(*, solver, degrees=True, lose=0, progress=None, count=None, slices=None,
+            euler=None):
+    """The options most commands share, each of its type (one line naming it otherwise)."""
+    arguments.text(solver, "solver")
+    arguments.boolean(degrees, "degrees")
+    arguments.integer(lose, "lose", minimum=0)
+    arguments.callback(progress)
+    arguments.integer(count, "count", optional=True)
+    arguments.integer(slices, "slices", optional=True)
+    arguments.text(euler, "euler", optional=True)
 
 
 def _options(robot, direction=None, *, degrees: bool, **opts) -> QueryOptions:
@@ -293,6 +327,7 @@ def wec(robot, pose, query=None, *, direction=None, torque: bool = False, fix=No
     """
     from .evaluate import wec as wec_at
 
+    _common(solver=solver, degrees=degrees, lose=lose)
     r = _robot(robot)
     p = _pose(r, pose, degrees)
     q = _query(r, query, degrees, direction=direction, torque=torque, fix=fix, bound=bound,
@@ -345,6 +380,9 @@ def map(robot, grid=None, query=None, *, pose=None, poses=None, euler: str | Non
     """
     from .analyses.compare import pick_workspace, workspace_map
 
+    _common(solver=solver, degrees=degrees, lose=lose, progress=progress, count=count,
+            slices=slices, euler=euler)
+    arguments.text(workspace, "workspace")
     r = _robot(robot)
     q = _query(r, query, degrees, direction=direction, torque=torque, fix=fix, bound=bound,
                free=free, tension=tension, external_wrench=external_wrench)
@@ -397,6 +435,10 @@ def sweep(robot, pose, query=None, *, step: float | None = None, directions: int
     """
     from .analyses.sweep import wec_sweep
 
+    _common(solver=solver, degrees=degrees, lose=lose, progress=progress)
+    step = arguments.real(step, "step", optional=True)
+    arguments.integer(directions, "directions", minimum=1, optional=True)
+    arguments.boolean(exact, "exact")
     r = _robot(robot)
     p = _pose(r, pose, degrees)
     q = _query(r, query, degrees, torque=torque, fix=fix, bound=bound, free=free,
@@ -441,8 +483,14 @@ def workspace(robot, grid=None, *, kind: str = "sew", pose=None, poses=None,
     """
     from .analyses.workspace import workspace as workspace_of
 
+    _common(solver=solver, degrees=degrees, progress=progress, count=count, slices=slices,
+            euler=euler)
+    arguments.text(kind, "kind")
     r = _robot(robot)
     opts = QueryOptions(tension=tension, external_wrench=external_wrench)
+    from .query import tension_bounds
+
+    tension_bounds(r, opts.tension_bounds())
     g = _grid(r, grid, pose, count=count, slices=slices, degrees=degrees, poses=poses,
               euler=euler)
     return workspace_of(r, g, kind=kind, tension=opts.tension_bounds(),
@@ -497,6 +545,8 @@ def compare(robots, grid=None, *, pose=None, poses=None, euler: str | None = Non
     """
     from .analyses.compare import compare as compare_robots
 
+    _common(solver=solver, degrees=degrees, progress=progress, count=count, euler=euler)
+    arguments.text(workspace, "workspace")
     rs = _robots(robots)
     if not rs:
         raise CablewecError("compare needs at least one robot", field="robots")
@@ -504,6 +554,8 @@ def compare(robots, grid=None, *, pose=None, poses=None, euler: str | None = Non
                     free=free, tension=tension, external_wrench=external_wrench).spec()
     specs = _grid_specs(rs[0], grid, degrees)
     base = _base(rs[0], grid, pose, degrees)
+    if poses is not None:
+        poses = _pose_source(rs[0], poses, degrees)
     return compare_robots(rs, query=spec, grid=specs, count=count, base_pose=base,
                           workspace_kind=workspace, solver=solver, progress=progress,
                           poses=poses, euler=euler)
@@ -543,6 +595,7 @@ def check(robot, task, *, lose: int = 0, solver: str = "auto",
     """
     from .analyses.check import check as check_task
 
+    _common(solver=solver, lose=lose, progress=progress)
     return check_task(_robot(robot), _task(task), lose=lose, solver=solver, progress=progress)
 
 
@@ -570,7 +623,8 @@ def optimise(robot, task, *, vary: Sequence[str] | None = None, objective: str |
     task : Task or path
         With a ``[design]`` table, or ``vary`` given.
     vary, objective, lose, method, budget, seed
-        Override the task file's ``[design]`` entries (:mod:`cablewec.design`).
+        Override the task file's ``[design]`` entries (:mod:`cablewec.design`); ``vary`` is one
+        name (``"topology"``) or a list of them.
     solver : {"auto", "engine", "highs"}
     runner : cablewec.distribute.Runner, optional
         Where the batches of candidates run (default: this process).
@@ -593,6 +647,20 @@ def optimise(robot, task, *, vary: Sequence[str] | None = None, objective: str |
     from .analyses.optimise import optimise as run
     from .design import task_design
 
+    arguments.text(solver, "solver")
+    arguments.callback(progress)
+    vary = arguments.names(vary, "vary")
+    arguments.text(objective, "objective", optional=True)
+    arguments.integer(lose, "lose", minimum=0, optional=True)
+    arguments.text(method, "method", optional=True)
+    arguments.integer(budget, "budget", minimum=1, optional=True)
+    arguments.integer(seed, "seed", minimum=0, optional=True)
+    if runner is not None:
+        from .distribute import Runner
+
+        if not isinstance(runner, Runner):
+            raise CablewecError(f"runner must be a cablewec.distribute.Runner or None, got "
+                                f"{arguments.describe(runner)}", field="runner")
     r, t = _robot(robot), _task(task)
     space = task_design(t).with_overrides(vary=vary, objective=objective, lose=lose,
                                           method=method, budget=budget, seed=seed).resolve(r)

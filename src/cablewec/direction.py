@@ -24,7 +24,7 @@ import numpy as np
 
 from . import tolerances as tol
 from .errors import CablewecError
-from .numbers import read_float
+from .numbers import BLANKS, read_float
 from .pose import cos_sin, rot_x, rot_y, rot_z
 from .robot import PLANE_AXES, Robot
 
@@ -202,9 +202,9 @@ def parse_direction(robot: Robot, text: str | None, *, torque: bool = False,
 
     The default (``None``) is ``+x`` (force) or, for a planar torque, the positive normal.
     """
-    if text is None or text.strip() == "":
+    if text is None or text.strip(BLANKS) == "":
         return planar_frames([0.0])[0] if robot.planar else np.eye(6)
-    t = text.strip()
+    t = text.strip(BLANKS)  # ASCII blanks only, as around every number
     named = _named_axis(t)
     if robot.planar:
         normal = "xyz"[PLANE_AXES[robot.plane][2]]

@@ -15,7 +15,9 @@ class CablewecError(ValueError):
     def __init__(self, message: str, *, source: str | None = None, field: str | None = None):
         self.source = source
         self.field = field
-        self.message = message
+        # one line whatever it quotes (the repr of an array spans lines)
+        self.message = " ".join(line.strip() for line in str(message).splitlines()) \
+            if "\n" in str(message) else message
         super().__init__(self.render())
 
     def render(self, field: str | None = None) -> str:

@@ -15,6 +15,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from . import arguments
 from .direction import check_frames, frames_from_directions
 from .errors import CablewecError
 from .exact import exact_matvec
@@ -49,7 +50,7 @@ def frames_for(robot: Robot, query: Query, directions) -> np.ndarray:
     """Direction frames ``(D, n, n)``: the query's own, or validated ones from ``directions``."""
     if directions is None:
         return query.frame[None]
-    arr = np.asarray(directions, float)
+    arr = arguments.floats(directions, "directions")
     if arr.ndim == 3:
         return check_frames(robot, arr, label="directions")
     return frames_from_directions(robot, arr)
@@ -89,8 +90,13 @@ def evaluate(robot: Robot, poses, query: Query, *, directions=None, solver: str 
         values ``(P, D)``, status ``(P, D)``, solver ``(P, D)``; with ``lose``, ``lost``
         ``(P, D, lose)``.
     """
+    arguments.robot(robot)
+    arguments.query(query)
     check_solver(solver)
     _check_query(robot, query)
+    arguments.boolean(tensions, "tensions")
+    chunk_size = max(1, arguments.integer(chunk_size, "chunk_size"))
+    arguments.callback(progress)
     from .cable_loss import check_lose, evaluate_lost
 
     if check_lose(lose, robot.m):
@@ -106,7 +112,6 @@ def evaluate(robot: Robot, poses, query: Query, *, directions=None, solver: str 
     status = np.empty((P, D), dtype=np.int8)
     who = np.empty((P, D), dtype=np.int8)
     tens = np.empty((P, D, m)) if tensions else None
-    chunk_size = max(1, int(chunk_size))
     if solver == "engine":
         from .solvers.engine import solve_poses
     for start in range(0, P, chunk_size):
@@ -161,6 +166,8 @@ def wec(robot: Robot, pose, query: Query, *, solver: str = "auto", lose: int = 0
     >>> round(wec(r, [0, 0, 0], q, solver="highs").value, 9)
     10.0
     """
+    arguments.robot(robot)
+    arguments.query(query)
     check_solver(solver)
     _check_query(robot, query)
     poses = as_poses(robot, pose)

@@ -21,6 +21,7 @@ import math
 
 import numpy as np
 
+from . import arguments
 from . import tolerances as tol
 from .errors import CablewecError
 from .numbers import read_float
@@ -83,7 +84,7 @@ def as_poses(robot: Robot, poses) -> np.ndarray:
 
     Missing trailing angles are 0: a planar ``(p, q)`` or spatial ``(x, y, z)`` is accepted.
     """
-    arr = np.asarray(poses, dtype=float)
+    arr = arguments.floats(poses, "pose", finite=None, what="pose values")
     if arr.ndim == 1:
         arr = arr[None, :]
     if arr.ndim != 2:
@@ -169,6 +170,10 @@ def parse_pose(robot: Robot, text: str, *, euler: str | None = None,
     >>> np.degrees(parse_pose(r, "0,0,0", quat="0,0,0,1")[0, 3:]).round(9).tolist()
     [0.0, 0.0, 180.0]
     """
+    arguments.robot(robot)
+    arguments.text(text, "pose")
+    arguments.text(euler, "euler", optional=True)
+    arguments.text(quat, "quat", optional=True)
     name = text.strip()
     if name in robot.named_poses:
         for given, flag in ((euler, "euler"), (quat, "quat")):

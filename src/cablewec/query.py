@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import arguments
 from . import tolerances as tol
 from .direction import (
     check_frame,
@@ -139,10 +140,8 @@ def _num(x: float):
 
 
 def _as_float(val, what: str, label: str) -> float:
-    try:
-        return float(val)
-    except (TypeError, ValueError):
-        raise CablewecError(f"{what} must be a number, got {val!r}", field=label) from None
+    """A number, or text in plain decimal notation (:mod:`cablewec.numbers`); +-inf allowed."""
+    return arguments.real(val, label, finite=None, what=what)
 
 
 def _limit(values, what: str, label: str) -> None:
@@ -163,6 +162,33 @@ def _check_name(robot: Robot, name: str, label: str) -> int:
     hint = f"; did you mean '{close[0]}'?" if close else ""
     raise CablewecError(f"unknown component '{name}' for a {robot.model} robot (components: "
                         f"{' '.join(names)}){hint}", field=label)
+
+
+def tension_bounds(robot: Robot, tension) -> tuple[np.ndarray, np.ndarray]:
+    """``(t_min, t_max)`` ``(m,)`` each: the robot's (``tension`` None), or ``tension`` =
+    ``(t_min, t_max)`` (each a number or one per cable) checked."""
+    if tension is None:
+        t_min, t_max = robot.t_min, robot.t_max
+    else:
+        from .query_spec import tension_pair
+
+        lo_t, hi_t = tension_pair(tension)
+        lo_t = arguments.floats(lo_t, "tension", what="tension bounds")
+        hi_t = arguments.floats(hi_t, "tension", what="tension bounds")
+        try:
+            t_min = np.broadcast_to(lo_t, (robot.m,)).copy()
+            t_max = np.broadcast_to(hi_t, (robot.m,)).copy()
+        except ValueError:
+            raise CablewecError(f"tension bounds are (t_min, t_max), each a number or one per "
+                                f"cable ({robot.m})", field="tension") from None
+        if not (np.all(np.isfinite(t_min)) and np.all(np.isfinite(t_max))):
+            raise CablewecError("tension bounds must be finite numbers", field="tension")
+        _limit(np.concatenate([t_min, t_max]), "tension bounds", "tension")
+        if np.any(t_min < 0):
+            raise CablewecError("tension min must be >= 0", field="tension")
+        if np.any(t_min > t_max):
+            raise CablewecError("tension min > max", field="tension")
+    return t_min, t_max
 
 
 def make_query(robot: Robot, *, objective: str = "force", direction=None,
@@ -203,18 +229,22 @@ def make_query(robot: Robot, *, objective: str = "force", direction=None,
     >>> q.k, q.names
     (1, ('f_d', 'f_o', 't'))
     """
-    if objective not in OBJECTIVES:
+    arguments.robot(robot)
+    if not isinstance(objective, str) or objective not in OBJECTIVES:
         raise CablewecError(f"objective must be 'force' or 'torque', got {objective!r}",
                             field="objective")
+    arguments.mapping(fix, "fix")
+    arguments.mapping(bound, "bound")
+    free = arguments.names(free, "free") or ()
     names = component_names(robot)
     n = robot.n
     if direction is None or isinstance(direction, str):
         T = parse_direction(robot, direction, torque=objective == "torque")
     else:
         try:
-            arr = np.asarray(direction, float)
-        except (TypeError, ValueError):
-            raise CablewecError(f"cannot read {direction!r} as a direction",
+            arr = arguments.floats(direction, "direction", finite=None)
+        except CablewecError:
+            raise CablewecError(f"cannot read {arguments.describe(direction)} as a direction",
                                 field="direction") from None
         if arr.shape == (n, n):
             T = check_frame(robot, arr)
@@ -243,8 +273,6 @@ def make_query(robot: Robot, *, objective: str = "force", direction=None,
         seen[j] = how
         return j
 
-    if isinstance(free, str):
-        free = [free]
     for name, val in (fix or {}).items():
         j = claim(name, "fix")
         v = _as_float(val, f"fixed value of '{name}'", "fix")
@@ -253,7 +281,8 @@ def make_query(robot: Robot, *, objective: str = "force", direction=None,
                                 field="fix")
         _limit(v, f"fixed value of '{name}'", "fix")
         lo[j] = hi[j] = v
-    for name, (a, b) in (bound or {}).items():
+    for name, pair in (bound or {}).items():
+        a, b = arguments.pair(pair, "bound", f"bounds of '{name}' are (lo, hi)")
         j = claim(name, "bound")
         a = _as_float(a, f"lower bound of '{name}'", "bound")
         b = _as_float(b, f"upper bound of '{name}'", "bound")
@@ -285,27 +314,12 @@ def make_query(robot: Robot, *, objective: str = "force", direction=None,
             f"be fixed for n={n} dofs and m={robot.m} cables (paper, Eq. 7): bound some of them "
             f"instead, e.g. --bound {fixed[-1]}=-1:1, or leave them --free", field="query")
 
-    if tension is None:
-        t_min, t_max = robot.t_min, robot.t_max
-    else:
-        try:
-            lo_t, hi_t = tension
-            t_min = np.broadcast_to(np.asarray(lo_t, float), (robot.m,)).copy()
-            t_max = np.broadcast_to(np.asarray(hi_t, float), (robot.m,)).copy()
-        except (TypeError, ValueError):
-            raise CablewecError(f"tension bounds are (t_min, t_max), each a number or one per "
-                                f"cable ({robot.m})", field="tension") from None
-        if not (np.all(np.isfinite(t_min)) and np.all(np.isfinite(t_max))):
-            raise CablewecError("tension bounds must be finite numbers", field="tension")
-        _limit(np.concatenate([t_min, t_max]), "tension bounds", "tension")
-        if np.any(t_min < 0):
-            raise CablewecError("tension min must be >= 0", field="tension")
-        if np.any(t_min > t_max):
-            raise CablewecError("tension min > max", field="tension")
+    t_min, t_max = tension_bounds(robot, tension)
     try:
-        ext = np.zeros(n) if extra_wrench is None else np.asarray(extra_wrench, float).ravel()
-    except (TypeError, ValueError):
-        raise CablewecError(f"cannot read {extra_wrench!r} as a wrench",
+        ext = np.zeros(n) if extra_wrench is None else arguments.floats(
+            extra_wrench, "extra_wrench", finite=None).ravel()
+    except CablewecError:
+        raise CablewecError(f"cannot read {arguments.describe(extra_wrench)} as a wrench",
                             field="extra_wrench") from None
     if ext.shape != (n,):
         raise CablewecError(f"the extra external wrench has {n} components for a {robot.model} "

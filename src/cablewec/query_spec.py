@@ -17,6 +17,7 @@ from collections.abc import Mapping
 from typing import TYPE_CHECKING
 
 from .errors import CablewecError
+from .numbers import BLANKS
 
 if TYPE_CHECKING:
     from .query import Query
@@ -40,8 +41,8 @@ def parse_range(text: str, label: str) -> tuple[float, float]:
     if ":" not in text:
         raise CablewecError(f"expected LO:HI, got {text!r}", field=label)
     a, _, b = text.partition(":")
-    lo = -math.inf if a.strip() == "" else _float(a, label, allow_inf=True)
-    hi = math.inf if b.strip() == "" else _float(b, label, allow_inf=True)
+    lo = -math.inf if a.strip(BLANKS) == "" else _float(a, label, allow_inf=True)
+    hi = math.inf if b.strip(BLANKS) == "" else _float(b, label, allow_inf=True)
     if lo > hi:
         raise CablewecError(f"lower bound {lo} > upper bound {hi}", field=label)
     return lo, hi
@@ -56,13 +57,22 @@ def parse_assignments(items: list[str] | None, label: str) -> list[tuple[str, st
         name, eq, val = it.partition("=")
         if not eq or not name.strip():
             raise CablewecError(f"expected NAME=VALUE, got {it!r}", field=label)
-        out.append((name.strip(), val.strip()))
+        out.append((name.strip(), val.strip(BLANKS)))
     return out
 
 
 def parse_vector(text: str, label: str) -> list[float]:
     """Comma-separated numbers."""
     return [_float(v, label) for v in text.split(",")]
+
+
+def tension_pair(value) -> tuple:
+    """Tension bounds given as numbers: the pair ``(t_min, t_max)``, each a number or one per
+    cable."""
+    from . import arguments  # numpy: not at the command line's start-up
+
+    return arguments.pair(value, "tension", "tension bounds are (t_min, t_max), each a number "
+                                            "or one per cable, or 'LO:HI'")
 
 
 def _texts(items) -> list:
@@ -97,11 +107,17 @@ class QueryOptions:
     external_wrench: object = None
 
     def _fixes(self) -> dict:
+        from . import arguments
+
+        arguments.mapping(self.fix, "fix", texts=True)
         if isinstance(self.fix, Mapping):
             return dict(self.fix)
         return {k: _float(v, "fix") for k, v in self._pairs(self.fix, "fix", "--fix")}
 
     def _bounds(self) -> dict:
+        from . import arguments
+
+        arguments.mapping(self.bound, "bound", texts=True)
         if isinstance(self.bound, Mapping):
             return {k: (parse_range(v, "bound") if isinstance(v, str) else v)
                     for k, v in self.bound.items()}
@@ -123,11 +139,14 @@ class QueryOptions:
     def spec(self) -> dict:
         """The keyword arguments of :func:`cablewec.query.make_query` (``tension`` and
         ``extra_wrench`` only when given), validated as far as they go without a robot."""
+        from . import arguments
+
+        torque = arguments.boolean(self.torque, "torque")
         fixes = self._fixes()
         bounds = self._bounds()
-        spec: dict = {"objective": "torque" if self.torque else "force",
+        spec: dict = {"objective": "torque" if torque else "force",
                       "direction": self.direction, "fix": fixes, "bound": bounds,
-                      "free": [f.strip() for f in _texts(self.free)]}
+                      "free": [f.strip() for f in arguments.names(self.free, "free") or ()]}
         tension = self.tension_bounds()
         if tension is not None:
             spec["tension"] = tension
@@ -147,7 +166,7 @@ class QueryOptions:
         if self.tension is None:
             return None
         if not isinstance(self.tension, str):
-            return tuple(self.tension)
+            return tension_pair(self.tension)
         lo, hi = parse_range(self.tension, "tension")
         if not (math.isfinite(lo) and math.isfinite(hi)):
             raise CablewecError("tension bounds must be finite", field="tension")

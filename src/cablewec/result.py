@@ -184,7 +184,8 @@ class WecResult(Labelled):
     def to_xarray(self):
         """The result as an :class:`xarray.Dataset` (:func:`cablewec.io.labelled.point_dataset`):
         ``wec``, ``status`` (text), ``tensions`` / ``t_min`` / ``t_max`` over ``cable`` (m,),
-        ``components`` over ``component`` (n,), ``wrench`` over ``wrench_axis`` (n,); the pose
+        ``components`` over ``component`` (n,), ``wrench`` over ``wrench_axis`` (n,); with
+        cable failure ``lost`` over ``lost_cable`` (1-based, as ``to_dict()["lost"]``); the pose
         (degrees) and the query in the attributes."""
         from .io.labelled import point_dataset
 
@@ -192,11 +193,13 @@ class WecResult(Labelled):
 
     def to_pandas(self):
         """One row per cable (``cable`` 1..m): ``tensions``, ``t_min``, ``t_max`` (N); ``attrs``
-        hold ``wec``, ``status`` and those of :meth:`to_xarray`."""
+        hold ``wec``, ``status``, (with cable failure) ``lost`` and those of
+        :meth:`to_xarray`."""
         from .io.labelled import frame
 
         df = frame(self.to_xarray(), ["tensions", "t_min", "t_max"])
-        df.attrs = {"wec": self.value, "status": self.status.value, **df.attrs}
+        df.attrs = {"wec": self.value, "status": self.status.value,
+                    **({} if self.lost is None else {"lost": list(self.lost)}), **df.attrs}
         return df
 
     def plot(self, *, workspace=None):
@@ -218,6 +221,12 @@ class WecResult(Labelled):
         if self.robot is None or self.query_object is None:
             raise CablewecError("this result carries no robot and query to draw (compute it "
                                 "with cablewec.wec)", field="result")
+        if workspace is not None:
+            from .analyses.workspace import Workspace
+
+            if not isinstance(workspace, Workspace):
+                raise CablewecError(f"workspace must be a Workspace (cablewec.workspace) or "
+                                    f"None, got {type(workspace).__name__}", field="workspace")
         r = self.robot
         pose = np.array(self.pose, float)
         pose[r.dim:] = np.radians(pose[r.dim:])

@@ -26,10 +26,12 @@ direction then depends on the pose (:mod:`cablewec.pulleys`).
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import arguments
 from . import tolerances as tol
 from .errors import CablewecError
 from .pulleys import unit_axis
@@ -42,9 +44,9 @@ MODELS = ("planar", "spatial")
 
 def _floats(val, src, field) -> np.ndarray:
     try:
-        return np.array(val, dtype=float)
-    except (TypeError, ValueError):
-        raise CablewecError(f"expected numbers, got {val!r}", source=src, field=field) from None
+        return np.array(arguments.floats(val, field, finite=None, what="values"))  # a copy
+    except CablewecError as e:
+        raise CablewecError(e.message, source=src, field=field) from None
 
 
 def _per_cable(val, m: int, src, field) -> np.ndarray:
@@ -57,9 +59,9 @@ def _per_cable(val, m: int, src, field) -> np.ndarray:
 
 def _scalar(val, src, field) -> float:
     try:
-        v = float(val)
-    except (TypeError, ValueError):
-        raise CablewecError(f"expected a number, got {val!r}", source=src, field=field) from None
+        v = arguments.real(val, field, finite=None, what="the value")
+    except CablewecError as e:
+        raise CablewecError(e.message, source=src, field=field) from None
     if not np.isfinite(v):
         raise CablewecError(f"must be a finite number, got {v}", source=src, field=field)
     _check_magnitude(np.array(v), src, field)
@@ -141,12 +143,12 @@ class Robot:
 
     def __post_init__(self) -> None:
         src = self.source
-        if self.model not in MODELS:
+        if not isinstance(self.model, str) or self.model not in MODELS:
             raise CablewecError(f"model must be 'planar' or 'spatial', got {self.model!r}",
                                 source=src, field="model")
         k = 2 if self.model == "planar" else 3
         if self.model == "planar":
-            if self.plane not in PLANES:
+            if not isinstance(self.plane, str) or self.plane not in PLANES:
                 raise CablewecError(f"plane must be 'xy', 'xz' or 'yz', got {self.plane!r}",
                                     source=src, field="plane")
         elif self.plane is not None:
@@ -248,6 +250,10 @@ class Robot:
     def _named_poses(self, k: int) -> dict:
         """The named poses, validated, each read-only with shape ``(pose_dim,)`` (radians)."""
         out = {}
+        if self.named_poses is not None and not isinstance(self.named_poses, Mapping):
+            raise CablewecError(f"named poses are a mapping of names to poses, got "
+                                f"{arguments.describe(self.named_poses)}", source=self.source,
+                                field="poses")
         for name, val in (self.named_poses or {}).items():
             fld = f"poses.{name}"
             if not isinstance(name, str) or not name or not name.isprintable():

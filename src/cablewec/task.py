@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
@@ -139,11 +140,15 @@ class Region:
         return [f"{a}={lo!r}:{hi!r}:{n}" for a, lo, hi, n in (self.grid or ())]
 
     def measure(self) -> tuple[float | None, int]:
-        """The grid box's length / area / volume (the product of ``stop - start`` over the
-        axes of more than one point) and its dimension; ``(None, 0)`` without a grid."""
+        """The grid box's length / area / volume (the product of ``|stop - start|`` over the
+        axes of more than one point: a descending axis, ``[0.5, -0.5, n]``, spans what the
+        ascending one does) and its dimension; ``(None, 0)`` without a grid. Computed exactly
+        from the ends' decimals (as :meth:`grid_specs` gives them) and rounded once: ``x =
+        [0.4, -0.2, n], y = [-0.1, 0.3, n]`` measures 0.24."""
         if not self.grid:
             return None, 0
-        spans = [hi - lo for _, lo, hi, n in self.grid if n > 1]
+        spans = [abs(Fraction(repr(hi)) - Fraction(repr(lo))) for _, lo, hi, n in self.grid
+                 if n > 1]
         return (float(math.prod(spans)) if spans else 0.0), len(spans)
 
     def to_dict(self) -> dict:

@@ -210,3 +210,12 @@ TINY_LP_KNIFE_RTOL = 1e-9
 #: ... and above this: exact degeneracy (a basic variable at its bound to the last bits, common
 #: in ordinary underactuated cases) is certified as before.
 TINY_LP_KNIFE_FLOOR = 1e-15
+
+# -- input files (issue 22).
+
+#: Largest input file cablewec reads (robot and task TOML, poses CSV, CASPR XML), in bytes. The
+#: biggest real one is the CASPR model of a many-cable robot, a few hundred kB; a poses CSV of
+#: 10^6 spatial poses is about 60 MB. Past it the file is refused before more is read (never more
+#: than this plus one byte): /dev/zero, a FIFO or a huge sparse file once read until the kernel
+#: killed the process.
+MAX_INPUT_BYTES = 64 * 2**20

@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import arguments
 from . import tolerances as tol
 from .errors import InvalidPoseError
 from .pose import as_poses, embed, orientation, wrench_point_position
@@ -144,6 +145,8 @@ def structure_matrix(robot: Robot, poses, *, strict: bool = True) -> np.ndarray:
     >>> structure_matrix(r, [0, 0, 0])[0].tolist()
     [[1.0, 0.0], [0.0, 1.0], [0.0, 0.0]]
     """
+    arguments.robot(robot)
+    arguments.boolean(strict, "strict")
     u, r, length, a = _cable_geometry(robot, poses)
     bad = np.isnan(u[..., 0])
     if strict and bad.any():
@@ -248,6 +251,13 @@ def external_wrench(robot: Robot, poses, extra=None) -> np.ndarray:
 def wrench_matrix(robot: Robot, poses, *, extra_wrench=None, strict: bool = True) -> np.ndarray:
     """Wrench matrix W = [S w_e] of Eq. 2, shape ``(P, n, m + 1)``: ``w = W @ [tau; 1]``."""
     S = structure_matrix(robot, poses, strict=strict)
+    if extra_wrench is not None:
+        extra_wrench = arguments.floats(extra_wrench, "extra_wrench",
+                                        what="external wrench values")
+        if extra_wrench.shape != (robot.n,):
+            arguments.fail("extra_wrench", f"the extra external wrench has {robot.n} components "
+                                           f"for a {robot.model} robot, got shape "
+                                           f"{extra_wrench.shape}")
     we = external_wrench(robot, poses, extra_wrench)
     return np.concatenate([S, we[:, :, None]], axis=2)
 

@@ -396,6 +396,21 @@ class CheckResult:
                 "requirements": {f"r{j}": r.requirement.name
                                  for j, r in enumerate(self.requirements, start=1)}}
 
+    def to_xarray(self, *, labels: bool = True):
+        """The per-point arrays as a Dataset over the region's grid axes (``point`` for a
+        region with a poses file), requirements along ``requirement``
+        (:func:`cablewec.io.labelled.check_dataset`)."""
+        from ..io.labelled import check_dataset
+
+        return check_dataset(self, labels=labels)
+
+    def to_pandas(self):
+        """One row per point: the columns of ``cablewec check -o FILE.csv``, indexed by the grid
+        axes (:func:`cablewec.io.labelled.check_frame`)."""
+        from ..io.labelled import check_frame
+
+        return check_frame(self)
+
     def plot(self):
         """The figure of ``cablewec check -o fig.png``: the capable workspace over the map of
         the worst margin (:func:`cablewec.plots.check.draw_check`)."""

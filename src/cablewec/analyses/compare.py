@@ -90,14 +90,10 @@ class WorkspaceMap(MapResult):
     def solver_codes(self) -> np.ndarray:
         return self.solver
 
-    def columns(self) -> dict[str, np.ndarray]:
-        """Columns: gridded coordinates, ``in_workspace``, ``wec``, ``status``, ``solver``."""
-        cols = dict(self.grid.coordinates())
-        cols["in_workspace"] = self.workspace.mask.ravel().copy()
-        cols["wec"] = self.values.ravel().copy()
-        cols["status"] = self.status_labels.ravel()
-        cols["solver"] = self.solver_labels.ravel()
-        return cols
+    def columns(self, *, categorical: bool = False) -> dict[str, np.ndarray]:
+        """Columns (:meth:`result_table`): gridded coordinates, ``in_workspace``, ``wec``,
+        ``status``, ``solver``."""
+        return self.result_table().columns(categorical=categorical)
 
     def meta(self) -> dict:
         return {"analysis": "workspace_map", "robot": self.robot.to_dict(),
@@ -255,8 +251,10 @@ class Comparison(Labelled):
         """The maps as one long DataFrame indexed by ``robot`` and the grid's axes (``status``
         and ``solver`` categorical), or with ``table=True`` the comparison table (one row per
         robot: workspace points and size, feasible poses, WEC min / mean / max)."""
+        from .. import arguments
         from ..io.labelled import frame
 
+        table = arguments.boolean(table, "table")
         ds = self.to_xarray()
         per_robot = [k for k, v in ds.data_vars.items() if v.dims == ("robot",)]
         if table:

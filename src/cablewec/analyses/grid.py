@@ -28,7 +28,7 @@ from fractions import Fraction
 import numpy as np
 
 from ..errors import CablewecError
-from ..numbers import read_float, read_int
+from ..numbers import read_float, read_fraction, read_int
 from ..pose import as_poses, parse_pose
 from ..robot import Robot
 
@@ -55,8 +55,8 @@ def axis_values(start: str | float, stop: str | float, count: int) -> np.ndarray
     >>> axis_values("0", "1", 4).tolist()
     [0.0, 0.3333333333333333, 0.6666666666666666, 1.0]
     """
-    a, b = Fraction(str(start).strip()) if isinstance(start, str) else Fraction(start), \
-        Fraction(str(stop).strip()) if isinstance(stop, str) else Fraction(stop)
+    a, b = read_fraction(start) if isinstance(start, str) else Fraction(start), \
+        read_fraction(stop) if isinstance(stop, str) else Fraction(stop)
     n = int(count)
     if n == 1:
         return np.array([float(a)])
@@ -266,8 +266,10 @@ def parse_grid(robot: Robot, specs: list[str], base_pose=None) -> Grid:
     >>> g.shape, g.poses()[1].round(4).tolist()
     ((3, 2), [-1.0, 1.0, 1.5708])
     """
-    if isinstance(specs, str):
-        specs = [specs]
+    from .. import arguments
+
+    arguments.robot(robot)
+    specs = arguments.names(specs, "grid", optional=False)
     if not specs:
         raise CablewecError("give at least one --grid AXIS=START:STOP:COUNT", field="grid")
     base = base_pose_of(robot, base_pose)

@@ -187,6 +187,36 @@ class OptimiseResult:
         ``infeasible_points``, ``complete``, ``best_score`` (the best so far)."""
         return dict(self.history)
 
+    def to_xarray(self, *, labels: bool = True):
+        """The history as a Dataset over ``evaluation``
+        (:func:`cablewec.io.labelled.history_dataset`)."""
+        from ..io.labelled import history_dataset
+
+        return history_dataset(self, labels=labels)
+
+    def to_pandas(self):
+        """The history as a DataFrame, one row per evaluation (index ``evaluation``; the
+        columns of ``BEST.history.csv``, ``stage`` a categorical)."""
+        from ..io.labelled import frame
+
+        return frame(self.to_xarray())
+
+    def plot(self, which: str = "convergence"):
+        """The figure ``cablewec optimise`` writes: ``"convergence"`` (``BEST.convergence.png``,
+        :func:`cablewec.plots.optimise.draw_convergence`) or ``"compare"``
+        (``BEST.compare.png``: the start's check figure beside the best's)."""
+        from ..errors import CablewecError
+        from ..plots.figures import make_figure
+        from ..plots.optimise import draw_convergence, draw_start_vs_best
+
+        if which == "convergence":
+            return make_figure(lambda fig: draw_convergence(fig, self), (8.0, 4.6))
+        if which == "compare":
+            return make_figure(lambda fig: draw_start_vs_best(fig, self),
+                               (11.0, 5.4 if self.start.planar else 9.0))
+        raise CablewecError(f"which figure: \"convergence\" or \"compare\", got {which!r}",
+                            field="which")
+
     def meta(self) -> dict:
         return {"analysis": "optimise", "task": self.task.to_dict(),
                 "robot": self.start.to_dict(), "vary": list(self.space.vary),
@@ -197,6 +227,8 @@ class OptimiseResult:
 
 #: The fields of a Score, each one array of a checkpointed batch.
 SCORE_FIELDS = tuple(f.name for f in dataclasses.fields(Score))
+#: The stages of a search, in order (the history's ``stage``).
+STAGES = ("start", "topology", "layout", "t_max")
 
 
 class _Search:

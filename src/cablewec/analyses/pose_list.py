@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import csv
 import math
+import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -35,6 +36,8 @@ from ..robot import Robot
 from .grid import PoseCoordinates
 
 QUATERNION_COLUMNS = ("qw", "qx", "qy", "qz")
+#: The :attr:`PoseList.source` of poses given as an array.
+ARRAY_SOURCE = "<array>"
 
 
 @dataclass(frozen=True, eq=False)
@@ -152,12 +155,15 @@ def check_pose_source(*, grid_given: bool, poses, euler: str | None) -> None:
 
 
 def read_pose_list(robot: Robot, path, *, euler: str | None = None, base=None) -> PoseList:
-    """Read a CSV file of poses (see the module docstring).
+    """Read a CSV file of poses (see the module docstring), or take the poses as an array.
 
     Parameters
     ----------
     robot : Robot
-    path : path-like
+    path : path-like, or array_like, shape (P, pose_dim) or (P, dim)
+        The file; or the poses themselves, as the columns of a file with every pose coordinate
+        (``x, y, angle`` / ``x, y, z, rx, ry, rz``, m and degrees, the angles in the ``euler``
+        convention) or the position only (the orientation from ``base``).
     euler : str, optional
         Euler convention of the angle columns (default cablewec's ``"xyz"``).
     base : ndarray, shape (pose_dim,), optional
@@ -168,12 +174,17 @@ def read_pose_list(robot: Robot, path, *, euler: str | None = None, base=None) -
     CablewecError
         One line naming the file and line, the column and the problem.
     """
-    src = str(path)
+    is_file = isinstance(path, str | os.PathLike)
+    src = str(path) if is_file else ARRAY_SOURCE
     euler = DEFAULT_EULER if euler is None else check_sequence(euler)
     if euler != DEFAULT_EULER and robot.planar:
         raise CablewecError("a planar robot has one angle, about the plane's normal: Euler "
                             "conventions are for spatial robots", field="euler")
     base = np.zeros(robot.pose_dim) if base is None else np.asarray(base, float)
+    if not is_file:
+        cols, vals = _array_columns(robot, path)
+        return _pose_list(robot, cols, "angles" if len(cols) > robot.dim else "", vals, base,
+                          euler, src, lambda i: f"{src}[{i}]")
     text = read_text(path, "a poses file")
     lines = [(i + 1, ln) for i, ln in enumerate(text.splitlines())
              if ln.strip() and not ln.lstrip().startswith("#")]
@@ -194,7 +205,7 @@ def read_pose_list(robot: Robot, path, *, euler: str | None = None, base=None) -
                                 f"{len(row)}", source=where)
         for j, (c, cell) in enumerate(zip(cols, row, strict=True)):
             try:
-                v = read_float(cell.strip())
+                v = read_float(cell)  # ASCII blanks around it only
             except ValueError:
                 raise CablewecError(f"expected a number, got {cell.strip()!r}", source=where,
                                     field=c) from None
@@ -205,6 +216,36 @@ def read_pose_list(robot: Robot, path, *, euler: str | None = None, base=None) -
                 raise CablewecError(f"values must be at most {tol.MAX_INPUT_MAGNITUDE:g} in "
                                     f"magnitude", source=where, field=c)
             vals[r, j] = v
+    return _pose_list(robot, cols, orient, vals, base, euler, src,
+                      lambda i: f"{src}:{lines[1 + i][0]}")
+
+
+def _array_columns(robot: Robot, values) -> tuple[list[str], np.ndarray]:
+    """The columns and values ``(P, k)`` of poses given as an array (m, degrees)."""
+    from .. import arguments
+
+    vals = arguments.floats(values, "poses", what="pose values")
+    if vals.ndim == 0:
+        raise CablewecError(f"poses are the path of a poses file (CSV) or an array (P, "
+                            f"{robot.pose_dim}), got {arguments.describe(values)}", field="poses")
+    if vals.ndim == 1 and vals.size in (robot.dim, robot.pose_dim):
+        vals = vals[None, :]
+    if vals.ndim != 2 or vals.shape[0] == 0 or vals.shape[1] not in (robot.dim, robot.pose_dim):
+        names = ",".join(robot.pose_names)
+        raise CablewecError(f"poses as an array have shape (P, {robot.pose_dim}) ({names}; m, "
+                            f"degrees) or (P, {robot.dim}) (the position), got {vals.shape}",
+                            field="poses")
+    if np.any(np.abs(vals) > tol.MAX_INPUT_MAGNITUDE):
+        raise CablewecError(f"pose values must be at most {tol.MAX_INPUT_MAGNITUDE:g} in "
+                            f"magnitude", field="poses")
+    return list(robot.pose_names[:vals.shape[1]]), vals
+
+
+def _pose_list(robot: Robot, cols: list[str], orient: str, vals: np.ndarray, base: np.ndarray,
+               euler: str, src: str, row_source) -> PoseList:
+    """The poses of the columns ``cols`` with values ``vals`` ``(P, len(cols))`` (m, degrees),
+    the other coordinates from ``base`` (radians); ``row_source(i)``: where row i came from."""
+    P = vals.shape[0]
     poses = np.empty((P, robot.pose_dim))
     poses[:] = base
     for j, c in enumerate(cols):
@@ -217,7 +258,7 @@ def read_pose_list(robot: Robot, path, *, euler: str | None = None, base=None) -
         bad = np.flatnonzero(~(norms > tol.QUATERNION_MIN_NORM))
         if bad.size:
             raise CablewecError(f"a zero quaternion (norm {norms[bad[0]]:g}) is no rotation",
-                                source=f"{src}:{lines[1 + bad[0]][0]}", field="qw")
+                                source=row_source(int(bad[0])), field="qw")
         poses[:, 3:] = spatial_angles(quats=q)
     elif orient == "angles" and not robot.planar and euler != DEFAULT_EULER:
         poses[:, 3:] = spatial_angles(np.degrees(poses[:, 3:]), euler=euler)

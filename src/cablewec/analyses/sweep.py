@@ -114,8 +114,9 @@ class WecSweep(Labelled):
         return np.array(STATUS_NAMES, dtype=str)[self.status]
 
     def to_xarray(self, *, labels: bool = True):
-        """The sweep as an :class:`xarray.Dataset` (:func:`cablewec.io.labelled.sweep_dataset`):
-        ``wec``, ``status``, ``solver`` over the directions ``(D,)`` -- planar dimension
+        """The sweep as an :class:`xarray.Dataset` (:func:`cablewec.io.labelled.sweep_dataset`,
+        its :meth:`result_table`): ``wec``, (with cable failure) ``lost`` over ``(D,
+        lost_cable)``, ``status``, ``solver`` over the directions ``(D,)`` -- planar dimension
         ``direction_angle`` (deg), spatial ``direction`` with coordinates ``dx, dy, dz``; the
         pose (degrees), the query and the exact minimum in the attributes.
         ``labels=False``: ``status`` / ``solver`` as ``int8`` codes with the CF ``flag_values``
@@ -155,28 +156,28 @@ class WecSweep(Labelled):
             out["lost"] = self.batch.lost[0, j].tolist()
         return out
 
-    def columns(self) -> dict[str, np.ndarray]:
-        """Table columns: planar ``angle_deg, wec, status``; spatial ``dx, dy, dz, wec, status``
-        (with cable failure, ``lost`` before ``status``: the worst set's cables, 1-based)."""
-        cols: dict[str, np.ndarray] = {}
-        if self.robot.planar:
-            cols["angle_deg"] = np.asarray(self.directions, float)
-        else:
-            for k, name in enumerate(("dx", "dy", "dz")):
-                cols[name] = self.directions[:, k]
-        cols["wec"] = self.values
-        if self.batch.lost is not None:
-            from ..cable_loss import set_labels
+    def result_table(self):
+        """The sweep's one table (:func:`cablewec.io.labelled.sweep_table`), which every
+        output format, :meth:`to_xarray` and ``to_pandas()`` take: planar
+        ``direction_angle`` (deg), spatial ``dx, dy, dz``, then ``wec``, (with cable failure)
+        ``lost`` (the worst set's cables, 1-based), ``status``, ``solver``."""
+        from ..io.labelled import sweep_table
 
-            cols["lost"] = set_labels(self.batch.lost[0])
-        cols["status"] = self.status_labels
-        return cols
+        return sweep_table(self)
+
+    def columns(self, *, categorical: bool = False) -> dict[str, np.ndarray]:
+        """Table columns for :func:`cablewec.io.output.write_table`, one row per direction
+        (:meth:`result_table`): planar ``direction_angle, wec, status, solver``; spatial
+        ``dx, dy, dz, wec, status, solver``; with cable failure ``lost`` after ``wec`` (text
+        ``"2 5"``)."""
+        return self.result_table().columns(categorical=categorical)
 
     def meta(self) -> dict:
         """Deterministic metadata for output files (no timings)."""
         return {"analysis": "wec_sweep", "robot": self.robot.to_dict(),
                 "pose": pose_to_degrees(self.robot, self.pose[None])[0].tolist(),
-                "query": _query_summary(self.query), "unit": self.batch.unit}
+                "query": _query_summary(self.query), "unit": self.batch.unit,
+                **({"lose": int(self.lose)} if self.lose else {})}
 
     def to_dict(self) -> dict:
         """Summary: :meth:`WecBatch.to_dict`, the sampled min and max with their directions, and

@@ -23,7 +23,6 @@ import numpy as np
 from ..errors import CablewecError
 from ..evaluate import evaluate
 from ..io.labelled import Labelled
-from ..io.output import Categorical
 from ..io.runs import Checkpoint, run_chunks
 from ..query import Query
 from ..resources import MAP_CHUNK, check_memory
@@ -50,10 +49,20 @@ class MapResult(Labelled):
 
     #: The status labels, ``status_categories[code]``.
     status_categories: ClassVar[tuple[str, ...]] = STATUS_NAMES
+    #: Does the table have ``in_workspace`` (a map over a workspace)? A :class:`WecMap`
+    #: evaluates the whole grid: it has not, and repeats the positions not gridded instead.
+    workspace_column: ClassVar[bool] = True
 
     @property
     def unit(self) -> str:
         return self.query.unit
+
+    def result_table(self):
+        """The map's one table (:func:`cablewec.io.labelled.map_table`), which every output
+        format, :meth:`to_xarray` and ``to_pandas()`` take."""
+        from ..io.labelled import map_table
+
+        return map_table(self)
 
     @property
     def status_labels(self) -> np.ndarray:
@@ -90,9 +99,11 @@ class MapResult(Labelled):
         -------
         matplotlib.figure.Figure
         """
+        from .. import arguments
         from ..plots.figures import draw_map, make_figure
         from .pose_list import no_figure_of
 
+        arguments.text(style, "style", choices=("3d", "panels"))
         no_figure_of(self.grid, "a map")
         return make_figure(lambda fig: draw_map(fig, self, style))
 
@@ -128,6 +139,8 @@ class WecMap(MapResult):
     seconds: float = 0.0
     lose: int = 0
     worst_sets: list | None = None
+
+    workspace_column: ClassVar[bool] = False
 
     def _kept(self) -> WecBatch:
         if self.batch is None:
@@ -178,29 +191,7 @@ class WecMap(MapResult):
         ``pose``, the index of the pose in its file; with cable failure (``lose``) ``lost``
         follows ``wec``: the worst set's cables, 1-based, as text ``"2 5"``.
         """
-        g = self.grid
-        batch = self._kept()
-        coords = g.coordinates()
-        cols: dict[str, np.ndarray] = {}
-        if "pose" in coords:
-            cols["pose"] = coords["pose"]
-        for j, name in enumerate(g.pose_names):
-            if name in coords:
-                cols[name] = coords[name]
-            elif j < g.dim:
-                cols[name] = np.full(g.size, g.base[j])
-        cols["wec"] = batch.values[:, 0]
-        if batch.lost is not None:
-            from ..cable_loss import set_labels
-
-            cols["lost"] = set_labels(batch.lost[:, 0])
-        if categorical:
-            cols["status"] = Categorical(batch.status[:, 0], self.status_categories)
-            cols["solver"] = Categorical(batch.solver[:, 0], SOLVERS)
-        else:
-            cols["status"] = self.status_labels.ravel()
-            cols["solver"] = self.solver_labels.ravel()
-        return cols
+        return self.result_table().columns(categorical=categorical)
 
     def meta(self) -> dict:
         """Deterministic metadata for output files: robot, query, grid, unit (no timings)."""

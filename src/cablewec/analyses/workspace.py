@@ -517,7 +517,14 @@ class Workspace(Labelled):
             if index is None:
                 raise CablewecError("give the slice index of the outline of a 3-axis grid",
                                     field="index")
-            mask = mask.reshape(mask.shape[0], mask.shape[1], -1)[:, :, int(index)]
+            from .. import arguments
+
+            k = arguments.integer(index, "index")
+            slices = mask.reshape(mask.shape[0], mask.shape[1], -1)
+            if not -slices.shape[2] <= k < slices.shape[2]:
+                raise CablewecError(f"the slice index is 0 to {slices.shape[2] - 1}, got {k}",
+                                    field="index")
+            mask = slices[:, :, k]
         return mask_outline(self.grid.axes[0], self.grid.axes[1], mask)
 
     def slice_sizes(self) -> list[float]:
@@ -544,7 +551,8 @@ class Workspace(Labelled):
         for i, (name, a) in enumerate(zip(self.grid.names, self.grid.axes, strict=True)):
             other = tuple(j for j in range(self.mask.ndim) if j != i)
             hit = np.flatnonzero(self.mask.any(axis=other) if other else self.mask)
-            out[name] = [float(a[hit[0]]), float(a[hit[-1]])]
+            ends = sorted((float(a[hit[0]]), float(a[hit[-1]])))  # a descending axis too
+            out[name] = ends
         return out
 
     def to_dict(self) -> dict:
@@ -572,11 +580,17 @@ class Workspace(Labelled):
             d["slice_sizes"] = self.slice_sizes()
         return d
 
+    def result_table(self):
+        """The workspace's one table (:func:`cablewec.io.labelled.workspace_table`), which
+        every output format, :meth:`to_xarray` and ``to_pandas()`` take."""
+        from ..io.labelled import workspace_table
+
+        return workspace_table(self)
+
     def table(self) -> dict[str, np.ndarray]:
-        """Columns for :func:`cablewec.io.output.write_table`: grid coordinates and ``inside``."""
-        cols = dict(self.grid.coordinates())
-        cols["inside"] = self.mask.ravel().copy()
-        return cols
+        """Columns for :func:`cablewec.io.output.write_table` (:meth:`result_table`): grid
+        coordinates, ``inside``, ``solver``."""
+        return self.result_table().columns()
 
 
 def _has_full_cell(mask: np.ndarray, axes) -> bool:

@@ -56,7 +56,9 @@ def main(argv: list[str] | None = None) -> int:
     except CablewecError as e:
         command = next((a for a in (argv if argv is not None else sys.argv[1:])
                         if not a.startswith("-")), None)
-        text = e.render(flag_for(e.field, command))
+        # a field of a file (the error names it: its source) is that file's, never a flag that
+        # shares its name (a robot file's "tension", a poses file's column "pose")
+        text = e.render(flag_for(e.field, command) if e.source is None else None)
         print(f"cablewec: error: {_one_line(text)}", file=sys.stderr)
         return e.exit_code
     except _cx.NoArgsIsHelpError as e:

@@ -16,8 +16,10 @@ from .common import (
     QueryOptions,
     RobotArg,
     SolverOpt,
+    decimal_number,
     query_options,
     robot_from,
+    whole_number,
 )
 from .outputs import emit, figure_from, write_outputs
 from .progress import ProgressOpt, interruptible, progress_bar
@@ -26,22 +28,26 @@ RegionOpt = Annotated[list[str] | None, typer.Option(
     "--grid", "-g", help="A pose coordinate's range AXIS=LO:HI (m; angles angle/rx/ry/rz in "
     "degrees). Repeat per axis; the other coordinates come from --pose.", show_default=False,
     metavar="AXIS=LO:HI")]
-MinOpt = Annotated[float, typer.Option("--min", help="The bound to certify: WEC >= VALUE (N, "
-                                       "or N m with --torque).", metavar="VALUE",
-                                       show_default=False)]
+MinOpt = Annotated[float, typer.Option(
+    "--min", parser=decimal_number("--min"), help="The bound to certify: WEC >= VALUE (N, or "
+    "N m with --torque).", metavar="VALUE", show_default=False)]
 DepthOpt = Annotated[int | None, typer.Option(
-    "--depth", min=0, max=64, help="Bisections allowed (at most 64; a level tests at most 2e6 "
+    "--depth", parser=whole_number("--depth", minimum=0),
+    help="Bisections allowed (at most 64; a level tests at most 2e6 "
     "boxes). Default: refine until the undecided boxes are below 1% of the region or the time "
     "limit.", show_default=False, metavar="N")]
 ToleranceOpt = Annotated[float | None, typer.Option(
-    "--tolerance", help="Do not split boxes whose every side is at most T (m, degrees); the "
+    "--tolerance", parser=decimal_number("--tolerance"),
+    help="Do not split boxes whose every side is at most T (m, degrees); the "
     "depth is then what T takes (refused past 64 bisections).", show_default=False,
     metavar="T")]
 TimeLimitOpt = Annotated[float | None, typer.Option(
-    "--time-limit", help="Start no level of bisections that would end past S seconds (default "
+    "--time-limit", parser=decimal_number("--time-limit"),
+    help="Start no level of bisections that would end past S seconds (default "
     "60 without --depth and --tolerance, else none).", show_default=False, metavar="S")]
 SamplesOpt = Annotated[int | None, typer.Option(
-    "--samples", help="Points per axis of the sampled estimate (WEC on a grid over the region; "
+    "--samples", parser=whole_number("--samples", minimum=0),
+    help="Points per axis of the sampled estimate (WEC on a grid over the region; "
     "0: none). Default 201 for two axes, 41 for three, 15 for four or more.",
     show_default=False, metavar="N")]
 BoxOutOpt = Annotated[list[Path] | None, typer.Option(

@@ -15,8 +15,44 @@ import typer
 if TYPE_CHECKING:  # the library loads when a command runs, not for --help
     from ..robot import Robot
 
+from ..numbers import read_float, read_int
 from ..query_spec import QueryOptions
 from ..solvers.choice import SMALL_JOB_LPS
+
+
+def whole_number(flag: str, *, minimum: int | None = None):
+    """The ``parser`` of an integer option: its text read strictly (:func:`read_int`: ASCII
+    digits only; typer's own reading takes ``1_0`` and ``1.0``), at least ``minimum``."""
+    def parse(value):
+        if isinstance(value, str):
+            try:
+                value = read_int(value)
+            except ValueError:
+                raise typer.BadParameter(f"expected a whole number, got {value!r}",
+                                         param_hint=f"'{flag}'") from None
+        if minimum is not None and value < minimum:
+            raise typer.BadParameter(f"must be at least {minimum}, got {value}",
+                                     param_hint=f"'{flag}'")
+        return value
+    return parse
+
+
+def decimal_number(flag: str):
+    """The ``parser`` of a number option: its text read strictly (:func:`read_float`: plain
+    decimal notation, ASCII only), finite."""
+    def parse(value):
+        if isinstance(value, str):
+            try:
+                value = read_float(value)
+            except ValueError:
+                raise typer.BadParameter(f"expected a number, got {value!r}",
+                                         param_hint=f"'{flag}'") from None
+            if value != value or value in (float("inf"), float("-inf")):
+                raise typer.BadParameter(f"expected a finite number, got {value}",
+                                         param_hint=f"'{flag}'")
+        return value
+    return parse
+
 
 RobotArg = Annotated[Path, typer.Argument(
     help="Robot file (TOML), e.g. examples/planar_crossed.toml", show_default=False,
@@ -61,11 +97,13 @@ SolverOpt = Annotated[str, typer.Option(
     "LP, one HiGHS solve per case).")]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object.")]
 LoseOpt = Annotated[int, typer.Option(
-    "--lose", help="Cable failure: the worst case over every set of K cables lost (K = 1 or "
+    "--lose", parser=whole_number("--lose"),
+    help="Cable failure: the worst case over every set of K cables lost (K = 1 or "
     "2; their columns removed from W), and which set it is (1-based cable numbers); ties go "
     "to the lowest set. 0: the intact robot.", metavar="K")]
 WorkersOpt = Annotated[int | None, typer.Option(
-    "--workers", min=1, help="Compute the chunks in a pool of N local processes (one kernel "
+    "--workers", min=1, parser=whole_number("--workers", minimum=1),
+    help="Compute the chunks in a pool of N local processes (one kernel "
     "thread each). Default: in this process, whose kernels already use every core. See "
     "docs/distributed.md.", show_default=False, metavar="N")]
 SchedulerOpt = Annotated[str | None, typer.Option(
@@ -83,10 +121,13 @@ GridSpecOpt = Annotated[list[str] | None, typer.Option(
     "--grid", "-g", help="A gridded pose coordinate AXIS=START:STOP:COUNT; repeat per axis "
     "(default: the anchors' box, --count points per axis; spatial: x, y and --slices "
     "horizontal slices).", show_default=False, metavar="AXIS=START:STOP:COUNT")]
-CountOpt = Annotated[int, typer.Option("--count", min=2, help="Points per axis of the default "
-                                       "grid.", metavar="N")]
-SlicesOpt = Annotated[int, typer.Option("--slices", min=1, help="Spatial default grid: number "
-                                        "of horizontal slices.", metavar="K")]
+CountOpt = Annotated[int, typer.Option("--count", min=2, parser=whole_number("--count", minimum=2),
+                                       help="Points per axis of the default grid.",
+                                       metavar="N")]
+SlicesOpt = Annotated[int, typer.Option("--slices", min=1,
+                                        parser=whole_number("--slices", minimum=1),
+                                        help="Spatial default grid: number of horizontal "
+                                        "slices.", metavar="K")]
 PosesOpt = Annotated[Path | None, typer.Option(
     "--poses", help="Instead of --grid: a CSV file of poses (a trajectory, a point cloud), "
     "evaluated in file order. Header naming the columns: the position (x,y,z; planar the "

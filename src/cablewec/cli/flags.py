@@ -2,7 +2,9 @@
 
 Library errors name the parameter a Python caller passed (``fix``, ``tension``, ``pose``,
 ``extra_wrench`` ...); the command line prints the flag a shell user typed instead. Fields that
-are already flags (raised by the CLI itself) pass through.
+are already flags (raised by the CLI itself) pass through. An error that names a file (its
+``source``) names that file's field and is not translated (``cablewec.cli.main``): a command-line
+value looked up in a file is an error of the parameter, with the file in its message.
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ FLAGS = {
     "min_value": "--min",
     "depth": "--depth",
     "tolerance": "--tolerance",
+    "time_limit": "--time-limit",
     "samples": "--samples",
     "workers": "--workers",
     "scheduler": "--scheduler",
@@ -41,6 +44,8 @@ FLAGS = {
 #: ... and where a command names it otherwise.
 COMMAND_FLAGS = {
     "workspace": {"kind": "--kind"},
+    "import": {"name": "--name"},
+    "export": {"name": "--name"},
 }
 
 

@@ -27,6 +27,7 @@ from .common import (
     query_options,
     robot_from,
     sets_text,
+    whole_number,
 )
 from .outputs import report, write_outputs
 from .progress import ProgressOpt, interruptible, progress_bar
@@ -48,7 +49,8 @@ ResumeOpt = Annotated[bool, typer.Option(
     "--resume", help="Checkpoint finished chunks in FILE.partial/ and resume from it if present "
     "(same robot file, query, grid and solver); needs --out (the first one).")]
 ChunkOpt = Annotated[int | None, typer.Option(
-    "--chunk", min=1, help=f"Poses per chunk (default {DEFAULT_MAP_CHUNK}).", show_default=False,
+    "--chunk", min=1, parser=whole_number("--chunk", minimum=1),
+    help=f"Poses per chunk (default {DEFAULT_MAP_CHUNK}).", show_default=False,
     metavar="N")]
 
 
@@ -126,7 +128,7 @@ def map_command(
     from ..distribute import runner
     from ..errors import CablewecError
     from ..io.output import check_outputs
-    from ..io.runs import Checkpoint, file_digest, sidecar_path
+    from ..io.runs import Checkpoint, file_digest, is_checkpoint, sidecar_path
     from ..resources import check_memory
     from ..result import SOLVERS
 
@@ -172,7 +174,7 @@ def map_command(
                 inputs["poses_file_sha256"] = file_digest(poses)
             checkpoint = Checkpoint.open(out, inputs=inputs, total=g.size, chunk_size=chunk,
                                          default_chunk=DEFAULT_MAP_CHUNK)
-        elif out is not None and sidecar_path(out).exists():
+        elif out is not None and is_checkpoint(out):
             print(f"cablewec: note: {sidecar_path(out)} is left from an interrupted run; use "
                   f"--resume to continue it", file=sys.stderr)
         try:

@@ -11,7 +11,15 @@ import typer
 
 from .app import app
 from .check_cmd import TaskArg
-from .common import JsonOpt, RobotArg, SchedulerOpt, SolverOpt, fmt, robot_from
+from .common import (
+    JsonOpt,
+    RobotArg,
+    SchedulerOpt,
+    SolverOpt,
+    fmt,
+    robot_from,
+    whole_number,
+)
 from .outputs import emit
 from .progress import ProgressOpt, interruptible, progress_bar
 
@@ -29,13 +37,16 @@ MethodOpt = Annotated[str | None, typer.Option(
     "--method", help="cma (CMA-ES) or de (differential evolution) for anchors / attachments.",
     show_default=False)]
 BudgetOpt = Annotated[int | None, typer.Option(
-    "--budget", min=1, help="Evaluations of the continuous (or non-exhaustive topology) search "
+    "--budget", min=1, parser=whole_number("--budget", minimum=1),
+    help="Evaluations of the continuous (or non-exhaustive topology) search "
     "(default the task file's, else 400).", show_default=False, metavar="N")]
 SeedOpt = Annotated[int | None, typer.Option(
-    "--seed", min=0, help="Seed of the search (default the task file's, else 0).",
+    "--seed", min=0, parser=whole_number("--seed", minimum=0),
+    help="Seed of the search (default the task file's, else 0).",
     show_default=False)]
 LoseDesignOpt = Annotated[int | None, typer.Option(
-    "--lose", help="Optimise the worst case over every set of K cables lost (0, 1, 2).",
+    "--lose", parser=whole_number("--lose"),
+    help="Optimise the worst case over every set of K cables lost (0, 1, 2).",
     show_default=False, metavar="K")]
 HistoryOpt = Annotated[Path | None, typer.Option(
     "--history", help="History of the evaluations (.csv, .npz, .mat).", show_default=False,
@@ -47,7 +58,8 @@ CompareOpt = Annotated[Path | None, typer.Option(
     "--compare", help="Start-vs-best figure (.png, .svg, .pdf).", show_default=False,
     metavar="FILE")]
 WorkersOpt = Annotated[int | None, typer.Option(
-    "--workers", min=1, help="Score the candidates in a pool of N local processes (1: in this "
+    "--workers", min=1, parser=whole_number("--workers", minimum=1),
+    help="Score the candidates in a pool of N local processes (1: in this "
     "process). Default: a pool of one process per core for a search of at least 2e6 "
     "candidate-points, else this process.", show_default=False, metavar="N")]
 ResumeOpt = Annotated[bool, typer.Option(
@@ -149,7 +161,7 @@ def optimise_command(
     from ..errors import CablewecError
     from ..io.output import SUFFIXES, check_outputs, output_transaction
     from ..io.robot_toml import write_robot
-    from ..io.runs import Checkpoint, file_digest, sidecar_path
+    from ..io.runs import Checkpoint, file_digest, is_checkpoint, sidecar_path
     from ..io.task_file import load_task
     from ..plots import FIGURE_SUFFIXES
 
@@ -185,7 +197,7 @@ def optimise_command(
             checkpoint = Checkpoint.open(out, inputs=keys,
                                          total=expected_evaluations(robot, space),
                                          chunk_size=1, default_chunk=1)
-        elif sidecar_path(out).exists():
+        elif is_checkpoint(out):
             print(f"cablewec: note: {sidecar_path(out)} is left from an interrupted run; use "
                   f"--resume to continue it", file=sys.stderr)
         if scheduler is None and workers is None:
@@ -208,8 +220,6 @@ def optimise_command(
 def _write(res, out, table, figs, write_robot, output_transaction) -> list[str]:
     from ..io.output import write_table
     from ..plots import save_figure
-    from ..plots.figures import make_figure
-    from ..plots.optimise import draw_convergence, draw_start_vs_best
 
     header = [f"The best layout cablewec optimise found for {res.task.name!r}",
               f"(start: {res.start.name or 'robot'}; vary {', '.join(res.space.vary)}; "
@@ -219,9 +229,6 @@ def _write(res, out, table, figs, write_robot, output_transaction) -> list[str]:
     with output_transaction():
         write_robot(res.best, out, header=header)
         write_table(table, res.columns(), meta=res.meta())
-        conv = make_figure(lambda fig: draw_convergence(fig, res), (8.0, 4.6))
-        save_figure(conv, figs[0])
-        both = make_figure(lambda fig: draw_start_vs_best(fig, res),
-                           (11.0, 5.4 if res.start.planar else 9.0))
-        save_figure(both, figs[1])
+        save_figure(res.plot("convergence"), figs[0])
+        save_figure(res.plot("compare"), figs[1])
     return [str(out), str(table), *map(str, figs)]

@@ -9,7 +9,7 @@ from typing import Annotated
 import typer
 
 from .app import app
-from .common import JsonOpt, SolverOpt, print_json
+from .common import JsonOpt, SolverOpt, print_json, whole_number
 from .progress import ProgressOpt, interruptible, progress_bar
 
 
@@ -20,10 +20,12 @@ def paper_command(
         "and index.md; created if missing (its parent must exist).", show_default=False,
         metavar="DIR")],
     grid: Annotated[int, typer.Option(
-        "--grid", "-g", min=5, help="Points per axis of the planar maps and workspaces "
+        "--grid", "-g", min=5, parser=whole_number("--grid", minimum=5),
+        help="Points per axis of the planar maps and workspaces "
         "(coarse runs: e.g. 21).", metavar="N")] = 101,
     spatial_grid: Annotated[int | None, typer.Option(
-        "--spatial-grid", min=5, help="Points per axis (x, y) of the spatial slices (default "
+        "--spatial-grid", min=5, parser=whole_number("--spatial-grid", minimum=5),
+        help="Points per axis (x, y) of the spatial slices (default "
         "min(N, 61)).", show_default=False, metavar="N")] = None,
     examples: Annotated[Path | None, typer.Option(
         "--examples", help="Directory of the example robots (default ./examples, else the "

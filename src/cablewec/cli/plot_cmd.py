@@ -28,6 +28,7 @@ from .common import (
     SlicesOpt,
     SolverOpt,
     WorkspaceOpt,
+    decimal_number,
     fmt,
     grid_for,
     no_figures_of_pose_lists,
@@ -35,6 +36,7 @@ from .common import (
     poses_for,
     query_options,
     robot_from,
+    whole_number,
 )
 from .outputs import emit, empty_note, figure_from, show_or_note, split_outs, write_outputs
 from .progress import ProgressOpt, interruptible, progress_bar
@@ -188,10 +190,12 @@ def polar_command(
     euler: EulerOpt = None,
     quat: QuatOpt = None,
     step: Annotated[float | None, typer.Option(
-        "--step", help="Planar: angle step in degrees, dividing 360 (default 1).",
+        "--step", parser=decimal_number("--step"),
+        help="Planar: angle step in degrees, dividing 360 (default 1).",
         show_default=False, metavar="DEG")] = None,
     directions: Annotated[int | None, typer.Option(
-        "--directions", "-n", help="Spatial: number of directions over the sphere (default "
+        "--directions", "-n", parser=whole_number("--directions"),
+        help="Spatial: number of directions over the sphere (default "
         "1000).", show_default=False, metavar="N")] = None,
     query_opts: QueryOptions = QUERY_DEFAULTS,
     solver: SolverOpt = "auto",
@@ -254,7 +258,8 @@ def index_command(
     method: Annotated[str, typer.Option(
         "--method", help="Extremes over directions: auto (exact when cablewec.solvers.extremes is "
         "available, else sweep), exact, or sweep.", metavar="auto|exact|sweep")] = "auto",
-    step: Annotated[float, typer.Option("--step", help="Sweep step in degrees (planar).",
+    step: Annotated[float, typer.Option("--step", parser=decimal_number("--step"),
+                                        help="Sweep step in degrees (planar).",
                                         metavar="DEG")] = 1.0,
     tf_bounded: Annotated[bool, typer.Option(
         "--tf-bounded/--tf-unbounded", help="Tension Factor over equilibria within the tension "

@@ -18,22 +18,25 @@ from .common import (
     QueryOptions,
     RobotArg,
     SolverOpt,
+    decimal_number,
     fmt,
     pose_from,
     query_options,
     robot_from,
+    whole_number,
 )
 from .outputs import once, report
 from .progress import ProgressOpt, interruptible, progress_bar
 
 StepOpt = Annotated[float | None, typer.Option(
-    "--step", help="Planar: angle step in degrees, dividing 360 (default 1).", show_default=False,
-    metavar="DEG")]
+    "--step", parser=decimal_number("--step"), help="Planar: angle step in degrees, dividing "
+    "360 (default 1).", show_default=False, metavar="DEG")]
 CountOpt = Annotated[int | None, typer.Option(
-    "--directions", "-n", help="Spatial: number of directions spread evenly over the sphere "
+    "--directions", "-n", parser=whole_number("--directions"),
+    help="Spatial: number of directions spread evenly over the sphere "
     "(default 1000).", show_default=False, metavar="N")]
 OutOpt = Annotated[list[Path] | None, typer.Option(
-    "--out", "-o", help="Write one row per direction to FILE (.csv, .npz, .nc or .mat), "
+    "--out", "-o", help="Write one row per direction to FILE (.csv, .npz, .mat, .nc or .zarr), "
     "atomically; repeat for several formats (all are written, or none is replaced).",
     show_default=False, metavar="FILE")]
 
@@ -90,11 +93,13 @@ def sweep_command(
 ) -> None:
     """The WEC of one query along every direction at one pose (paper Fig. 4).
 
-    Planar robots: every --step degrees from +p toward +q; --out columns angle_deg, wec, status.
-    Spatial robots: --directions N directions spread evenly over the sphere; columns dx, dy, dz,
-    wec, status. The summary gives the sampled min and max and, for the paper's default query
-    (every other component fixed at 0), the exact minimum over all directions. With --lose K
-    every value is the worst case over every K cables lost (column lost: which ones).
+    Planar robots: every --step degrees from +p toward +q; --out columns direction_angle
+    (deg), wec, status, solver. Spatial robots: --directions N directions spread evenly over
+    the sphere; columns dx, dy, dz, wec, status, solver. The summary gives the sampled min and
+    max and, for the paper's default query (every other component fixed at 0), the exact
+    minimum over all directions. With --lose K every value is the worst case over every K
+    cables lost (column lost, after wec: which ones, 1-based). Every format holds the same
+    columns (.nc / .zarr: lost over (direction, lost_cable)).
 
     Examples:
 

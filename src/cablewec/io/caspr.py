@@ -55,6 +55,7 @@ from xml.parsers import expat
 
 import numpy as np
 
+from .. import arguments
 from ..errors import CablewecError
 from ..numbers import read_float, read_int
 from ..orientations import default_angles, euler_matrix
@@ -150,7 +151,9 @@ class _Reader:
         return c.text or ""
 
     def numbers(self, text: str | None, where: str, count: int | None) -> list[float]:
-        parts = (text or "").replace(",", " ").split()
+        # ASCII blanks only: str.split() would also split on Unicode spaces (U+2003 ...)
+        parts = re.split(r"[ \t\r\n\f\v,]+", (text or "").strip(" \t\r\n\f\v,"))
+        parts = [p for p in parts if p]
         try:
             vals = [read_float(p) for p in parts]
         except ValueError:
@@ -335,9 +338,12 @@ def _cable_set(rd: _Reader, cable_set: str | None) -> tuple[ET.Element, str, tup
                                                    f"{', '.join(map(repr, ids))}")
     chosen = [s for s in sets if s.get("id") == want]
     if not chosen:
-        field = "cable_set" if cable_set is not None else "cables@default_cable_set"
-        raise CablewecError(f"no cable set {want!r} in the file; its sets: "
-                            f"{', '.join(map(repr, ids))}", source=rd.src, field=field)
+        known = ", ".join(map(repr, ids))
+        if cable_set is not None:  # the caller's value (--cable-set), looked up in the file
+            raise CablewecError(f"no cable set {want!r} in {rd.src}; its sets: {known}",
+                                field="cable_set")
+        raise CablewecError(f"no cable set {want!r} in the file; its sets: {known}",
+                            source=rd.src, field="cables@default_cable_set")
     if len(chosen) > 1:
         raise rd.error(f'cable_set "{want}"', "the id is given to more than one <cable_set>")
     return chosen[0], want, ids
@@ -444,6 +450,10 @@ def read_caspr(bodies, cables, *, cable_set: str | None = None,
     >>> m.robot.m, m.cable_set
     (8, 'original')
     """
+    arguments.path(bodies, "bodies", "CASPR bodies file")
+    arguments.path(cables, "cables", "CASPR cables file")
+    arguments.text(cable_set, "cable_set", optional=True)
+    arguments.text(name, "name", optional=True)
     brd = _Reader(bodies, "a CASPR bodies file")
     crd = _Reader(cables, "a CASPR cables file")
     body = _read_bodies(brd)
@@ -582,6 +592,9 @@ def caspr_documents(robot: Robot, *, name: str | None = None,
         wrench point apart from the centre of mass, or gravity other than 9.81 m/s^2 acting on
         its weight.
     """
+    arguments.robot(robot)
+    arguments.text(name, "name", optional=True)
+    arguments.text(pose, "pose")
     _exportable(robot)
     stem = _stem(name if name is not None else robot.name)
     jtype = next(j for j, (m, p) in JOINT_TYPES.items() if (m, p) == (robot.model, robot.plane))
@@ -591,8 +604,8 @@ def caspr_documents(robot: Robot, *, name: str | None = None,
         home = np.zeros(robot.pose_dim)
     else:
         known = ", ".join(robot.named_poses) or "none"
-        raise CablewecError(f"no pose named {pose!r} in the robot file (its named poses: "
-                            f"{known})", source=robot.source, field="pose")
+        raise CablewecError(f"no pose named {pose!r} in {robot.source or 'the robot'} (its "
+                            f"named poses: {known})", field="pose")  # the caller's --pose
     q = _q(robot, home)
     n_lin = robot.dim
     lo = np.minimum(robot.anchors.min(axis=0), home[:n_lin])
@@ -665,6 +678,7 @@ def write_caspr(robot: Robot, out_dir, *, name: str | None = None,
     Parameters are those of :func:`caspr_documents`. Returns what was written and the line CASPR's
     ``models_list.csv`` needs (:class:`CasprExport`).
     """
+    arguments.path(out_dir, "out_dir", "directory")
     docs = caspr_documents(robot, name=name, pose=pose)
     out = Path(out_dir)
     if out.exists() and not out.is_dir():

@@ -207,18 +207,35 @@ def atomic_directory(path) -> Iterator[Path]:
 def table_columns(ds) -> dict[str, np.ndarray]:
     """A data set as table columns, one row per point of its data variables' dimensions in C
     order (the first slowest, as ``--out FILE.csv`` writes a map): every coordinate (broadcast;
-    a scalar one repeated), then every data variable, each raveled."""
+    a scalar one repeated), then every data variable, each raveled; a set-valued variable
+    (over :data:`~cablewec.io.labelled.LOST_DIM`, the worst lost set) as the flat tables'
+    text ``"2 5"``. The rows are the points of the data variable with the most dimensions
+    (whatever the variables' order in the file)."""
     import xarray as xr
+
+    from .labelled import LOST_DIM
 
     names = list(ds.data_vars)
     if not names:
         return {}
-    dims = ds[names[0]].dims
+
+    def row_dims(name):
+        return tuple(d for d in ds[name].dims if d != LOST_DIM)
+
+    widest = max(names, key=lambda n: len(row_dims(n)))  # the first of the most dimensions
+    dims = row_dims(widest)
+    ref = ds[widest].isel({LOST_DIM: 0}) if LOST_DIM in ds[widest].dims else ds[widest]
     out: dict[str, np.ndarray] = {}
     for name in [*ds.coords, *names]:
         var = ds[name]
-        if set(var.dims) - set(dims):
+        if set(var.dims) - set(dims) - {LOST_DIM}:
             continue
-        full = xr.broadcast(var, ds[names[0]])[0].transpose(*dims)
+        if LOST_DIM in var.dims:
+            from ..cable_loss import set_labels
+
+            full = xr.broadcast(var, ref)[0].transpose(*dims, LOST_DIM)
+            out[name] = set_labels(np.asarray(full.values)).ravel()
+            continue
+        full = xr.broadcast(var, ref)[0].transpose(*dims)
         out[name] = np.asarray(full.values).ravel()
     return out

@@ -873,6 +873,8 @@ def read_table(path) -> dict[str, np.ndarray]:
     if suffix == ".csv":
         import csv
 
+        from ..numbers import read_float
+
         with open(target, newline="", encoding="utf-8") as f:
             rows = list(csv.reader(f))
         names, body = rows[0], rows[1:]
@@ -880,7 +882,7 @@ def read_table(path) -> dict[str, np.ndarray]:
         for j, name in enumerate(names):
             cells = [r[j] for r in body]
             try:
-                out[name] = np.array([math.nan if c == "" else float(c) for c in cells])
+                out[name] = np.array([math.nan if c == "" else read_float(c) for c in cells])
             except ValueError:
                 out[name] = np.array(cells, dtype=str)
         return out

@@ -47,6 +47,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, ValidationError, field_validator
 
+from .. import arguments
 from .. import tolerances as tol
 from ..errors import CablewecError
 from ..pulleys import unit_axis
@@ -186,6 +187,10 @@ def _finite(val: float, src: str, field: str) -> float:
 
 def robot_from_dict(data: dict, *, source: str = "<robot>") -> Robot:
     """Validate a parsed robot file (a dict as ``tomllib`` returns it) into a :class:`Robot`."""
+    arguments.text(source, "source")
+    if not isinstance(data, dict):
+        raise CablewecError(f"a robot file's contents are a dict (as tomllib.load returns), got "
+                            f"{arguments.describe(data)}", source=source)
     if isinstance(data, dict) and "model" not in data and {"requirement", "region"} & set(data):
         raise CablewecError("this is a task file, not a robot file (the robot file comes first: "
                             "cablewec check ROBOT TASK)", source=source)
@@ -292,15 +297,10 @@ def robot_from_dict(data: dict, *, source: str = "<robot>") -> Robot:
 def read_text(path, what: str) -> str:
     """The UTF-8 text of an input file (``what`` it should be, e.g. "a robot file"), a
     :class:`CablewecError` naming the file if it cannot be read."""
+    from .reading import read_input_bytes
+
     src = str(path)
-    try:
-        raw = Path(path).read_bytes()
-    except FileNotFoundError:
-        raise CablewecError("no such file", source=src) from None
-    except IsADirectoryError:
-        raise CablewecError(f"is a directory, not {what}", source=src) from None
-    except OSError as e:
-        raise CablewecError(f"cannot read: {e.strerror}", source=src) from None
+    raw = read_input_bytes(path, what)  # bounded: never more than the input limit
     try:
         return raw.decode("utf-8-sig")  # a byte-order mark (as some Windows editors write) is
     except UnicodeDecodeError as e:     # not part of the text
@@ -335,4 +335,5 @@ def load_robot(path) -> Robot:
     >>> r.m, r.plane
     (4, 'xy')
     """
+    arguments.path(path, "path", "robot file")
     return robot_from_dict(read_toml(path, "a robot file"), source=str(path))

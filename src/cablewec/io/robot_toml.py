@@ -24,6 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import arguments
+from ..errors import CablewecError
 from ..robot import Robot
 from .output import atomic_write_bytes
 
@@ -47,8 +49,19 @@ def _vec(values) -> str:
 
 
 def _text(s: str) -> str:
-    """A TOML basic string (JSON's escapes are TOML's)."""
-    return json.dumps(str(s), ensure_ascii=False)
+    """A TOML basic string (JSON's escapes are TOML's; DEL, which JSON leaves as it is, is not
+    allowed in TOML text and is escaped too)."""
+    return json.dumps(str(s), ensure_ascii=False).replace("\x7f", "\\u007f")
+
+
+def _printable(text: str, field: str) -> None:
+    """Refuse a name that :func:`cablewec.io.robot_file.load_robot` would refuse (it is printed
+    on terminals): the file written would not read back."""
+    bad = next((c for c in str(text) if not c.isprintable()), None)
+    if bad is not None:
+        raise CablewecError(f"{str(text)!r} contains the control character U+{ord(bad):04X}; a "
+                            f"name is printable text (the robot file would not read back)",
+                            field=field)
 
 
 def _key(name: str) -> str:
@@ -102,6 +115,9 @@ def robot_to_toml(robot: Robot, *, header: Iterable[str] = ()) -> str:
         Text that :func:`cablewec.io.robot_file.load_robot` reads back into a robot with the
         same numbers.
     """
+    _printable(robot.name, "name")
+    for pose_name in robot.named_poses or {}:
+        _printable(pose_name, "named_poses")
     lines = [_comment(h) for h in header]
     lines.append(f"name = {_text(robot.name)}")
     lines.append(f"model = {_text(robot.model)}")
@@ -140,4 +156,7 @@ def write_robot(robot: Robot, path, *, header: Iterable[str] = ()) -> Path:
 
     Returns the path. An existing file is replaced only once the new one is complete.
     """
+    arguments.robot(robot)
+    arguments.path(path, "path", "robot file to write")
+    header = arguments.names(header, "header", optional=False)
     return atomic_write_bytes(path, robot_to_toml(robot, header=header).encode("utf-8"))

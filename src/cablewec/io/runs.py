@@ -7,6 +7,13 @@ every finished chunk is saved (atomically) in a sidecar directory next to the ou
 
     FILE.partial/manifest.json     format, fingerprint of the inputs, chunk size, total
     FILE.partial/chunk_000000.npz  the arrays of each finished chunk
+    FILE.partial/lock              held (flock) by the run using it
+
+The manifest is the marker of a directory cablewec made: the directory is created with it in one
+step (made and locked under a temporary name, then renamed). A ``FILE.partial`` that is not such
+a directory -- a symbolic link, a file, a directory without the manifest or holding anything else
+-- is refused with one line, never written into; :meth:`Checkpoint.remove` deletes only the files
+above (and the temporaries of their atomic writes), then the directory if it is empty.
 
 A resumed run loads the finished chunks and computes only the others. The manifest holds a hash
 (SHA-256) of everything the result depends on -- the robot file's bytes, the query, the grid, the
@@ -17,11 +24,15 @@ the output is written (:meth:`Checkpoint.remove`).
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import io
 import json
-import shutil
+import os
+import re
+import stat
 import sys
+import tempfile
 import time
 import zipfile
 from collections.abc import Callable, Mapping
@@ -31,7 +42,8 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import CablewecError
-from .output import atomic_write_bytes, write_failed
+from .output import _pid_alive, atomic_write_bytes, write_failed
+from .reading import read_input_bytes
 
 try:  # POSIX
     import fcntl
@@ -40,12 +52,24 @@ except ImportError:  # pragma: no cover - Windows: no lock
 
 FORMAT = "cablewec-run-1"
 MANIFEST = "manifest.json"
+#: A manifest is a few kB (the inputs' JSON); a bigger file is not one cablewec wrote.
+MANIFEST_LIMIT = 16 * 2**20
 
 
 def sidecar_path(out) -> Path:
     """The checkpoint directory of output file ``out``: ``out`` + ``.partial``."""
     out = Path(out)
     return out.with_name(out.name + ".partial")
+
+
+def is_checkpoint(out) -> bool:
+    """Whether output file ``out`` has a checkpoint directory cablewec made (one ``--resume``
+    would continue; anything else there is refused, see :meth:`Checkpoint.open`)."""
+    try:
+        _check_foreign(sidecar_path(out))
+    except CablewecError:
+        return False
+    return True
 
 
 def fingerprint(inputs: Mapping) -> str:
@@ -55,8 +79,9 @@ def fingerprint(inputs: Mapping) -> str:
 
 
 def file_digest(path) -> str:
-    """SHA-256 (hex) of a file's bytes."""
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    """SHA-256 (hex) of an input file's bytes (read as every input is, bounded:
+    :func:`cablewec.io.reading.read_input_bytes`)."""
+    return hashlib.sha256(read_input_bytes(path, "an input file")).hexdigest()
 
 
 def chunk_bounds(total: int, chunk_size: int) -> list[tuple[int, int]]:
@@ -101,14 +126,22 @@ class Checkpoint:
         directory = sidecar_path(out)
         digest = fingerprint(inputs)
         manifest = directory / MANIFEST
-        if directory.exists() and not directory.is_dir():
-            raise CablewecError("exists and is not a checkpoint directory", source=str(directory))
-        try:
-            directory.mkdir(exist_ok=True)
-        except OSError as e:
-            raise write_failed(directory, e) from None
+        _remove_stale_new_directories(directory)
+        size = default_chunk if chunk_size is None else int(chunk_size)
+        if not os.path.lexists(directory):
+            if size <= 0:
+                raise CablewecError(f"chunk size must be a positive integer, got {size}",
+                                    field="chunk_size")
+            body = {"format": FORMAT, "fingerprint": digest, "chunk_size": size, "total": total,
+                    "inputs": json.loads(json.dumps(dict(inputs), allow_nan=True))}
+            made = _create_directory(directory, body)
+            if made is not None:
+                return cls(directory, digest, size, total, frozenset(), made)
+            # another run created it first: resume it as any existing checkpoint
+        _check_foreign(directory)
         lock = _lock_directory(directory)
         try:
+            _check_foreign(directory)  # again, now that no cablewec run can change it
             return cls._open_locked(directory, digest, manifest, lock, inputs, total,
                                     chunk_size, default_chunk)
         except BaseException:
@@ -118,37 +151,28 @@ class Checkpoint:
     @classmethod
     def _open_locked(cls, directory, digest, manifest, lock, inputs, total, chunk_size,
                      default_chunk) -> Checkpoint:
-        if manifest.is_file():
-            try:
-                old = json.loads(manifest.read_text())
-                ok = old.get("format") == FORMAT
-                old_digest, old_chunk = old["fingerprint"], int(old["chunk_size"])
-                old_total = int(old["total"])
-            except (OSError, ValueError, KeyError, TypeError):
-                ok = False
-            if not ok:
-                raise CablewecError("is not a cablewec checkpoint that can be resumed; remove "
-                                    "it or run without --resume", source=str(directory))
-            if old_digest != digest or old_total != total:
-                what = _differences(old.get("inputs", {}), dict(inputs))
-                raise CablewecError(f"was made with different inputs ({what}); cannot resume. "
-                                    f"Remove it or run without --resume", source=str(directory))
-            if chunk_size is not None and int(chunk_size) != old_chunk:
-                raise CablewecError(f"was made with --chunk {old_chunk}, not {chunk_size}; "
-                                    f"resume with --chunk {old_chunk} or omit --chunk",
-                                    source=str(directory))
-            done = frozenset(i for i in range(len(chunk_bounds(total, old_chunk)))
-                             if (directory / _chunk_name(i)).is_file())
-            return cls(directory, digest, old_chunk, total, done, lock)
-        size = default_chunk if chunk_size is None else int(chunk_size)
-        if size <= 0:
-            raise CablewecError(f"chunk size must be a positive integer, got {size}",
-                                field="chunk_size")
-        body = {"format": FORMAT, "fingerprint": digest, "chunk_size": size, "total": total,
-                "inputs": json.loads(json.dumps(dict(inputs), allow_nan=True))}
-        atomic_write_bytes(manifest, json.dumps(body, indent=1, sort_keys=True).encode(),
-                           defer=False)
-        return cls(directory, digest, size, total, frozenset(), lock)
+        try:
+            old = json.loads(read_input_bytes(manifest, "a checkpoint manifest",
+                                              limit=MANIFEST_LIMIT))
+            ok = isinstance(old, dict) and old.get("format") == FORMAT
+            old_digest, old_chunk = old["fingerprint"], int(old["chunk_size"])
+            old_total = int(old["total"])
+        except (CablewecError, ValueError, KeyError, TypeError):
+            ok = False
+        if not ok:
+            raise CablewecError(f"is not a cablewec checkpoint that can be resumed; {_WHAT_TO_DO}",
+                                source=str(directory))
+        if old_digest != digest or old_total != total:
+            what = _differences(old.get("inputs", {}), dict(inputs))
+            raise CablewecError(f"was made with different inputs ({what}); cannot resume. "
+                                f"Remove it or run without --resume", source=str(directory))
+        if chunk_size is not None and int(chunk_size) != old_chunk:
+            raise CablewecError(f"was made with --chunk {old_chunk}, not {chunk_size}; "
+                                f"resume with --chunk {old_chunk} or omit --chunk",
+                                source=str(directory))
+        done = frozenset(i for i in range(len(chunk_bounds(total, old_chunk)))
+                         if (directory / _chunk_name(i)).is_file())
+        return cls(directory, digest, old_chunk, total, done, lock)
 
     def load(self, i: int, expected: int) -> dict[str, np.ndarray] | None:
         """The saved arrays of chunk ``i`` (each ``expected`` rows long), or None if absent.
@@ -185,8 +209,12 @@ class Checkpoint:
         atomic_write_bytes(self.directory / _chunk_name(i), buf.getvalue(), defer=False)
 
     def remove(self) -> None:
-        """Delete the sidecar directory (after the output is written) and release its lock."""
-        shutil.rmtree(self.directory, ignore_errors=True)
+        """Delete the files cablewec wrote in the sidecar directory (after the output is
+        written: manifest, chunks, their temporaries, the lock), then the directory if that
+        left it empty, and release the lock. Nothing else in it is touched."""
+        _remove_own_files(self.directory)
+        with contextlib.suppress(OSError):
+            self.directory.rmdir()  # only if empty: a file someone added since stays
         self.release()
 
     def release(self) -> None:
@@ -206,8 +234,10 @@ def _lock_directory(directory: Path):
     Two runs resuming one checkpoint at once would mix their chunks: the second is refused.
     """
     path = directory / LOCK
-    try:
-        f = open(path, "a")  # noqa: SIM115  (held until the run ends)
+    try:  # never through a symbolic link
+        fd = os.open(path, os.O_RDWR | os.O_CREAT | getattr(os, "O_NOFOLLOW", 0)
+                     | getattr(os, "O_CLOEXEC", 0), 0o666)
+        f = os.fdopen(fd, "r+b")  # held until the run ends
     except OSError as e:
         raise write_failed(path, e) from None
     if fcntl is not None:
@@ -225,6 +255,129 @@ def _lock_directory(directory: Path):
 
 def _chunk_name(i: int) -> str:
     return f"chunk_{i:06d}.npz"
+
+
+#: What a checkpoint directory holds, all written by cablewec: the manifest, the chunks, the lock,
+#: and the temporaries of their atomic writes (:func:`cablewec.io.output.atomic_path`).
+_OWN_FILE = re.compile(r"manifest\.json|lock|chunk_\d{6,}\.npz"
+                       r"|\.(?:manifest\.json|chunk_\d{6,}\.npz)\.\d+\.[^/]*\.tmp\.(?:json|npz)")
+_WHAT_TO_DO = ("move it away or remove it (cablewec never deletes what it did not write), or "
+               "use another --out")
+
+
+def _own_files(directory: Path) -> tuple[list[str], list[str]]:
+    """``(own, foreign)``: the entries of ``directory`` a cablewec checkpoint holds (regular
+    files of those names) and the others."""
+    own, foreign = [], []
+    for name in sorted(os.listdir(directory)):
+        try:
+            regular = stat.S_ISREG(os.lstat(directory / name).st_mode)
+        except FileNotFoundError:  # pragma: no cover (gone meanwhile)
+            continue
+        (own if regular and _OWN_FILE.fullmatch(name) else foreign).append(name)
+    return own, foreign
+
+
+def _check_foreign(directory: Path) -> None:
+    """Refuse a ``.partial`` that is not a checkpoint directory cablewec made: a symbolic link,
+    not a directory, a directory without the manifest (the marker written when cablewec creates
+    it), or one holding anything cablewec does not write there."""
+    src = str(directory)
+    try:
+        st = os.lstat(directory)
+    except FileNotFoundError:
+        raise CablewecError(f"disappeared while opening it; {_WHAT_TO_DO}", source=src) from None
+    except OSError as e:
+        raise CablewecError(f"cannot read: {e.strerror}", source=src) from None
+    if stat.S_ISLNK(st.st_mode):
+        raise CablewecError(f"is a symbolic link, not a checkpoint directory cablewec made; "
+                            f"{_WHAT_TO_DO}", source=src)
+    if not stat.S_ISDIR(st.st_mode):
+        raise CablewecError(f"exists and is not a checkpoint directory; {_WHAT_TO_DO}",
+                            source=src)
+    try:
+        own, foreign = _own_files(directory)
+    except OSError as e:
+        raise CablewecError(f"cannot read: {e.strerror}", source=src) from None
+    if foreign:
+        names = ", ".join(repr(n) for n in foreign[:3]) + (" ..." if len(foreign) > 3 else "")
+        raise CablewecError(f"holds files cablewec did not write ({names}): not a checkpoint "
+                            f"directory cablewec made; {_WHAT_TO_DO}", source=src)
+    if MANIFEST not in own:
+        raise CablewecError(f"has no {MANIFEST}: not a checkpoint directory cablewec made; "
+                            f"{_WHAT_TO_DO}", source=src)
+
+
+def _remove_own_files(directory: Path) -> None:
+    """Delete the files a checkpoint holds (:data:`_OWN_FILE`, the lock last), nothing else."""
+    try:
+        own, _ = _own_files(directory)
+    except OSError:
+        return
+    for name in sorted(own, key=lambda n: n == LOCK):
+        with contextlib.suppress(OSError):
+            os.unlink(directory / name)
+
+
+def _new_directory_prefix(directory: Path) -> str:
+    return f".{directory.name}."
+
+
+def _create_directory(directory: Path, manifest: Mapping):
+    """Create the checkpoint directory with its manifest in one step: both are made in a new
+    temporary directory beside it, locked, which is then renamed to ``directory``. Returns the
+    lock, or None if ``directory`` appeared meanwhile (another run made it first)."""
+    try:
+        tmp = Path(tempfile.mkdtemp(prefix=f"{_new_directory_prefix(directory)}{os.getpid()}.",
+                                    suffix=".tmp", dir=directory.parent))
+    except OSError as e:
+        raise write_failed(directory, e) from None
+    lock = None
+    try:
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o777 & ~umask)
+        lock = _lock_directory(tmp)
+        atomic_write_bytes(tmp / MANIFEST, json.dumps(manifest, indent=1, sort_keys=True)
+                           .encode(), defer=False)
+        try:
+            os.rename(tmp, directory)  # fails if a non-empty directory or a file is there
+        except OSError as e:
+            if os.path.lexists(directory):
+                _remove_own_files(tmp)
+                tmp.rmdir()
+                lock.close()
+                return None
+            raise write_failed(directory, e) from None
+    except BaseException:
+        if lock is not None:
+            lock.close()
+        if tmp.is_dir():
+            _remove_own_files(tmp)
+            with contextlib.suppress(OSError):
+                tmp.rmdir()
+        raise
+    return lock
+
+
+def _remove_stale_new_directories(directory: Path) -> None:
+    """Remove what a run killed while creating ``directory`` left (its temporary directory,
+    named ``.NAME.PID.XXXX.tmp``, of a process no longer running); only cablewec's files."""
+    prefix = _new_directory_prefix(directory)
+    try:
+        names = os.listdir(directory.parent)
+    except OSError:
+        return
+    for name in names:
+        if not (name.startswith(prefix) and name.endswith(".tmp")):
+            continue
+        pid = name[len(prefix):].split(".", 1)[0]
+        path = directory.parent / name
+        if not pid.isdigit() or _pid_alive(int(pid)) or path.is_symlink() or not path.is_dir():
+            continue
+        _remove_own_files(path)
+        with contextlib.suppress(OSError):
+            path.rmdir()
 
 
 def _differences(old: Mapping, new: Mapping) -> str:

@@ -35,6 +35,7 @@ from typing import Any, Literal
 
 from pydantic import ValidationError
 
+from .. import arguments
 from .. import tolerances as tol
 from ..errors import CablewecError
 from ..query_spec import QueryOptions
@@ -286,6 +287,10 @@ class _Reader:
 def task_from_dict(data: dict, *, source: str = "<task>") -> Task:
     """Validate a parsed task file (a dict as ``tomllib`` returns it) into a :class:`Task`;
     a poses file is found relative to ``source``'s folder."""
+    arguments.text(source, "source")
+    if not isinstance(data, dict):
+        raise CablewecError(f"a task file's contents are a dict (as tomllib.load returns), got "
+                            f"{arguments.describe(data)}", source=source)
     if isinstance(data, dict) and "requirement" not in data and {"model", "cable"} & set(data):
         raise CablewecError("this is a robot file, not a task file (the robot file comes first: "
                             "cablewec check ROBOT TASK)", source=source)
@@ -313,6 +318,16 @@ def task_from_dict(data: dict, *, source: str = "<task>") -> Task:
             poses = Path(source).parent / poses
     if reg.euler is not None and reg.poses is None:
         rd.fail("region.euler", "euler is the angle convention of a poses file: give poses too")
+    if reg.euler is not None:  # checked here, so that the message names this file's field
+        from ..orientations import DEFAULT_EULER, check_sequence
+
+        try:
+            check_sequence(reg.euler)
+        except CablewecError as e:
+            rd.fail("region.euler", e.message)
+        if f.robot_kind == "planar" and reg.euler.strip() != DEFAULT_EULER:
+            rd.fail("region.euler", "a planar robot has one angle, about the plane's normal: "
+                                    "Euler conventions are for spatial robots")
     orients = rd.orientations(reg.orientation)
     if not f.requirement:
         rd.fail("requirement", "no requirements: add one [[requirement]] table per requirement")
@@ -339,4 +354,5 @@ def load_task(path) -> Task:
     CablewecError
         One line naming the file, the field and the problem.
     """
+    arguments.path(path, "path", "task file")
     return task_from_dict(read_toml(path, "a task file"), source=str(path))

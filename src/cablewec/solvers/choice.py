@@ -30,7 +30,7 @@ SMALL_JOB_LPS = 200
 
 def check_solver(solver: str) -> None:
     """Refuse a solver name that is not one of :data:`SOLVER_NAMES`."""
-    if solver not in SOLVER_NAMES:
+    if not isinstance(solver, str) or solver not in SOLVER_NAMES:
         raise CablewecError(f"solver must be one of {', '.join(SOLVER_NAMES)}, got {solver!r}",
                             field="solver")
 
