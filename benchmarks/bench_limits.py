@@ -20,6 +20,7 @@ import sys
 import time
 from pathlib import Path
 
+import _paths  # noqa: F401  (the repository root on sys.path: benchmarks/_paths.py says why)
 import numpy as np
 
 from cablewec import tolerances as tol
@@ -28,17 +29,14 @@ from cablewec.query import rotate_rows
 from cablewec.result import BY_HIGHS, OPTIMAL
 from cablewec.solvers.highs import solve_frame_lp
 from cablewec.wrench_matrix import wrench_matrix
+from tests import adversarial_cases as A
 
-TESTS = Path(__file__).resolve().parents[1] / "tests"
-sys.path.insert(0, str(TESTS))  # the shared case generators
-
-import adversarial_cases as A  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 _MEMORY_PROBE = """
 import sys, time
 import numpy as np
-sys.path.insert(0, {tests!r})
-import adversarial_cases as A
+from tests import adversarial_cases as A  # run with the repository root as the working directory
 from cablewec.evaluate import evaluate
 planar, m, P, kind = {planar!r}, {m!r}, {P!r}, {kind!r}
 rng = np.random.default_rng(m)
@@ -109,9 +107,9 @@ def limits(highs_sample: int = 60) -> str:
     for planar, m, P, kind in ((False, 8, 65536, "zero"), (False, 16, 65536, "zero"),
                                (False, 16, 262144, "zero"), (False, 32, 65536, "zero"),
                                (False, 16, 65536, "mixed"), (True, 16, 65536, "zero")):
-        code = _MEMORY_PROBE.format(tests=str(TESTS), planar=planar, m=m, P=P, kind=kind)
+        code = _MEMORY_PROBE.format(planar=planar, m=m, P=P, kind=kind)
         out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                             env=env, timeout=1200)
+                             env=env, timeout=1200, cwd=ROOT)  # "-c": the cwd is on sys.path
         if out.returncode != 0:
             lines.append(f"  {'planar' if planar else 'spatial'} m={m} P={P}: failed "
                          f"{out.stderr.strip().splitlines()[-1:]}")

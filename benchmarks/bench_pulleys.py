@@ -6,17 +6,15 @@ directions too. Usage: ``python benchmarks/bench_pulleys.py [--poses 20000]``.""
 from __future__ import annotations
 
 import argparse
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "src"))
+from cablewec import evaluate, load_robot, make_query
+from cablewec.solvers.extremes import min_wec
 
-from cablewec import evaluate, load_robot, make_query  # noqa: E402
-from cablewec.solvers.extremes import min_wec  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def best_pair(fa, fb, repeat=5) -> tuple[float, float]:

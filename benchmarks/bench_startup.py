@@ -114,11 +114,15 @@ def highs_per_lp(robot_file: Path, direction: str, shape, *, via: str) -> float:
     poses = np.vstack([g.pose_chunk(int(i), int(i) + 1) for i in np.sort(idx)])
     q = cw.make_query(robot, direction=direction)
     own = highs._linprog
-    if via == "linprog":
-        sys.path.insert(0, str(ROOT / "tests"))
-        from oracles import use_linprog
+    if via == "linprog":  # cablewec's one HiGHS call made by scipy's linprog, same options
+        from scipy.optimize import linprog
 
-        use_linprog()
+        from cablewec import tolerances as tol
+
+        def call(c, *, bounds, **kw):
+            return linprog(c, bounds=bounds, method="highs", options=dict(tol.HIGHS_OPTIONS), **kw)
+
+        highs._linprog = call
     try:
         t0 = time.perf_counter()
         cw.evaluate(robot, poses, q, solver="highs")

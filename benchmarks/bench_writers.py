@@ -3,11 +3,12 @@
     python benchmarks/bench_writers.py [--count 1001] [--repeat 3]
 
 The table is the one ``cablewec map examples/planar_crossed.toml -g x=-1:1:1001 -g
-y=-1:1:1001 --out m.EXT`` writes (computed once by the engine; its columns as the CLI builds
-them), written to a temporary directory in each format through ``io.output.write_table`` (the
-CLI's writer: atomic, fsynced). Printed: the median time, rows/s beside the target (CSV 3e6,
-NPZ / NetCDF / .mat 1e7), the file size, and for CSV whether the fast float text equals the
-``repr`` path byte for byte (the same file either way).
+y=-1:1:1001 --out m.EXT`` writes (computed once by the engine; its columns and categories as the
+CLI builds them), written to a temporary directory in each format through
+``io.output.write_table`` (the CLI's writer: atomic, fsynced; ``.nc`` here is the flat table
+over ``row``, the CLI's map is the gridded data set). Printed: the median time, rows/s beside
+the target (CSV 3e6, NPZ / NetCDF / .mat 1e7), the file size, and for CSV whether the fast float
+text equals the ``repr`` path byte for byte (the same file either way).
 """
 
 from __future__ import annotations
@@ -32,17 +33,19 @@ def main() -> None:
     args = ap.parse_args()
 
     from cablewec.analyses.grid import parse_grid
-    from cablewec.analyses.wec_map import wec_map
+    from cablewec.analyses.wec_map import STATUS_NAMES, wec_map
     from cablewec.io import float_text
     from cablewec.io.output import write_table
     from cablewec.io.robot_file import load_robot
     from cablewec.query import make_query
+    from cablewec.result import SOLVERS
 
     robot = load_robot(ROOT / "examples" / "planar_crossed.toml")
     axis = f"=-1:1:{args.count}"
     grid = parse_grid(robot, ["x" + axis, "y" + axis])
     m = wec_map(robot, grid, make_query(robot, direction="+x"), solver="engine")
     cols, meta = m.columns(categorical=True), m.meta()
+    categories = {"status": STATUS_NAMES, "solver": SOLVERS}
     rows = len(next(iter(cols.values())))
     print(f"{rows} rows, columns {', '.join(cols)}; fast CSV floats: "
           f"{float_text.orjson_agrees()}")
@@ -53,7 +56,7 @@ def main() -> None:
             times = []
             for _ in range(args.repeat):
                 t = time.perf_counter()
-                write_table(path, cols, meta=meta)
+                write_table(path, cols, meta=meta, categories=categories)
                 times.append(time.perf_counter() - t)
             dt = statistics.median(times)
             print(f"{suffix:>7} {dt:9.3f} {rows / dt:10.3g} {target:8.0e} "

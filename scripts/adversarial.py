@@ -1,4 +1,4 @@
-"""Adversarial degenerate geometry: the exact engine against the HiGHS reference, case by case.
+"""Adversarial degenerate geometry: the exact engine against an independent HiGHS LP, case by case.
 
 Each *case* is one LP of Eq. 7: a robot, a pose, a query and a direction frame. Cases come in
 *groups* sharing a robot and a query (one ``evaluate`` call over the group's poses x directions);
@@ -8,9 +8,10 @@ a group is rebuilt from ``(seed, group index)`` alone, so any case can be replay
     python scripts/adversarial.py --seed 0 --replay 1234     # print group 1234 case by case
 
 The engine side is ``cablewec.evaluate(..., solver="engine")`` (W built in compiled code; cases it
-cannot certify are handed to HiGHS and marked). The reference side is independent of it: W from
-:func:`cablewec.wrench_matrix.wrench_matrix` and one :func:`solve_frame_lp` (HiGHS) per case, the
-LP of Eq. 7 as written::
+cannot certify are handed to HiGHS and marked). The arbiter is independent of cablewec: W from
+``tests/oracles.py`` (:func:`query_W`, written apart from cablewec's wrench matrix) and one
+``scipy.optimize.linprog(method="highs")`` per case (:func:`frame_wec`), the LP of Eq. 7 as
+written::
 
     WEC = max  c_G(tau)   s.t.  A [tau; 1] = w~_R,  lo <= B [tau; 1] <= hi,  t_min <= tau <= t_max
 
@@ -30,15 +31,20 @@ and each of those 1e-6, 1e-9 and 1e-12 (relative) away; across them, 2 to 16 cab
 scales, tension ratios up to 1e12 (t_min 1e-6, t_max 1e6) and pinned cables (t_min == t_max).
 
 Printed: cases tried, crashes (exceptions), status disagreements, worst value difference (with
-the case's seed and group so it can be replayed), cases handed to HiGHS by the engine, tension
-check failures, per family. Exit status 1 when anything disagrees or crashes.
+the case's seed and group so it can be replayed), tension check failures, per family -- over the
+cases the engine answered itself; the cases it handed to HiGHS (solver column "highs", cablewec's
+own reference) are left out of those counts and of the exit status, and shown apart with their
+own disagreements with the arbiter (borderline and ill-conditioned cases, which the two LPs on
+differently rounded data may answer differently). Exit status 1 when the engine disagrees, its
+tensions fail, or anything crashes.
 
-A value disagreement is checked against the exact answer of the LP on its floating-point data,
-in rational arithmetic: the vertices both solvers' tensions sit on, when exactly feasible, bound
-the maximum from below (:func:`exact_vertex_value`); multipliers fitted at those vertices bound
-it from above (:func:`exact_dual_bound`). When HiGHS is proven off -- below an exactly feasible
+A value disagreement is checked against the exact answer of the LP on its floating-point data, in
+rational arithmetic: the vertices both solvers' tensions sit on, when exactly feasible, bound the
+maximum from below (:func:`exact_vertex_value`); multipliers fitted at those vertices bound it from
+above (:func:`exact_dual_bound`). When the arbiter is proven off -- below an exactly feasible
 vertex the engine equals, or above a proven upper bound that the vertex meets -- the case is
-reported apart and not counted against the engine.
+reported apart and not counted against the engine (nor is the arbiter failing to answer where the
+engine's value is proven exact the same way).
 
 The families are in ``tests/adversarial_cases.py``, the checker in ``tests/adversarial_check.py``
 and the exact checks in ``tests/oracles.py``, shared with the test suite; this script runs them
@@ -54,11 +60,10 @@ import multiprocessing as mp
 import sys
 import time
 import traceback
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # the shared case code
+import _paths  # noqa: F401  (the repository root on sys.path: scripts/_paths.py says why)
 
-from adversarial_cases import (  # noqa: E402
+from tests.adversarial_cases import (
     EXTRA_BASE,
     EXTRA_FAMILIES,
     FAMILIES,
@@ -66,15 +71,13 @@ from adversarial_cases import (  # noqa: E402
     group_size,
     make_group,
 )
-from adversarial_check import Report, check_group, reference  # noqa: E402
-from oracles import use_linprog  # noqa: E402
+from tests.adversarial_check import Report, check_group, reference
 
 
 def _worker_init() -> None:
     import numba
 
     numba.set_num_threads(1)
-    use_linprog()
 
 
 def _check_range(args) -> Report:
@@ -129,7 +132,7 @@ def run(cases: int, seed: int, *, workers: int = 2, progress: bool = False) -> R
 
 
 def replay(seed: int, index: int) -> int:
-    """Print group ``index`` of run ``seed`` and each case's engine and HiGHS answers."""
+    """Print group ``index`` of run ``seed`` and each case's engine and arbiter answers."""
     from cablewec.evaluate import evaluate
     from cablewec.result import SOLVERS, STATUSES
 
@@ -141,7 +144,7 @@ def replay(seed: int, index: int) -> int:
         for d in range(vr.shape[1]):
             mark = "" if b.status[p, d] == sr[p, d] else "   <-- status differs"
             print(f"pose {p} dir {d}: engine {STATUSES[b.status[p, d]].value} "
-                  f"{b.values[p, d]!r} ({SOLVERS[b.solver[p, d]]}); highs "
+                  f"{b.values[p, d]!r} ({SOLVERS[b.solver[p, d]]}); oracle "
                   f"{STATUSES[sr[p, d]].value} {vr[p, d]!r}{mark}")
     rep = check_group(group)
     return 1 if rep.bad() else 0
@@ -168,28 +171,35 @@ def summary_text(rep: Report, seed: int, seconds: float) -> str:
         f"above): engine proven off {rep.classes.get('value_engine_off', 0)}, engine above "
         f"every such vertex (unproven) {rep.classes.get('value_engine_above', 0)}, both off "
         f"{rep.classes.get('value_both_off', 0)}, unresolved "
-        f"{rep.classes.get('value_unresolved', 0)}; not counted: HiGHS proven off (the engine's "
-        "value is that of an exactly feasible vertex, HiGHS's below it or above a proven upper "
-        f"bound) {rep.highs_off}",
-        "not counted either: HiGHS gave no verdict (solver_error) and the engine's value is "
+        f"{rep.classes.get('value_unresolved', 0)}; not counted: the arbiter proven off (the "
+        "engine's value is that of an exactly feasible vertex, the arbiter's below it or above a "
+        f"proven upper bound) {rep.highs_off}",
+        "not counted either: the arbiter gave no verdict (solver_error) and the engine's value is "
         f"proven exact the same way {rep.highs_failed}",
         f"engine tensions not achieving its value: {rep.tension_failures}",
-        f"handed to HiGHS by the engine: {rep.by_highs} "
-        f"({100.0 * rep.by_highs / max(rep.cases, 1):.2f} %)",
+        f"handed to HiGHS by the engine (not counted above): {rep.by_highs} "
+        f"({100.0 * rep.by_highs / max(rep.cases, 1):.2f} %); against the arbiter: "
+        f"{rep.handed_status_disagreements} status (knife-edge "
+        f"{rep.classes.get('handed_status_knife_edge', 0)}, clear "
+        f"{rep.classes.get('handed_status_clear', 0)}), {rep.handed_value_disagreements} value "
+        "disagreements (" + ", ".join(
+            f"{k[len('handed_value_'):]} {v}" for k, v in sorted(rep.classes.items())
+            if k.startswith("handed_value_")) + ")",
     ]
     w = rep.worst_case
     if w is not None:
-        lines.append("worst value difference (HiGHS proven off left out): "
+        lines.append("worst value difference (arbiter proven off left out): "
                      f"rel {rep.worst_rel:.3g}, "
                      f"abs {rep.worst_abs:.3g} "
                      f"(engine {w['engine']!r}, highs {w['highs']!r}; family {w['family']}; "
                      f"replay: --seed {w['seed']} --replay {w['group']}, pose {w['pose']} "
                      f"direction {w['direction']})")
-    lines.append("per family (cases / bad / handed to HiGHS):")
+    lines.append("per family (cases / bad / handed to HiGHS / of those, bad):")
     for fam in (*FAMILIES, *EXTRA_FAMILIES):
         t = rep.families.get(fam)
         if t:
-            lines.append(f"  {fam:15s} {t['cases']:7d} {t['bad']:5d} {t['by_highs']:7d}")
+            lines.append(f"  {fam:15s} {t['cases']:7d} {t['bad']:5d} {t['by_highs']:7d} "
+                         f"{t.get('handed_bad', 0):5d}")
     for ex in rep.examples[:12]:
         lines.append("  example: " + json.dumps(ex, default=float)[:400])
     return "\n".join(lines)
@@ -205,7 +215,6 @@ def main(argv=None) -> int:
                     help="print one group of this seed case by case")
     ap.add_argument("--json", action="store_true", help="print the report as JSON")
     args = ap.parse_args(argv)
-    use_linprog()  # HiGHS through scipy's linprog here; the pool's processes do it at start
     if args.replay is not None:
         return replay(args.seed, args.replay)
     t0 = time.perf_counter()

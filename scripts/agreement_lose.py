@@ -6,14 +6,16 @@ independent HiGHS LP, on seeded random cases.
   the geometry with the lost columns deleted): status, value (1e-9 relative / absolute) and the
   set reported (the lowest of the sets tied with the minimum, or the first infeasible one).
   Robots: the paper's spatial 8-cable robot (a bounded f_o2, free torques) and its crossed planar
-  robot (tensions 0-100 N, free torque), random poses, orientations and directions.
+  robot (tensions 0-100 N, free torque), random poses, orientations and directions. Cases whose
+  reported set the engine handed to HiGHS (solver column "highs") are counted apart, with their
+  own disagreements (not in the exit status).
 * ``all`` / ``plane:xy`` (:func:`cablewec.solvers.extremes.min_wec`): the LP along the reported
   direction gives the value, and no random direction (of the plane) gives less.
 
     python scripts/agreement_lose.py                # 640 lose cases, ~120 minima (about 1 min)
     python scripts/agreement_lose.py --poses 200 --seed 3
 
-Exit status 1 on any disagreement.
+Exit status 1 on any disagreement of the engine's own answers.
 """
 
 from __future__ import annotations
@@ -23,23 +25,26 @@ import sys
 import time
 from pathlib import Path
 
+import _paths  # noqa: F401  (the repository root on sys.path: scripts/_paths.py says why)
 import numpy as np
 
 from cablewec.evaluate import evaluate
 from cablewec.io.robot_file import load_robot
 from cablewec.query import make_query
-from cablewec.result import INFEASIBLE, OPTIMAL
+from cablewec.result import BY_HIGHS, INFEASIBLE, OPTIMAL
 from cablewec.solvers.extremes import min_wec
+from tests.oracles import close, independent_W, lost_worst, primal_wec
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "tests"))  # the shared oracles
-from oracles import close, independent_W, lost_worst, primal_wec  # noqa: E402
 
 
 def compare(stats, robot, poses, q, d, lose, rows) -> None:
     b = evaluate(robot, poses, q, solver="engine", lose=lose)
     for p in range(len(poses)):
         want, found = lost_worst(robot, poses[p], d, lose, **rows)
+        # a set the engine handed to HiGHS: counted apart, not as the engine's agreement
+        mine = "handed" if b.solver[p, 0] == BY_HIGHS else "engine"
+        stats[mine] += 1
         stats["cases"] += 1
         if want is None:
             stats["infeasible"] += 1
@@ -48,14 +53,15 @@ def compare(stats, robot, poses, q, d, lose, rows) -> None:
             stats["optimal"] += 1
             v = b.values[p, 0]
             ok = b.status[p, 0] == OPTIMAL and close(v, want)
-            if ok:
+            if ok and mine == "engine":
                 stats["worst_rel"] = max(stats["worst_rel"], abs(v - want) / max(1.0, abs(want)))
+            if ok:
                 ok = tuple(b.lost[p, 0]) == next(s for x, s in found if close(x, want))
         if not ok:
-            stats["disagree"] += 1
-            print(f"disagreement: lose {lose}, pose {poses[p].tolist()}, d {list(d)}: engine "
-                  f"{b.status[p, 0]} {b.values[p, 0]} {b.lost[p, 0].tolist()}, oracle {want} "
-                  f"{found if want is None else ''}")
+            stats[f"{mine}_disagree"] += 1
+            print(f"disagreement ({mine}): lose {lose}, pose {poses[p].tolist()}, d {list(d)}: "
+                  f"cablewec {b.status[p, 0]} {b.values[p, 0]} {b.lost[p, 0].tolist()}, "
+                  f"oracle {want} {found if want is None else ''}")
 
 
 def main() -> int:
@@ -65,7 +71,8 @@ def main() -> int:
     a = ap.parse_args()
     rng = np.random.default_rng(a.seed)
     t0 = time.perf_counter()
-    stats = {"cases": 0, "optimal": 0, "infeasible": 0, "disagree": 0, "worst_rel": 0.0}
+    stats = {"cases": 0, "optimal": 0, "infeasible": 0, "engine": 0, "handed": 0,
+             "engine_disagree": 0, "handed_disagree": 0, "worst_rel": 0.0}
     spatial = load_robot(ROOT / "examples" / "spatial_8.toml")
     planar = load_robot(ROOT / "examples" / "planar_crossed.toml").with_tension(0.0, 100.0)
     for lose in (1, 2):
@@ -89,8 +96,10 @@ def main() -> int:
             compare(stats, planar, poses, q, d, lose,
                     {"fix": [(np.array([-d[1], d[0], 0.0]), 0.0)]})
     print(f"lose: {stats['cases']} cases ({stats['optimal']} optimal, {stats['infeasible']} "
-          f"infeasible), {stats['disagree']} disagreements, worst value difference "
-          f"{stats['worst_rel']:.1e} relative")
+          f"infeasible); answered by the engine {stats['engine']}: "
+          f"{stats['engine_disagree']} disagreements, worst value difference "
+          f"{stats['worst_rel']:.1e} relative; handed to HiGHS by the engine (not counted "
+          f"above) {stats['handed']}: {stats['handed_disagree']} disagreements")
     checked = bad = 0
     worst = 0.0
     poses = np.zeros((a.poses + 20, 6))
@@ -114,7 +123,7 @@ def main() -> int:
                 bad += w is not None and w < res.value[p] - 1e-9 * max(1.0, abs(w))
     print(f"exact minima ('all' and 'plane:xy'): {checked} checked, {bad} disagreements, worst "
           f"{worst:.1e} relative at the reported direction; {time.perf_counter() - t0:.0f} s")
-    return 1 if stats["disagree"] or bad else 0
+    return 1 if stats["engine_disagree"] or bad else 0
 
 
 if __name__ == "__main__":

@@ -12,13 +12,16 @@ Each case runs ``cablewec.cli.main`` in-process (what a shell runs, without the 
 * ``files``: a generated robot file (valid, or broken one or two things at a time; truncated,
   not UTF-8, byte garbage, a BOM; 2 to 16 cables) evaluated by ``cablewec wec --json`` at one of
   a pool of good and bad poses. It must print a result (exit 0) or one ``cablewec: error:`` line
-  (exit 2); a printed result must equal an independent HiGHS solve (``wrench_matrix`` +
-  ``solve_frame_lp``) in status and value.
+  (exit 2); a printed result must equal an independent solve in status and value:
+  ``tests/oracles.py``'s own wrench matrix and LP (``query_wec``: ``scipy.optimize.linprog``),
+  none of cablewec's code. A result the engine handed to HiGHS (``"solver": "highs"``) is checked
+  the same way but tallied apart (``handed``, with its own mismatches), not as the engine's and
+  not in the exit status.
 * ``commands``: a generated command line for every command (``wec``, ``map``, ``sweep``,
   ``workspace``, ``plot ...``, ``compare``) from pools of good and bad values: exit 0 or one
   error line, ``--json`` output parses.
 * ``scales``: the same robot in m and in mm or km: equal force WEC, torque WEC scaled by the
-  length unit, each equal to HiGHS.
+  length unit, each equal to the independent solve.
 
 A *crash* is anything else: an exception escaping ``main``, a traceback or a warning on stderr,
 an exit status other than 0 / 2, more than one error line, a call running past 30 s (a hang).
@@ -34,11 +37,11 @@ import json
 import sys
 import time
 from collections import Counter
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # the shared case code
-from cablewec.solvers import choice  # noqa: E402
-from fuzzing import drive  # noqa: E402
+import _paths  # noqa: F401  (the repository root on sys.path: scripts/_paths.py says why)
+
+from cablewec.solvers import choice
+from tests.fuzzing import drive
 
 # the fuzzed commands check the engine's numbers against HiGHS: "auto" must not send their small
 # jobs to HiGHS itself (as the suite does, tests/conftest.py)
@@ -65,12 +68,14 @@ def main(argv=None) -> int:
         total.update(tally)
         shown += examples
         lines.append(f"  {kind:9s} cases {tally['cases']:6d}  evaluated {tally['evaluated']:6d}  "
-                     f"refused {tally['refused']:6d}  crashes {tally['crashes']:4d}  "
-                     f"mismatches {tally['mismatches']:4d}")
+                     f"handed to HiGHS {tally['handed']:5d}  refused {tally['refused']:6d}  "
+                     f"crashes {tally['crashes']:4d}  mismatches {tally['mismatches']:4d}")
     print(f"fuzz, seed {args.seed}: {total['cases']} cases in {time.perf_counter() - t0:.1f} s")
     print(f"crashes (exceptions, tracebacks, warnings, other exit statuses, hangs): "
           f"{total['crashes']}")
-    print(f"mismatches with the independent HiGHS solve: {total['mismatches']}")
+    print(f"mismatches with the independent solve: {total['mismatches']}")
+    print(f"handed to HiGHS by the engine (not counted above): {total['handed']} evaluated, "
+          f"{total['handed_mismatches']} mismatches with the independent solve")
     print("per kind:")
     print("\n".join(lines))
     for e in shown:

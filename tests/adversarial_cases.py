@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from cablewec.query import rotate_rows
-from cases import query_roles, random_frames
+from tests.cases import query_roles, random_frames
 
 #: Poses x directions of a group, drawn per group (both engine paths: few poses / many, one
 #: direction / several / more than the basis-path limit of 16).

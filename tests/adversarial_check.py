@@ -1,12 +1,16 @@
-"""The checker of ``scripts/adversarial.py``: the engine against the HiGHS reference on every case
-of a group (:mod:`adversarial_cases`), tallied in a :class:`Report`.
+"""The checker of ``scripts/adversarial.py``: the engine against an independent HiGHS LP on every
+case of a group (:mod:`tests.adversarial_cases`), tallied in a :class:`Report`.
 
 The engine side is ``cablewec.evaluate(..., solver="engine")`` (W built in compiled code; cases it
-cannot certify are handed to HiGHS and marked). The reference side is independent of it: W from
-:func:`cablewec.wrench_matrix.wrench_matrix` and one :func:`solve_frame_lp` (HiGHS) per case, the
-LP of Eq. 7 as written. For every case the two must agree on the status, and on the value where
-one exists (``AGREEMENT_RTOL`` relative / ``AGREEMENT_ATOL`` absolute); the engine's tensions must
-also achieve its value within the bounds (checked here, independently of its own certificate).
+cannot certify are handed to HiGHS and marked). The arbiter (:func:`reference`) is
+``tests/oracles.py``'s own: its wrench matrix (:func:`tests.oracles.query_W`, written apart from
+cablewec's) and one :func:`tests.oracles.frame_wec` (``scipy.optimize.linprog``) per case, the LP
+of Eq. 7 as written -- none of cablewec's code. For every case the two must agree on the status,
+and on the value where one exists (``AGREEMENT_RTOL`` relative / ``AGREEMENT_ATOL`` absolute); the
+engine's tensions must also achieve its value within the bounds (checked here, independently of
+its own certificate). Cases the engine handed to HiGHS (cablewec's own reference) are checked the
+same way and tallied apart (``handed_*``), never as the engine's agreement (nor in :meth:`bad`).
+:func:`library_reference` is cablewec's reference on the same cases, for tests of that reference.
 
 A value disagreement is checked against the exact answer of the LP on its floating-point data, in
 rational arithmetic (:mod:`oracles`): the vertices both solvers' tensions sit on, when exactly
@@ -22,9 +26,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from adversarial_cases import Group
 from cablewec.query import rotate_rows
-from oracles import exact_dual_bound, exact_vertex_value, infeasibility, proven_exact, wrench_scale
+from tests.adversarial_cases import Group
+from tests.oracles import (
+    exact_dual_bound,
+    exact_vertex_value,
+    frame_wec,
+    infeasibility,
+    proven_exact,
+    query_W,
+    wrench_scale,
+)
 
 #: Disagreements kept as examples in a report (the first ones found).
 MAX_EXAMPLES = 200
@@ -44,6 +56,8 @@ class Report:
     highs_failed: int = 0
     tension_failures: int = 0
     by_highs: int = 0
+    handed_status_disagreements: int = 0
+    handed_value_disagreements: int = 0
     optimal: int = 0
     infeasible: int = 0
     invalid: int = 0
@@ -59,7 +73,8 @@ class Report:
     def add(self, other: Report) -> None:
         for k in ("cases", "groups", "crashes", "status_disagreements", "value_disagreements",
                   "strict_value_disagreements", "highs_off", "highs_failed", "tension_failures",
-                  "by_highs", "optimal", "infeasible", "invalid", "solver_error"):
+                  "by_highs", "handed_status_disagreements", "handed_value_disagreements",
+                  "optimal", "infeasible", "invalid", "solver_error"):
             setattr(self, k, getattr(self, k) + getattr(other, k))
         if other.worst_excess > self.worst_excess or self.worst_case is None:
             if other.worst_case is not None:
@@ -75,6 +90,10 @@ class Report:
                 mine[k] = mine.get(k, 0) + v
 
     def bad(self) -> int:
+        """What fails a run: crashes, the engine's own disagreements, tensions that do not
+        achieve the value. The handovers' disagreements (cablewec's HiGHS route against the
+        arbiter, on the borderline and ill-conditioned cases the engine would not certify) are
+        reported apart and not counted."""
         return (self.crashes + self.status_disagreements + self.value_disagreements
                 + self.tension_failures)
 
@@ -82,7 +101,8 @@ class Report:
         return {k: getattr(self, k) for k in (
             "cases", "groups", "crashes", "status_disagreements", "value_disagreements",
             "strict_value_disagreements", "highs_off", "highs_failed", "tension_failures",
-            "by_highs", "optimal", "infeasible", "invalid", "solver_error", "worst_rel",
+            "by_highs", "handed_status_disagreements", "handed_value_disagreements", "optimal",
+            "infeasible", "invalid", "solver_error", "worst_rel",
             "worst_abs", "worst_case", "classes", "examples", "families")}
 
 
@@ -101,8 +121,54 @@ def _ideal_rows(T, Wp):
     return _ideal(np.rint(T).T @ Wp)
 
 
+def _frame_rows(T, Wp):
+    """``T^T Wp``: the frame rows of Eq. 3."""
+    return np.asarray(T).T @ Wp
+
+
+def _codes() -> dict:
+    """:func:`tests.oracles.frame_wec`'s statuses as cablewec's codes."""
+    from cablewec.result import INFEASIBLE, OPTIMAL, SOLVER_ERROR
+
+    return {"optimal": OPTIMAL, "infeasible": INFEASIBLE, "error": SOLVER_ERROR}
+
+
 def reference(group: Group):
-    """HiGHS on every case, from the public ``wrench_matrix``: ``W``, values and status
+    """The arbiter on every case, none of cablewec's code: W from :func:`tests.oracles.query_W`
+    (NaN at a pose it finds invalid) and one :func:`tests.oracles.frame_wec` per case. ``W``,
+    values and status ``(P, D)``, tensions ``(P, D, m)``. The ``axis_aligned`` family is solved
+    on its ideal data (:func:`_ideal_rows`)."""
+    from cablewec.result import INVALID_POSE
+
+    q = group.query
+    P, D, m = group.poses.shape[0], group.frames.shape[0], group.robot.m
+    W = np.full((P, group.robot.n, m + 1), np.nan)
+    for p in range(P):
+        Wp = query_W(group.robot, group.poses[p], q.extra_wrench)
+        if Wp is not None:
+            W[p] = Wp
+    rows = _frame_rows
+    if group.family == "axis_aligned":
+        W, rows = _ideal(W), _ideal_rows
+    codes = _codes()
+    values = np.full((P, D), np.nan)
+    status = np.full((P, D), INVALID_POSE, dtype=np.int8)
+    taus = np.full((P, D, m), np.nan)
+    for p in range(P):
+        if not np.all(np.isfinite(W[p])):
+            continue
+        for d in range(D):
+            st, v, tau = frame_wec(rows(group.frames[d], W[p]), q.kind, q.lo, q.hi, q.t_min,
+                                   q.t_max)
+            status[p, d], values[p, d] = codes[st], v
+            if tau is not None:
+                taus[p, d] = tau
+    return W, values, status, taus
+
+
+def library_reference(group: Group):
+    """cablewec's HiGHS reference on every case, from the public ``wrench_matrix`` (for tests of
+    that reference; the checker's arbiter is :func:`reference`): ``W``, values and status
     ``(P, D)``, tensions ``(P, D, m)``. The ``axis_aligned`` family is solved on its ideal data
     (:func:`_ideal_rows`), independently of the library's exact-zero rules."""
     from cablewec.result import INVALID_POSE
@@ -177,17 +243,18 @@ def classify(v_engine: float, v_highs: float, exact: list, allowed: float,
     return "engine_off" if h == "exact" else "both_off"
 
 
-def check_group(group: Group) -> Report:
-    """Engine vs reference on every case of a group."""
+def check_group(group: Group, arbiter=None) -> Report:
+    """Engine vs ``arbiter`` (default :func:`reference`, the oracle) on every case of a group;
+    the cases the engine handed to HiGHS are tallied apart (``handed_*``)."""
     from cablewec import tolerances as tol
     from cablewec.evaluate import evaluate
     from cablewec.result import BY_HIGHS, INFEASIBLE, INVALID_POSE, OPTIMAL, SOLVER_ERROR
 
     rep = Report(cases=group.size, groups=1)
-    fam = {"cases": group.size, "bad": 0, "by_highs": 0}
+    fam = {"cases": group.size, "bad": 0, "by_highs": 0, "handed_bad": 0}
     tag = {"seed": group.seed, "group": group.index, "family": group.family}
     try:
-        W, vr, sr, tr = reference(group)
+        W, vr, sr, tr = (arbiter or reference)(group)
     except Exception:  # noqa: BLE001 -- a crash is a finding, reported with its traceback
         rep.crashes = group.size
         rep.examples.append({**tag, "crash": "reference", "error": traceback.format_exc(-3)})
@@ -210,8 +277,9 @@ def check_group(group: Group) -> Report:
     rep.infeasible = int(np.sum(sr == INFEASIBLE))
     rep.invalid = int(np.sum(sr == INVALID_POSE))
     rep.solver_error = int(np.sum(sr == SOLVER_ERROR))
+    handed = b.solver == BY_HIGHS  # cablewec's reference answered: tallied apart
     for p, d in np.argwhere(se != sr):
-        M = rotate_rows(group.frames[d], W[p])
+        M = _frame_rows(group.frames[d], W[p])
         if sr[p, d] == SOLVER_ERROR and se[p, d] == OPTIMAL and proven_exact(
                 M, group.query, b.tensions[p, d], ve[p, d], W[p]):
             # HiGHS gave no verdict; the engine's value is the exact optimum (pinned between
@@ -219,11 +287,15 @@ def check_group(group: Group) -> Report:
             rep.highs_failed += 1
             rep.classes["status_highs_failed"] = rep.classes.get("status_highs_failed", 0) + 1
             continue
-        rep.status_disagreements += 1
+        if handed[p, d]:
+            rep.handed_status_disagreements += 1
+        else:
+            rep.status_disagreements += 1
         delta = (infeasibility(M, group.query, b.tensions[p, d], tr[p, d])
                  if np.all(np.isfinite(M)) else float("nan"))
         cls = "knife_edge" if delta <= tol.KNIFE_EDGE_RTOL else "clear"
-        rep.classes[f"status_{cls}"] = rep.classes.get(f"status_{cls}", 0) + 1
+        key = f"{'handed_' if handed[p, d] else ''}status_{cls}"
+        rep.classes[key] = rep.classes.get(key, 0) + 1
         if len(rep.examples) < MAX_EXAMPLES:
             rep.examples.append({**tag, "pose": int(p), "direction": int(d),
                                  "engine": int(se[p, d]), "highs": int(sr[p, d]),
@@ -237,23 +309,26 @@ def check_group(group: Group) -> Report:
         floor = max(tol.AGREEMENT_ATOL, tol.AGREEMENT_SCALE_RTOL * wrench_scale(W[p], group.query))
         allowed = max(floor, tol.AGREEMENT_RTOL * big)
         strict = max(tol.AGREEMENT_ATOL, tol.AGREEMENT_RTOL * big)
-        if err > strict:
+        if err > strict and not handed[p, d]:
             rep.strict_value_disagreements += 1
         rel = err / big if big > 0 else 0.0
         excess = err / allowed
         cls = None
         if err > allowed:
-            M = rotate_rows(group.frames[d], W[p])
+            M = _frame_rows(group.frames[d], W[p])
             ex = [x for x in (exact_vertex_value(M, group.query, b.tensions[p, d]),
                               exact_vertex_value(M, group.query, tr[p, d])) if x is not None]
             up = [x for x in (exact_dual_bound(M, group.query, b.tensions[p, d]),
                               exact_dual_bound(M, group.query, tr[p, d])) if x is not None]
             cls = classify(ve[p, d], vr[p, d], ex, allowed, up)
-            if cls == "highs_off":  # the reference's error, not the engine's
+            if cls == "highs_off":  # the arbiter's error, not the engine's
                 rep.highs_off += 1
+            elif handed[p, d]:
+                rep.handed_value_disagreements += 1
             else:
                 rep.value_disagreements += 1
-            rep.classes[f"value_{cls}"] = rep.classes.get(f"value_{cls}", 0) + 1
+            key = f"{'handed_' if handed[p, d] and cls != 'highs_off' else ''}value_{cls}"
+            rep.classes[key] = rep.classes.get(key, 0) + 1
             if len(rep.examples) < MAX_EXAMPLES:
                 rep.examples.append({**tag, "pose": int(p), "direction": int(d),
                                      "engine_value": float(ve[p, d]),
@@ -261,8 +336,10 @@ def check_group(group: Group) -> Report:
                                      "exact": max(ex) if ex else None,
                                      "upper": min(up) if up else None, "rel": rel, "abs": err,
                                      "solver": int(b.solver[p, d]), "class": cls})
-        # the worst difference counted against the engine (HiGHS proven off: reported apart)
-        if cls != "highs_off" and (excess > rep.worst_excess or rep.worst_case is None):
+        # the worst difference counted against the engine (HiGHS proven off, and the cases
+        # handed to HiGHS: reported apart)
+        if cls != "highs_off" and not handed[p, d] and (excess > rep.worst_excess
+                                                         or rep.worst_case is None):
             rep.worst_excess, rep.worst_rel, rep.worst_abs = excess, rel, err
             rep.worst_case = {**tag, "pose": int(p), "direction": int(d),
                               "engine": float(ve[p, d]), "highs": float(vr[p, d])}
@@ -273,5 +350,6 @@ def check_group(group: Group) -> Report:
                                      "tension_check": "failed",
                                      "tensions": b.tensions[p, d].tolist()})
     fam["bad"] = rep.status_disagreements + rep.value_disagreements + rep.tension_failures
+    fam["handed_bad"] = rep.handed_status_disagreements + rep.handed_value_disagreements
     rep.families[group.family] = fam
     return rep

@@ -3,8 +3,9 @@ poses, direction frames, queries and frame-row LP instances, and the case famili
 ``scripts/agreement.py``.
 
 Every generator draws from the ``numpy.random.Generator`` it is given, in a fixed order, so a seed
-names the same cases wherever it is used. The test modules import this file as ``cases`` (pytest
-puts ``tests/`` on ``sys.path``); scripts and benchmarks put ``tests/`` on ``sys.path`` first.
+names the same cases wherever it is used. Everything imports this file as ``tests.cases`` (pytest
+puts the repository root on ``sys.path`` for the ``tests`` package; scripts and benchmarks do it
+in their ``_paths.py``).
 """
 
 from __future__ import annotations

@@ -7,8 +7,8 @@ import pytest
 os.environ.setdefault("MPLBACKEND", "Agg")
 matplotlib.use("Agg")
 # the support modules shared with scripts/ and benchmarks/: their asserts explain a failure too
-pytest.register_assert_rewrite("adversarial_cases", "adversarial_check", "cases", "fuzzing",
-                               "oracles")
+pytest.register_assert_rewrite("tests.adversarial_cases", "tests.adversarial_check", "tests.cases",
+                               "tests.fuzzing", "tests.oracles")
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
@@ -34,39 +34,6 @@ def _engine_for_every_job(request):
     yield
     choice.SMALL_JOB_LPS = shipped
 
-
-
-def _registrations(t) -> tuple:
-    """What typer builds a click command from: the registered commands and groups (recursively)."""
-    return (tuple(id(c.callback) for c in t.registered_commands),
-            tuple((g.name, _registrations(g.typer_instance)) for g in t.registered_groups))
-
-
-@pytest.fixture(scope="session", autouse=True)
-def _one_click_command_tree():
-    """typer rebuilds the whole click command tree on every call of ``app`` (~20 ms, a quarter of
-    an in-process ``cablewec wec``), and the suite calls ``cablewec.cli.main`` in-process some
-    thousands of times. Build it once per set of registrations: a click command is reusable
-    (each call parses into its own context), and no test registers or replaces a command. The
-    tree is still built -- once here, and by every real process a test starts."""
-    import typer.main
-
-    from cablewec.cli.app import app
-
-    real = typer.main.get_command
-    built: dict = {}
-
-    def get_command(typer_instance):
-        if typer_instance is not app:
-            return real(typer_instance)
-        key = _registrations(app)
-        if key not in built:
-            built[key] = real(app)
-        return built[key]
-
-    typer.main.get_command = get_command
-    yield
-    typer.main.get_command = real
 
 
 class BackgroundJob:

@@ -2,7 +2,9 @@
 ``scripts/fuzz.py`` (the same generators at scale, tallied): the in-process CLI runner and its
 contract check, robot files as TOML text (valid, and broken one or two things at a time),
 command lines for every command from pools of good and bad values (hypothesis strategies), an
-independent HiGHS answer to compare printed numbers with, and the per-case checks.
+independent answer to compare printed numbers with (``tests/oracles.py``'s wrench matrix and LP,
+:func:`reference_value`), and the per-case checks. A result the engine handed to HiGHS (its
+``solver`` is ``"highs"``) is checked the same way but tallied apart (``handed``).
 
 The contract: every input either evaluates (exit 0; stderr only ``cablewec: note:`` lines) or is
 refused with ONE line on stderr starting ``cablewec: error:`` and exit status 2 -- never a
@@ -36,11 +38,10 @@ from cablewec import tolerances as tol
 from cablewec.cli import main
 from cablewec.io.robot_file import load_robot
 from cablewec.pose import parse_pose
-from cablewec.query import make_query, rotate_rows
-from cablewec.result import OPTIMAL, STATUSES
-from cablewec.solvers.highs import solve_frame_lp
-from cablewec.wrench_matrix import wrench_matrix
-from cases import EXAMPLES, ROOT
+from cablewec.query import make_query
+from cablewec.result import INFEASIBLE, INVALID_POSE, OPTIMAL, SOLVER_ERROR, STATUSES
+from tests.cases import EXAMPLES, ROOT
+from tests.oracles import query_wec
 
 matplotlib.use("Agg")  # figures are written, never shown (as under tests/conftest.py)
 
@@ -73,6 +74,11 @@ class ContractViolation(AssertionError):
 
 class Mismatch(AssertionError):
     """A printed number or status that differs from the independent solve."""
+
+
+class HandedMismatch(Mismatch):
+    """A :class:`Mismatch` of a result the engine handed to HiGHS (``"solver": "highs"``):
+    cablewec's reference against the oracle, tallied apart by :func:`drive`."""
 
 
 def _alarm(signum, frame):
@@ -344,14 +350,20 @@ POSES_SPATIAL = ["0,0,0", "0.2,0.4,0", "0.1,0,0,5,-5,10", "0,0", "0,0,0,0,0,0,0"
                  "x,y,z", ""]
 
 
+#: :func:`tests.oracles.query_wec`'s statuses as cablewec's codes.
+_ORACLE_CODES = {"optimal": OPTIMAL, "infeasible": INFEASIBLE, "invalid_pose": INVALID_POSE,
+                 "error": SOLVER_ERROR}
+
+
 def reference_value(path: Path, pose_text: str, **query) -> tuple[int, float]:
-    """An independent answer: the robot file read by ``load_robot``, W from ``wrench_matrix``,
-    one HiGHS LP (``solve_frame_lp``) -- the engine is not involved."""
+    """An independent answer: the robot file read by ``load_robot`` (the pose by
+    ``parse_pose``), then ``tests/oracles.py``'s own wrench matrix and LP
+    (:func:`tests.oracles.query_wec`, ``scipy.optimize.linprog``) -- neither cablewec's W nor
+    its solvers are involved. A status code and a value."""
     robot = load_robot(path)
     q = make_query(robot, **query)
-    W = wrench_matrix(robot, parse_pose(robot, pose_text), extra_wrench=q.extra_wrench)[0]
-    st_, val, _ = solve_frame_lp(rotate_rows(q.frame, W), q.kind, q.lo, q.hi, q.t_min, q.t_max)
-    return st_, val
+    st_, val, _ = query_wec(robot, parse_pose(robot, pose_text)[0], q.frame, q)
+    return _ORACLE_CODES[st_], val
 
 
 def under_actuated_free(planar: bool, m: int, objective_index: int = 0) -> list[str]:
@@ -509,14 +521,17 @@ def check_robot_file(tmp: Path, case, pose_i: int, json_out: bool = True) -> str
         assert "WEC" in out, out
         return "evaluated"
     got = json.loads(out)
+    # a result the engine handed to HiGHS is cablewec's reference, not the engine: tallied apart
+    who = "handed" if got.get("solver") == "highs" else "evaluated"
+    error = HandedMismatch if who == "handed" else Mismatch
     st_ref, v_ref = reference_value(path, pose, free=free[1::2])
     if got["status"] != STATUSES[st_ref].value:
-        raise Mismatch(f"status {got['status']} vs HiGHS {STATUSES[st_ref].value}")
+        raise error(f"status {got['status']} vs the oracle {STATUSES[st_ref].value} ({who})")
     if st_ref == OPTIMAL:
         scale = float(np.sum(np.abs(got["tensions"]))) + 1.0
         if not agree(got["value"], v_ref, scale):
-            raise Mismatch(f"value {got['value']!r} vs HiGHS {v_ref!r}")
-    return "evaluated"
+            raise error(f"value {got['value']!r} vs the oracle {v_ref!r} ({who})")
+    return who
 
 
 def check_command(tmp: Path, args) -> str:
@@ -533,7 +548,8 @@ def check_command(tmp: Path, args) -> str:
 def check_scale_invariance(tmp: Path, seed: int, planar: bool, m: int, torque: bool,
                            unit: str) -> str:
     """The same robot in metres and in mm / km (coordinates and pose x 1e-3 / 1e3): a force WEC
-    is unchanged, a torque WEC scales with the length, both equal HiGHS at their scale."""
+    is unchanged, a torque WEC scales with the length, both equal the oracle
+    (:func:`reference_value`) at their scale; ``"handed"`` if the engine handed either to HiGHS."""
     rng = np.random.default_rng(seed)
     k = 1e-3 if unit == "mm" else 1e3
     base = generic_robot(rng, planar, m, gravity=planar and bool(rng.random() < 0.5))
@@ -569,7 +585,7 @@ def check_scale_invariance(tmp: Path, seed: int, planar: bool, m: int, torque: b
         want = a["value"] * (k if torque else 1.0)
         assert agree(b["value"], want, (float(np.sum(b["tensions"])) + 1.0) * max(k, 1.0)), (
             a["value"], b["value"], k)
-    return "evaluated"
+    return "handed" if "highs" in (a.get("solver"), b.get("solver")) else "evaluated"
 
 
 # ---------------------------------------------------------------------------------------------
@@ -598,8 +614,8 @@ MAX_EXAMPLES_SHOWN = 10
 
 def drive(kind: str, count: int, seed: int, progress: bool) -> tuple[Counter, list]:
     """Run ``count`` generated cases of ``kind``; tallies and the first failing examples. A
-    :class:`Mismatch` is a mismatch; anything else escaping a check (a contract violation, an
-    exception, a hang) is a crash."""
+    :class:`Mismatch` is a mismatch (a :class:`HandedMismatch`: ``handed_mismatches``, apart);
+    anything else escaping a check (a contract violation, an exception, a hang) is a crash."""
     strategy, body = KINDS[kind]
     tally: Counter = Counter()
     examples: list = []
@@ -615,6 +631,11 @@ def drive(kind: str, count: int, seed: int, progress: bool) -> tuple[Counter, li
                 tally[body(Path(d), case)] += 1
             except KeyboardInterrupt:
                 raise
+            except HandedMismatch as e:
+                tally["handed_mismatches"] += 1
+                if len(examples) < MAX_EXAMPLES_SHOWN:
+                    examples.append({"kind": kind, "handed_mismatch": str(e),
+                                     "case": repr(case)[:400]})
             except Mismatch as e:
                 tally["mismatches"] += 1
                 if len(examples) < MAX_EXAMPLES_SHOWN:

@@ -10,6 +10,9 @@ bounded components, t_min <= tau <= t_max), each written once:
 * :func:`primal_wec` -- the LP on hand-built rows of ``w = S tau + w_e`` (HiGHS simplex, tight
   tolerances), with :func:`force_wec` (a robot at a pose, from :func:`independent_W`) and
   :func:`eq9_wec` (the paper's Eq. 9) on top;
+* :func:`frame_wec` -- Eq. 7 as written in the frame rows ``T^T W`` of any query (fixed, bounded
+  and free components), with :func:`query_wec` (a robot, a pose, a frame and a query, on
+  :func:`query_W`: the scripts' arbiter);
 * :func:`dual_wec` -- the LP dual of Eq. 7 in frame rows: strong duality gives the same value;
   an infeasible query has an unbounded dual (the dual is always feasible);
 * :func:`scaled_wec` -- tensions shifted and scaled, ``tau = t_min + (t_max - t_min) x`` with
@@ -38,6 +41,8 @@ from cablewec.solvers.engine import wrench_scale as library_wrench_scale
 RTOL, ATOL = tol.AGREEMENT_RTOL, tol.AGREEMENT_ATOL
 #: HiGHS options of :func:`primal_wec`: feasibility to 1e-10 (the defaults are 1e-7).
 TIGHT = {"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10}
+#: :func:`frame_wec` takes tensions in a unit that brings the largest bound to at most this (N).
+TENSION_UNIT_MAX = 1e3
 
 
 def close(a: float, b: float, rtol: float = RTOL, atol: float = ATOL) -> bool:
@@ -111,6 +116,21 @@ def pulley_leaving_point(a, k, R, b):
     return C, wrap, R * wrap + np.linalg.norm(b - C)
 
 
+def cable_exits(robot, pose) -> np.ndarray:
+    """The world points ``(m, 3)`` the cables leave the frame from: the anchors, or for a cable
+    over a swivel pulley :func:`pulley_leaving_point` (an ``AssertionError`` where there is none:
+    the attachment point inside the wheel or on its axis)."""
+    P3 = embedding(robot)
+    a = robot.anchors @ P3.T
+    if getattr(robot, "pulley_radius", None) is not None:
+        _, _, B = world_attachments(robot, pose)
+        a = a.copy()
+        for i in np.flatnonzero(robot.pulley_radius > 0):
+            a[i] = pulley_leaving_point(a[i], P3 @ robot.pulley_axis[i],
+                                        robot.pulley_radius[i], B[i])[0]
+    return a
+
+
 def independent_W(robot, pose):
     """W = [S w_e] (n, m+1) from the geometry (:func:`world_attachments`) and the planar
     conventions of the README.
@@ -120,14 +140,10 @@ def independent_W(robot, pose):
     ``p + Q b_i``, its lever ``Q (b_i - p_w)``, the weight's lever ``Q (c - p_w)``. A cable over
     a swivel pulley runs toward :func:`pulley_leaving_point` instead of its anchor."""
     P3 = embedding(robot)
-    Q, p, B = world_attachments(robot, pose)
-    a, b = robot.anchors @ P3.T, robot.attachments @ P3.T
+    Q, p, _ = world_attachments(robot, pose)
+    a = cable_exits(robot, pose)
+    b = robot.attachments @ P3.T
     c, w = P3 @ robot.com, P3 @ robot.wrench_point
-    if getattr(robot, "pulley_radius", None) is not None:
-        a = a.copy()
-        for i in np.flatnonzero(robot.pulley_radius > 0):
-            a[i] = pulley_leaving_point(a[i], P3 @ robot.pulley_axis[i],
-                                        robot.pulley_radius[i], B[i])[0]
     v = a - p - b @ Q.T
     u = v / np.linalg.norm(v, axis=1, keepdims=True)
     r = (b - w) @ Q.T
@@ -260,6 +276,96 @@ def lp_data(M, kind, lo, hi):
     beq = np.array([lo[j] - b[j] for j in eq])
     Aub = np.array(rows).reshape(len(rows), m)
     return A[g[0]], b[g[0]], Aeq, beq, Aub, np.array(rhs)
+
+
+def frame_wec(M, kind, lo, hi, t_min, t_max):
+    """``(status, value, tensions)`` of Eq. 7 in frame rows M ``(n, m+1)``: max the objective row
+    subject to the fixed rows at their values, the bounded rows within their bounds (the free rows
+    left out) and t_min <= tau <= t_max (:func:`lp_data`), one ``scipy.optimize.linprog`` call
+    (HiGHS simplex, :data:`TIGHT` tolerances). ``status`` is ``"optimal"``, ``"infeasible"`` or
+    ``"error"`` (HiGHS gave no verdict); value NaN and tensions None unless optimal.
+
+    HiGHS's tolerances are absolute, so the LP is posed near unit scale: each constraint row
+    divided by its largest |coefficient| (else the torque rows of a tiny platform, coefficients
+    ~1e-10, would hold for any tensions at all; rows of pure rounding noise must then be exact
+    zeros: :func:`query_W`), and tensions above :data:`TENSION_UNIT_MAX` taken in a unit that
+    brings the largest to it (1e-10 of 1e6 N is below the data's rounding: HiGHS gave up)."""
+    c, c0, Aeq, beq, Aub, bub = lp_data(M, kind, lo, hi)
+    t_min, t_max = np.asarray(t_min, float), np.asarray(t_max, float)
+    unit = max(1.0, float(np.max(np.abs(t_max), initial=0.0)) / TENSION_UNIT_MAX)
+
+    def unit_rows(A, b):
+        A = A * unit  # the columns of tau / unit
+        big = np.max(np.abs(A), axis=1, initial=0.0)
+        big = np.where(big > 0, big, 1.0)
+        return A / big[:, None], b / big
+
+    Aeq, beq = unit_rows(Aeq, beq)
+    Aub, bub = unit_rows(Aub, bub)
+    res = linprog(-c * unit, A_eq=Aeq if beq.size else None, b_eq=beq if beq.size else None,
+                  A_ub=Aub if bub.size else None, b_ub=bub if bub.size else None,
+                  bounds=list(zip(t_min / unit, t_max / unit, strict=True)), method="highs",
+                  options=TIGHT)
+    if res.status == 0:
+        tau = np.clip(res.x * unit, t_min, t_max)
+        return "optimal", float(c @ tau + c0), tau
+    return ("infeasible" if res.status == 2 else "error"), math.nan, None
+
+
+def length_scale(robot) -> float:
+    """The robot's size as the README states it for ``invalid_pose``: its largest coordinate of
+    an anchor or a platform point (or pulley radius)."""
+    parts = [robot.anchors, robot.attachments, robot.com, robot.wrench_point]
+    if getattr(robot, "pulley_radius", None) is not None:
+        parts.append(robot.pulley_radius)
+    return max(float(np.max(np.abs(x), initial=0.0)) for x in parts)
+
+
+def query_W(robot, pose, extra=None):
+    """:func:`independent_W` at ``pose`` with the query's extra wrench ``extra`` (shape ``(n,)``)
+    added to w_e, its entries of S below their own rounding error set to exact zeros; None where
+    the pose is invalid: a cable's straight part shorter than ``ZERO_CABLE_LENGTH_RTOL`` of the
+    robot's size (:func:`length_scale`, the README's rule), or a pulley without a leaving point
+    (:func:`cable_exits`).
+
+    The rounding error, bounded here from the geometry: ``u_i = (a_i - p - Q b_i) / L_i`` is
+    good to ``16 eps (|a_i| + |p| + |b_i| + |r_i|) / L_i`` per component, ``r_i x u_i`` to
+    ``|r_i|`` times that. Below it an entry is noise of a geometric zero (a cable through the
+    wrench point has no torque, not 1e-17 N m of random sign), which :func:`frame_wec`'s row
+    scaling would otherwise blow up to a real constraint."""
+    pose = np.asarray(pose, float)
+    P3 = embedding(robot)
+    Q, p, B = world_attachments(robot, pose)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        try:
+            a = cable_exits(robot, pose)
+        except (AssertionError, ValueError):  # no leaving point (brentq: no sign change)
+            return None
+    lengths = np.linalg.norm(a - B, axis=1)
+    if not np.all(lengths > tol.ZERO_CABLE_LENGTH_RTOL * length_scale(robot)):
+        return None
+    W = independent_W(robot, pose)
+    b = robot.attachments @ P3.T
+    r = np.linalg.norm((b - P3 @ robot.wrench_point) @ Q.T, axis=1)
+    u_err = (16 * np.finfo(float).eps * (np.linalg.norm(a, axis=1) + np.linalg.norm(p)
+                                         + np.linalg.norm(b, axis=1) + r) / lengths)
+    nf = 2 if robot.planar else 3  # force rows, then torque rows
+    S = W[:, :-1]
+    S[:nf][np.abs(S[:nf]) <= u_err] = 0.0
+    S[nf:][np.abs(S[nf:]) <= r * u_err] = 0.0
+    if extra is not None:
+        W[:, -1] += extra
+    return W
+
+
+def query_wec(robot, pose, T, q):
+    """``(status, value, tensions)`` of the query ``q`` (its roles, values, tension bounds and
+    extra wrench) along the frame ``T`` ``(n, n)`` at ``pose``: ``"invalid_pose"`` where
+    :func:`query_W` finds none, else :func:`frame_wec` on the frame rows ``T^T W``."""
+    W = query_W(robot, pose, q.extra_wrench)
+    if W is None:
+        return "invalid_pose", math.nan, None
+    return frame_wec(np.asarray(T).T @ W, q.kind, q.lo, q.hi, q.t_min, q.t_max)
 
 
 def dual_wec(M, kind, lo, hi, t_min, t_max):
@@ -541,16 +647,3 @@ def positive_self_stress(S, margin=1e-7) -> bool:
     res = linprog(c, A_ub=A_ub, b_ub=np.zeros(m), A_eq=np.hstack([S, np.zeros((n, 1))]),
                   b_eq=np.zeros(n), bounds=[(0, 1)] * m + [(None, None)], method="highs")
     return res.status == 0 and -res.fun > margin
-
-
-def use_linprog() -> None:
-    """From now on in this process, cablewec's one HiGHS call (``solvers.highs._linprog``,
-    highspy) is ``scipy.optimize.linprog(method="highs")`` itself, with the same options: the
-    scripts' arbiter is the reference the project's standard names (``tests/test_highs.py``
-    checks the two calls agree)."""
-    from cablewec.solvers import highs
-
-    def call(c, *, bounds, **kw):
-        return linprog(c, bounds=bounds, method="highs", options=dict(tol.HIGHS_OPTIONS), **kw)
-
-    highs._linprog = call

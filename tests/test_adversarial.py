@@ -2,11 +2,13 @@
 reference on adversarial cases -- a seeded sample of ``scripts/adversarial.py`` (its families:
 ``tests/adversarial_cases.py``, its checker: ``tests/adversarial_check.py``).
 
-Each case is one LP of Eq. 7 (robot, pose, query, direction frame); the reference side is built
-independently of the engine (``wrench_matrix`` + one ``solve_frame_lp`` per case). Families that
-the engine handles are asserted to agree case for case (status, value within AGREEMENT_RTOL /
-the absolute floor, tensions achieving the value); the engine and reference bugs the script found
-are pinned to replayable cases that must keep agreeing. The script's own checker is tested to
+Each case is one LP of Eq. 7 (robot, pose, query, direction frame); the arbiter is independent of
+cablewec (``tests/oracles.py``'s wrench matrix and one ``scipy.optimize.linprog`` per case: the
+checker's ``reference``). Families that the engine handles are asserted to agree case for case
+(status, value within AGREEMENT_RTOL / the absolute floor, tensions achieving the value), the
+cases it hands to HiGHS tallied apart; the engine and reference bugs the script found are pinned
+to replayable cases that must keep agreeing with cablewec's reference (``library_reference``),
+or be handed to it. The script's own checker is tested to
 detect planted disagreements, and the reference fixes found by it (row scaling, tension unit,
 right-hand-side clipping, rounding-noise zeros in S, the zero-length threshold) against
 hand-built LPs.
@@ -20,16 +22,16 @@ import sys
 import numpy as np
 import pytest
 
-import adversarial_cases as adv
-from adversarial_check import Report, check_group, classify, reference
 from cablewec import evaluate, make_query
 from cablewec import tolerances as tol
 from cablewec.query import Kind, rotate_rows
-from cablewec.result import INFEASIBLE, INVALID_POSE, OPTIMAL
+from cablewec.result import BY_ENGINE, BY_HIGHS, INFEASIBLE, INVALID_POSE, OPTIMAL
 from cablewec.robot import Robot
 from cablewec.solvers.highs import solve_frame_lp
 from cablewec.wrench_matrix import structure_matrix, wrench_matrix
-from oracles import (
+from tests import adversarial_cases as adv
+from tests.adversarial_check import Report, check_group, classify, library_reference
+from tests.oracles import (
     exact_dual_bound,
     exact_vertex_value,
     infeasibility,
@@ -128,8 +130,9 @@ def test_checker_detects_planted_disagreements(monkeypatch, how):
     assert rep.optimal > 0
     if how == "value":
         assert rep.value_disagreements > 0
-    elif how == "status":
-        assert rep.status_disagreements == rep.optimal
+    elif how == "status":  # every optimal case, the engine's own and (apart) its handovers
+        assert rep.status_disagreements + rep.handed_status_disagreements == rep.optimal
+        assert rep.status_disagreements > 0
     else:
         assert rep.tension_failures > 0
 
@@ -293,16 +296,23 @@ def test_zero_length_threshold():
 
 
 def assert_case_agrees(seed, group, pose, direction):
+    """The engine's answer to a pinned case equals cablewec's HiGHS reference on it (the cases
+    were found against it: :func:`library_reference`); or the engine hands the case to HiGHS
+    (the fix of most of them), whose answer is then that reference's own and is not compared.
+    Returns who answered."""
     g = adv.make_group(seed, group)
-    W, vr, sr, _ = reference(g)
+    W, vr, sr, _ = library_reference(g)
     b = evaluate(g.robot, g.poses[pose:pose + 1], g.query,
                  directions=g.frames[direction:direction + 1], solver="auto")
+    if b.solver[0, 0] == BY_HIGHS:
+        return BY_HIGHS
     assert b.status[0, 0] == sr[pose, direction]
     if sr[pose, direction] == OPTIMAL:
         big = max(abs(b.values[0, 0]), abs(vr[pose, direction]))
         floor = max(tol.AGREEMENT_ATOL,
                     tol.AGREEMENT_SCALE_RTOL * wrench_scale(W[pose], g.query))
         assert abs(b.values[0, 0] - vr[pose, direction]) <= max(floor, tol.AGREEMENT_RTOL * big)
+    return BY_ENGINE
 
 
 @pytest.mark.parametrize("case", [
@@ -332,7 +342,7 @@ def test_former_engine_bugs_now_agree(case):
 def test_highs_without_verdict_and_engine_proven_exact_is_reported_apart():
     """Seed 2, group 96, pose 4, direction 1: HiGHS fails in every unit; the engine's 7.4084e-5 N
     lies between an exactly feasible vertex and a proven upper bound 3e-10 apart."""
-    rep = check_group(adv.make_group(2, 96))
+    rep = check_group(adv.make_group(2, 96), arbiter=library_reference)
     assert rep.highs_failed >= 1 and rep.status_disagreements == 0
 
 

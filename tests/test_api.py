@@ -28,9 +28,12 @@ from cablewec.cli import main  # noqa: E402
 from cablewec.evaluate import wec as wec_at  # noqa: E402
 from cablewec.plots import save_figure  # noqa: E402
 from cablewec.plots.maps import plot_map  # noqa: E402
-from cases import planar_robot  # noqa: E402
-from conftest import EXAMPLES, ROOT  # noqa: E402
-from oracles import close, force_wec, independent_W, primal_wec, statically_feasible  # noqa: E402
+from tests.cases import (  # noqa: E402
+    EXAMPLES,
+    ROOT,
+    planar_robot,  # noqa: E402
+)
+from tests.oracles import close, force_wec, independent_W, primal_wec, statically_feasible  # noqa: E402
 
 CROSSED = str(EXAMPLES / "planar_crossed.toml")
 S4 = str(EXAMPLES / "suspended_4.toml")
@@ -43,22 +46,27 @@ def _close():
     plt.close("all")
 
 
-def _readme_python_blocks() -> list[str]:
-    text = (ROOT / "README.md").read_text()
-    section = text.split("\n## Python\n", 1)[1].split("\n## ", 1)[0]
-    return re.findall(r"```python\n(.*?)```", section, flags=re.S)
+#: The pages whose Python blocks are run, in this order, in one namespace.
+PYTHON_PAGES = ("README.md", "docs/python.md")
+
+
+def _readme_python_blocks() -> list[tuple[str, str]]:
+    """Every ``python`` block of the README and of docs/python.md: (page, code)."""
+    return [(page, code) for page in PYTHON_PAGES
+            for code in re.findall(r"```python\n(.*?)```", (ROOT / page).read_text(), flags=re.S)]
 
 
 def test_readme_python_section_runs(tmp_path, monkeypatch):
     blocks = _readme_python_blocks()
-    assert len(blocks) >= 3  # a map, a sweep, a comparison
+    assert {page for page, _ in blocks} == set(PYTHON_PAGES)
+    assert len(blocks) >= 4  # a map, a sweep, a comparison, a search
     shutil.copytree(EXAMPLES, tmp_path / "examples")
     monkeypatch.chdir(tmp_path)
     scope: dict = {}
     with warnings.catch_warnings():
         warnings.simplefilter("error", cw.CablewecWarning)
-        for code in blocks:
-            exec(compile(code, "README.md", "exec"), scope)  # noqa: S102
+        for page, code in blocks:
+            exec(compile(code, page, "exec"), scope)  # noqa: S102
     assert scope["res"].status.value == "optimal"
     assert scope["ds"].wec.dims == ("x", "y")
     assert scope["c"].to_pandas(table=True).shape[0] == 4

@@ -20,7 +20,7 @@ import pytest
 
 import cablewec as cw
 from cablewec.errors import CablewecError
-from conftest import EXAMPLES
+from tests.cases import EXAMPLES
 
 CROSSED = EXAMPLES / "planar_crossed.toml"
 STRAIGHT = EXAMPLES / "planar_straight.toml"

@@ -32,7 +32,7 @@ from cablewec.pose import orientation
 from cablewec.query import make_query
 from cablewec.robot import Robot
 from cablewec.wrench_matrix import wrench_matrix
-from conftest import EXAMPLES, ROOT
+from tests.cases import EXAMPLES, ROOT
 
 DATA = ROOT / "tests" / "data" / "caspr"
 #: fixture stem -> the hand-converted example file of the same CASPR robot
@@ -393,6 +393,10 @@ BAD = [  # (bodies, cables, extra args, file blamed, text expected in the messag
     ("<bodies_system><links>", None, (), "bodies", "not well-formed XML"),
     (None, "<cables><cable_set id='original'>", (), "cables", "not well-formed XML"),
     (None, _ENTITY, (), "cables", "declares XML entities"),
+    (None, '<!DOCTYPE cables [<!ENTITY e SYSTEM "file:///etc/passwd">]><cables>&e;</cables>', (),
+     "cables", "declares XML entities"),  # an external entity: never opened
+    (None, '<!DOCTYPE cables [<!ENTITY % p SYSTEM "http://example.com/x.dtd"> %p;]><cables/>',
+     (), "cables", "declares XML entities"),  # a parameter entity: never fetched
     ("<robot/>", None, (), "bodies", "not a CASPR bodies file"),
     (None, "<robot/>", (), "cables", "not a CASPR cables file"),
     ("<bodies_system/>", None, (), "bodies", "missing element <links>"),

@@ -13,7 +13,7 @@ from cablewec.analyses.certify import Verdict, certify, parse_region
 from cablewec.cli import main
 from cablewec.evaluate import evaluate
 from cablewec.result import OPTIMAL
-from conftest import EXAMPLES
+from tests.cases import EXAMPLES
 
 CROSSED = EXAMPLES / "planar_crossed.toml"
 SPATIAL = EXAMPLES / "spatial_8.toml"
@@ -79,7 +79,7 @@ def test_planted_error_is_caught(crossed, monkeypatch):
     """An enclosure made 1% too tight (the support of the available wrench set 1% too high)
     proves boxes that are not: the sampling test above must see it."""
     robot, query, region = crossed
-    monkeypatch.setattr(C, "_PLANTED_ERROR", 0.01)
+    monkeypatch.setattr(C.box_facets, "PLANTED_ERROR", 0.01)
     res = certify(robot, region=region, query=query, min_value=100.0, depth=16)
     bad = violations(robot, query, res, 10**6, rng=np.random.default_rng(1))
     assert bad["proven"][0] > 0

@@ -20,8 +20,8 @@ from cablewec.pose import embed, orientation
 from cablewec.result import OPTIMAL
 from cablewec.robot import Robot
 from cablewec.wrench_matrix import pulley_state
-from conftest import EXAMPLES
-from test_certify import violations
+from tests.cases import EXAMPLES
+from tests.test_certify import violations
 
 PULLEYS = EXAMPLES / "spatial_8_pulleys.toml"
 RNG = np.random.default_rng(22)

@@ -16,8 +16,8 @@ from cablewec.io.robot_file import load_robot
 from cablewec.io.task_file import task_from_dict
 from cablewec.result import OPTIMAL
 from cablewec.robot import Robot
-from conftest import EXAMPLES
-from oracles import close, independent_W, primal_wec
+from tests.cases import EXAMPLES
+from tests.oracles import close, independent_W, primal_wec
 
 
 def task(kind, grid, requirements, orientation=None, **top):

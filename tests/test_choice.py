@@ -21,8 +21,7 @@ from cablewec.cli import main
 from cablewec.errors import CablewecError
 from cablewec.result import BY_ENGINE, BY_HIGHS, OPTIMAL
 from cablewec.solvers import choice
-from cases import random_poses
-from conftest import EXAMPLES
+from tests.cases import EXAMPLES, random_poses
 
 pytestmark = pytest.mark.routing
 

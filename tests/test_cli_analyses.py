@@ -14,7 +14,7 @@ from cablewec.analyses.sweep import wec_sweep
 from cablewec.analyses.workspace import workspace
 from cablewec.cli import main
 from cablewec.io.output import read_table
-from conftest import EXAMPLES
+from tests.cases import EXAMPLES
 
 CROSSED = str(EXAMPLES / "planar_crossed.toml")
 STRAIGHT = str(EXAMPLES / "planar_straight.toml")

@@ -6,7 +6,7 @@ from cablewec import load_robot, make_query
 from cablewec.cli import main
 from cablewec.cli.flags import FLAGS, flag_for
 from cablewec.errors import CablewecError
-from conftest import EXAMPLES
+from tests.cases import EXAMPLES
 
 CROSSED = str(EXAMPLES / "planar_crossed.toml")
 

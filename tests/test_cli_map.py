@@ -17,8 +17,8 @@ from cablewec.analyses.grid import parse_grid
 from cablewec.analyses.wec_map import wec_map
 from cablewec.cli import main
 from cablewec.io.output import read_table
-from conftest import EXAMPLES, ROOT
-from oracles import force_wec
+from tests.cases import EXAMPLES, ROOT
+from tests.oracles import force_wec
 
 CROSSED = str(EXAMPLES / "planar_crossed.toml")
 SUSP4 = str(EXAMPLES / "suspended_4.toml")

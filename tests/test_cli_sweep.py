@@ -14,8 +14,8 @@ import pytest
 from cablewec import evaluate, load_robot, make_query
 from cablewec.analyses.sweep import wec_sweep
 from cablewec.cli import main
-from conftest import EXAMPLES, ROOT
-from oracles import force_wec
+from tests.cases import EXAMPLES, ROOT
+from tests.oracles import force_wec
 
 CROSSED = str(EXAMPLES / "planar_crossed.toml")
 SUSP4 = str(EXAMPLES / "suspended_4.toml")

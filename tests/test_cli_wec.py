@@ -21,7 +21,7 @@ from cablewec.evaluate import wec
 from cablewec.io.robot_file import load_robot
 from cablewec.pose import parse_pose
 from cablewec.query import make_query
-from conftest import EXAMPLES, ROOT
+from tests.cases import EXAMPLES, ROOT
 
 
 def run(capsys, *args):
@@ -305,7 +305,9 @@ def test_no_arguments_prints_help(capsys):
 # -- the README's quick start, exactly as written -----------------------------------------------
 
 def _readme_blocks(lang):
-    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    """The ``lang`` blocks of the README, then of docs/cli.md (where its quick start moved)."""
+    text = "\n".join((ROOT / page).read_text(encoding="utf-8")
+                     for page in ("README.md", "docs/cli.md"))
     return re.findall(rf"```{lang}\n(.*?)```", text, flags=re.S)
 
 

@@ -18,8 +18,8 @@ from cablewec.analyses.grid import parse_grid
 from cablewec.analyses.workspace import workspace
 from cablewec.result import OPTIMAL
 from cablewec.wrench_matrix import external_wrench, structure_matrix
-from conftest import EXAMPLES
-from oracles import eq9_wec
+from tests.cases import EXAMPLES
+from tests.oracles import eq9_wec
 
 
 def _load(name):

@@ -22,8 +22,15 @@ from cablewec.robot import Robot
 from cablewec.solvers import engine
 from cablewec.solvers.engine import solve_batch, solve_poses
 from cablewec.solvers.highs import reference_batch
-from cases import cross_robot, fixed_query, mixed_query, random_frames, random_poses, random_robot
-from conftest import EXAMPLES
+from tests.cases import (
+    EXAMPLES,
+    cross_robot,
+    fixed_query,
+    mixed_query,
+    random_frames,
+    random_poses,
+    random_robot,
+)
 
 # ---------------------------------------------------------------------------------------------
 # agreement
@@ -31,19 +38,25 @@ from conftest import EXAMPLES
 
 def assert_agree(W, frames, query, values, status, who, taus, *, ref=None):
     """Engine answers equal HiGHS's: status for status, values within AGREEMENT_RTOL/ATOL, and
-    tensions that are feasible and achieve the value."""
+    tensions that are feasible and achieve the value. Returns ``(vr, sr, handed)``.
+
+    The pairs the engine handed to HiGHS (``who == BY_HIGHS``) are left out of the status and
+    value comparison and counted apart (``handed``): their answer is ``reference_batch``'s own on
+    the same W, so comparing it with ``reference_batch`` could not fail. Their tensions are still
+    checked against the query."""
     vr, sr, _ = reference_batch(W, frames, query) if ref is None else ref
-    bad = np.argwhere(status != sr)
+    assert np.all(np.isin(who, (BY_ENGINE, BY_HIGHS)))
+    mine = who == BY_ENGINE
+    bad = np.argwhere(mine & (status != sr))
     assert bad.size == 0, (f"status differs at {bad[:5].tolist()}: engine "
                            f"{status[tuple(bad[0])]} highs {sr[tuple(bad[0])]}")
     ok = status == OPTIMAL
     allowed = np.maximum(tol.AGREEMENT_RTOL * np.abs(np.nan_to_num(vr)), tol.AGREEMENT_ATOL)
-    err = np.where(ok, np.abs(values - vr), 0.0)
+    err = np.where(mine & ok, np.abs(values - vr), 0.0)
     worst = np.unravel_index(np.argmax(err - allowed), err.shape)
     assert np.all(err <= allowed), (f"value differs at {worst}: engine {values[worst]!r} highs "
                                     f"{vr[worst]!r}")
     assert np.all(np.isnan(values[~ok]))
-    assert np.all(np.isin(who, (BY_ENGINE, BY_HIGHS)))
     if taus is not None:
         ts = float(np.max(query.t_max))
         for p, d in np.argwhere(ok):
@@ -58,7 +71,33 @@ def assert_agree(W, frames, query, values, status, who, taus, *, ref=None):
                     assert abs(comps[j] - query.lo[j]) <= 1e-9 * wscale
                 elif query.kind[j] == Kind.BOUNDED:
                     assert query.lo[j] - 1e-9 * wscale <= comps[j] <= query.hi[j] + 1e-9 * wscale
-    return vr, sr
+    return vr, sr, int(np.sum(~mine))
+
+
+def test_assert_agree_fails_on_a_planted_engine_error_and_leaves_handovers_out():
+    """The comparison can fail: one engine value off by 1e-7 relative, or one status flipped,
+    fails it. A pair marked as handed to HiGHS is not compared (counted apart) -- its answer is
+    the reference's own."""
+    robot = load_robot(EXAMPLES / "planar_crossed.toml")
+    rng = np.random.default_rng(5)
+    poses, frames = random_poses(rng, robot, 4, tilt=0.1), random_frames(rng, robot, 3)
+    q = make_query(robot)
+    W = wrench_matrix(robot, poses)
+    v, s, w, _ = solve_batch(W, frames, q)
+    assert np.all(w == BY_ENGINE) and np.sum(s == OPTIMAL) >= 2
+    assert assert_agree(W, frames, q, v, s, w, None)[2] == 0
+    p, d = np.argwhere(s == OPTIMAL)[0]
+    off = v.copy()
+    off[p, d] *= 1 + 1e-7
+    with pytest.raises(AssertionError, match="value differs"):
+        assert_agree(W, frames, q, off, s, w, None)
+    flipped, nan = s.copy(), v.copy()
+    flipped[p, d], nan[p, d] = INFEASIBLE, np.nan
+    with pytest.raises(AssertionError, match="status differs"):
+        assert_agree(W, frames, q, nan, flipped, w, None)
+    handed = w.copy()
+    handed[p, d] = BY_HIGHS
+    assert assert_agree(W, frames, q, off, s, handed, None)[2] == 1
 
 
 def run_case(robot, poses, frames, query, *, want=True):

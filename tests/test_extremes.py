@@ -14,9 +14,8 @@ from cablewec.robot import Robot
 from cablewec.solvers.extremes import ExtremeWec, max_wec, min_wec, sphere_samples
 from cablewec.solvers.highs import reference_batch
 from cablewec.wrench_matrix import wrench_matrix
-from cases import cross_robot, random_poses
-from conftest import EXAMPLES
-from oracles import statically_feasible
+from tests.cases import EXAMPLES, cross_robot, random_poses
+from tests.oracles import statically_feasible
 
 
 def highs_along(robot, poses, directions, objective="force"):

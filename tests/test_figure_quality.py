@@ -32,8 +32,8 @@ from cablewec.plots.figures import (  # noqa: E402
 )
 from cablewec.plots.indices import plot_index_map  # noqa: E402
 from cablewec.plots.point import plot_point  # noqa: E402
-from conftest import EXAMPLES  # noqa: E402
-from test_plots import _close, _load  # noqa: E402, F401  (_close: closes every figure)
+from tests.cases import EXAMPLES  # noqa: E402
+from tests.test_plots import _close, _load  # noqa: E402, F401  (_close: closes every figure)
 
 EQ9 = {"direction": "+x", "bound": {"f_o": (0.0, 5.0)}}
 SUS_GRID = ["x=-1:1:25", "z=-1:1:25"]

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 import scipy.io
 
-from cablewec.io import float_text, output
+from cablewec.io import float_text, mat_table, output
+from cablewec.io.columns import Categorical
 from cablewec.io.float_text import float_cells, repr_cells
 
 orjson = pytest.importorskip("orjson")
@@ -73,7 +74,7 @@ def _table(rng, rows):
     v[5] = np.inf
     grid = np.round(np.linspace(-1, 1, 101), 12)
     return {"x": np.repeat(grid, rows // 101 + 1)[:rows], "y": np.resize(grid, rows), "wec": v,
-            "status": output.Categorical(np.isnan(v).astype(np.int8), ("optimal", "infeasible")),
+            "status": Categorical(np.isnan(v).astype(np.int8), ("optimal", "infeasible")),
             "ok": ~np.isnan(v), "n": np.arange(rows), "text": np.resize(["a", "b,c"], rows)}
 
 
@@ -103,10 +104,15 @@ def test_npz_and_mat_store_what_does_not_shrink(tmp_path):
     assert kinds["x.npy"] == kinds["status.npy"] == zipfile.ZIP_DEFLATED
     with np.load(tmp_path / "t.npz") as d:
         np.testing.assert_array_equal(d["wec"], cols["wec"])
-        np.testing.assert_array_equal(d["status"], cols["status"].strings())
+        assert d["status"].dtype == np.int8
+        np.testing.assert_array_equal(d["status_labels"][d["status"]], cols["status"].strings())
     output.write_table(tmp_path / "t.mat", cols)
     m = scipy.io.loadmat(tmp_path / "t.mat")
-    assert m["__header__"].startswith(output.MAT_HEADER)
+    assert m["__header__"].startswith(mat_table.MAT_HEADER)
     np.testing.assert_array_equal(m["wec"][:, 0], cols["wec"])
     np.testing.assert_array_equal(m["x"][:, 0], cols["x"])
-    assert [s.strip() for s in m["status"]] == cols["status"].strings().tolist()
+    labels = [str(c[0]) for c in m["status_labels"][:, 0]]  # a cellstr
+    assert [labels[k] for k in m["status"][:, 0]] == cols["status"].strings().tolist()
+    # compressed where that shrinks it many times (x, codes), stored where not (wec)
+    raw = (tmp_path / "t.mat").read_bytes()
+    assert cols["wec"].tobytes() in raw and cols["x"].tobytes() not in raw

@@ -28,10 +28,10 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-import fuzzing
 from cablewec.result import OPTIMAL, STATUSES
-from conftest import EXAMPLES, ROOT
-from fuzzing import (
+from tests import fuzzing
+from tests.cases import EXAMPLES, ROOT
+from tests.fuzzing import (
     CROSSED,
     SPATIAL,
     SUSP,
@@ -334,7 +334,7 @@ def test_fuzz_drive_tallies_and_catches_planted_failures(monkeypatch):
     tally, examples = fuzzing.drive("files", 30, 7, False)
     assert tally["cases"] == 30 and tally["crashes"] == tally["mismatches"] == 0
     assert tally["evaluated"] > 0 and tally["refused"] > 0
-    assert tally["evaluated"] + tally["refused"] == 30 and not examples
+    assert tally["evaluated"] + tally["handed"] + tally["refused"] == 30 and not examples
     # a wrong reference number is a mismatch; an exception escaping main is a crash
     monkeypatch.setattr(fuzzing, "reference_value", lambda *a, **k: (OPTIMAL, 1e6))
     tally, examples = fuzzing.drive("files", 30, 7, False)

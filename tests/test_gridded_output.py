@@ -13,9 +13,10 @@ from cablewec import load_robot, make_query
 from cablewec.analyses.grid import parse_grid
 from cablewec.analyses.wec_map import STATUS_NAMES, wec_map
 from cablewec.cli import main
+from cablewec.io.atomic import output_transaction
 from cablewec.io.gridded import decode_flags, read_dataset, write_dataset
-from cablewec.io.output import output_transaction, read_table
-from conftest import EXAMPLES
+from cablewec.io.output import read_table
+from tests.cases import EXAMPLES
 
 CROSSED = str(EXAMPLES / "planar_crossed.toml")
 SPATIAL = str(EXAMPLES / "spatial_8.toml")

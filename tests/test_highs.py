@@ -22,8 +22,8 @@ from cablewec.result import INFEASIBLE, OPTIMAL, SOLVER_ERROR
 from cablewec.robot import Robot
 from cablewec.solvers import highs as reference
 from cablewec.solvers.highs import solve_frame_lp
-from cases import random_instance
-from oracles import ATOL, close, dual_wec, scaled_wec, vertex_wec
+from tests.cases import random_instance
+from tests.oracles import ATOL, close, dual_wec, scaled_wec, vertex_wec
 
 SOLVERS = ("highs", "auto")
 
@@ -375,7 +375,7 @@ def test_solving_an_lp_does_not_import_scipy_optimize():
     import subprocess
     import sys
 
-    from conftest import EXAMPLES
+    from tests.cases import EXAMPLES
 
     code = ("import contextlib, io, sys\n"
             "from cablewec.cli import main\n"

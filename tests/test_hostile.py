@@ -24,15 +24,15 @@ import pytest
 from cablewec import tolerances as tol
 from cablewec.cli import main
 from cablewec.evaluate import evaluate, wec
-from cablewec.io import output
+from cablewec.io import atomic, output
 from cablewec.io.output import read_table
 from cablewec.io.runs import Checkpoint
 from cablewec.pose import cos_sin, rot_x, rot_y, rot_z
 from cablewec.query import make_query, rotate_rows
 from cablewec.robot import Robot
 from cablewec.wrench_matrix import wrench_matrix
-from conftest import EXAMPLES, ROOT
-from oracles import independent_W, primal_wec
+from tests.cases import EXAMPLES, ROOT
+from tests.oracles import independent_W, primal_wec
 
 CROSSED = EXAMPLES / "planar_crossed.toml"
 SPATIAL = EXAMPLES / "spatial_8.toml"
@@ -267,7 +267,7 @@ def test_full_disk_on_the_second_output_replaces_none(tmp_path, capsys, monkeypa
             raise OSError(errno.ENOSPC, "No space left on device")
         return real(fd)
 
-    monkeypatch.setattr(output.os, "fsync", fsync)
+    monkeypatch.setattr(atomic.os, "fsync", fsync)
     rc, out, err = run(capsys, ["map", CROSSED, *GRID, "--out", a, "--out", b])
     assert rc == 1 and err.strip().count("\n") == 0
     assert "b.npz" in err and "No space left on device" in err and "Traceback" not in err
@@ -281,7 +281,7 @@ def test_read_only_file_system_is_one_line(tmp_path, capsys, monkeypatch, failin
 
     target = tmp_path / "m.csv"
     target.write_text("earlier\n")
-    monkeypatch.setattr(output.tempfile if failing == "mkstemp" else output.os, failing, erofs)
+    monkeypatch.setattr(atomic.tempfile if failing == "mkstemp" else atomic.os, failing, erofs)
     for args in (["map", CROSSED, *GRID, "--out", target],
                  ["plot", "map", CROSSED, *GRID, "-o", tmp_path / "m.png"]):
         rc, _, err = run(capsys, args)
@@ -508,13 +508,12 @@ def test_stale_temporaries_of_killed_writes_are_cleaned(tmp_path):
 
 
 def test_a_kill_9_during_the_final_write_is_cleaned_by_the_next_run(tmp_path):
-    code = ("import os, numpy as np\nfrom cablewec.io import output\n"
-            "real = output._write_csv\n"
+    code = ("import os, numpy as np\nfrom cablewec.io import atomic, csv_table, output\n"
             "def die(target, cols):\n"
-            "    with output.atomic_path(target) as tmp:\n"
+            "    with atomic.atomic_path(target) as tmp:\n"
             "        tmp.write_text('half')\n"
             "        os.kill(os.getpid(), 9)\n"
-            "output._write_csv = die\n"
+            "csv_table.write_csv = die\n"
             f"output.write_table({str(tmp_path / 'm.csv')!r}, {{'x': np.zeros(3)}})\n")
     r = subprocess.run([sys.executable, "-c", code])
     assert r.returncode == -9 and len(leftovers(tmp_path)) == 1
@@ -592,7 +591,7 @@ def test_an_unwritable_output_directory_is_refused_before_the_work(tmp_path, cap
     def no_work(*a, **k):
         raise AssertionError("the map was computed")
 
-    monkeypatch.setattr(output.tempfile, "mkstemp", erofs)
+    monkeypatch.setattr(atomic.tempfile, "mkstemp", erofs)
     monkeypatch.setattr(map_mod, "wec_map", no_work)
     rc, _, err = run(capsys, ["map", CROSSED, *GRID, "--out", tmp_path / "m.npz"])
     assert rc == 1 and "Read-only file system" in err and err.count("\n") == 1

@@ -13,8 +13,8 @@ from cablewec.analyses.indices import (
 )
 from cablewec.result import INFEASIBLE, OPTIMAL
 from cablewec.wrench_matrix import external_wrench, structure_matrix
-from conftest import EXAMPLES
-from oracles import primal_wec
+from tests.cases import EXAMPLES
+from tests.oracles import primal_wec
 
 
 def test_sweep_matches_independent_lps_crossed_at_p():

@@ -15,9 +15,9 @@ import pytest
 import cablewec.analyses.sweep as sweep_mod
 import cablewec.analyses.wec_map as map_mod
 from cablewec.cli import main
-from cablewec.io import output
+from cablewec.io import csv_table
 from cablewec.io.runs import sidecar_path
-from conftest import EXAMPLES, ROOT
+from tests.cases import EXAMPLES, ROOT
 
 CROSSED = str(EXAMPLES / "planar_crossed.toml")
 BIG = ["-g", "x=-0.8:0.8:40", "-g", "y=-0.8:0.8:40", "--solver", "highs"]  # ~2 s of HiGHS
@@ -109,6 +109,23 @@ def test_resume_in_process_identical_and_uses_checkpoint_chunk(tmp_path, monkeyp
     assert not sidecar_path(out).exists()
 
 
+@pytest.mark.parametrize("suffix", [".npz", ".mat", ".nc"])
+def test_resumed_binary_outputs_are_byte_identical(tmp_path, monkeypatch, capsys, suffix):
+    """NPZ, .mat and NetCDF record no time and nothing of the run: an interrupted map resumed
+    gives the bytes of one run start to end."""
+    out = tmp_path / f"m{suffix}"
+    fake = _Interrupt(map_mod.evaluate, 3)
+    monkeypatch.setattr(map_mod, "evaluate", fake)
+    rc = main(["map", CROSSED, *SMALL, "--out", str(out), "--resume", "--chunk", "4"])
+    monkeypatch.setattr(map_mod, "evaluate", fake.real)
+    assert rc == 130 and not out.exists()
+    ref = tmp_path / f"ref{suffix}"
+    assert main(["map", CROSSED, *SMALL, "--out", str(ref)]) == 0
+    assert main(["map", CROSSED, *SMALL, "--out", str(out), "--resume"]) == 0
+    assert "2 chunks resumed" in capsys.readouterr().out
+    assert out.read_bytes() == ref.read_bytes()
+
+
 @pytest.mark.parametrize("change, what", [
     (["--bound", "f_o=-1:1"], "query differ"),
     (["--solver", "highs"], "solver differ"),
@@ -155,7 +172,7 @@ def test_interrupt_during_the_write_keeps_old_file_and_checkpoint(tmp_path, monk
     def boom(arr):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(output, "_csv_cells", boom)
+    monkeypatch.setattr(csv_table, "_csv_cells", boom)
     rc = main(["map", CROSSED, *SMALL, "--out", str(out), "--resume", "--chunk", "8"])
     monkeypatch.undo()
     assert rc == 130 and out.read_text() == "old\n" and _leftovers(tmp_path) == []

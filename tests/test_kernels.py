@@ -78,7 +78,7 @@ SCRIPT = textwrap.dedent("""
 def test_each_kernel_compiles_one_signature(tmp_path):
     """Read-only, Fortran-ordered and sliced poses and directions, both engine paths, tensions
     on and off, min and max: no kernel called from Python has a second signature."""
-    from conftest import ROOT
+    from tests.cases import ROOT
 
     res = subprocess.run([sys.executable, "-c", SCRIPT], cwd=ROOT, capture_output=True,
                          text=True, timeout=900)
@@ -174,7 +174,7 @@ def _cold_then_warm(job):
     each process's (returncode, stdout, stderr), in that order."""
     import os
 
-    from conftest import ROOT
+    from tests.cases import ROOT
 
     env = dict(os.environ, NUMBA_CACHE_DIR=str(job.dir / "cache"))
     done = []
@@ -308,7 +308,7 @@ def test_import_with_stale_sources_clears_the_cache(tmp_path):
     from pathlib import Path
 
     from cablewec._kernels import DIGEST_FILE
-    from conftest import ROOT
+    from tests.cases import ROOT
 
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
     code = "import cablewec._kernels as k\nprint(k.cache_dir())\nprint(k.source_digest())"

@@ -13,7 +13,7 @@ import subprocess
 import sys
 
 import cablewec._kernels as kernels
-from conftest import EXAMPLES
+from tests.cases import EXAMPLES
 
 
 def _entries():

@@ -6,7 +6,6 @@ boundary queries, pinned tensions...). Through the engine, it agrees with HiGHS.
 import numpy as np
 import pytest
 
-import adversarial_cases as adv
 from cablewec import evaluate, make_query
 from cablewec._kernels import codes
 from cablewec._kernels import zonotope as zk
@@ -16,6 +15,7 @@ from cablewec.result import OPTIMAL
 from cablewec.robot import Robot
 from cablewec.solvers.engine import direction_data, facet_subsets
 from cablewec.wrench_matrix import wrench_matrix
+from tests import adversarial_cases as adv
 
 
 def both(W, frames, q):

@@ -17,8 +17,8 @@ from cablewec.io.robot_file import load_robot
 from cablewec.query import make_query
 from cablewec.result import INFEASIBLE, OPTIMAL
 from cablewec.robot import Robot
-from conftest import EXAMPLES
-from oracles import close, independent_W, lost_worst, primal_wec
+from tests.cases import EXAMPLES
+from tests.oracles import close, independent_W, lost_worst, primal_wec
 
 
 def cross(t_min=1.0, t_max=10.0):

@@ -14,7 +14,7 @@ from cablewec.cli import main
 from cablewec.errors import CablewecError
 from cablewec.io.robot_file import load_robot
 from cablewec.io.robot_toml import robot_to_toml, write_robot
-from conftest import EXAMPLES, ROOT
+from tests.cases import EXAMPLES, ROOT
 
 CROSSED = EXAMPLES / "planar_crossed.toml"
 SPATIAL = EXAMPLES / "spatial_8.toml"

@@ -22,7 +22,7 @@ import cablewec as cw
 from cablewec import numbers
 from cablewec.cli import main
 from cablewec.errors import CablewecError
-from conftest import EXAMPLES
+from tests.cases import EXAMPLES
 
 CROSSED = EXAMPLES / "planar_crossed.toml"
 STRAIGHT = EXAMPLES / "planar_straight.toml"
@@ -162,7 +162,7 @@ def test_poses_file_with_unicode_digits_names_the_file_line_and_column(capsys, t
 
 
 def test_caspr_fullwidth_mass_is_refused(capsys, tmp_path):
-    from test_caspr import _bodies_xml, _cables_xml
+    from tests.test_caspr import _bodies_xml, _cables_xml
 
     for mass in ("\uff11", "\u0661", "1_0"):
         b, c = tmp_path / "t_bodies.xml", tmp_path / "t_cables.xml"
@@ -230,7 +230,7 @@ def test_api_plain_texts_are_still_read():
 # -- one reader: no other module turns text into a number ----------------------------------------
 #: int()/float()/Fraction()/Decimal() of text outside cablewec.numbers, where the text is not a
 #: person's: pid files cablewec writes itself, /proc/meminfo.
-ALLOWED = {("io/gridded.py", "int(pid_text)"), ("io/output.py", "int(pid_text)"),
+ALLOWED = {("io/atomic.py", "int(pid_text)"),
            ("resources.py", "int(line.split()[1])")}
 _CONVERTERS = {"float", "int", "Fraction", "Decimal", "complex", "float64", "int64", "float32"}
 _TEXT_METHODS = {"strip", "lstrip", "rstrip", "split", "rsplit", "partition", "rpartition",

@@ -19,8 +19,8 @@ from cablewec.io.robot_file import load_robot
 from cablewec.io.runs import Checkpoint
 from cablewec.io.task_file import load_task, task_from_dict
 from cablewec.result import OPTIMAL
-from conftest import EXAMPLES
-from oracles import close, independent_W, primal_wec
+from tests.cases import EXAMPLES
+from tests.oracles import close, independent_W, primal_wec
 
 TASKS = EXAMPLES / "tasks"
 

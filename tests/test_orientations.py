@@ -16,7 +16,7 @@ from cablewec.errors import CablewecError
 from cablewec.io.robot_file import load_robot
 from cablewec.orientations import AXIS_SEQUENCES, euler_matrix, quaternion_matrix
 from cablewec.pose import orientation, parse_pose
-from conftest import EXAMPLES
+from tests.cases import EXAMPLES
 
 SPATIAL = EXAMPLES / "spatial_8.toml"
 ALL = [s for a in AXIS_SEQUENCES for s in (a, a.lower())]

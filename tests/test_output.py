@@ -1,5 +1,7 @@
-"""io.output: every format round-trips (read back with the format's own reader), writes are atomic,
-bytes are deterministic, bad input is one clear error and writes nothing."""
+"""io.output and the format modules: every format round-trips (read back with the format's own
+reader: csv, numpy, scipy.io.loadmat, xarray), text of few values is stored as int8 codes and
+their labels (NPZ, .mat) or CF flags (NetCDF), writes are atomic (io.atomic), bytes are
+deterministic, bad input is one clear error and writes nothing."""
 
 import csv
 import json
@@ -9,17 +11,14 @@ import zipfile
 
 import numpy as np
 import pytest
-from scipy.io import loadmat, netcdf_file
+import xarray as xr
+from scipy.io import loadmat
 
 from cablewec.errors import CablewecError
-from cablewec.io import output
-from cablewec.io.output import (
-    atomic_open,
-    atomic_path,
-    atomic_write_bytes,
-    read_table,
-    write_table,
-)
+from cablewec.io import csv_table
+from cablewec.io.atomic import atomic_open, atomic_path, atomic_write_bytes
+from cablewec.io.columns import Categorical
+from cablewec.io.output import read_table, write_table
 
 STATUS = ["optimal", "infeasible", "invalid_pose", "solver_error"]
 
@@ -65,32 +64,48 @@ def test_csv_round_trip_bit_exact(tmp_path):
 
 
 def test_npz_round_trip_and_meta(tmp_path):
+    """Text of few values: int8 codes NAME and its labels NAME_labels (the sorted values
+    present, or the given categories in their order); every other column as it is."""
     cols = _table(1)
     p = write_table(tmp_path / "t.npz", cols, meta={"robot": "r", "grid": {"shape": [5, 10]}})
     with np.load(p, allow_pickle=False) as z:
+        assert z.files == ["x", "wec", "count", "inside", "status", "status_labels",
+                           "cablewec_meta"]
         for k, v in cols.items():
-            assert z[k].dtype.kind == v.dtype.kind
+            if k == "status":
+                assert z[k].dtype == np.int8 and z["status_labels"].dtype.kind == "U"
+                assert z["status_labels"].tolist() == sorted(STATUS)
+                assert z["status_labels"][z[k]].tolist() == v.tolist()
+                continue
+            assert z[k].dtype == v.dtype
             assert np.array_equal(z[k], v, equal_nan=v.dtype.kind == "f")
         assert json.loads(str(z["cablewec_meta"])) == {"robot": "r", "grid": {"shape": [5, 10]}}
     with zipfile.ZipFile(p) as zf:
         assert {i.date_time for i in zf.infolist()} == {(1980, 1, 1, 0, 0, 0)}
+        assert {i.external_attr >> 16 for i in zf.infolist()} == {0o644}
+    given = write_table(tmp_path / "g.npz", cols, categories={"status": STATUS[::-1]})
+    with np.load(given) as z:
+        assert z["status_labels"].tolist() == STATUS[::-1]
+        assert z["status_labels"][z["status"]].tolist() == cols["status"].tolist()
 
 
 def test_netcdf_round_trip_codes_and_attributes(tmp_path):
     cols = _table(2)
     p = write_table(tmp_path / "t.nc", cols, meta={"robot": "r", "points": 50, "d": [1, 2]},
                     categories={"status": STATUS})
-    with netcdf_file(p, "r", mmap=False) as nc:
-        assert nc.dimensions["row"] == 50
-        assert nc.robot == b"r" and nc.points == 50 and json.loads(nc.d) == [1, 2]
-        assert np.array_equal(nc.variables["x"][:], cols["x"])
-        assert np.array_equal(nc.variables["wec"][:], cols["wec"], equal_nan=True)
-        assert np.array_equal(nc.variables["count"][:], cols["count"])
-        assert np.array_equal(nc.variables["inside"][:], cols["inside"].astype(int))
-        st = nc.variables["status"]
-        assert st.flag_meanings.decode().split() == STATUS
-        assert list(st.flag_values) == [0, 1, 2, 3]
-        codes = np.array(st[:]).astype(int)
+    with xr.open_dataset(p) as nc:
+        assert dict(nc.sizes) == {"row": 50}
+        assert nc.attrs["robot"] == "r" and nc.attrs["points"] == 50
+        assert json.loads(nc.attrs["d"]) == [1, 2]
+        assert np.array_equal(nc["x"].values, cols["x"])
+        assert np.array_equal(nc["wec"].values, cols["wec"], equal_nan=True)
+        assert np.array_equal(nc["count"].values, cols["count"])
+        assert np.array_equal(nc["inside"].values, cols["inside"].astype(int))
+        st = nc["status"]
+        assert st.dtype == np.int8
+        assert st.attrs["flag_meanings"].split() == STATUS
+        assert list(st.attrs["flag_values"]) == [0, 1, 2, 3]
+        codes = st.values.astype(int)
     assert np.array(STATUS)[codes].tolist() == cols["status"].tolist()
     back = read_table(p)
     assert back["status"].tolist() == cols["status"].tolist()
@@ -111,7 +126,9 @@ def test_mat_round_trip_and_header(tmp_path):
     assert np.array_equal(raw["x"], cols["x"])
     assert np.array_equal(raw["wec"], cols["wec"], equal_nan=True)
     assert np.array_equal(raw["count"], cols["count"])
-    assert [s.rstrip() for s in raw["status"]] == cols["status"].tolist()
+    assert raw["status"].dtype == np.int8  # codes, and their labels as a cellstr
+    assert raw["status_labels"].dtype == object and raw["status_labels"].tolist() == sorted(STATUS)
+    assert raw["status_labels"][raw["status"]].tolist() == cols["status"].tolist()
     assert json.loads(str(raw["cablewec_meta"])) == {"k": 1}
     head = p.read_bytes()[:116]
     assert head.startswith(b"MATLAB 5.0 MAT-file") and b"Created on" not in head
@@ -179,9 +196,9 @@ def test_interrupted_write_keeps_old_file(tmp_path, monkeypatch):
             raise KeyboardInterrupt
         return real(arr)
 
-    real = output._csv_cells
-    monkeypatch.setattr(output, "_CSV_CHUNK", 2)
-    monkeypatch.setattr(output, "_csv_cells", boom)
+    real = csv_table._csv_cells
+    monkeypatch.setattr(csv_table, "_CSV_CHUNK", 2)
+    monkeypatch.setattr(csv_table, "_csv_cells", boom)
     with pytest.raises(KeyboardInterrupt):
         write_table(target, {"x": np.arange(10.0), "y": np.arange(10.0)})
     assert target.read_text() == "old contents\n"
@@ -266,7 +283,7 @@ def test_fast_csv_writer_writes_the_naive_bytes(tmp_path, monkeypatch, seed):
     cols = {"x": grid, "wec": wide, "k": rng.integers(-5, 5, n), "ok": rng.random(n) < 0.5,
             "status": words[rng.integers(0, len(words), n)], "few": np.where(
                 rng.random(n) < 0.5, np.nan, 0.1)}
-    monkeypatch.setattr(output, "_CSV_CHUNK", 257)
+    monkeypatch.setattr(csv_table, "_CSV_CHUNK", 257)
     p = tmp_path / "t.csv"
     write_table(p, cols)
     assert p.read_bytes() == naive_csv(cols)
@@ -296,20 +313,20 @@ def test_categorical_writes_the_same_bytes_as_its_text(tmp_path, suffix, given):
     text = write_table(tmp_path / f"t{suffix}", {**base, "status": np.array(labels)[codes]},
                        meta={"k": 1}, categories=cats)
     cat = write_table(tmp_path / f"c{suffix}",
-                      {**base, "status": output.Categorical(codes.astype(np.int8), labels)},
+                      {**base, "status": Categorical(codes.astype(np.int8), labels)},
                       meta={"k": 1}, categories=cats)
     assert text.read_bytes() == cat.read_bytes()
 
 
 def test_categorical_codes_are_checked(tmp_path):
-    bad = [output.Categorical(np.array([0, 2]), ("a", "b")),
-           output.Categorical(np.array([0.0, 1.0]), ("a", "b")),
-           output.Categorical(np.array([[0]]), ("a",))]
+    bad = [Categorical(np.array([0, 2]), ("a", "b")),
+           Categorical(np.array([0.0, 1.0]), ("a", "b")),
+           Categorical(np.array([[0]]), ("a",))]
     for i, col in enumerate(bad):
         with pytest.raises(CablewecError, match="categorical"):
             write_table(tmp_path / f"b{i}.csv", {"s": col})
     with pytest.raises(CablewecError, match="NUL"):
-        write_table(tmp_path / "n.csv", {"s": output.Categorical(np.array([0]), ("a\x00",))})
+        write_table(tmp_path / "n.csv", {"s": Categorical(np.array([0]), ("a\x00",))})
     assert not list(tmp_path.iterdir())
 
 
@@ -321,10 +338,88 @@ def test_nc_table_with_text_beyond_ascii(tmp_path):
 
     labels = ("Roboter für Übung", "suspended 4")
     path = tmp_path / "t.nc"
-    write_table(path, {"robot": output.Categorical(np.array([0, 1]), labels),
+    write_table(path, {"robot": Categorical(np.array([0, 1]), labels),
                        "v": np.array([1.0, 2.0])},
                 meta={"note": "Übung", "n": 1})
     back = read_table(path)
     assert back["robot"].tolist() == ["Roboter_für_Übung", "suspended_4"]  # CF: no blanks
     with xr.open_dataset(path) as ds:
         assert ds.attrs["note"] == "Übung" and ds.attrs["n"] == 1
+
+
+@pytest.mark.parametrize("suffix", [".npz", ".mat", ".csv"])
+def test_categorical_with_repeated_labels_writes_its_text(suffix, tmp_path):
+    """Two codes of one label (and an unused label) change nothing: the same bytes as the
+    text column."""
+    codes = np.repeat(np.array([0, 2, 1, 0, 2]), 4000)
+    cat = Categorical(codes, ("optimal", "unused", "optimal", "x")[:3])
+    write_table(tmp_path / f"c{suffix}", {"s": cat})
+    write_table(tmp_path / f"t{suffix}", {"s": cat.strings()})
+    assert (tmp_path / f"c{suffix}").read_bytes() == (tmp_path / f"t{suffix}").read_bytes()
+
+
+@pytest.mark.parametrize("suffix", [".npz", ".mat"])
+def test_map_like_tables_read_back(suffix, tmp_path):
+    """A map-like table of every column kind: the arrays read back equal (NaN for NaN, bit for
+    bit), text decoded from its codes by read_table; with numpy / loadmat: codes and labels."""
+    rng = np.random.default_rng(8)
+    R = 5000
+    wec = rng.normal(size=R)
+    wec[100:900] = np.nan
+    status = Categorical(np.repeat(rng.integers(0, 2, 50), R // 50), ("optimal", "infeasible"))
+    noisy = Categorical(rng.integers(0, 2, R), ("optimal", "infeasible"))
+    cols = {"x": np.repeat(np.linspace(-1, 1, 50), R // 50),
+            "y": np.tile(np.linspace(-1, 1, 50), R // 50), "wec": wec, "status": status,
+            "noisy": noisy, "n": np.arange(R), "ok": rng.random(R) < 0.5}
+    path = tmp_path / f"t{suffix}"
+    write_table(path, cols, meta={"robot": "r"})
+    back = read_table(path)
+    assert list(back) == list(cols)
+    for name, col in cols.items():
+        want = col.strings() if isinstance(col, Categorical) else col
+        got = np.asarray(back[name]).ravel()
+        if want.dtype.kind == "f":
+            assert np.array_equal(got.view(np.uint64), want.view(np.uint64)), name
+        else:
+            assert np.array_equal(got.astype(want.dtype), want), name
+    raw = (dict(np.load(path)) if suffix == ".npz"
+           else loadmat(path, squeeze_me=True, chars_as_strings=True))
+    assert raw["x"].dtype == np.float64 and raw["status"].dtype == np.int8
+    assert list(raw["status_labels"]) == ["infeasible", "optimal"]  # sorted, present
+    assert np.array_equal(np.asarray(raw["status_labels"])[raw["status"]], status.strings())
+
+
+@pytest.mark.parametrize("suffix", [".npz", ".mat", ".nc"])
+def test_text_of_many_values_and_odd_labels(suffix, tmp_path):
+    """More than 127 distinct values: text in NPZ and .mat (int32 flag codes in NetCDF); an
+    empty label, a non-ASCII one, one label only, no rows at all: all read back."""
+    many = np.array([f"robot {i}" for i in range(200)])
+    write_table(tmp_path / f"m{suffix}", {"name": many, "v": np.arange(200.0)})
+    assert read_table(tmp_path / f"m{suffix}")["name"].tolist() == [
+        n.replace(" ", "_") if suffix == ".nc" else n for n in many]  # CF meanings: no blanks
+    if suffix == ".npz":
+        with np.load(tmp_path / "m.npz") as z:
+            assert z["name"].dtype.kind == "U" and "name_labels" not in z.files
+    if suffix == ".nc":
+        with xr.open_dataset(tmp_path / "m.nc") as ds:
+            assert ds["name"].dtype == np.int32
+    odd = {"s": np.array(["", "é ü", "", "x"]), "one": np.array(["only"] * 4)}
+    back = read_table(write_table(tmp_path / f"o{suffix}", odd))
+    assert back["s"].tolist() == ["", "é_ü" if suffix == ".nc" else "é ü", "", "x"]
+    assert back["one"].tolist() == ["only"] * 4
+    if suffix != ".nc":  # NetCDF refuses a table of no rows
+        back = read_table(write_table(tmp_path / f"e{suffix}",
+                                      {"s": np.array([], dtype=str), "v": np.zeros(0)}))
+        assert back["s"].size == 0 and back["v"].size == 0
+
+
+def test_a_column_named_as_labels_is_refused(tmp_path):
+    """NAME_labels beside NAME would be read as NAME's labels: refused in every format."""
+    for cols in ({"status": np.array(["a"]), "status_labels": np.array([1.0])},
+                 {"s": Categorical(np.array([0]), ("a",)), "s_labels": np.array(["b"])},
+                 {"n": np.array([1]), "n_labels": np.array(["b"])}):
+        with pytest.raises(CablewecError, match="labels of column"):
+            write_table(tmp_path / "t.npz", cols)
+    write_table(tmp_path / "t.npz", {"m": np.array([1]), "n_labels": np.array(["fine"])})
+    assert read_table(tmp_path / "t.npz")["n_labels"].tolist() == ["fine"]
+    assert list(tmp_path.iterdir()) == [tmp_path / "t.npz"]

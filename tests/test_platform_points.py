@@ -16,9 +16,8 @@ from cablewec.result import OPTIMAL
 from cablewec.robot import Robot
 from cablewec.solvers.engine import _Wrenches
 from cablewec.wrench_matrix import external_wrench, wrench_matrix
-from cases import planar_robot, platform_points, random_poses
-from conftest import EXAMPLES
-from oracles import close
+from tests.cases import EXAMPLES, planar_robot, platform_points, random_poses
+from tests.oracles import close
 
 #: HiGHS and the engine (tests/conftest.py makes "auto" use the engine for every job)
 SOLVERS = ("highs", "auto")

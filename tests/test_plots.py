@@ -8,7 +8,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from cablewec import CablewecError, load_robot, make_query, wec  # noqa: E402
+from cablewec import CablewecError, load_robot, make_query  # noqa: E402
 from cablewec.analyses.compare import compare, workspace_map  # noqa: E402
 from cablewec.analyses.grid import parse_grid  # noqa: E402
 from cablewec.analyses.indices import index_maps  # noqa: E402
@@ -20,7 +20,8 @@ from cablewec.plots.maps import nice_levels, plot_comparison, plot_map  # noqa: 
 from cablewec.plots.point import plot_point  # noqa: E402
 from cablewec.plots.polar import plot_polar  # noqa: E402
 from cablewec.plots.robot_sketch import draw_robot, hull_edges, platform_outline  # noqa: E402
-from conftest import EXAMPLES  # noqa: E402
+from tests.cases import EXAMPLES  # noqa: E402
+from tests.oracles import force_wec, independent_W  # noqa: E402
 
 
 @pytest.fixture(autouse=True)
@@ -53,21 +54,48 @@ def test_draw_robot_planar_and_spatial():
     assert ax3.name == "3d" and len(ax3.lines) >= 12 + 8
 
 
-def test_point_figure_planar_force_with_value_and_tension_arrows():
-    robot = _load("planar_crossed")
-    pose = np.array([-0.2, 0.2, 0.0])
-    q = make_query(robot, direction="+x")
-    ax = plot_point(robot, pose, q, outlines=[np.array([[0, 0], [1, 0], [1, 1], [0, 0]])])
-    res = wec(robot, pose, q)
-    assert ax.cablewec_result.value == res.value
-    assert f"{res.value:.4g} N" in _texts(ax)
+def assert_point_figure_planar_force(ax, robot, pose):
+    """The WEC the point figure shows and labels equals an independent one (``force_wec``: the
+    oracle's W and LP), its tensions are within bounds and exert exactly that force along +x on
+    the oracle's W, and the arrows are drawn to that scale."""
+    shown = ax.cablewec_result
+    want = force_wec(robot, pose, [1.0, 0.0])
+    assert shown.value == pytest.approx(want, rel=1e-9)
+    assert f"{want:.4g} N" in _texts(ax)
+    W = independent_W(robot, pose)
+    tau = np.asarray(shown.tensions)
+    assert np.all(tau >= robot.t_min - 1e-9) and np.all(tau <= robot.t_max + 1e-9)
+    np.testing.assert_allclose(W[:, :-1] @ tau + W[:, -1], [want, 0.0, 0.0], atol=1e-9)
     from matplotlib.patches import FancyArrow
 
     arrows = [p for p in ax.patches if isinstance(p, FancyArrow)]
     assert len(arrows) >= robot.m + 1  # one per cable, plus the WEC
     # the tension arrows are to scale: the longest is the largest tension
-    s = ax.cablewec_scale
-    assert s * max(max(res.tensions), res.value) == pytest.approx(0.35 * 2.0)
+    assert ax.cablewec_scale * max(max(tau), want) == pytest.approx(0.35 * 2.0)
+
+
+def test_point_figure_planar_force_with_value_and_tension_arrows():
+    robot = _load("planar_crossed")
+    pose = np.array([-0.2, 0.2, 0.0])
+    q = make_query(robot, direction="+x")
+    ax = plot_point(robot, pose, q, outlines=[np.array([[0, 0], [1, 0], [1, 1], [0, 0]])])
+    assert_point_figure_planar_force(ax, robot, pose)
+
+
+def test_point_figure_planted_wrong_wec_fails(monkeypatch):
+    """The check above can fail: a WEC 1e-6 off (what ``plot_point`` computes and shows) does."""
+    import dataclasses
+
+    import cablewec.plots.point as point
+
+    real = point.wec
+    monkeypatch.setattr(point, "wec", lambda *a, **k: dataclasses.replace(
+        real(*a, **k), value=real(*a, **k).value * (1 + 1e-6)))
+    robot = _load("planar_crossed")
+    pose = np.array([-0.2, 0.2, 0.0])
+    ax = plot_point(robot, pose, make_query(robot, direction="+x"))
+    with pytest.raises(AssertionError):
+        assert_point_figure_planar_force(ax, robot, pose)
 
 
 def test_point_figure_torque_gravity_infeasible_and_spatial():

@@ -16,8 +16,8 @@ import pytest
 import cablewec as cw
 from cablewec.cli import main
 from cablewec.io.robot_file import load_robot
-from conftest import EXAMPLES
-from oracles import close, independent_W, primal_wec, statically_feasible
+from tests.cases import EXAMPLES
+from tests.oracles import close, independent_W, primal_wec, statically_feasible
 
 SPATIAL = EXAMPLES / "spatial_8.toml"
 PULLEYS = EXAMPLES / "spatial_8_pulleys.toml"

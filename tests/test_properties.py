@@ -19,8 +19,8 @@ from cablewec.evaluate import evaluate, wec
 from cablewec.query import Kind, make_query, rotate_rows
 from cablewec.result import INFEASIBLE, OPTIMAL
 from cablewec.robot import Robot
-from cases import planar_robot, query_around, random_pose, spatial_robot
-from oracles import close, dual_wec, independent_W
+from tests.cases import planar_robot, query_around, random_pose, spatial_robot
+from tests.oracles import close, dual_wec, independent_W
 
 SOLVERS = ("highs", "auto")
 HYP = settings(derandomize=True, max_examples=25, deadline=None, database=None)

@@ -23,9 +23,8 @@ from cablewec.robot import Robot
 from cablewec.solvers.engine import _Wrenches
 from cablewec.solvers.extremes import max_wec, min_wec
 from cablewec.wrench_matrix import cable_vectors, pulley_state, wrench_matrix
-from cases import planar_robot, spatial_robot
-from conftest import EXAMPLES
-from oracles import (
+from tests.cases import EXAMPLES, planar_robot, spatial_robot
+from tests.oracles import (
     close,
     embedding,
     independent_W,

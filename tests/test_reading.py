@@ -18,7 +18,7 @@ from cablewec import tolerances as tol
 from cablewec.errors import CablewecError
 from cablewec.io import reading
 from cablewec.io.reading import read_input_bytes
-from conftest import EXAMPLES
+from tests.cases import EXAMPLES
 
 CROSSED = str(EXAMPLES / "planar_crossed.toml")
 TASK = str(EXAMPLES / "tasks" / "planar_crossed.toml")

@@ -1,7 +1,7 @@
 """The reference robots in examples/ (issue 12 item 5): each file loads, names its source in its
 header and has a ``home`` pose; its WEC at home along +z (planar xy: +y) and +x, through
 ``cablewec.evaluate.wec(..., solver="highs")``, equals an LP built here from the file's own numbers
-with scipy's linprog, and equals the README's "Reference robots" table to the digits printed."""
+with scipy's linprog, and equals the table of docs/reference_robots.md to the digits printed."""
 
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ from scipy.spatial.transform import Rotation
 from cablewec.evaluate import wec
 from cablewec.io.robot_file import load_robot
 from cablewec.query import make_query
-from conftest import EXAMPLES, ROOT
+from tests.cases import EXAMPLES, ROOT
 
 # file stem -> (the "vertical" direction of the table: +z, or +y for a robot in plane xy)
 REFERENCE = {
@@ -88,11 +88,10 @@ def _independent_wec(raw: dict, direction: str) -> float | None:
 
 
 def _readme_table() -> dict[str, tuple[str, str]]:
-    text = (ROOT / "README.md").read_text()
-    sec = text.split("### Reference robots", 1)[1].split("\n#", 1)[0]
+    sec = (ROOT / "docs" / "reference_robots.md").read_text()
     rows = {}
     for line in sec.splitlines():
-        hit = re.search(r"\(examples/(\w+)\.toml\)", line)
+        hit = re.search(r"\((?:\.\./)?examples/(\w+)\.toml\)", line)
         if line.startswith("|") and hit:
             cells = [c.strip() for c in line.strip().strip("|").split("|")]
             rows[hit.group(1)] = (cells[-2], cells[-1])
@@ -126,7 +125,7 @@ def test_wec_at_home_matches_independent_lp_and_readme(stem):
     r = load_robot(EXAMPLES / f"{stem}.toml")
     raw = _raw(stem)
     table = _readme_table()
-    assert stem in table, "robot missing from the README table"
+    assert stem in table, "robot missing from docs/reference_robots.md"
     for direction, cell in zip((REFERENCE[stem], "+x"), table[stem], strict=True):
         res = wec(r, r.named_poses["home"], make_query(r, direction=direction), solver="highs")
         ref = _independent_wec(raw, direction)

@@ -16,7 +16,7 @@ import pytest
 import cablewec as cw
 from cablewec.cli import main
 from cablewec.task import Region
-from conftest import EXAMPLES
+from tests.cases import EXAMPLES
 
 CROSSED = EXAMPLES / "planar_crossed.toml"
 STRAIGHT = EXAMPLES / "planar_straight.toml"

@@ -22,8 +22,8 @@ from cablewec.analyses.wec_map import wec_map
 from cablewec.cli import main
 from cablewec.io.robot_file import load_robot
 from cablewec.query import make_query
-from conftest import EXAMPLES
-from oracles import close, independent_W, lost_worst, orthogonal_rows, primal_wec
+from tests.cases import EXAMPLES
+from tests.oracles import close, independent_W, lost_worst, orthogonal_rows, primal_wec
 
 CROSSED = EXAMPLES / "planar_crossed.toml"
 SPATIAL = EXAMPLES / "spatial_8.toml"
@@ -63,15 +63,29 @@ def _read_csv(path):
     return {k: [r[k] for r in rows] for k in rows[0]}
 
 
+def _decode(raw: dict) -> dict:
+    """Columns of NPZ / .mat variables: a text column is its int8 codes NAME and its labels
+    NAME_labels (labels[code] the row's text)."""
+    out = {}
+    for k, v in raw.items():
+        if k.endswith("_labels") or k == "cablewec_meta":
+            continue
+        if f"{k}_labels" in raw:
+            assert np.asarray(v).dtype == np.int8, k
+            labels = [str(s) for s in np.atleast_1d(raw[f"{k}_labels"])]
+            v = [labels[c] for c in np.atleast_1d(v)]
+        out[k] = list(np.atleast_1d(v))
+    return out
+
+
 def _read_npz(path):
     with np.load(path, allow_pickle=False) as z:
-        return {k: list(z[k]) for k in z.files if k != "cablewec_meta"}
+        return _decode({k: z[k] for k in z.files})
 
 
 def _read_mat(path):
     raw = loadmat(path, squeeze_me=True, chars_as_strings=True)
-    return {k: list(np.atleast_1d(v)) for k, v in raw.items()
-            if not k.startswith("__") and k != "cablewec_meta"}
+    return _decode({k: v for k, v in raw.items() if not k.startswith("__")})
 
 
 def _flat_dataset(ds, *, keep_scalars=()):

@@ -12,7 +12,7 @@ import cablewec as cw
 from cablewec.analyses.check import STATUS_NAMES
 from cablewec.cli import main
 from cablewec.plots import save_figure
-from conftest import EXAMPLES
+from tests.cases import EXAMPLES
 
 CROSSED = str(EXAMPLES / "planar_crossed.toml")
 STRAIGHT = str(EXAMPLES / "planar_straight.toml")

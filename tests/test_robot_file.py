@@ -10,7 +10,7 @@ import pytest
 
 from cablewec.errors import CablewecError
 from cablewec.io.robot_file import load_robot, robot_from_dict
-from conftest import EXAMPLES
+from tests.cases import EXAMPLES
 
 PLANAR = """\
 name = "test planar"

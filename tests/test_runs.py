@@ -14,7 +14,7 @@ from cablewec.cli import main
 from cablewec.errors import CablewecError
 from cablewec.io import runs
 from cablewec.io.runs import Checkpoint, sidecar_path
-from conftest import EXAMPLES
+from tests.cases import EXAMPLES
 
 CROSSED = str(EXAMPLES / "planar_crossed.toml")
 GRID = ["-g", "x=-1:1:41", "-g", "y=-1:1:41"]

@@ -4,7 +4,6 @@
 import numpy as np
 import pytest
 
-import cases
 from cablewec import load_robot, tolerances
 from cablewec.analyses.grid import parse_grid
 from cablewec.analyses.tension_factor import tension_factor_raw
@@ -12,8 +11,9 @@ from cablewec.analyses.workspace import membership, tf_upper_bound, workspace
 from cablewec.result import BY_ENGINE, BY_HIGHS
 from cablewec.robot import Robot
 from cablewec.wrench_matrix import structure_matrix
-from conftest import EXAMPLES
-from oracles import positive_self_stress
+from tests import cases
+from tests.cases import EXAMPLES
+from tests.oracles import positive_self_stress
 
 #: Four more cables for the paper's spatial robot (anchors at edge midpoints of its cube).
 EXTRA = ([[0, -1, 1], [0, 1, -1], [-1, 0, 1], [1, 0, -1]],

@@ -5,7 +5,7 @@ import itertools
 import numpy as np
 
 from cablewec import load_robot, make_query, structure_matrix, wec
-from conftest import EXAMPLES
+from tests.cases import EXAMPLES
 
 
 def brute_force_wec(S, t_min, t_max, e):

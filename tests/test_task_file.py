@@ -9,7 +9,7 @@ import pytest
 from cablewec.cli import main
 from cablewec.errors import CablewecError
 from cablewec.io.task_file import load_task
-from conftest import EXAMPLES
+from tests.cases import EXAMPLES
 
 TASKS = EXAMPLES / "tasks"
 

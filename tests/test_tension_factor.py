@@ -9,7 +9,7 @@ from cablewec import load_robot
 from cablewec.analyses.tension_factor import self_stress, tension_factor, tension_factor_table
 from cablewec.result import BY_ENGINE, BY_HIGHS, INFEASIBLE, INVALID_POSE, OPTIMAL
 from cablewec.wrench_matrix import external_wrench, structure_matrix
-from conftest import EXAMPLES
+from tests.cases import EXAMPLES
 
 
 def _svd_tf(S):

@@ -13,7 +13,7 @@ from cablewec.robot import Robot
 from cablewec.solvers.highs import solve_frame_lp
 from cablewec.solvers.tiny_lp import solve_tiny_lps
 from cablewec.wrench_matrix import wrench_matrix
-from conftest import EXAMPLES
+from tests.cases import EXAMPLES
 
 RTOL = ATOL = 1e-9
 

@@ -16,7 +16,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from conftest import EXAMPLES, ROOT
+from tests.cases import EXAMPLES, ROOT
 
 KERNELS = ROOT / "src" / "cablewec" / "_kernels"
 

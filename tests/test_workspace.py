@@ -16,8 +16,8 @@ from cablewec.analyses.workspace import (
 from cablewec.result import BY_HIGHS
 from cablewec.robot import Robot
 from cablewec.wrench_matrix import external_wrench, structure_matrix
-from conftest import EXAMPLES
-from oracles import positive_self_stress, statically_feasible
+from tests.cases import EXAMPLES
+from tests.oracles import positive_self_stress, statically_feasible
 
 
 def _load(name):

@@ -46,10 +46,11 @@ def down(x):
     """A double at or below the one before ``x`` (toward -inf): a lower bound of the exact
     value of an operation that rounded to nearest gave ``x``.
 
-    ``x - |x| 2**-52 - 2**-1074`` instead of ``numpy.nextafter`` (3 times faster): ``|x| 2**-52``
-    is exact (a power-of-two scaling, or it underflows and the subnormal step takes over) and at
-    least one spacing of the doubles below ``x``, so the exact ``x - |x| 2**-52`` is at or below
-    the double before ``x``, and rounding to nearest (monotone) cannot bring it above that
+    ``x - |x| 2**-52 - 2**-1074`` instead of ``numpy.nextafter`` (faster:
+    docs/performance.md): ``|x| 2**-52`` is exact (a power-of-two scaling, or it underflows and
+    the subnormal step takes over) and at least one spacing of the doubles below ``x``, so the
+    exact ``x - |x| 2**-52`` is at or below the double before ``x``, and rounding to nearest
+    (monotone) cannot bring it above that
     double; subtracting the smallest subnormal covers ``x`` zero or subnormal. An infinite bound
     of the wrong sign becomes NaN, which every test reads as "not decided".
     """

@@ -305,8 +305,11 @@ def wec(robot, pose, query=None, *, direction=None, torque: bool = False, fix=No
         ``--pose`` text or numbers: planar ``p, q[, angle]``, spatial ``x, y, z[, rx, ry, rz]``
         (m; angles in degrees unless ``degrees=False``; missing angles 0).
 {query}
-    solver : {"auto", "highs"}
-        The exact engine, or the reference LP (HiGHS).
+    solver : {"auto", "engine", "highs"}
+        ``"auto"``: the exact engine, except that a small job (at most
+        :data:`~cablewec.solvers.choice.SMALL_JOB_LPS` LPs in all) goes to HiGHS whole;
+        ``"engine"``: the engine at every size (HiGHS only for the cases it cannot certify,
+        marked in the result's ``solver``); ``"highs"``: the reference LP (HiGHS) everywhere.
 {degrees}
     lose : int
         Cable failure (``--lose``): 1 or 2, the smallest WEC over every set of that many cables
@@ -355,7 +358,8 @@ def map(robot, grid=None, query=None, *, pose=None, poses=None, euler: str | Non
         wrench define the SFW); the other poses have the status ``"outside"``.
     count, slices : int
         Points per axis (and spatial slices) of the default grid.
-    solver : {"auto", "highs"}
+    solver : {"auto", "engine", "highs"}
+        As in :func:`wec`.
 {degrees}
     progress : callable(done, total), optional
     lose : int
@@ -419,7 +423,8 @@ def sweep(robot, pose, query=None, *, step: float | None = None, directions: int
         Planar: the angle step (default 1 degree), dividing 360 degrees.
     directions : int, optional
         Spatial: the number of directions spread over the sphere (default 1000).
-    solver : {"auto", "highs"}
+    solver : {"auto", "engine", "highs"}
+        As in :func:`wec`.
     exact : bool
         Also compute the exact minimum over all directions (paper-default query only).
 {degrees}
@@ -471,7 +476,8 @@ def workspace(robot, grid=None, *, kind: str = "sew", pose=None, poses=None,
         SFW: tension bounds (N) overriding the robot's.
     external_wrench : array_like (n,) or "a,b,c"
         SFW: extra external wrench, world axes.
-    solver : {"auto", "highs"}
+    solver : {"auto", "engine", "highs"}
+        As in :func:`wec`.
 {degrees}
     progress : callable(done, total), optional
 
@@ -532,7 +538,8 @@ def compare(robots, grid=None, *, pose=None, poses=None, euler: str | None = Non
         Where each map is evaluated.
     count : int
         Points per axis of the default grid.
-    solver : {"auto", "highs"}
+    solver : {"auto", "engine", "highs"}
+        As in :func:`wec`.
 {degrees}
     progress : callable(done, total), optional
 

@@ -200,20 +200,11 @@ def floats(value, name: str, *, finite: bool | None = True, what: str | None = N
     return out
 
 
-def robot(value, name: str = "robot"):
-    """A :class:`~cablewec.robot.Robot`."""
-    from .robot import Robot
-
-    if not isinstance(value, Robot):
-        fail(name, f"{name} must be a Robot (cablewec.load_robot(path)), got {describe(value)}")
-    return value
-
-
-def query(value, name: str = "query"):
-    """A :class:`~cablewec.query.Query`."""
-    from .query import Query
-
-    if not isinstance(value, Query):
-        fail(name, f"{name} must be a Query (cablewec.make_query(robot, ...)), got "
-                   f"{describe(value)}")
+def instance(value, cls: type, name: str, how: str = ""):
+    """``value`` if it is a ``cls`` (e.g. a :class:`~cablewec.robot.Robot`), else the one-line
+    error naming ``name`` and, in ``how``, how one is made (``"cablewec.load_robot(path)"``).
+    The class comes from the caller, so this module imports nothing above the base."""
+    if not isinstance(value, cls):
+        fail(name, f"{name} must be a {cls.__name__}" + (f" ({how})" if how else "")
+             + f", got {describe(value)}")
     return value

@@ -26,14 +26,12 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import math
-from collections.abc import Callable
 
 import numpy as np
 
 from . import tolerances as tol
 from .errors import CablewecError
 from .query import Query
-from .result import OPTIMAL, WecBatch, worst_of
 from .robot import Robot
 
 #: The largest number of cables a study may lose (``--lose``).
@@ -119,56 +117,3 @@ def merge_counts(a: list[dict], b: list[dict]) -> list[dict]:
         total[key] = total.get(key, 0) + row["count"]
     order = sorted(total, key=lambda k: (-total[k], list(k)))
     return [{"lost": list(k), "count": total[k]} for k in order]
-
-
-def evaluate_lost(robot: Robot, poses, query: Query, *, lose: int, directions=None,
-                  solver: str = "auto", tensions: bool = False, chunk_size: int | None = None,
-                  progress: Callable[[int, int], None] | None = None) -> WecBatch:
-    """:func:`cablewec.evaluate` with any ``lose`` cables lost: the worst case over every lost
-    set at each pose and direction.
-
-    Parameters are those of :func:`cablewec.evaluate` (poses ``(P, pose_dim)`` in radians);
-    ``solver="auto"`` decides once for all the sets' LPs (``P * D * C(m, lose)``).
-
-    Returns
-    -------
-    WecBatch
-        ``values`` / ``status`` / ``solver`` ``(P, D)`` of the worst case and ``lost``
-        ``(P, D, lose)``, its cables (1-based); ``tensions`` ``(P, D, m)`` with 0 on the lost
-        cables.
-    """
-    from .evaluate import DEFAULT_CHUNK, evaluate, frames_for
-    from .pose import as_poses
-    from .solvers.choice import resolve
-
-    sets = lost_sets(robot.m, lose)
-    poses = as_poses(robot, poses)
-    frames = frames_for(robot, query, directions)
-    P, D, S = poses.shape[0], frames.shape[0], sets.shape[0]
-    solver = resolve(solver, P * D * S)
-    vals = np.empty((S, P, D))
-    stat = np.empty((S, P, D), dtype=np.int8)
-    who = np.empty((S, P, D), dtype=np.int8)
-    tens = np.zeros((S, P, D, robot.m)) if tensions else None
-    seconds = 0.0
-    for s, lost in enumerate(sets):
-        cb = None if progress is None else (lambda done, total, s=s: progress(s * P + done, S * P))
-        b = evaluate(without_cables(robot, lost), poses, query_without(query, lost),
-                     directions=frames, solver=solver, tensions=tensions,
-                     chunk_size=DEFAULT_CHUNK if chunk_size is None else chunk_size,
-                     progress=cb)
-        vals[s], stat[s], who[s] = b.values, b.status, b.solver
-        seconds += b.seconds
-        if tensions:
-            keep = np.setdiff1d(np.arange(robot.m), lost)
-            tens[s][..., keep] = b.tensions
-    value, status, idx = worst_of(vals, stat)
-    pick = idx[None]
-    solver_codes = np.take_along_axis(who, pick, axis=0)[0]
-    chosen = None
-    if tensions:
-        chosen = np.take_along_axis(tens, pick[..., None], axis=0)[0]
-        chosen[status != OPTIMAL] = np.nan
-    return WecBatch(values=value, status=status, solver=solver_codes, poses=poses,
-                    frames=frames, unit=query.unit, tensions=chosen, seconds=seconds,
-                    lost=sets[idx] + 1)

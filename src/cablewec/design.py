@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .cable_loss import check_lose
 from .errors import CablewecError
 from .robot import Robot
 
@@ -152,8 +153,6 @@ class DesignSpec:
         if self.seed < 0:
             raise CablewecError(f"seed must be a whole number >= 0, got {self.seed}",
                                 source=src, field="design.seed")
-        from .cable_loss import check_lose
-
         try:
             check_lose(self.lose, robot.m)
         except CablewecError as e:

@@ -42,7 +42,7 @@ def complete_frame(d) -> np.ndarray:
 
     Examples
     --------
-    >>> np.round(complete_frame([0.0, -1.0, 0.0]), 12).tolist()
+    >>> (np.round(complete_frame([0.0, -1.0, 0.0]), 12) + 0.0).tolist()  # + 0.0: no -0.0
     [[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]
     """
     d = np.asarray(d, float)

@@ -11,8 +11,9 @@ optimiser -- and hands the results back **in item order**, whichever way they we
 
 * ``runner()`` (or ``workers=1``): serial, in this process (the compiled kernels still use
   every core through their own threads);
-* ``runner(workers=N)``, N > 1: a :class:`concurrent.futures.ProcessPoolExecutor` of N
-  processes started by ``spawn`` (never ``fork``: numba's threading layer is not fork-safe);
+* ``runner(workers=N)``, N > 1: a :class:`loky.ProcessPoolExecutor` of N processes started
+  fresh (never ``fork``: numba's threading layer is not fork-safe; loky reports a worker that
+  died and kills the workers of a stopped run);
   each runs its kernels on one thread (``NUMBA_NUM_THREADS=1``), so N processes use N cores;
 * ``runner(scheduler="tcp://HOST:PORT")``: the workers of a running Dask scheduler
   (``distributed.Client``); ``scheduler="local"`` starts a :class:`distributed.LocalCluster`
@@ -154,12 +155,15 @@ class ProcessRunner(Runner):
 
     def _executor(self):
         if self._pool is None:
-            import multiprocessing
-            from concurrent.futures import ProcessPoolExecutor
+            from loky import ProcessPoolExecutor
+            from loky.backend.context import get_context
 
+            # loky: processes started fresh (its "loky" context, never fork: numba's threading
+            # layer is not fork-safe), a worker that dies is reported (TerminatedWorkerError, a
+            # BrokenProcessPool), and shutdown can kill the workers still running
             self._pool = ProcessPoolExecutor(
-                max_workers=self.workers, mp_context=multiprocessing.get_context("spawn"),
-                initializer=_init_pool_process)
+                max_workers=self.workers, context=get_context("loky"),
+                initializer=_init_pool_process, env={"NUMBA_NUM_THREADS": "1"})
         return self._pool
 
     def imap(self, fn, items):
@@ -238,19 +242,9 @@ def _top_up(pending: deque, source: Iterator, window: int, submit: Callable) -> 
 
 
 def _stop_pool(pool) -> None:
-    """Shut a pool down: idle processes exit by themselves (within a second); those still
-    running a task (an interrupted or failed run) are terminated."""
-    import time
-
-    procs = list((getattr(pool, "_processes", None) or {}).values())
-    pool.shutdown(wait=False, cancel_futures=True)
-    deadline = time.monotonic() + 1.0
-    for p in procs:
-        p.join(timeout=max(0.0, deadline - time.monotonic()))
-    for p in procs:
-        if p.is_alive():
-            p.terminate()
-            p.join(timeout=5)
+    """Shut a pool down, killing the processes still running a task (an interrupted or failed
+    run): loky's public ``shutdown(kill_workers=True)``."""
+    pool.shutdown(wait=True, kill_workers=True)
 
 
 def _init_pool_process() -> None:
@@ -258,7 +252,6 @@ def _init_pool_process() -> None:
     the parent (which stops the pool)."""
     import signal
 
-    os.environ["NUMBA_NUM_THREADS"] = "1"
     if "numba" in sys.modules:  # pragma: no cover - imported before the initializer ran
         sys.modules["numba"].set_num_threads(1)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -313,11 +306,9 @@ class DaskRunner(Runner):
     kind = "dask"
 
     def __init__(self, address: str, *, workers: int | None = None) -> None:
-        try:
-            import distributed
-        except ImportError:
-            raise CablewecError("--scheduler needs the 'distributed' package: install "
-                                "cablewec[distributed]", field="scheduler") from None
+        from .extras import require
+
+        distributed = require("distributed", "a Dask scheduler", field="scheduler")
         self.address = address
         self._cluster = None
         self.client = None
@@ -462,33 +453,16 @@ def _connect(distributed, address: str):
             socket.create_connection((host, port), timeout=CONNECT_TIMEOUT).close()
     except (OSError, ValueError, TypeError) as e:
         raise unreachable(_first_line(e)) from None
-    client = distributed.Client.__new__(distributed.Client)
-    try:
+    try:  # the public API only: a refused or unknown address was answered above, at once
         with _quiet_logs(distributed):
-            client.__init__(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
+            return distributed.Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
     except (OSError, TimeoutError, ValueError, TypeError) as e:
-        _abandon(client)
         raise unreachable(_first_line(e)) from None
-    except BaseException:
-        _abandon(client)
-        raise
-    return client
 
 
 def _first_line(e: BaseException) -> str:
     text = str(e).strip()
     return text.splitlines()[0] if text else type(e).__name__
-
-
-def _abandon(client) -> None:
-    """Let a client that failed to connect go without its ``__del__`` waiting to close it."""
-    client.status = "closed"
-    runner = getattr(client, "_loop_runner", None)
-    if runner is not None:
-        try:
-            runner.stop()
-        except Exception:  # noqa: BLE001  (it never started)
-            pass
 
 
 def _local_cluster(distributed, workers: int):

@@ -16,6 +16,7 @@ from collections.abc import Callable
 import numpy as np
 
 from . import arguments
+from .cable_loss import check_lose, lost_sets, query_without, without_cables
 from .direction import check_frames, frames_from_directions
 from .errors import CablewecError
 from .exact import exact_matvec
@@ -28,6 +29,7 @@ from .result import (
     STATUSES,
     WecBatch,
     WecResult,
+    worst_of,
 )
 from .robot import Robot
 from .solvers.choice import check_solver, resolve
@@ -90,15 +92,13 @@ def evaluate(robot: Robot, poses, query: Query, *, directions=None, solver: str 
         values ``(P, D)``, status ``(P, D)``, solver ``(P, D)``; with ``lose``, ``lost``
         ``(P, D, lose)``.
     """
-    arguments.robot(robot)
-    arguments.query(query)
+    arguments.instance(robot, Robot, "robot", "cablewec.load_robot(path)")
+    arguments.instance(query, Query, "query", "cablewec.make_query(robot, ...)")
     check_solver(solver)
     _check_query(robot, query)
     arguments.boolean(tensions, "tensions")
     chunk_size = max(1, arguments.integer(chunk_size, "chunk_size"))
     arguments.callback(progress)
-    from .cable_loss import check_lose, evaluate_lost
-
     if check_lose(lose, robot.m):
         return evaluate_lost(robot, poses, query, lose=lose, directions=directions,
                              solver=solver, tensions=tensions, chunk_size=chunk_size,
@@ -166,8 +166,8 @@ def wec(robot: Robot, pose, query: Query, *, solver: str = "auto", lose: int = 0
     >>> round(wec(r, [0, 0, 0], q, solver="highs").value, 9)
     10.0
     """
-    arguments.robot(robot)
-    arguments.query(query)
+    arguments.instance(robot, Robot, "robot", "cablewec.load_robot(path)")
+    arguments.instance(query, Query, "query", "cablewec.make_query(robot, ...)")
     check_solver(solver)
     _check_query(robot, query)
     poses = as_poses(robot, pose)
@@ -193,3 +193,52 @@ def wec(robot: Robot, pose, query: Query, *, solver: str = "auto", lose: int = 0
                      rank=int(structure_rank(S)[0]), n=robot.n, m=robot.m,
                      solver=SOLVERS[int(batch.solver[0, 0])], query=query.to_dict(),
                      robot=robot, query_object=query, lost=lost)
+
+
+def evaluate_lost(robot: Robot, poses, query: Query, *, lose: int, directions=None,
+                  solver: str = "auto", tensions: bool = False, chunk_size: int | None = None,
+                  progress: Callable[[int, int], None] | None = None) -> WecBatch:
+    """:func:`evaluate` with any ``lose`` cables lost: the worst case over every lost
+    set at each pose and direction.
+
+    Parameters are those of :func:`cablewec.evaluate` (poses ``(P, pose_dim)`` in radians);
+    ``solver="auto"`` decides once for all the sets' LPs (``P * D * C(m, lose)``).
+
+    Returns
+    -------
+    WecBatch
+        ``values`` / ``status`` / ``solver`` ``(P, D)`` of the worst case and ``lost``
+        ``(P, D, lose)``, its cables (1-based); ``tensions`` ``(P, D, m)`` with 0 on the lost
+        cables.
+    """
+    sets = lost_sets(robot.m, lose)
+    poses = as_poses(robot, poses)
+    frames = frames_for(robot, query, directions)
+    P, D, S = poses.shape[0], frames.shape[0], sets.shape[0]
+    solver = resolve(solver, P * D * S)
+    vals = np.empty((S, P, D))
+    stat = np.empty((S, P, D), dtype=np.int8)
+    who = np.empty((S, P, D), dtype=np.int8)
+    tens = np.zeros((S, P, D, robot.m)) if tensions else None
+    seconds = 0.0
+    for s, lost in enumerate(sets):
+        cb = None if progress is None else (lambda done, total, s=s: progress(s * P + done, S * P))
+        b = evaluate(without_cables(robot, lost), poses, query_without(query, lost),
+                     directions=frames, solver=solver, tensions=tensions,
+                     chunk_size=DEFAULT_CHUNK if chunk_size is None else chunk_size,
+                     progress=cb)
+        vals[s], stat[s], who[s] = b.values, b.status, b.solver
+        seconds += b.seconds
+        if tensions:
+            keep = np.setdiff1d(np.arange(robot.m), lost)
+            tens[s][..., keep] = b.tensions
+    value, status, idx = worst_of(vals, stat)
+    pick = idx[None]
+    solver_codes = np.take_along_axis(who, pick, axis=0)[0]
+    chosen = None
+    if tensions:
+        chosen = np.take_along_axis(tens, pick[..., None], axis=0)[0]
+        chosen[status != OPTIMAL] = np.nan
+    return WecBatch(values=value, status=status, solver=solver_codes, poses=poses,
+                    frames=frames, unit=query.unit, tensions=chosen, seconds=seconds,
+                    lost=sets[idx] + 1)

@@ -32,7 +32,8 @@ from .analyses.sweep import wec_sweep
 from .analyses.workspace import default_grid, workspace
 from .errors import CablewecError
 from .evaluate import wec
-from .io.output import atomic_write_bytes, output_transaction, write_failed, write_table
+from .io.atomic import atomic_write_bytes, output_transaction, write_failed
+from .io.output import write_table
 from .io.robot_file import load_robot
 from .plots import save_figure
 from .plots.figures import finish

@@ -170,7 +170,7 @@ def parse_pose(robot: Robot, text: str, *, euler: str | None = None,
     >>> np.degrees(parse_pose(r, "0,0,0", quat="0,0,0,1")[0, 3:]).round(9).tolist()
     [0.0, 0.0, 180.0]
     """
-    arguments.robot(robot)
+    arguments.instance(robot, Robot, "robot", "cablewec.load_robot(path)")
     arguments.text(text, "pose")
     arguments.text(euler, "euler", optional=True)
     arguments.text(quat, "quat", optional=True)

@@ -170,9 +170,8 @@ def tension_bounds(robot: Robot, tension) -> tuple[np.ndarray, np.ndarray]:
     if tension is None:
         t_min, t_max = robot.t_min, robot.t_max
     else:
-        from .query_spec import tension_pair
-
-        lo_t, hi_t = tension_pair(tension)
+        lo_t, hi_t = arguments.pair(tension, "tension", "tension bounds are (t_min, t_max), "
+                                               "each a number or one per cable, or 'LO:HI'")
         lo_t = arguments.floats(lo_t, "tension", what="tension bounds")
         hi_t = arguments.floats(hi_t, "tension", what="tension bounds")
         try:
@@ -229,7 +228,7 @@ def make_query(robot: Robot, *, objective: str = "force", direction=None,
     >>> q.k, q.names
     (1, ('f_d', 'f_o', 't'))
     """
-    arguments.robot(robot)
+    arguments.instance(robot, Robot, "robot", "cablewec.load_robot(path)")
     if not isinstance(objective, str) or objective not in OBJECTIVES:
         raise CablewecError(f"objective must be 'force' or 'torque', got {objective!r}",
                             field="objective")
@@ -365,13 +364,15 @@ def frame_rows(W: np.ndarray, query: Query) -> np.ndarray:
 
     Examples
     --------
-    Two collinear cables along y, d = +y: the ``f_o`` row is exactly zero.
+    Two collinear cables along y, d = +y (the torque left free: two cables allow one fixed
+    component): the ``f_o`` row is exactly zero.
 
     >>> from cablewec.robot import Robot
     >>> from cablewec.wrench_matrix import wrench_matrix
     >>> r = Robot(model="planar", plane="xy", anchors=[[0, -1], [0, 1]],
     ...           attachments=[[0, 0], [0, 0]], t_min=1, t_max=10)
-    >>> frame_rows(wrench_matrix(r, [0, 0.3, 0]), make_query(r, direction="+y"))[0].tolist()
+    >>> q = make_query(r, direction="+y", free=["t"])
+    >>> frame_rows(wrench_matrix(r, [0, 0.3, 0]), q)[0].tolist()
     [[-1.0, 1.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
     """
     return rotate_rows(query.frame, W)

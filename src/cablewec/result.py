@@ -4,40 +4,28 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from enum import Enum
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .io.labelled import Labelled
+from .views import Labelled, provided
 
 if TYPE_CHECKING:
     from .query import Query
     from .robot import Robot
 
 
-class Status(str, Enum):  # noqa: UP042 (str(Status.X) and f-strings keep their format)
-    """Outcome of one WEC evaluation.
-
-    ``optimal``: the LP has a solution and ``value`` is its maximum. ``infeasible``: no tensions
-    within bounds meet the query's constraints (an answer, not an error). ``invalid_pose``: a cable
-    has zero length at this pose. ``solver_error``: the solver could not answer; no number is given.
-    """
-
-    OPTIMAL = "optimal"
-    INFEASIBLE = "infeasible"
-    INVALID_POSE = "invalid_pose"
-    SOLVER_ERROR = "solver_error"
-
-
-#: Integer codes of statuses in batch arrays: ``STATUSES[code]``.
-STATUSES = (Status.OPTIMAL, Status.INFEASIBLE, Status.INVALID_POSE, Status.SOLVER_ERROR)
-OPTIMAL, INFEASIBLE, INVALID_POSE, SOLVER_ERROR = range(4)
-
-#: Integer codes of who answered, in batch arrays: ``SOLVERS[code]``.
-SOLVERS = ("engine", "highs")
-BY_ENGINE, BY_HIGHS = range(2)
-
+from .status import (  # noqa: E402,F401 (the codes live at the bottom; re-exported here)
+    BY_ENGINE,
+    BY_HIGHS,
+    INFEASIBLE,
+    INVALID_POSE,
+    OPTIMAL,
+    SOLVER_ERROR,
+    SOLVERS,
+    STATUSES,
+    Status,
+)
 
 #: Order of the statuses in a worst case (:func:`worst_of`): a definite failure first, then a
 #: pose at which the robot is not defined, then a case no solver could answer, then a number.
@@ -187,7 +175,7 @@ class WecResult(Labelled):
         ``components`` over ``component`` (n,), ``wrench`` over ``wrench_axis`` (n,); with
         cable failure ``lost`` over ``lost_cable`` (1-based, as ``to_dict()["lost"]``); the pose
         (degrees) and the query in the attributes."""
-        from .io.labelled import point_dataset
+        point_dataset = provided("point_dataset")
 
         return point_dataset(self)
 
@@ -195,7 +183,7 @@ class WecResult(Labelled):
         """One row per cable (``cable`` 1..m): ``tensions``, ``t_min``, ``t_max`` (N); ``attrs``
         hold ``wec``, ``status``, (with cable failure) ``lost`` and those of
         :meth:`to_xarray`."""
-        from .io.labelled import frame
+        frame = provided("frame")
 
         df = frame(self.to_xarray(), ["tensions", "t_min", "t_max"])
         df.attrs = {"wec": self.value, "status": self.status.value,
@@ -216,15 +204,14 @@ class WecResult(Labelled):
         matplotlib.figure.Figure
         """
         from .errors import CablewecError
-        from .plots.figures import draw_point, make_figure
+        draw_point, make_figure = provided("draw_point", "make_figure")
 
         if self.robot is None or self.query_object is None:
             raise CablewecError("this result carries no robot and query to draw (compute it "
                                 "with cablewec.wec)", field="result")
         if workspace is not None:
-            from .analyses.workspace import Workspace
-
-            if not isinstance(workspace, Workspace):
+            # a Workspace (cablewec.analyses.workspace, a layer above this one): by its kind
+            if type(workspace).__name__ != "Workspace" or not hasattr(workspace, "inside"):
                 raise CablewecError(f"workspace must be a Workspace (cablewec.workspace) or "
                                     f"None, got {type(workspace).__name__}", field="workspace")
         r = self.robot
@@ -329,7 +316,3 @@ class BatchSummary:
             "by_highs": int(self.by_highs),
             "seconds": float(seconds),
         }
-
-
-def finite_or_none(x) -> float | None:
-    return None if x is None or not math.isfinite(x) else float(x)

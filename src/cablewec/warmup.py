@@ -5,7 +5,9 @@ the first command a user types loads compiled code instead of waiting for the co
 run again by hand, e.g. after pointing ``NUMBA_CACHE_DIR`` somewhere new or on a read-only
 install whose cache lives in a user directory::
 
-    python -m cablewec.warmup            # about 1-3 minutes on 2 cores; seconds when warm
+    python -m cablewec.warmup            # minutes when the cache is empty; seconds when warm
+
+How long it takes, measured: docs/startup.md.
 
 It runs small jobs of every kind through the engine (``solver="engine"``), one per compiled
 signature: the paper-default queries (planar fused, spatial, one pose with many directions, many

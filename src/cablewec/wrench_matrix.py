@@ -145,7 +145,7 @@ def structure_matrix(robot: Robot, poses, *, strict: bool = True) -> np.ndarray:
     >>> structure_matrix(r, [0, 0, 0])[0].tolist()
     [[1.0, 0.0], [0.0, 1.0], [0.0, 0.0]]
     """
-    arguments.robot(robot)
+    arguments.instance(robot, Robot, "robot", "cablewec.load_robot(path)")
     arguments.boolean(strict, "strict")
     u, r, length, a = _cable_geometry(robot, poses)
     bad = np.isnan(u[..., 0])

@@ -24,8 +24,9 @@ module a caller in another module would load code compiled from the old helper. 
 cache and, if they differ, deletes this package's cached kernels first.
 
 Threads: numba's OpenMP layer spins while it waits at the end of a parallel region; on a machine
-whose cores are busy with other work that turns a 1 ms batch into 15 ms. Unless the user set it,
-``OMP_WAIT_POLICY`` defaults to ``PASSIVE`` here (read once, when the OpenMP runtime starts).
+whose cores are busy with other work that makes a short batch many times slower
+(docs/performance.md). Unless the user set it, ``OMP_WAIT_POLICY`` defaults to ``PASSIVE`` here
+(read once, when the OpenMP runtime starts).
 """
 
 import os
@@ -172,9 +173,10 @@ def _load_without_registries(kernel) -> bool:
     """Let ``kernel`` load its cached code without numba's lowering registries; True if it can.
 
     numba's ``Cache.load_overload`` refreshes the CPU target before it loads: it imports and
-    installs every lowering registry (about 0.4-0.6 s of imports, measured), which only a
-    *compilation* uses. Loading machine code from the cache needs the NRT runtime alone, so this
-    kernel's cache gets a ``load_overload`` that initialises the runtime and loads, nothing more.
+    installs every lowering registry (much of numba's start-up: docs/performance.md), which
+    only a *compilation* uses. Loading machine code from the cache needs the NRT runtime alone, so
+    this kernel's cache gets a ``load_overload`` that initialises the runtime and loads, nothing
+    more.
     The code loaded is the cache's own, byte for byte, so results are unchanged; a cache miss
     still compiles through numba's pipeline, which refreshes the target itself. When the
     installed numba lacks the internals this relies on, the kernel loads the ordinary way

@@ -2,7 +2,7 @@
 
 Each kernel (:mod:`.zonotope`, :mod:`.planar`, :mod:`.tiny_lp`, :mod:`.sections`) writes one of
 these codes per answer into an int8 array; :func:`status_of` turns them into
-:mod:`cablewec.result` status codes. The compiled code reads them as module-level integers
+:mod:`cablewec.status` codes. The compiled code reads them as module-level integers
 (numba freezes them at compile time), so they are numbered once, here. numba keys a cached
 kernel on its own source file only: after renumbering, clear the ``__pycache__`` numba caches.
 
@@ -25,6 +25,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import status
+
 OPTIMAL, INFEASIBLE, INVALID_POSE, HANDOFF, RETRY, GENERIC, ERROR, REDUCED = range(8)
 
 #: Status of a code the kernel did not answer (see above).
@@ -32,13 +34,11 @@ UNANSWERED = -1
 
 
 def _status_table() -> np.ndarray:
-    from .. import result
-
     table = np.full(8, UNANSWERED, dtype=np.int8)
-    table[OPTIMAL] = result.OPTIMAL
-    table[INFEASIBLE] = result.INFEASIBLE
-    table[INVALID_POSE] = result.INVALID_POSE
-    table[ERROR] = result.SOLVER_ERROR
+    table[OPTIMAL] = status.OPTIMAL
+    table[INFEASIBLE] = status.INFEASIBLE
+    table[INVALID_POSE] = status.INVALID_POSE
+    table[ERROR] = status.SOLVER_ERROR
     return table
 
 
@@ -46,9 +46,9 @@ _STATUS = _status_table()
 
 
 def status_of(codes, unanswered: int = UNANSWERED):
-    """:mod:`cablewec.result` status codes (int8) of kernel ``codes`` (an array or one code);
+    """:mod:`cablewec.status` codes (int8) of kernel ``codes`` (an array or one code);
     the codes the kernel did not answer get ``unanswered``."""
-    status = _STATUS[codes]
+    out = _STATUS[codes]
     if unanswered != UNANSWERED:
-        status = np.where(status == UNANSWERED, np.int8(unanswered), status)
-    return status
+        out = np.where(out == UNANSWERED, np.int8(unanswered), out)
+    return out

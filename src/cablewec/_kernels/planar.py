@@ -12,12 +12,12 @@ direction, each taking twenty to thirty work arrays; passing an array costs tens
 as much as a planar facet. Here every step is the generic path's own helper (validity, wrench
 scale, centre and facets of Z, slab projections and interval, parallel slabs, the borderline
 checks, the facet's tensions and their certificate), inlined into one loop over a few per-thread
-arrays; planar maps run about five times faster.
+arrays; planar maps run several times faster (docs/performance.md).
 
 The loop is the ``prange`` body itself, on plain arrays -- the one exception to the chunk
 functions and bundles of :mod:`.scratch`: numba compiles a ``prange`` body with ``noalias`` on
-its arrays, which makes this loop a quarter faster than the same code in a chunk function
-(measured), and a ``prange`` body must not read a bundle's fields.
+its arrays, which makes this loop faster than the same code in a chunk function
+(docs/performance.md), and a ``prange`` body must not read a bundle's fields.
 """
 
 from __future__ import annotations

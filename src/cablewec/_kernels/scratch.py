@@ -9,7 +9,7 @@ One convention for every kernel (zonotope, planar, sections, tiny LP):
   their callers unpack the bundles by field name *before* the loop (``C, hp, hm, good =
   f.C, f.hp, f.hm, f.good``). Reading a field takes a reference (an atomic increment and
   decrement) that numba does not prune across loops and branches: bundles handed to the
-  per-direction helpers made the planar path 28 % and the tiny LP 15 % slower (measured).
+  per-direction helpers made the planar path and the tiny LP slower (docs/performance.md).
 * A ``prange`` body never reads a bundle's fields: it calls one serial chunk function that
   allocates and uses them. numba's parallel passes do not see that a namedtuple's field is the
   array it holds and drop writes through it as dead code (numba 0.68: an inlined helper filling

@@ -49,7 +49,6 @@ every side below ``tolerance``. ``docs/certify.md`` has the argument in full.
 
 from __future__ import annotations
 
-import itertools
 import math
 import time
 from collections.abc import Callable
@@ -68,9 +67,10 @@ from ..query import Kind, Query
 from ..result import OPTIMAL
 from ..robot import PLANE_AXES, Robot
 from ..wrench_matrix import weight_lever
-from . import box_enclosures
+from . import box_enclosures, box_facets
 from . import tension_proof as _tension_proof
 from .box_enclosures import BoxRows, frame_matrices, row_ranges
+from .box_facets import facet_normals, facet_subsets, meet, nu_dot
 from .grid import _unknown_axis, base_pose_of, parse_grid, read_ends
 from .tension_proof import dual_refutation, frame_derivatives, tension_proof
 
@@ -218,73 +218,6 @@ def _exact_halves(t_min: np.ndarray, t_max: np.ndarray):
     return mid, h_in, h_out
 
 
-# -- facet normals --------------------------------------------------------------------------
-def facet_subsets(m: int, n: int) -> np.ndarray:
-    """Every (n-1)-subset of the m generators, shape ``(J, n - 1)``."""
-    return np.array(list(itertools.combinations(range(m), n - 1)), dtype=np.int64)
-
-
-def facet_normals(Gc: np.ndarray, subsets: np.ndarray) -> Interval:
-    """Enclosures of the generalised cross products of the columns ``subsets`` of the point
-    matrices ``Gc`` ``(B, n, m)``: ``nu_k = (-1)^k det(M without row k)`` for
-    ``M = Gc[:, J]`` ``(n, n-1)``, orthogonal to every column of M. Shape ``(B, J, n)``.
-
-    The minors are computed by Laplace expansion along the columns (minors of the first c
-    columns shared), in floating point, beside the same expansion of ``|M|`` with every sign +
-    (``P``). An expression of sums and products evaluated in floating point is within
-    ``gamma_k P`` of its exact value, k the largest number of operations on a path of its tree
-    (Higham, *Accuracy and Stability*, 2nd ed., section 3.1 and Lemma 3.3; ``gamma_k = k u /
-    (1 - k u)``, ``u = 2**-53``). A minor of size s has ``k <= sum_{j=2..s} j < s (s + 1) / 2``;
-    the bound used, ``s (s + 1) eps P^`` plus 1e-300 with ``P^`` the computed ``P``, is more than
-    twice that (covering the rounding of ``P^`` and of the bound)."""
-    n = Gc.shape[1]
-    M = Gc[:, :, subsets]  # (B, n, J, n-1)
-    aM = np.abs(M)
-    val = {(r,): M[:, r, :, 0] for r in range(n)}
-    mag = {(r,): aM[:, r, :, 0] for r in range(n)}
-    size = 1
-    for size in range(2, n):
-        col = size - 1
-        nval, nmag = {}, {}
-        for rows in itertools.combinations(range(n), size):
-            acc = accm = None
-            for pos, r in enumerate(rows):
-                rest = rows[:pos] + rows[pos + 1:]
-                term = M[:, r, :, col] * val[rest]
-                termm = aM[:, r, :, col] * mag[rest]
-                if (size - 1 - pos) % 2:
-                    term = -term
-                acc = term if acc is None else acc + term
-                accm = termm if accm is None else accm + termm
-            nval[rows], nmag[rows] = acc, accm
-        val, mag = nval, nmag
-    s = n - 1
-    bound = s * (s + 1) * iv.EPS
-    comps_lo, comps_hi = [], []
-    for k in range(n):
-        rows = tuple(r for r in range(n) if r != k)
-        v = val[rows] if k % 2 == 0 else -val[rows]
-        err = bound * mag[rows] + 1e-300
-        comps_lo.append(v - err)
-        comps_hi.append(v + err)
-    return Interval(np.stack(comps_lo, -1), np.stack(comps_hi, -1))
-
-
-def nu_dot(nu: Interval, X: Interval) -> Interval:
-    """Enclosure of ``nu @ X`` for normals ``(B, J, n)`` known to a few ulps and matrices
-    ``(B, n, r)``: ``nu = nu_m + (nu - nu_m)`` with the point ``nu_m`` (the middle) multiplied
-    in interval arithmetic and the rest bounded by ``rad(nu) @ mag(X)`` (non-negative terms: a
-    float sum of n of them is within ``n eps`` of the exact one, bounded above by the factor
-    ``1 + 4 n eps``). Faster than the interval product and as tight for thin ``nu``."""
-    nm = nu.mid()
-    nr = iv.up(np.maximum(nu.hi - nm, nm - nu.lo))
-    core = iv.point_matmul(nm, X)
-    n = nu.shape[-1]
-    with np.errstate(invalid="ignore"):
-        rad = np.matmul(nr, X.mag()) * (1.0 + 4.0 * n * iv.EPS) + 1e-300
-    return core + Interval(-rad, rad)
-
-
 # -- one batch of boxes -----------------------------------------------------------------------
 @dataclass(frozen=True, eq=False)
 class _Problem:
@@ -342,17 +275,6 @@ def _candidates(p: _Problem, hc: Interval, pert: np.ndarray, nd0: Interval,
         best = np.nanargmax(np.where(np.isnan(slack), -np.inf, slack).min(axis=1), axis=1)
     chosen = f[np.arange(f.shape[0]), best]
     return np.maximum(np.stack([np.full_like(chosen, v), chosen], 1), v)
-
-
-#: Test hook, 0 (sound) in the library: tests/test_certify.py sets it to 0.01 to plant an error
-#: (the support of the available wrench set enclosed 1% too high, an enclosure 1% too tight) and
-#: shows that the sampling test then fails.
-_PLANTED_ERROR = 0.0
-
-
-def _meet(a: Interval, b: Interval) -> Interval:
-    """The intersection of two enclosures of the same quantity (an enclosure too)."""
-    return Interval(np.maximum(a.lo, b.lo), np.minimum(a.hi, b.hi))
 
 
 def _rotation_axis(robot: Robot, fixed_angles: np.ndarray) -> tuple[int | None, bool]:
@@ -440,7 +362,7 @@ def box_verdicts(p: _Problem, box_lo: np.ndarray, box_hi: np.ndarray) -> np.ndar
     big = np.flatnonzero(robot.planar | (np.max(box_hi[:, :robot.dim] - box_lo[:, :robot.dim],
                                                 axis=1) > CONE_MIN_SIDE * robot.length_scale))
     if big.size:  # the cone bound pays on large boxes only (small ones: the derivative tests)
-        Rb = _meet(row_ranges(robot, q.frame, _rows_of(rows, big), nu[big]), R[big])
+        Rb = meet(row_ranges(robot, q.frame, _rows_of(rows, big), nu[big]), R[big])
         R = Interval(R.lo.copy(), R.hi.copy())
         R.lo[big], R.hi[big] = Rb.lo, Rb.hi
     Ec = nu_dot(nu, Interval(Gc))  # nu . g_c,i
@@ -455,12 +377,12 @@ def box_verdicts(p: _Problem, box_lo: np.ndarray, box_hi: np.ndarray) -> np.ndar
     for k in range(cand.shape[1]):
         nd = nd0 + Interval(cand[:, k:k + 1]) * nobj
         slack = Interval(hc.lo) - Interval(pert) - Interval(nd.mag())
-        proven |= np.all(slack.lo + _PLANTED_ERROR * hc.lo >= 0, axis=1)
+        proven |= np.all(slack.lo + box_facets.PLANTED_ERROR * hc.lo >= 0, axis=1)
     proven &= np.any(hc.lo > 0, axis=1)  # G_c has rank n: the facets describe Z0_c
     # refuted: F bounds the objective over the box; a separating +-nu for every f in [v, F]
     e = np.zeros((B, 1, robot.n))
     e[..., p.obj] = 1.0
-    Re = _meet(row_ranges(robot, q.frame, rows, Interval(e)),
+    Re = meet(row_ranges(robot, q.frame, rows, Interval(e)),
                iv.expand(A[:, p.obj, :], (slice(None), None)))[:, 0, :]  # (B, m)
     d0obj = fb[:, p.obj] - (Re * Interval(p.mid)).sum(-1)
     F = (Interval(Re.mag()) * Interval(p.h_out)).sum(-1) - d0obj
@@ -499,8 +421,8 @@ MAX_DEPTH = 64
 #: would end past this.
 DEFAULT_TIME_LIMIT = 60.0
 #: Largest number of boxes one level may test: past it the undecided boxes are not split
-#: (they stay undecided, and the summary says the limit was reached). About 1 ms per spatial box:
-#: a level of this size takes tens of minutes on 2 cores.
+#: (they stay undecided, and the summary says the limit was reached). A level of this size takes
+#: long on 2 cores (the time per box: docs/performance.md).
 MAX_LEVEL_BOXES = 2 * 10**6
 
 

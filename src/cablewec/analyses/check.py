@@ -39,6 +39,7 @@ from ..pose import as_poses, pose_to_degrees
 from ..result import BY_ENGINE, BY_HIGHS, OPTIMAL, STATUSES, worst_of
 from ..robot import Robot
 from ..task import Requirement, Task
+from ..views import provided
 
 #: Poses per chunk of a check (memory and progress go by chunk).
 DEFAULT_CHECK_CHUNK = 65536
@@ -400,22 +401,22 @@ class CheckResult:
         """The per-point arrays as a Dataset over the region's grid axes (``point`` for a
         region with a poses file), requirements along ``requirement``
         (:func:`cablewec.io.labelled.check_dataset`)."""
-        from ..io.labelled import check_dataset
+        check_dataset = provided("check_dataset")
 
         return check_dataset(self, labels=labels)
 
     def to_pandas(self):
         """One row per point: the columns of ``cablewec check -o FILE.csv``, indexed by the grid
         axes (:func:`cablewec.io.labelled.check_frame`)."""
-        from ..io.labelled import check_frame
+        check_frame = provided("check_frame")
 
         return check_frame(self)
 
     def plot(self):
         """The figure of ``cablewec check -o fig.png``: the capable workspace over the map of
         the worst margin (:func:`cablewec.plots.check.draw_check`)."""
-        from ..plots.check import draw_check
-        from ..plots.figures import make_figure
+        draw_check = provided("draw_check")
+        make_figure = provided("make_figure")
 
         return make_figure(lambda fig: draw_check(fig, self))
 

@@ -18,10 +18,10 @@ import numpy as np
 
 from ..errors import CablewecError
 from ..evaluate import evaluate
-from ..io.labelled import Labelled
 from ..query import Query, make_query
 from ..result import BY_HIGHS, OPTIMAL, STATUSES
 from ..robot import Robot
+from ..views import Labelled, provided
 from .grid import Grid, base_pose_of, parse_grid
 from .pose_list import check_pose_source, no_figure_of, read_pose_list
 from .wec_map import MapResult
@@ -243,7 +243,7 @@ class Comparison(Labelled):
         ``labels=False``: ``status`` / ``solver`` as ``int8`` codes with the CF ``flag_values``
         / ``flag_meanings``, the data set the ``.nc`` / ``.zarr`` outputs hold
         (:mod:`cablewec.io.gridded`)."""
-        from ..io.labelled import comparison_dataset
+        comparison_dataset = provided("comparison_dataset")
 
         return comparison_dataset(self, labels=labels)
 
@@ -252,7 +252,7 @@ class Comparison(Labelled):
         and ``solver`` categorical), or with ``table=True`` the comparison table (one row per
         robot: workspace points and size, feasible poses, WEC min / mean / max)."""
         from .. import arguments
-        from ..io.labelled import frame
+        frame = provided("frame")
 
         table = arguments.boolean(table, "table")
         ds = self.to_xarray()
@@ -269,7 +269,8 @@ class Comparison(Labelled):
         -------
         matplotlib.figure.Figure
         """
-        from ..plots.figures import comparison_size, draw_comparison, make_figure
+        comparison_size, draw_comparison, make_figure = provided(
+            "comparison_size", "draw_comparison", "make_figure")
 
         no_figure_of(self.maps[0].grid, "a comparison")
         return make_figure(lambda fig: draw_comparison(fig, self), comparison_size(self))

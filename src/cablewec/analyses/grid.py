@@ -268,7 +268,7 @@ def parse_grid(robot: Robot, specs: list[str], base_pose=None) -> Grid:
     """
     from .. import arguments
 
-    arguments.robot(robot)
+    arguments.instance(robot, Robot, "robot", "cablewec.load_robot(path)")
     specs = arguments.names(specs, "grid", optional=False)
     if not specs:
         raise CablewecError("give at least one --grid AXIS=START:STOP:COUNT", field="grid")
@@ -291,3 +291,8 @@ def parse_grid(robot: Robot, specs: list[str], base_pose=None) -> Grid:
     return Grid(names=tuple(names), axes=tuple(axes),
                 index=tuple(robot.pose_names.index(n) for n in names), base=base,
                 pose_names=tuple(robot.pose_names), dim=robot.dim)
+
+
+def is_pose_list(grid) -> bool:
+    """Is ``grid`` a list of poses (a dimension ``pose``) rather than a grid?"""
+    return not hasattr(grid, "axes")

@@ -44,8 +44,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..design import MAX_EXHAUSTIVE_TOPOLOGIES, DesignSpace
+from ..extras import require
 from ..robot import Robot
 from ..task import Task
+from ..views import provided
 from .check import CheckResult, check, region_poses
 from .layout_score import LayoutScorer, Score
 
@@ -190,14 +192,14 @@ class OptimiseResult:
     def to_xarray(self, *, labels: bool = True):
         """The history as a Dataset over ``evaluation``
         (:func:`cablewec.io.labelled.history_dataset`)."""
-        from ..io.labelled import history_dataset
+        history_dataset = provided("history_dataset")
 
         return history_dataset(self, labels=labels)
 
     def to_pandas(self):
         """The history as a DataFrame, one row per evaluation (index ``evaluation``; the
         columns of ``BEST.history.csv``, ``stage`` a categorical)."""
-        from ..io.labelled import frame
+        frame = provided("frame")
 
         return frame(self.to_xarray())
 
@@ -206,8 +208,8 @@ class OptimiseResult:
         :func:`cablewec.plots.optimise.draw_convergence`) or ``"compare"``
         (``BEST.compare.png``: the start's check figure beside the best's)."""
         from ..errors import CablewecError
-        from ..plots.figures import make_figure
-        from ..plots.optimise import draw_convergence, draw_start_vs_best
+        make_figure = provided("make_figure")
+        draw_convergence, draw_start_vs_best = provided("draw_convergence", "draw_start_vs_best")
 
         if which == "convergence":
             return make_figure(lambda fig: draw_convergence(fig, self), (8.0, 4.6))
@@ -375,8 +377,7 @@ def _continuous(s: _Search, rng: np.random.Generator) -> None:
     if space.method == "de" or d == 1:
         _de(batch, d, x0, DE_POPULATION, budget, int(rng.integers(2**31)))
         return
-    import cma
-
+    cma = require("cma", "the CMA-ES search (method = \"cma\"; method = \"de\" needs no extra)")
     es = cma.CMAEvolutionStrategy(x0, CMA_SIGMA0,
                                   {"bounds": [0.0, 1.0], "seed": int(rng.integers(1, 2**31)),
                                    "maxfevals": budget, "verbose": -9})
@@ -460,9 +461,8 @@ def expected_evaluations(robot: Robot, space: DesignSpace) -> int:
 
 def default_workers(robot: Robot, task: Task, space: DesignSpace) -> int:
     """Processes the command line scores candidates in by default: one per core for a search of
-    at least :data:`POOL_MIN_WORK` candidate-points (a pool takes seconds to start: measured,
-    the exhaustive spatial topology search ran 1.4x faster on a 2-process pool, a 300-candidate
-    planar search 1.8x slower), else 1 (this process)."""
+    at least :data:`POOL_MIN_WORK` candidate-points (a pool takes seconds to start, which only a
+    large search repays: docs/performance.md), else 1 (this process)."""
     import os
 
     reg = task.region

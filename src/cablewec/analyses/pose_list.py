@@ -27,13 +27,12 @@ import numpy as np
 
 from .. import tolerances as tol
 from ..errors import CablewecError
-from ..io.labelled import is_pose_list
-from ..io.robot_file import read_text
+from ..io.reading import read_text
 from ..numbers import read_float
 from ..orientations import DEFAULT_EULER, check_sequence
 from ..pose import pose_to_degrees, spatial_angles
 from ..robot import Robot
-from .grid import PoseCoordinates
+from .grid import PoseCoordinates, is_pose_list
 
 QUATERNION_COLUMNS = ("qw", "qx", "qy", "qz")
 #: The :attr:`PoseList.source` of poses given as an array.

@@ -24,13 +24,13 @@ import numpy as np
 
 from ..errors import CablewecError
 from ..evaluate import evaluate
-from ..io.labelled import Labelled
 from ..io.runs import run_chunks
 from ..pose import as_poses, pose_to_degrees
 from ..query import Kind, Query
 from ..result import OPTIMAL, STATUSES, WecBatch
 from ..robot import Robot
 from ..solvers.choice import resolve
+from ..views import Labelled, provided
 from .directions import sphere_directions, step_directions
 
 #: Directions per chunk of a sweep (progress and interruption act per chunk).
@@ -122,7 +122,7 @@ class WecSweep(Labelled):
         ``labels=False``: ``status`` / ``solver`` as ``int8`` codes with the CF ``flag_values``
         / ``flag_meanings``, the data set the ``.nc`` / ``.zarr`` outputs hold
         (:mod:`cablewec.io.gridded`)."""
-        from ..io.labelled import sweep_dataset
+        sweep_dataset = provided("sweep_dataset")
 
         return sweep_dataset(self, labels=labels)
 
@@ -134,7 +134,7 @@ class WecSweep(Labelled):
         -------
         matplotlib.figure.Figure
         """
-        from ..plots.figures import draw_polar, make_figure
+        draw_polar, make_figure = provided("draw_polar", "make_figure")
 
         return make_figure(lambda fig: draw_polar(fig, self))
 
@@ -161,7 +161,7 @@ class WecSweep(Labelled):
         output format, :meth:`to_xarray` and ``to_pandas()`` take: planar
         ``direction_angle`` (deg), spatial ``dx, dy, dz``, then ``wec``, (with cable failure)
         ``lost`` (the worst set's cables, 1-based), ``status``, ``solver``."""
-        from ..io.labelled import sweep_table
+        sweep_table = provided("sweep_table")
 
         return sweep_table(self)
 

@@ -29,7 +29,9 @@ from .._intervals import Interval
 from ..features import ALL
 from ..robot import Robot
 from ..wrench_matrix import planar_rows
+from . import box_facets
 from .box_enclosures import BoxRows, cross, row_ranges
+from .box_facets import facet_normals, facet_subsets, meet, nu_dot
 
 #: The robot features (:mod:`cablewec.features`) whose derivatives :func:`frame_derivatives`
 #: writes: all but swivel pulleys (whose cable direction moves with the leaving point; certify
@@ -345,20 +347,17 @@ def zonotope_contains(robot: Robot, frame: np.ndarray, rows: BoxRows, h: np.ndar
     ``(B, m)`` (exact doubles): the facet test of :func:`cablewec.analyses.certify.box_verdicts`
     (point matrix ``G_c = mid(A diag(h))``, its facet normals, cancellation of support
     functions) with the target ``r`` in place of ``d_f``."""
-    from . import certify
-    from .certify import _meet, facet_normals, facet_subsets, nu_dot
-
     B, n, m = rows.A.shape
     H = Interval(h)[:, None, :]
     Gc = (rows.A * Interval(h)[:, None, :]).mid()
     nu = facet_normals(Gc, facet_subsets(m, n))  # (B, J, n)
-    R = _meet(row_ranges(robot, frame, rows, nu), nu_dot(nu, rows.A))  # (B, J, m)
+    R = meet(row_ranges(robot, frame, rows, nu), nu_dot(nu, rows.A))  # (B, J, m)
     Ec = nu_dot(nu, Interval(Gc))
     hc = Ec.abs().sum(-1)
     pert = Interval((R * H - Ec).mag()).sum(-1).hi
     nd = (nu * iv.expand(r, (slice(None), None))).sum(-1)
     slack = Interval(hc.lo) - Interval(pert) - Interval(nd.mag())
-    planted = certify._PLANTED_ERROR * hc.lo  # 0: the test hook of tests/test_certify.py
+    planted = box_facets.PLANTED_ERROR * hc.lo  # 0: the test hook of tests/test_certify.py
     return np.all(slack.lo + planted >= 0, axis=1) & np.any(hc.lo > 0, axis=1)
 
 

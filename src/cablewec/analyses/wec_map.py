@@ -22,13 +22,13 @@ import numpy as np
 
 from ..errors import CablewecError
 from ..evaluate import evaluate
-from ..io.labelled import Labelled
 from ..io.runs import Checkpoint, run_chunks
 from ..query import Query
 from ..resources import MAP_CHUNK, check_memory
 from ..result import SOLVERS, STATUSES, BatchSummary, WecBatch
 from ..robot import Robot
 from ..solvers.choice import resolve
+from ..views import Labelled, provided
 from .grid import Grid
 
 #: Poses per chunk of a map (:data:`cablewec.resources.MAP_CHUNK`).
@@ -60,7 +60,7 @@ class MapResult(Labelled):
     def result_table(self):
         """The map's one table (:func:`cablewec.io.labelled.map_table`), which every output
         format, :meth:`to_xarray` and ``to_pandas()`` take."""
-        from ..io.labelled import map_table
+        map_table = provided("map_table")
 
         return map_table(self)
 
@@ -82,7 +82,7 @@ class MapResult(Labelled):
         ``labels=False``: ``status`` / ``solver`` as ``int8`` codes with the CF ``flag_values``
         / ``flag_meanings``, the data set the ``.nc`` / ``.zarr`` outputs hold
         (:mod:`cablewec.io.gridded`)."""
-        from ..io.labelled import map_dataset
+        map_dataset = provided("map_dataset")
 
         return map_dataset(self, labels=labels)
 
@@ -100,7 +100,7 @@ class MapResult(Labelled):
         matplotlib.figure.Figure
         """
         from .. import arguments
-        from ..plots.figures import draw_map, make_figure
+        draw_map, make_figure = provided("draw_map", "make_figure")
         from .pose_list import no_figure_of
 
         arguments.text(style, "style", choices=("3d", "panels"))

@@ -46,15 +46,15 @@ import numpy as np
 from .. import tolerances as tol
 from ..errors import CablewecError
 from ..evaluate import evaluate
-from ..io.labelled import Labelled, is_pose_list
 from ..pose import as_poses
 from ..query import equilibrium_query
 from ..result import BY_ENGINE, BY_HIGHS, INFEASIBLE, OPTIMAL, SOLVERS
 from ..robot import Robot
 from ..solvers import highs
 from ..solvers.choice import check_solver, resolve
+from ..views import Labelled, provided
 from ..wrench_matrix import external_wrench, structure_matrix, structure_rank
-from .grid import Grid, parse_grid
+from .grid import Grid, is_pose_list, parse_grid
 from .tension_factor import _tension_bounds, tension_factor_raw
 
 KINDS = ("sew", "sfw")
@@ -411,7 +411,7 @@ class Workspace(Labelled):
         ``labels=False``: ``status`` / ``solver`` as ``int8`` codes with the CF ``flag_values``
         / ``flag_meanings``, the data set the ``.nc`` / ``.zarr`` outputs hold
         (:mod:`cablewec.io.gridded`)."""
-        from ..io.labelled import workspace_dataset
+        workspace_dataset = provided("workspace_dataset")
 
         return workspace_dataset(self, labels=labels)
 
@@ -423,7 +423,7 @@ class Workspace(Labelled):
         -------
         matplotlib.figure.Figure
         """
-        from ..plots.figures import draw_workspace, make_figure
+        draw_workspace, make_figure = provided("draw_workspace", "make_figure")
         from .pose_list import no_figure_of
 
         if self.robot is None:
@@ -583,7 +583,7 @@ class Workspace(Labelled):
     def result_table(self):
         """The workspace's one table (:func:`cablewec.io.labelled.workspace_table`), which
         every output format, :meth:`to_xarray` and ``to_pandas()`` take."""
-        from ..io.labelled import workspace_table
+        workspace_table = provided("workspace_table")
 
         return workspace_table(self)
 

@@ -6,6 +6,7 @@ import os
 import sys
 
 import typer
+import typer.main
 
 from . import (  # noqa: F401  (each module registers its command)
     caspr_cmd,
@@ -22,11 +23,6 @@ from . import (  # noqa: F401  (each module registers its command)
 )
 from .app import app
 from .flags import flag_for
-
-try:  # typer >= 0.20 ships its own copy of click
-    from typer._click import exceptions as _cx
-except ImportError:  # pragma: no cover
-    from click import exceptions as _cx
 
 __all__ = ["app", "main", "script"]
 
@@ -46,12 +42,24 @@ def _one_line(text: str) -> str:
     return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text.replace("\n", " "))
 
 
+_COMMAND: list = []
+
+
+def click_command():
+    """The click command of :data:`app`, built once per process (``typer.main.get_command``, the
+    public route; calling ``app`` rebuilds the whole tree, ~20 ms, on every call). A click
+    command is reusable: each call parses into its own context."""
+    if not _COMMAND:
+        _COMMAND.append(typer.main.get_command(app))
+    return _COMMAND[0]
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the CLI; bad input is one line on stderr and exit status 2, never a traceback."""
     from ..errors import CablewecError
 
     try:
-        rv = app(args=argv, prog_name="cablewec", standalone_mode=False)
+        rv = click_command().main(args=argv, prog_name="cablewec", standalone_mode=False)
         sys.stdout.flush()  # a full device (> /dev/full) fails here, while it can be reported
     except CablewecError as e:
         command = next((a for a in (argv if argv is not None else sys.argv[1:])
@@ -61,15 +69,16 @@ def main(argv: list[str] | None = None) -> int:
         text = e.render(flag_for(e.field, command) if e.source is None else None)
         print(f"cablewec: error: {_one_line(text)}", file=sys.stderr)
         return e.exit_code
-    except _cx.NoArgsIsHelpError as e:
-        print(e.ctx.get_help() if e.ctx is not None else str(e))
-        return 0
-    except _cx.UsageError as e:
-        msg = e.format_message().replace("\n", " ")
-        cmd = e.ctx.command_path if e.ctx is not None else "cablewec"
-        print(f"cablewec: error: {msg} (see '{cmd} --help')", file=sys.stderr)
-        return 2
-    except _cx.ClickException as e:
+    except typer.TyperException as e:  # typer's public base of its parsing errors
+        ctx = getattr(e, "ctx", None)
+        if type(e).__name__ == "NoArgsIsHelpError":  # a group called without a command
+            print(ctx.get_help() if ctx is not None else str(e))
+            return 0
+        if hasattr(e, "ctx"):  # a usage error: a bad or missing option or argument
+            msg = e.format_message().replace("\n", " ")
+            cmd = ctx.command_path if ctx is not None else "cablewec"
+            print(f"cablewec: error: {msg} (see '{cmd} --help')", file=sys.stderr)
+            return 2
         print(f"cablewec: error: {e.format_message()}", file=sys.stderr)
         return 2
     except (typer.Abort, KeyboardInterrupt):
@@ -109,7 +118,7 @@ def script() -> int:
 
     Before the interpreter shuts down, every live object is moved out of the garbage
     collector's reach (``gc.freeze``): the collections of the shutdown then skip them, which
-    saved about 0.1 s of a map's exit (numba's and the table's objects, measured); they are
+    shortens a map's exit (numba's and the table's objects; docs/startup.md, route 5); they are
     still freed as the process ends. Nothing is skipped that writes: every output file is closed
     (and renamed into place) before :func:`main` returns, and the interpreter still flushes the
     standard streams and runs its exit handlers. Not done by :func:`main` itself, which tests and

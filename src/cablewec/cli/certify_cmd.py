@@ -112,7 +112,8 @@ def certify_command(
     """
     from ..analyses.certify import certify, parse_region
     from ..errors import CablewecError
-    from ..io.output import atomic_write_bytes, check_outputs
+    from ..io.atomic import atomic_write_bytes
+    from ..io.output import check_outputs
     from ..plots import FIGURE_SUFFIXES
     from ..plots.certify import draw_certify
 
@@ -132,7 +133,7 @@ def certify_command(
             res = certify(robot, region=region, query=query, min_value=min_value, depth=depth,
                           tolerance=tolerance, samples=n_samples or None, solver=solver,
                           time_limit=time_limit, progress=cb)
-        from ..io.output import output_transaction
+        from ..io.atomic import output_transaction
 
         d = res.to_dict()
         with output_transaction():

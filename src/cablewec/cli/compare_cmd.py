@@ -89,7 +89,8 @@ def compare_command(
           -w sfw --poses traj.csv -d +z --table along.csv
     """
     from ..analyses.compare import MAP_STATUS_NAMES, compare
-    from ..io.output import check_outputs, output_transaction, write_table
+    from ..io.atomic import output_transaction
+    from ..io.output import check_outputs, write_table
     from ..plots.figures import comparison_size, draw_comparison
 
     robots = [robot_from(p) for p in robot_files]

@@ -159,7 +159,8 @@ def optimise_command(
     from ..analyses.optimise import default_workers, expected_evaluations, optimise
     from ..distribute import runner
     from ..errors import CablewecError
-    from ..io.output import SUFFIXES, check_outputs, output_transaction
+    from ..io.atomic import output_transaction
+    from ..io.output import SUFFIXES, check_outputs
     from ..io.robot_toml import write_robot
     from ..io.runs import Checkpoint, file_digest, is_checkpoint, sidecar_path
     from ..io.task_file import load_task

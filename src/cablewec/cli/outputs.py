@@ -40,7 +40,7 @@ def write_outputs(figs: list[Path], tables: list[Path], figure: Callable[[], obj
     """Draw (once) and save the figures, write the tables, all or none; returns the paths
     written. ``dataset``: makes the gridded data set that ``.nc`` and ``.zarr`` tables hold
     (called once, if one is asked for)."""
-    from ..io.output import output_transaction
+    from ..io.atomic import output_transaction
 
     with output_transaction():
         return _write_outputs(figs, tables, figure, columns, meta, categories, dataset)

@@ -109,7 +109,8 @@ def sweep_command(
       cablewec sweep examples/planar_crossed.toml --pose 0,0 --step 5 --lose 1
     """
     from ..analyses.sweep import STATUS_NAMES, wec_sweep
-    from ..io.output import check_outputs, output_transaction, write_table
+    from ..io.atomic import output_transaction
+    from ..io.output import check_outputs, write_table
     robot = robot_from(robot_file)
     p = pose_from(robot, pose, euler, quat)[None]
     q = query_opts.query(robot)

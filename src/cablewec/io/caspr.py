@@ -34,8 +34,9 @@ joints other than the four above (spherical, translational, revolute ... ), cabl
 ``cable_ideal`` (springs, variable stiffness ...), attachments other than points (pulleys),
 cables not running from the frame to the platform, planar robots with points off their plane,
 and malformed XML, missing elements, non-numbers, NaN and infinities, as everywhere in cablewec.
-XML documents that declare entities are refused (they can expand without bound); a
-``<!DOCTYPE>`` naming CASPR's DTD is read without opening it.
+XML is parsed by ``defusedxml``: documents that declare entities are refused (they can expand
+without bound), as are external references; a ``<!DOCTYPE>`` naming CASPR's DTD is read without
+opening it; files are read with the input size cap of :mod:`cablewec.io.reading`.
 
 :func:`caspr_documents` / :func:`write_caspr` write a robot in the same schema: the bodies and
 cables files, and the (empty) trajectories file CASPR's model loader requires; CASPR finds a model
@@ -61,7 +62,7 @@ from ..numbers import read_float, read_int
 from ..orientations import default_angles, euler_matrix
 from ..pose import embed, orientation
 from ..robot import PLANE_AXES, Robot
-from .output import atomic_write_bytes, output_transaction, write_failed
+from .atomic import atomic_write_bytes, output_transaction, write_failed
 from .robot_file import _finite, _short, read_text
 
 __all__ = ["CasprModel", "CasprExport", "read_caspr", "caspr_documents", "write_caspr",
@@ -92,35 +93,30 @@ _POINT_CABLE = "cable_ideal"
 
 
 # -- reading XML -------------------------------------------------------------------------------
-def _refuse_entity(*_args) -> None:
-    raise _EntityDeclared
-
-
-class _EntityDeclared(Exception):
-    pass
-
-
 def _parse_xml(path, what: str) -> ET.Element:
-    """The root element of the XML file ``path``, or a one-line :class:`CablewecError`."""
+    """The root element of the XML file ``path`` (read with the input size cap,
+    :func:`~cablewec.io.robot_file.read_text`), parsed by ``defusedxml``: entity declarations
+    (which can expand without bound) and external references are refused; a ``<!DOCTYPE>``
+    (CASPR's DTD, an inline ``<!ATTLIST>``) is read, never opened. Any failure is a one-line
+    :class:`CablewecError`."""
+    import defusedxml
+    from defusedxml.ElementTree import fromstring
+
     src = str(path)
     text = read_text(path, what)
-    check = expat.ParserCreate()
-    check.EntityDeclHandler = _refuse_entity
     try:
-        check.Parse(text, True)
-    except _EntityDeclared:
+        return fromstring(text)
+    except defusedxml.EntitiesForbidden:
         raise CablewecError("declares XML entities (<!ENTITY ...>), which CASPR's model files "
                             "do not use; refused: they can expand without bound",
                             source=src) from None
-    except expat.ExpatError as e:
+    except defusedxml.DefusedXmlException as e:  # an external reference
+        raise CablewecError(f"refers to an external resource ({e}), which CASPR's model files "
+                            f"do not; refused", source=src) from None
+    except ET.ParseError as e:
+        line, column = e.position
         raise CablewecError(f"not well-formed XML: {expat.ErrorString(e.code)} (line "
-                            f"{e.lineno}, column {e.offset + 1})", source=src) from None
-    except RecursionError:  # pragma: no cover (expat is not recursive)
-        raise CablewecError("XML nested too deeply to read", source=src) from None
-    try:
-        return ET.fromstring(text)
-    except ET.ParseError as e:  # pragma: no cover (expat has just read it)
-        raise CablewecError(f"not well-formed XML: {e}", source=src) from None
+                            f"{line}, column {column + 1})", source=src) from None
 
 
 class _Reader:
@@ -447,7 +443,7 @@ def read_caspr(bodies, cables, *, cable_set: str | None = None,
     Examples
     --------
     >>> m = read_caspr("CoGiRo_bodies.xml", "CoGiRo_cables.xml")  # doctest: +SKIP
-    >>> m.robot.m, m.cable_set
+    >>> m.robot.m, m.cable_set  # doctest: +SKIP
     (8, 'original')
     """
     arguments.path(bodies, "bodies", "CASPR bodies file")
@@ -592,7 +588,7 @@ def caspr_documents(robot: Robot, *, name: str | None = None,
         wrench point apart from the centre of mass, or gravity other than 9.81 m/s^2 acting on
         its weight.
     """
-    arguments.robot(robot)
+    arguments.instance(robot, Robot, "robot", "cablewec.load_robot(path)")
     arguments.text(name, "name", optional=True)
     arguments.text(pose, "pose")
     _exportable(robot)
@@ -673,7 +669,7 @@ def _xml_comment(text: str) -> str:
 def write_caspr(robot: Robot, out_dir, *, name: str | None = None,
                 pose: str = "home") -> CasprExport:
     """Write ``robot`` as CASPR model files into the directory ``out_dir`` (created if
-    missing; its parent must exist), all or none (:func:`cablewec.io.output.output_transaction`).
+    missing; its parent must exist), all or none (:func:`cablewec.io.atomic.output_transaction`).
 
     Parameters are those of :func:`caspr_documents`. Returns what was written and the line CASPR's
     ``models_list.csv`` needs (:class:`CasprExport`).

@@ -2,8 +2,8 @@
 
 Python's ``repr(float)`` writes that text (the shortest round-trip digits, the closest to the
 double where several are as short; exponent notation below 1e-4 and from 1e16 on), but at one
-call per value (0.5-1 us) a 10^6-row map column takes a second. orjson formats a whole float64
-array in C at about 50 ns a value with the same digits (the shortest round-trip decimal closest
+call per value a 10^6-row map column is slow. orjson formats a whole float64 array in C, many
+times faster (docs/performance.md), with the same digits (the shortest round-trip decimal closest
 to the double is unique, and both produce it) and, from version 3.10 on, the same notation
 everywhere except
 

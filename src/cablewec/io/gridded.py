@@ -6,7 +6,8 @@ variables (``units`` ``m`` / ``degree``, ``long_name``, ``axis``), ``wec`` in N 
 (``_FillValue``) where not optimal, ``status`` and ``solver`` as ``int8`` codes with
 ``flag_values`` / ``flag_meanings``, the robot, the query and the grid in global attributes
 (``Conventions = "CF-1.8"``). A table without a grid (``compare --table``, a point's cables)
-keeps the flat layout of :func:`cablewec.io.output.write_table` (one dimension ``row``).
+keeps the flat layout of :mod:`cablewec.io.netcdf_table` (one dimension ``row``), written
+here as well.
 
 ``.nc`` is written with ``xarray.Dataset.to_netcdf(engine="scipy")``: NetCDF 3 with 64-bit
 offsets, which xarray, Panoply, MATLAB's ``ncread`` and every netCDF library read, and which
@@ -21,33 +22,21 @@ readers open: zarr-python 2 and 3, MATLAB's ``zarrread`` -- with consolidated me
 chunks are separate files, for maps too large to handle as one file; its content is the same
 for the same input (compressed chunks and JSON metadata, no time).
 
-Both are atomic as every output (:mod:`cablewec.io.output`): a ``.nc`` through
-:func:`~cablewec.io.output.atomic_path`, a ``.zarr`` written into a temporary directory beside
-the target and renamed over it when complete (an existing store is replaced; a path that exists
-but is not a Zarr store is refused before any work, :func:`check_store`).
+Both are atomic as every output (:mod:`cablewec.io.atomic`): a ``.nc`` through
+:func:`~cablewec.io.atomic.atomic_path`, a ``.zarr`` written into a temporary directory beside
+the target and renamed over it when complete (:func:`~cablewec.io.atomic.atomic_directory`; an
+existing store is replaced; a path that exists but is not a Zarr store is refused before any
+work, :func:`check_store`).
 """
 
 from __future__ import annotations
 
-import contextlib
-import os
-import shutil
-import tempfile
-from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import CablewecError
-from .output import (
-    _STAGE,
-    _fsync_dir,
-    _pid_alive,
-    _Staged,
-    _temp_prefix,
-    atomic_path,
-    write_failed,
-)
+from .atomic import atomic_directory, atomic_path
 
 #: Suffixes of the files written as data sets.
 DATASET_SUFFIXES = (".nc", ".zarr")
@@ -141,67 +130,6 @@ def decode_flags(ds):
         text = np.array(labels, dtype=str)[np.asarray(var.values).astype(np.intp)]
         ds[name] = (var.dims, text, {"categories": meanings, **attrs})
     return ds
-
-
-# -- atomic directories ----------------------------------------------------------------------------
-def _stale_directories(target: Path) -> None:
-    prefix, suffix = _temp_prefix(target), f".tmp{target.suffix}"
-    with contextlib.suppress(OSError):
-        for name in os.listdir(target.parent):
-            if not (name.startswith(prefix) and (name.endswith(suffix) or name.endswith(".old"))):
-                continue
-            pid_text = name[len(prefix):].split(".", 1)[0]
-            if pid_text.isdigit() and not _pid_alive(int(pid_text)):
-                shutil.rmtree(target.parent / name, ignore_errors=True)
-
-
-def replace_directory(tmp: Path, target: Path) -> None:
-    """Move the complete directory ``tmp`` over ``target`` (an earlier store is moved aside,
-    then deleted): ``target`` is always either the old store or the new one."""
-    old = None
-    if target.exists():
-        old = target.parent / f"{_temp_prefix(target)}{os.getpid()}.{tmp.name[-8:]}.old"
-        os.replace(target, old)
-    try:
-        os.replace(tmp, target)
-    except OSError:
-        if old is not None:
-            os.replace(old, target)
-        raise
-    if old is not None:
-        shutil.rmtree(old, ignore_errors=True)
-
-
-@contextlib.contextmanager
-def atomic_directory(path) -> Iterator[Path]:
-    """A temporary directory to fill in place of the directory ``path``; it replaces ``path``
-    only when the block ends normally (inside an
-    :func:`~cablewec.io.output.output_transaction`: when the transaction ends). On an error or
-    an interruption it is removed and ``path`` is untouched."""
-    target = Path(path)
-    if not target.parent.is_dir():
-        raise CablewecError(f"directory {str(target.parent)!r} does not exist",
-                            source=str(target))
-    _stale_directories(target)
-    try:
-        tmp = Path(tempfile.mkdtemp(prefix=f"{_temp_prefix(target)}{os.getpid()}.",
-                                    suffix=f".tmp{target.suffix}", dir=target.parent))
-    except OSError as e:
-        raise write_failed(target, e) from None
-    stage = _STAGE.get()
-    try:
-        yield tmp
-        if stage is not None:
-            stage.append(_Staged(tmp, target, 0, directory=True))
-            return
-        replace_directory(tmp, target)
-    except OSError as e:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise write_failed(target, e) from None
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    _fsync_dir(target.parent)
 
 
 def table_columns(ds) -> dict[str, np.ndarray]:

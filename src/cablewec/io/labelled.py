@@ -32,6 +32,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..analyses.grid import is_pose_list
+
 
 def _json(obj) -> str:
     return json.dumps(obj, allow_nan=False)
@@ -49,12 +51,13 @@ def flag_variable(dims, codes, names, labels: bool, long_name: str) -> tuple:
     """A coded variable: text labels with a ``categories`` attribute (``labels``), or ``int8``
     codes ``names[code]`` with the CF ``flag_values`` / ``flag_meanings``."""
     from .. import arguments
+    from .columns import code_dtype, flag_attrs
 
     if arguments.boolean(labels, "labels"):
         return (dims, _labels(names, codes), {**_categorical(names), "long_name": long_name})
-    return (dims, np.asarray(codes).astype(np.int8),
-            {"long_name": long_name, "flag_values": np.arange(len(names), dtype=np.int8),
-             "flag_meanings": " ".join(n.replace(" ", "_") for n in names)})
+    dtype = code_dtype(len(names))
+    return (dims, np.asarray(codes).astype(dtype),
+            {"long_name": long_name, **flag_attrs(names, dtype)})
 
 
 #: The trailing dimension of a set-valued variable: the cables of the worst lost set
@@ -138,9 +141,9 @@ class Table:
     def columns(self, *, categorical: bool = False) -> dict[str, np.ndarray]:
         """The flat table for :func:`cablewec.io.output.write_table`: :attr:`row_coords`,
         then every data column; coded columns as text (``categorical``: as
-        :class:`cablewec.io.output.Categorical`, written the same and faster), set-valued
+        :class:`cablewec.io.columns.Categorical`, written the same and faster), set-valued
         ones as text ``"2 5"``."""
-        from .output import Categorical
+        from .columns import Categorical
 
         cols = {name: self._coordinate(name) for name in self.row_coords}
         for name, c in self.data.items():
@@ -189,11 +192,6 @@ def _axis_attrs(grid, name: str) -> dict:
     if not angle:
         attrs["axis"] = name.upper()
     return attrs
-
-
-def is_pose_list(grid) -> bool:
-    """Is ``grid`` a list of poses (a dimension ``pose``) rather than a grid?"""
-    return not hasattr(grid, "axes")
 
 
 def grid_dims(grid) -> tuple[str, ...]:

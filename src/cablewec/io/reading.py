@@ -90,3 +90,14 @@ def _wait_readable(fd: int, src: str, what: str) -> None:
     if not ready:
         raise CablewecError(f"sent nothing for {IDLE_SECONDS:g} s; not {what} (a FIFO or "
                             f"device nobody writes to?)", source=src)
+
+
+def read_text(path, what: str) -> str:
+    """The UTF-8 text of an input file (``what`` it should be, e.g. "a robot file"), a
+    :class:`CablewecError` naming the file if it cannot be read."""
+    src = str(path)
+    raw = read_input_bytes(path, what)  # bounded: never more than the input limit
+    try:
+        return raw.decode("utf-8-sig")  # a byte-order mark (as some Windows editors write) is
+    except UnicodeDecodeError as e:     # not part of the text
+        raise CablewecError(f"not UTF-8 text (byte {e.start})", source=src) from None

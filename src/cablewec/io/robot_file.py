@@ -52,6 +52,7 @@ from .. import tolerances as tol
 from ..errors import CablewecError
 from ..pulleys import unit_axis
 from ..robot import Robot
+from .reading import read_text
 
 
 class _Strict(BaseModel):
@@ -292,19 +293,6 @@ def robot_from_dict(data: dict, *, source: str = "<robot>") -> Robot:
     return Robot(model=f.model, plane=f.plane, anchors=anchors, attachments=attachments,
                  t_min=t_min, t_max=t_max, mass=mass, gravity=f.gravity, external_wrench=ext,
                  name=name, source=source, named_poses=poses, **points)
-
-
-def read_text(path, what: str) -> str:
-    """The UTF-8 text of an input file (``what`` it should be, e.g. "a robot file"), a
-    :class:`CablewecError` naming the file if it cannot be read."""
-    from .reading import read_input_bytes
-
-    src = str(path)
-    raw = read_input_bytes(path, what)  # bounded: never more than the input limit
-    try:
-        return raw.decode("utf-8-sig")  # a byte-order mark (as some Windows editors write) is
-    except UnicodeDecodeError as e:     # not part of the text
-        raise CablewecError(f"not UTF-8 text (byte {e.start})", source=src) from None
 
 
 def read_toml(path, what: str) -> dict:

@@ -27,7 +27,7 @@ import numpy as np
 from .. import arguments
 from ..errors import CablewecError
 from ..robot import Robot
-from .output import atomic_write_bytes
+from .atomic import atomic_write_bytes
 
 __all__ = ["degrees_exact", "robot_to_toml", "write_robot"]
 
@@ -152,11 +152,11 @@ def robot_to_toml(robot: Robot, *, header: Iterable[str] = ()) -> str:
 
 
 def write_robot(robot: Robot, path, *, header: Iterable[str] = ()) -> Path:
-    """Write ``robot`` as a robot file at ``path``, atomically (:mod:`cablewec.io.output`).
+    """Write ``robot`` as a robot file at ``path``, atomically (:mod:`cablewec.io.atomic`).
 
     Returns the path. An existing file is replaced only once the new one is complete.
     """
-    arguments.robot(robot)
+    arguments.instance(robot, Robot, "robot", "cablewec.load_robot(path)")
     arguments.path(path, "path", "robot file to write")
     header = arguments.names(header, "header", optional=False)
     return atomic_write_bytes(path, robot_to_toml(robot, header=header).encode("utf-8"))

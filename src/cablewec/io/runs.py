@@ -42,7 +42,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import CablewecError
-from .output import _pid_alive, atomic_write_bytes, write_failed
+from .atomic import _pid_alive, atomic_write_bytes, write_failed
 from .reading import read_input_bytes
 
 try:  # POSIX
@@ -258,7 +258,7 @@ def _chunk_name(i: int) -> str:
 
 
 #: What a checkpoint directory holds, all written by cablewec: the manifest, the chunks, the lock,
-#: and the temporaries of their atomic writes (:func:`cablewec.io.output.atomic_path`).
+#: and the temporaries of their atomic writes (:func:`cablewec.io.atomic.atomic_path`).
 _OWN_FILE = re.compile(r"manifest\.json|lock|chunk_\d{6,}\.npz"
                        r"|\.(?:manifest\.json|chunk_\d{6,}\.npz)\.\d+\.[^/]*\.tmp\.(?:json|npz)")
 _WHAT_TO_DO = ("move it away or remove it (cablewec never deletes what it did not write), or "

@@ -32,7 +32,7 @@ def save_figure(fig, path, *, dpi: int = 120) -> Path:
     The image goes to a temporary file beside the target and replaces it only when complete
     (:func:`cablewec.io.output.atomic_path`). PNG and SVG carry no timestamp (deterministic).
     """
-    from ..io.output import atomic_path
+    from ..io.atomic import atomic_path
 
     target = check_figure_path(path)
     suffix = target.suffix.lower()

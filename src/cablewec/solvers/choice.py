@@ -7,9 +7,12 @@
 * ``"auto"`` (the default) -- ``"engine"``, except for a *small job*: at most
   :data:`SMALL_JOB_LPS` LPs in all (one pose and one direction is one LP), which HiGHS answers
   whole, unless the job loads the compiled code anyway (a sweep's exact minimum over all
-  directions). The engine's compiled code costs about 1.4 s to load in a fresh process (numba's
-  start-up) and more to compile on first use, while HiGHS answers an LP in 2-4 ms: below the
-  threshold the reference answers sooner, and the answer is the reference's own.
+  directions). The engine's compiled code takes time to load in a fresh process (numba's
+  start-up) and more to compile on first use, while HiGHS answers an LP in under a millisecond:
+  below the threshold the reference answers sooner, and the answer is the reference's own. The
+  threshold is a measured break-even, ``cablewec wec`` and small maps timed as real processes
+  with ``--solver highs`` and ``--solver engine``: ``docs/small_jobs.md`` gives the numbers and
+  the command that reproduces them (``python benchmarks/bench_small_jobs.py``).
 
 The rule depends on the size of the job only (never on chance or on what is compiled), so the
 same command gives the same bytes on every run. A job decides once, for all its chunks
@@ -22,10 +25,11 @@ from ..errors import CablewecError
 
 SOLVER_NAMES = ("auto", "engine", "highs")
 
-#: Jobs of at most this many LPs go to HiGHS under ``solver="auto"`` (about 0.4-0.8 s of HiGHS,
-#: less than the 1.4 s the engine needs to start in a fresh process; measured by
-#: ``benchmarks/bench_startup.py``).
-SMALL_JOB_LPS = 200
+#: Jobs of at most this many LPs go to HiGHS under ``solver="auto"``: the largest job size at
+#: which HiGHS was at least as fast as the engine, as real processes, for every robot and query
+#: measured (the break-even was 470-590 LPs; ``docs/small_jobs.md``,
+#: ``benchmarks/bench_small_jobs.py``).
+SMALL_JOB_LPS = 400
 
 
 def check_solver(solver: str) -> None:

@@ -38,7 +38,7 @@ from .._kernels.codes import RETRY, status_of
 from .._kernels.facets import wrench_scale_from_python
 from ..errors import CablewecError
 from ..query import Kind, Query, frame_noise
-from ..result import BY_ENGINE, BY_HIGHS, OPTIMAL
+from ..status import BY_ENGINE, BY_HIGHS, OPTIMAL
 from .highs import solve_pairs
 
 #: All-fixed queries go to the tiny-LP simplex first when the zonotope has more than this many
@@ -278,21 +278,11 @@ def tiny_lp_first(query: Query, n: int, D: int) -> bool:
     The zonotope path is preferred: it tells a borderline case (the line touching Z, grazing a
     facet) from a clear one and hands it to HiGHS, and one facet set serves every direction of
     a pose. But its cost grows with the number of facet pairs, K = C(m, n - 1) (cables with a
-    tension range), while the simplex's barely grows with m. Measured (engine only, generic
-    robots, microseconds per LP, zonotope / simplex):
-
-    ======================  ===========  ===========  ============  ============
-    spatial, directions      m = 8 (56)   12 (792)     16 (4368)     24 (42504)
-    ======================  ===========  ===========  ============  ============
-    1                        2.6 / 1.7    74 / 2.1     656 / 3.1     9954 / 5.2
-    20                       0.8 / 4.1    6.3 / 6.0    44 / 8.1      657 / 15
-    100                      0.7 / 10     4.7 / 12     38 / 15       410 / 24
-    ======================  ===========  ===========  ============  ============
-
-    (planar, m = 48, K = 1128: 47 / 4.3 with one direction, 3.0 / 24 with 100). So the simplex
-    goes first when ``K > TINY_LP_FIRST_FACETS_PER_DIRECTION * D``: from 12 spatial cables with
-    one direction per pose (never for the paper's 8), from 21 planar ones; the zonotope path
-    then retries what the simplex cannot certify.
+    tension range), while the simplex's barely grows with m: the zonotope path is the faster
+    with few facet pairs per direction, the simplex with many (measured: docs/performance.md).
+    So the simplex goes first when ``K > TINY_LP_FIRST_FACETS_PER_DIRECTION * D``: from 12
+    spatial cables with one direction per pose (never for the paper's 8), from 21 planar ones;
+    the zonotope path then retries what the simplex cannot certify.
     """
     if TINY_LP_FIRST_FACETS_PER_DIRECTION is None:
         return False

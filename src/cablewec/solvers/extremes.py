@@ -33,10 +33,10 @@ import numpy as np
 
 from .. import tolerances as tol
 from ..errors import CablewecError
-from ..pose import as_poses, pose_to_degrees
+from ..pose import as_poses
 from ..query import make_query
-from ..result import INFEASIBLE, INVALID_POSE, OPTIMAL, SOLVER_ERROR, STATUSES
 from ..robot import Robot
+from ..status import INFEASIBLE, INVALID_POSE, OPTIMAL, SOLVER_ERROR, STATUSES
 
 #: Directions sampled on the sphere by :func:`max_wec` for spatial robots (Fibonacci lattice).
 DEFAULT_SAMPLES = 1024
@@ -349,16 +349,3 @@ def max_wec(robot: Robot, poses, *, objective: str = "force", tension=None, extr
     (14.142135624, True)
     """
     return _extreme(robot, poses, 1, objective, tension, extra_wrench, samples)
-
-
-def directions_in_degrees(result: ExtremeWec) -> np.ndarray:
-    """Planar force directions of ``result`` as angles in degrees from +p toward +q, ``(P,)``."""
-    if not result.planar or result.objective != "force":
-        raise CablewecError("angles are defined for planar force directions only",
-                            field="direction")
-    return np.degrees(np.arctan2(result.direction[:, 1], result.direction[:, 0]))
-
-
-def poses_in_degrees(robot: Robot, result: ExtremeWec) -> np.ndarray:
-    """The poses of ``result`` with angles in degrees, for output."""
-    return pose_to_degrees(robot, result.poses)

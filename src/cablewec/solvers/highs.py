@@ -4,8 +4,8 @@ HiGHS is called through ``highspy`` (its own Python package), handed each LP exa
 ``scipy.optimize.linprog(method="highs")`` hands it (:func:`_linprog`): the same dense-to-CSC
 matrix, row bounds, options and status mapping. It answers the same LP as that reference, and
 the suite checks it against ``linprog`` itself (``tests/test_highs.py``). Importing
-``scipy.optimize`` costs 0.4-0.9 s of every command that solves an LP (it pulls in
-scipy.special, linalg and fft); ``highspy`` imports in about 0.02 s.
+``scipy.optimize`` is a large part of every command that solves an LP (it pulls in
+scipy.special, linalg and fft); ``highspy`` imports many times faster (docs/performance.md).
 
 * :func:`solve_lp` -- the one solve: each constraint row (and the objective) scaled
   by a power of two (exact) that brings its largest coefficient into [0.5, 1), and the
@@ -43,7 +43,7 @@ import numpy as np
 from .. import tolerances as tol
 from ..exact import exact_matvec
 from ..query import Kind, rotate_rows
-from ..result import INFEASIBLE, INVALID_POSE, OPTIMAL, SOLVER_ERROR
+from ..status import INFEASIBLE, INVALID_POSE, OPTIMAL, SOLVER_ERROR
 
 
 class _Outcome:

@@ -23,7 +23,7 @@ from .._kernels.codes import RETRY, status_of
 from .._kernels.tiny_lp import frame_lp_codes
 from ..errors import CablewecError
 from ..query import Kind, Query
-from ..result import SOLVER_ERROR, STATUSES
+from ..status import SOLVER_ERROR, STATUSES
 
 
 @dataclass(frozen=True)
