@@ -24,9 +24,9 @@ import numpy as np
 from cablewec import load_robot
 from cablewec.analyses.check import check
 from cablewec.analyses.directions import sphere_directions
-from cablewec.evaluate import evaluate
+from cablewec.evaluation.evaluate import evaluate
 from cablewec.io.task_file import task_from_dict
-from cablewec.query import make_query
+from cablewec.model.query import make_query
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 

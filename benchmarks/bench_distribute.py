@@ -24,9 +24,9 @@ import numpy as np
 from cablewec import load_robot
 from cablewec.analyses.grid import parse_grid
 from cablewec.analyses.wec_map import wec_map
-from cablewec.distribute import runner
-from cablewec.evaluate import evaluate
-from cablewec.query import make_query
+from cablewec.evaluation.distribute import runner
+from cablewec.evaluation.evaluate import evaluate
+from cablewec.model.query import make_query
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 

@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from cablewec import evaluate, load_robot, make_query
-from cablewec.result import BY_HIGHS, OPTIMAL
+from cablewec.evaluation.result import BY_HIGHS, OPTIMAL
 from cablewec.solvers.extremes import min_wec, sphere_samples
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -140,7 +140,8 @@ def case_min_wec(P, nh, rng):
 STREAM = r"""
 import resource, sys, time
 import numpy as np
-from cablewec import evaluate, load_robot, make_query
+from cablewec import load_robot, make_query
+from cablewec import evaluate
 P = int(sys.argv[1])
 robot = load_robot(sys.argv[2])
 q = make_query(robot)

@@ -23,12 +23,12 @@ from pathlib import Path
 import _paths  # noqa: F401  (the repository root on sys.path: benchmarks/_paths.py says why)
 import numpy as np
 
-from cablewec import tolerances as tol
-from cablewec.evaluate import evaluate
-from cablewec.query import rotate_rows
-from cablewec.result import BY_HIGHS, OPTIMAL
+from cablewec._base import tolerances as tol
+from cablewec.evaluation.evaluate import evaluate
+from cablewec.evaluation.result import BY_HIGHS, OPTIMAL
+from cablewec.model.query import rotate_rows
+from cablewec.model.wrench_matrix import wrench_matrix
 from cablewec.solvers.highs import solve_frame_lp
-from cablewec.wrench_matrix import wrench_matrix
 from tests import adversarial_cases as A
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -37,7 +37,7 @@ _MEMORY_PROBE = """
 import sys, time
 import numpy as np
 from tests import adversarial_cases as A  # run with the repository root as the working directory
-from cablewec.evaluate import evaluate
+from cablewec.evaluation.evaluate import evaluate
 planar, m, P, kind = {planar!r}, {m!r}, {P!r}, {kind!r}
 rng = np.random.default_rng(m)
 robot, _ = A._finish_robot(rng, planar, *A._layout(rng, planar, m, 1.0),

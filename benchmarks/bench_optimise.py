@@ -28,8 +28,8 @@ from cablewec.analyses.check import check, region_poses
 from cablewec.analyses.directions import sphere_directions
 from cablewec.analyses.layout_score import LayoutScorer
 from cablewec.analyses.optimise import optimise
-from cablewec.evaluate import evaluate
-from cablewec.query import make_query
+from cablewec.evaluation.evaluate import evaluate
+from cablewec.model.query import make_query
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 TASKS = EXAMPLES / "tasks"
@@ -70,7 +70,7 @@ def spatial(cluster: bool) -> None:
         try:
             from distributed import Client, LocalCluster
 
-            from cablewec.distribute import runner
+            from cablewec.evaluation.distribute import runner
         except ImportError as e:
             print(f"  (no 2-worker cluster: {e})")
             return

@@ -117,7 +117,7 @@ def highs_per_lp(robot_file: Path, direction: str, shape, *, via: str) -> float:
     if via == "linprog":  # cablewec's one HiGHS call made by scipy's linprog, same options
         from scipy.optimize import linprog
 
-        from cablewec import tolerances as tol
+        from cablewec._base import tolerances as tol
 
         def call(c, *, bounds, **kw):
             return linprog(c, bounds=bounds, method="highs", options=dict(tol.HIGHS_OPTIONS), **kw)

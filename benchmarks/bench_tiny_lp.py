@@ -22,11 +22,11 @@ import numba
 import numpy as np
 
 from cablewec import load_robot
-from cablewec.query import frame_rows, make_query
-from cablewec.result import OPTIMAL
+from cablewec.evaluation.result import OPTIMAL
+from cablewec.model.query import frame_rows, make_query
+from cablewec.model.wrench_matrix import wrench_matrix
 from cablewec.solvers.highs import solve_frame_lp
 from cablewec.solvers.tiny_lp import solve_tiny_lps
-from cablewec.wrench_matrix import wrench_matrix
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 

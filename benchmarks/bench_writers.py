@@ -34,11 +34,11 @@ def main() -> None:
 
     from cablewec.analyses.grid import parse_grid
     from cablewec.analyses.wec_map import STATUS_NAMES, wec_map
+    from cablewec.evaluation.result import SOLVERS
     from cablewec.io import float_text
     from cablewec.io.output import write_table
     from cablewec.io.robot_file import load_robot
-    from cablewec.query import make_query
-    from cablewec.result import SOLVERS
+    from cablewec.model.query import make_query
 
     robot = load_robot(ROOT / "examples" / "planar_crossed.toml")
     axis = f"=-1:1:{args.count}"

@@ -133,8 +133,8 @@ def run(cases: int, seed: int, *, workers: int = 2, progress: bool = False) -> R
 
 def replay(seed: int, index: int) -> int:
     """Print group ``index`` of run ``seed`` and each case's engine and arbiter answers."""
-    from cablewec.evaluate import evaluate
-    from cablewec.result import SOLVERS, STATUSES
+    from cablewec.evaluation.evaluate import evaluate
+    from cablewec.evaluation.result import SOLVERS, STATUSES
 
     group = make_group(seed, index)
     print(json.dumps(describe(group), indent=1, default=float))
@@ -151,7 +151,7 @@ def replay(seed: int, index: int) -> int:
 
 
 def summary_text(rep: Report, seed: int, seconds: float) -> str:
-    from cablewec import tolerances as tol
+    from cablewec._base import tolerances as tol
 
     lines = [
         f"adversarial check, seed {seed}: {rep.cases} cases in {rep.groups} groups, "

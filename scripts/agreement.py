@@ -2,7 +2,7 @@
 
 Each case is one (robot, pose, direction, query). The engine (``solver="engine"``,
 :func:`cablewec.solvers.engine.solve_batch`) runs on W from
-:func:`cablewec.wrench_matrix.wrench_matrix`; the arbiter is ``tests/oracles.py``'s own LP,
+:func:`cablewec.model.wrench_matrix.wrench_matrix`; the arbiter is ``tests/oracles.py``'s own LP,
 :func:`query_wec`: an independently written wrench matrix (:func:`independent_W`, scipy's
 rotations) and Eq. 7 in frame rows passed to ``scipy.optimize.linprog(method="highs")`` -- none of
 cablewec's reference code (its scaling, clipping, retries or W). Families: random planar and
@@ -34,8 +34,8 @@ from collections import Counter
 import _paths  # noqa: F401  (the repository root on sys.path: scripts/_paths.py says why)
 import numpy as np
 
-from cablewec import tolerances as tol
-from cablewec.result import (
+from cablewec._base import tolerances as tol
+from cablewec.evaluation.result import (
     BY_ENGINE,
     BY_HIGHS,
     INFEASIBLE,
@@ -44,8 +44,8 @@ from cablewec.result import (
     SOLVER_ERROR,
     STATUSES,
 )
+from cablewec.model.wrench_matrix import wrench_matrix
 from cablewec.solvers.engine import solve_batch
-from cablewec.wrench_matrix import wrench_matrix
 from tests.cases import families
 from tests.oracles import query_wec
 

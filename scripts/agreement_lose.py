@@ -1,7 +1,7 @@
 """Agreement of cable failure (``--lose``) and of the exact direction minima of ``check`` with an
 independent HiGHS LP, on seeded random cases.
 
-* ``lose`` 1 and 2: :func:`cablewec.evaluate` (``solver="engine"``, ``lose=K``) against
+* ``lose`` 1 and 2: :func:`cablewec.evaluation.evaluate` (``solver="engine"``, ``lose=K``) against
   ``lost_worst`` of ``tests/oracles.py`` (``scipy.optimize.linprog`` on the wrench matrix from
   the geometry with the lost columns deleted): status, value (1e-9 relative / absolute) and the
   set reported (the lowest of the sets tied with the minimum, or the first infeasible one).
@@ -28,10 +28,10 @@ from pathlib import Path
 import _paths  # noqa: F401  (the repository root on sys.path: scripts/_paths.py says why)
 import numpy as np
 
-from cablewec.evaluate import evaluate
+from cablewec.evaluation.evaluate import evaluate
+from cablewec.evaluation.result import BY_HIGHS, INFEASIBLE, OPTIMAL
 from cablewec.io.robot_file import load_robot
-from cablewec.query import make_query
-from cablewec.result import BY_HIGHS, INFEASIBLE, OPTIMAL
+from cablewec.model.query import make_query
 from cablewec.solvers.extremes import min_wec
 from tests.oracles import close, independent_W, lost_worst, primal_wec
 

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from cablewec.query import rotate_rows
+from cablewec.model.query import rotate_rows
 from tests.cases import query_roles, random_frames
 
 #: Poses x directions of a group, drawn per group (both engine paths: few poses / many, one
@@ -61,7 +61,7 @@ class Group:
 
 
 def _robot(model, anchors, attach, t_min, t_max, *, plane=None, mass=0.0):
-    from cablewec.robot import Robot
+    from cablewec.model.robot import Robot
 
     return Robot(model=model, plane=plane, anchors=np.asarray(anchors, float),
                  attachments=np.asarray(attach, float), t_min=t_min, t_max=t_max, mass=mass)
@@ -104,7 +104,7 @@ def _layout(rng, planar: bool, m: int, scale: float):
 
 def _world_attach(robot, pose) -> np.ndarray:
     """Attachment points in world coordinates of the robot's own ``dim`` at ``pose``."""
-    from cablewec.pose import embed, orientation, position
+    from cablewec.model.pose import embed, orientation, position
 
     Q = orientation(robot, pose[None])[0]
     pts = position(robot, pose[None])[0] + embed(robot, robot.attachments) @ Q.T
@@ -155,7 +155,7 @@ def _poses_near(rng, robot, p0: np.ndarray, P: int, scale: float) -> np.ndarray:
 def _random_frames(rng, robot, D: int) -> np.ndarray:
     """D frames: along random directions (:func:`cases.random_frames`) or, 30 % of the time,
     along world axes (exact ties between facets)."""
-    from cablewec.direction import frames_from_directions
+    from cablewec.model.direction import frames_from_directions
 
     if rng.random() >= 0.3:
         return random_frames(rng, robot, D)
@@ -172,8 +172,8 @@ def _torque_scale(robot) -> float:
 
 def _query(rng, robot, *, kind=None):
     """An all-fixed query (zero or random fixed values) or a mixed one (bounded / free)."""
-    from cablewec.direction import component_names
-    from cablewec.query import make_query
+    from cablewec.model.direction import component_names
+    from cablewec.model.query import make_query
 
     objective = "torque" if rng.random() < 0.3 else "force"
     n, m = robot.n, robot.m
@@ -385,7 +385,7 @@ def fam_on_line(rng, P, D, scale):
 
 def fam_zero_length(rng, P, D, scale):
     """An attachment point on (or a tiny distance from) its anchor: invalid or nearly so."""
-    from cablewec import tolerances as tol
+    from cablewec._base import tolerances as tol
 
     planar, m, anchors, attach, robot0, p0 = _posed_layout(rng, scale)
     i = int(rng.integers(m))
@@ -426,7 +426,7 @@ def fam_underactuated(rng, P, D, scale):
 
 def _frames_orthogonal(rng, robot, c: np.ndarray, objective: str, D: int) -> np.ndarray:
     """D frames whose objective axis e satisfies c . e = 0."""
-    from cablewec.direction import complete_frame, planar_frames, spatial_frames
+    from cablewec.model.direction import complete_frame, planar_frames, spatial_frames
 
     if robot.planar:
         if objective == "torque":  # c has no torque part: any frame, either normal's sign
@@ -451,8 +451,8 @@ def fam_boundary(rng, P, D, scale):
     wrench -V moves the vertex V to the origin) and directions in the vertex's supporting plane:
     the all-zero query is just feasible, the WEC exactly 0. Variants: the vertex moved by 1e-12,
     1e-9, 1e-6 (relative) along the normal, outward (infeasible) or inward (feasible)."""
-    from cablewec.query import make_query
-    from cablewec.wrench_matrix import wrench_matrix
+    from cablewec.model.query import make_query
+    from cablewec.model.wrench_matrix import wrench_matrix
 
     planar = bool(rng.random() < 0.5)
     n = 3 if planar else 6
@@ -484,9 +484,9 @@ def fam_boundary_bound(rng, P, D, scale):
     so the query is just feasible on a face; variants 1e-12, 1e-9, 1e-6 (relative) either side."""
     from scipy.optimize import linprog
 
-    from cablewec import tolerances as tol
-    from cablewec.query import Kind, make_query
-    from cablewec.wrench_matrix import wrench_matrix
+    from cablewec._base import tolerances as tol
+    from cablewec.model.query import Kind, make_query
+    from cablewec.model.wrench_matrix import wrench_matrix
 
     planar = bool(rng.random() < 0.5)
     n = 3 if planar else 6
@@ -551,8 +551,8 @@ def fam_axis_aligned(rng, P, D, scale):
     moved along that axis and turned by multiples of 90 degrees; directions along named axes. The
     rows that are zero for every tension must be read as ``0 = v`` (a row of 6e-17 scaled up into
     a binding constraint gave 0 N for 9 N, and infeasible for 40 N)."""
-    from cablewec.direction import planar_frames, spatial_frames
-    from cablewec.pose import rot_x, rot_y, rot_z
+    from cablewec.model.direction import planar_frames, spatial_frames
+    from cablewec.model.pose import rot_x, rot_y, rot_z
 
     planar = bool(rng.random() < 0.5)
     dim = 2 if planar else 3

@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from cablewec.query import rotate_rows
+from cablewec.model.query import rotate_rows
 from tests.adversarial_cases import Group
 from tests.oracles import (
     exact_dual_bound,
@@ -128,7 +128,7 @@ def _frame_rows(T, Wp):
 
 def _codes() -> dict:
     """:func:`tests.oracles.frame_wec`'s statuses as cablewec's codes."""
-    from cablewec.result import INFEASIBLE, OPTIMAL, SOLVER_ERROR
+    from cablewec.evaluation.result import INFEASIBLE, OPTIMAL, SOLVER_ERROR
 
     return {"optimal": OPTIMAL, "infeasible": INFEASIBLE, "error": SOLVER_ERROR}
 
@@ -138,7 +138,7 @@ def reference(group: Group):
     (NaN at a pose it finds invalid) and one :func:`tests.oracles.frame_wec` per case. ``W``,
     values and status ``(P, D)``, tensions ``(P, D, m)``. The ``axis_aligned`` family is solved
     on its ideal data (:func:`_ideal_rows`)."""
-    from cablewec.result import INVALID_POSE
+    from cablewec.evaluation.result import INVALID_POSE
 
     q = group.query
     P, D, m = group.poses.shape[0], group.frames.shape[0], group.robot.m
@@ -171,9 +171,9 @@ def library_reference(group: Group):
     that reference; the checker's arbiter is :func:`reference`): ``W``, values and status
     ``(P, D)``, tensions ``(P, D, m)``. The ``axis_aligned`` family is solved on its ideal data
     (:func:`_ideal_rows`), independently of the library's exact-zero rules."""
-    from cablewec.result import INVALID_POSE
+    from cablewec.evaluation.result import INVALID_POSE
+    from cablewec.model.wrench_matrix import wrench_matrix
     from cablewec.solvers.highs import solve_frame_lp
-    from cablewec.wrench_matrix import wrench_matrix
 
     q = group.query
     W = wrench_matrix(group.robot, group.poses, extra_wrench=q.extra_wrench, strict=False)
@@ -199,7 +199,7 @@ def library_reference(group: Group):
 def _tension_ok(W, T, q, tau, value) -> bool:
     """The tensions are within bounds and give the value and the fixed / bounded components,
     to 1e-9 of the pose's wrench scale."""
-    from cablewec.query import Kind
+    from cablewec.model.query import Kind
 
     if tau is None or not np.all(np.isfinite(tau)):
         return False
@@ -246,9 +246,9 @@ def classify(v_engine: float, v_highs: float, exact: list, allowed: float,
 def check_group(group: Group, arbiter=None) -> Report:
     """Engine vs ``arbiter`` (default :func:`reference`, the oracle) on every case of a group;
     the cases the engine handed to HiGHS are tallied apart (``handed_*``)."""
-    from cablewec import tolerances as tol
-    from cablewec.evaluate import evaluate
-    from cablewec.result import BY_HIGHS, INFEASIBLE, INVALID_POSE, OPTIMAL, SOLVER_ERROR
+    from cablewec._base import tolerances as tol
+    from cablewec.evaluation.evaluate import evaluate
+    from cablewec.evaluation.result import BY_HIGHS, INFEASIBLE, INVALID_POSE, OPTIMAL, SOLVER_ERROR
 
     rep = Report(cases=group.size, groups=1)
     fam = {"cases": group.size, "bad": 0, "by_highs": 0, "handed_bad": 0}

@@ -16,9 +16,9 @@ from pathlib import Path
 import numpy as np
 
 from cablewec import load_robot, make_query
-from cablewec.direction import component_names, frames_from_directions
-from cablewec.query import Kind
-from cablewec.robot import Robot
+from cablewec.model.direction import component_names, frames_from_directions
+from cablewec.model.query import Kind
+from cablewec.model.robot import Robot
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"

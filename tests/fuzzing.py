@@ -34,12 +34,12 @@ from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import seed as hypothesis_seed
 from hypothesis import strategies as st
 
-from cablewec import tolerances as tol
+from cablewec._base import tolerances as tol
 from cablewec.cli import main
+from cablewec.evaluation.result import INFEASIBLE, INVALID_POSE, OPTIMAL, SOLVER_ERROR, STATUSES
 from cablewec.io.robot_file import load_robot
-from cablewec.pose import parse_pose
-from cablewec.query import make_query
-from cablewec.result import INFEASIBLE, INVALID_POSE, OPTIMAL, SOLVER_ERROR, STATUSES
+from cablewec.model.pose import parse_pose
+from cablewec.model.query import make_query
 from tests.cases import EXAMPLES, ROOT
 from tests.oracles import query_wec
 

@@ -34,8 +34,8 @@ import numpy as np
 from scipy.optimize import brentq, linprog
 from scipy.spatial.transform import Rotation
 
-from cablewec import tolerances as tol
-from cablewec.query import Kind
+from cablewec._base import tolerances as tol
+from cablewec.model.query import Kind
 from cablewec.solvers.engine import wrench_scale as library_wrench_scale
 
 RTOL, ATOL = tol.AGREEMENT_RTOL, tol.AGREEMENT_ATOL

@@ -23,12 +23,12 @@ import numpy as np
 import pytest
 
 from cablewec import evaluate, make_query
-from cablewec import tolerances as tol
-from cablewec.query import Kind, rotate_rows
-from cablewec.result import BY_ENGINE, BY_HIGHS, INFEASIBLE, INVALID_POSE, OPTIMAL
-from cablewec.robot import Robot
+from cablewec._base import tolerances as tol
+from cablewec.evaluation.result import BY_ENGINE, BY_HIGHS, INFEASIBLE, INVALID_POSE, OPTIMAL
+from cablewec.model.query import Kind, rotate_rows
+from cablewec.model.robot import Robot
+from cablewec.model.wrench_matrix import structure_matrix, wrench_matrix
 from cablewec.solvers.highs import solve_frame_lp
-from cablewec.wrench_matrix import structure_matrix, wrench_matrix
 from tests import adversarial_cases as adv
 from tests.adversarial_check import Report, check_group, classify, library_reference
 from tests.oracles import (
@@ -102,8 +102,8 @@ def test_every_family_and_size_generates():
 
 
 def _planted(monkeypatch, how):
-    """Make ``cablewec.evaluate.evaluate`` (what the checker calls) answer wrongly."""
-    ev = sys.modules["cablewec.evaluate"]
+    """Make ``cablewec.evaluation.evaluate.evaluate`` (what the checker calls) answer wrongly."""
+    ev = sys.modules["cablewec.evaluation.evaluate"]
     orig = ev.evaluate
 
     def fake(*args, **kwargs):
@@ -254,7 +254,7 @@ def test_cables_through_the_centre_of_mass_give_exact_zero_torque_rows():
     rng = np.random.default_rng(5)
     b = rng.uniform(-0.3, 0.3, (9, 3))
     pose = np.array([0.2, -0.1, 0.3, 0.3, -0.2, 0.5])
-    from cablewec.pose import rot_x, rot_y, rot_z
+    from cablewec.model.pose import rot_x, rot_y, rot_z
 
     Q = rot_z(pose[5]) @ rot_y(pose[4]) @ rot_x(pose[3])
     world = pose[:3] + b @ Q.T

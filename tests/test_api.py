@@ -25,7 +25,7 @@ from cablewec.analyses.sweep import wec_sweep  # noqa: E402
 from cablewec.analyses.wec_map import wec_map  # noqa: E402
 from cablewec.analyses.workspace import workspace as workspace_of  # noqa: E402
 from cablewec.cli import main  # noqa: E402
-from cablewec.evaluate import wec as wec_at  # noqa: E402
+from cablewec.evaluation.evaluate import wec as wec_at  # noqa: E402
 from cablewec.plots import save_figure  # noqa: E402
 from cablewec.plots.maps import plot_map  # noqa: E402
 from tests.cases import (  # noqa: E402

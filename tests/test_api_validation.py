@@ -1,5 +1,5 @@
 """The Python API's arguments (issue 22, item 5): a value of the wrong type is one
-:class:`~cablewec.errors.CablewecError` line naming the parameter, never a ``TypeError`` from
+:class:`~cablewec._base.errors.CablewecError` line naming the parameter, never a ``TypeError`` from
 pathlib, a comparison or numpy; and the natural forms are taken (an array of poses, one name as
 ``vary``).
 
@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 import cablewec as cw
-from cablewec.errors import CablewecError
+from cablewec._base.errors import CablewecError
 from tests.cases import EXAMPLES
 
 CROSSED = EXAMPLES / "planar_crossed.toml"

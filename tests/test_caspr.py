@@ -24,14 +24,14 @@ from scipy.optimize import linprog
 from scipy.spatial.transform import Rotation
 
 from cablewec.cli import main
-from cablewec.evaluate import wec
+from cablewec.evaluation.evaluate import wec
 from cablewec.io.caspr import read_caspr, write_caspr
 from cablewec.io.robot_file import load_robot
 from cablewec.io.robot_toml import robot_to_toml, write_robot
-from cablewec.pose import orientation
-from cablewec.query import make_query
-from cablewec.robot import Robot
-from cablewec.wrench_matrix import wrench_matrix
+from cablewec.model.pose import orientation
+from cablewec.model.query import make_query
+from cablewec.model.robot import Robot
+from cablewec.model.wrench_matrix import wrench_matrix
 from tests.cases import EXAMPLES, ROOT
 
 DATA = ROOT / "tests" / "data" / "caspr"

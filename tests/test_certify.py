@@ -11,8 +11,8 @@ from cablewec import load_robot, make_query
 from cablewec.analyses import certify as C
 from cablewec.analyses.certify import Verdict, certify, parse_region
 from cablewec.cli import main
-from cablewec.evaluate import evaluate
-from cablewec.result import OPTIMAL
+from cablewec.evaluation.evaluate import evaluate
+from cablewec.evaluation.result import OPTIMAL
 from tests.cases import EXAMPLES
 
 CROSSED = EXAMPLES / "planar_crossed.toml"
@@ -102,7 +102,7 @@ def test_spatial_and_orientation_boxes_hold_under_sampling(specs, depth, kinds):
 def test_vertical_robot_with_fixed_value_and_weight_lever():
     """Plane xz with gravity, a fixed component other than 0, a centre of mass off the wrench
     point (w_e depends on the angle) and an angle range."""
-    from cablewec.robot import Robot
+    from cablewec.model.robot import Robot
 
     robot = Robot(model="planar", plane="xz", anchors=[[-1, 1], [1, 1], [-1, -1], [1, -1]],
                   attachments=[[-0.2, 0.1], [0.2, 0.1], [-0.2, -0.1], [0.2, -0.1]],
@@ -120,7 +120,7 @@ def test_rank_deficient_everywhere_is_never_proven():
     available wrench set is flat (rank 2). Its WEC with t fixed at 0 exists, but the facet test
     cannot prove it (G_c has rank 2, no facet with a positive support): undecided, never a
     wrong verdict; refuted boxes still hold."""
-    from cablewec.robot import Robot
+    from cablewec.model.robot import Robot
 
     robot = Robot(model="planar", plane="xy", anchors=[[-1, 0], [1, 0], [0, 1], [0, -1]],
                   attachments=[[0, 0]] * 4, t_min=1, t_max=10)
@@ -250,7 +250,7 @@ def test_cli_refuses_uncovered_query(capsys):
     rc, out, err = _run(capsys, ["certify", str(CROSSED), "-g", "x=-1:1", "--min", "1",
                                  "--direction", "+x", "--no-progress"])
     assert rc == 0, err
-    from cablewec.errors import CablewecError
+    from cablewec._base.errors import CablewecError
 
     robot = load_robot(CROSSED)
     with pytest.raises(CablewecError, match="paper-default"):
@@ -270,8 +270,8 @@ def test_tension_enclosure_holds_the_solved_tensions(robot_file, direction, v, h
 
     from cablewec.analyses import tension_proof as TP
     from cablewec.analyses.box_enclosures import frame_matrices
-    from cablewec.query import frame_rows
-    from cablewec.wrench_matrix import wrench_matrix
+    from cablewec.model.query import frame_rows
+    from cablewec.model.wrench_matrix import wrench_matrix
 
     robot = load_robot(robot_file)
     query = make_query(robot, direction=direction)
@@ -320,7 +320,7 @@ def _random_boxes(robot_file, direction, *, seed, spread, half, turn, count=40):
     centres', the enclosed derivatives, the varied coordinates and their offsets."""
     from cablewec.analyses import tension_proof as TP
     from cablewec.analyses.box_enclosures import frame_matrices
-    from cablewec.robot import PLANE_AXES
+    from cablewec.model.robot import PLANE_AXES
 
     robot = load_robot(robot_file)
     query = make_query(robot, direction=direction)
@@ -348,8 +348,8 @@ def test_affine_enclosures_hold_for_random_gains(robot_file, direction, half, tu
     so the residual has a first-order part): the residual ``y - A(p) t(p)`` at random poses lies
     in the enclosure. Dropping the ``A K`` term of the derivative makes this fail."""
     from cablewec.analyses import tension_proof as TP
-    from cablewec.query import frame_rows
-    from cablewec.wrench_matrix import wrench_matrix
+    from cablewec.model.query import frame_rows
+    from cablewec.model.wrench_matrix import wrench_matrix
 
     robot, query, rng, lo, hi, pc, rows, centre, dAs, cols, delta = _random_boxes(
         robot_file, direction, seed=9, spread=0.6, half=half, turn=turn)
@@ -380,8 +380,8 @@ def test_dual_refutation_enclosures_and_highs(robot_file, direction, v, half, tu
     (or are infeasible) at random poses, by HiGHS."""
     from cablewec.analyses import tension_proof as TP
     from cablewec.analyses.box_enclosures import frame_matrices
-    from cablewec.query import frame_rows
-    from cablewec.wrench_matrix import wrench_matrix
+    from cablewec.model.query import frame_rows
+    from cablewec.model.wrench_matrix import wrench_matrix
 
     robot, query, rng, lo, hi, pc, rows, centre, dAs, cols, delta = _random_boxes(
         robot_file, direction, seed=11, spread=0.7, half=half, turn=turn)
@@ -473,9 +473,9 @@ def test_frame_derivatives_enclose_finite_differences(robot_file, direction):
     the tool's frame rows."""
     from cablewec.analyses.box_enclosures import frame_matrices
     from cablewec.analyses.tension_proof import frame_derivatives
-    from cablewec.query import frame_rows
-    from cablewec.robot import PLANE_AXES
-    from cablewec.wrench_matrix import wrench_matrix
+    from cablewec.model.query import frame_rows
+    from cablewec.model.robot import PLANE_AXES
+    from cablewec.model.wrench_matrix import wrench_matrix
 
     robot = load_robot(robot_file)
     query = make_query(robot, direction=direction)
@@ -527,7 +527,7 @@ def test_time_limit_stops_before_a_level_would_pass_it(crossed):
                                                (1e-12, "needs 82 bisections")])
 def test_tolerance_past_the_resolution_or_depth_is_refused(crossed, tolerance, needle):
     robot, query, region = crossed
-    from cablewec.errors import CablewecError
+    from cablewec._base.errors import CablewecError
 
     with pytest.raises(CablewecError, match=needle):
         certify(robot, region=region, query=query, min_value=100.0, tolerance=tolerance)

@@ -3,23 +3,23 @@ kinematics holds the engine's cable vectors at random poses of random boxes; pro
 boxes hold under sampling (the engine and HiGHS) on the shipped spatial pulley robot and on a
 planar robot with large pulleys; the issue's counterexample pose is never in a proven box; the
 point model in place of the pulleys (the bug) is caught by the same sampling; and the features
-an analysis covers are checked in one place (cablewec.features)."""
+an analysis covers are checked in one place (cablewec.model.features)."""
 
 import dataclasses
 
 import numpy as np
 import pytest
 
-from cablewec import features as F
 from cablewec import load_robot, make_query
+from cablewec._base.errors import CablewecError
 from cablewec.analyses import box_enclosures as BE
 from cablewec.analyses.certify import Verdict, certify, parse_region
-from cablewec.errors import CablewecError
-from cablewec.evaluate import evaluate
-from cablewec.pose import embed, orientation
-from cablewec.result import OPTIMAL
-from cablewec.robot import Robot
-from cablewec.wrench_matrix import pulley_state
+from cablewec.evaluation.evaluate import evaluate
+from cablewec.evaluation.result import OPTIMAL
+from cablewec.model import features as F
+from cablewec.model.pose import embed, orientation
+from cablewec.model.robot import Robot
+from cablewec.model.wrench_matrix import pulley_state
 from tests.cases import EXAMPLES
 from tests.test_certify import violations
 
@@ -41,7 +41,7 @@ def _engine_vectors(robot, poses_rad):
     """``C_i - b_i`` ``(P, m, 3)`` from the engine's pulley kinematics (the independent path)."""
     Q = orientation(robot, poses_rad)
     b = embed(robot, robot.attachments - robot.wrench_point)
-    from cablewec.pose import wrench_point_position
+    from cablewec.model.pose import wrench_point_position
 
     pts = wrench_point_position(robot, poses_rad)[:, None, :] + np.einsum("pij,mj->pmi", Q, b)
     g = pulley_state(robot, poses_rad, pts)

@@ -9,13 +9,13 @@ import json
 import numpy as np
 import pytest
 
+from cablewec._base.errors import CablewecError
 from cablewec.analyses.check import check
 from cablewec.cli import main
-from cablewec.errors import CablewecError
+from cablewec.evaluation.result import OPTIMAL
 from cablewec.io.robot_file import load_robot
 from cablewec.io.task_file import task_from_dict
-from cablewec.result import OPTIMAL
-from cablewec.robot import Robot
+from cablewec.model.robot import Robot
 from tests.cases import EXAMPLES
 from tests.oracles import close, independent_W, primal_wec
 

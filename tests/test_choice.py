@@ -13,13 +13,13 @@ import numpy as np
 import pytest
 
 from cablewec import evaluate, load_robot, make_query
+from cablewec._base.errors import CablewecError
 from cablewec.analyses.grid import parse_grid
 from cablewec.analyses.sweep import wec_sweep
 from cablewec.analyses.wec_map import wec_map
 from cablewec.analyses.workspace import membership
 from cablewec.cli import main
-from cablewec.errors import CablewecError
-from cablewec.result import BY_ENGINE, BY_HIGHS, OPTIMAL
+from cablewec.evaluation.result import BY_ENGINE, BY_HIGHS, OPTIMAL
 from cablewec.solvers import choice
 from tests.cases import EXAMPLES, random_poses
 

@@ -3,9 +3,9 @@
 import pytest
 
 from cablewec import load_robot, make_query
+from cablewec._base.errors import CablewecError
 from cablewec.cli import main
 from cablewec.cli.flags import FLAGS, flag_for
-from cablewec.errors import CablewecError
 from tests.cases import EXAMPLES
 
 CROSSED = str(EXAMPLES / "planar_crossed.toml")

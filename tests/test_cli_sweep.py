@@ -136,7 +136,7 @@ def test_exact_minimum(capsys, robot_file, pose, opts):
     assert ex["status"] == "optimal" and d["exact_min_note"] is None
     assert ex["value"] <= d["sampled_min"]["value"] + 1e-9 * abs(ex["value"])
     robot = load_robot(robot_file)
-    from cablewec.pose import parse_pose
+    from cablewec.model.pose import parse_pose
 
     b = evaluate(robot, parse_pose(robot, pose), make_query(robot),
                  directions=np.array([ex["direction"]]), solver="highs")

@@ -17,10 +17,10 @@ import numpy as np
 import pytest
 
 from cablewec.cli import main
-from cablewec.evaluate import wec
+from cablewec.evaluation.evaluate import wec
 from cablewec.io.robot_file import load_robot
-from cablewec.pose import parse_pose
-from cablewec.query import make_query
+from cablewec.model.pose import parse_pose
+from cablewec.model.query import make_query
 from tests.cases import EXAMPLES, ROOT
 
 

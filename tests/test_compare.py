@@ -16,8 +16,8 @@ from cablewec.analyses.compare import (
 )
 from cablewec.analyses.grid import parse_grid
 from cablewec.analyses.workspace import workspace
-from cablewec.result import OPTIMAL
-from cablewec.wrench_matrix import external_wrench, structure_matrix
+from cablewec.evaluation.result import OPTIMAL
+from cablewec.model.wrench_matrix import external_wrench, structure_matrix
 from tests.cases import EXAMPLES
 from tests.oracles import eq9_wec
 

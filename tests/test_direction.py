@@ -8,8 +8,9 @@ import math
 import numpy as np
 import pytest
 
-from cablewec import tolerances as tol
-from cablewec.direction import (
+from cablewec._base import tolerances as tol
+from cablewec._base.errors import CablewecError
+from cablewec.model.direction import (
     check_frame,
     complete_frame,
     component_names,
@@ -19,9 +20,8 @@ from cablewec.direction import (
     planar_frames,
     spatial_frames,
 )
-from cablewec.errors import CablewecError
-from cablewec.pose import rot_x, rot_y, rot_z
-from cablewec.robot import Robot
+from cablewec.model.pose import rot_x, rot_y, rot_z
+from cablewec.model.robot import Robot
 
 EX, EY, EZ = np.eye(3)
 DEG = math.pi / 180

@@ -14,9 +14,9 @@ import time
 import numpy as np
 import pytest
 
+from cablewec._base.errors import CablewecError
 from cablewec.cli import main
-from cablewec.distribute import runner
-from cablewec.errors import CablewecError
+from cablewec.evaluation.distribute import runner
 from tests.cases import EXAMPLES, ROOT
 
 distributed = pytest.importorskip("distributed")
@@ -123,7 +123,7 @@ def test_a_worker_killed_mid_run_changes_nothing(cluster, tmp_path, caplog):
 
     from cablewec import load_robot, make_query
     from cablewec.analyses.grid import parse_grid
-    from cablewec.io.runs import run_chunks
+    from cablewec.evaluation.runs import run_chunks
 
     robot = load_robot(SUSP4)
     query = make_query(robot, direction="+x", bound={"f_o": (0, 5)})
@@ -131,7 +131,7 @@ def test_a_worker_killed_mid_run_changes_nothing(cluster, tmp_path, caplog):
     marker = tmp_path / "killed"
 
     def compute(start, stop):
-        from cablewec.evaluate import evaluate
+        from cablewec.evaluation.evaluate import evaluate
 
         if not marker.exists():  # the first chunk anywhere kills its worker, once
             marker.touch()
@@ -196,7 +196,7 @@ def test_without_distributed_the_error_names_the_extra(monkeypatch):
 
 def test_the_cli_does_not_import_dask_at_start():
     code = ("import sys, cablewec.cli; from cablewec.cli import map_cmd, check_cmd; "
-            "import cablewec.distribute; "
+            "import cablewec.evaluation.distribute; "
             "print(sorted(m for m in ('distributed', 'dask', 'cloudpickle') if m in sys.modules))")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT,
                        timeout=60)
@@ -205,7 +205,7 @@ def test_the_cli_does_not_import_dask_at_start():
 
 
 def test_resume_on_a_cluster_computes_only_the_missing_chunks(cluster, tmp_path):
-    from cablewec.io.runs import Checkpoint, run_chunks
+    from cablewec.evaluation.runs import Checkpoint, run_chunks
 
     def compute(start, stop):
         return {"v": np.sqrt(np.arange(start, stop, dtype=float)), "i": np.arange(start, stop)}
@@ -235,7 +235,7 @@ def test_resume_on_a_cluster_computes_only_the_missing_chunks(cluster, tmp_path)
 
 
 def test_a_worker_running_other_code_refuses(cluster, monkeypatch):
-    import cablewec.distribute as d
+    import cablewec.evaluation.distribute as d
 
     monkeypatch.setattr(d, "_DIGEST", ["0" * 64])  # as if this process ran other sources
     with runner(scheduler=cluster.scheduler_address) as r, \

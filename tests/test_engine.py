@@ -14,11 +14,11 @@ import numpy as np
 import pytest
 
 from cablewec import evaluate, load_robot, make_query, wrench_matrix
-from cablewec import tolerances as tol
-from cablewec.direction import frames_from_directions, planar_frames
-from cablewec.query import Kind
-from cablewec.result import BY_ENGINE, BY_HIGHS, INFEASIBLE, INVALID_POSE, OPTIMAL
-from cablewec.robot import Robot
+from cablewec._base import tolerances as tol
+from cablewec.evaluation.result import BY_ENGINE, BY_HIGHS, INFEASIBLE, INVALID_POSE, OPTIMAL
+from cablewec.model.direction import frames_from_directions, planar_frames
+from cablewec.model.query import Kind
+from cablewec.model.robot import Robot
 from cablewec.solvers import engine
 from cablewec.solvers.engine import solve_batch, solve_poses
 from cablewec.solvers.highs import reference_batch

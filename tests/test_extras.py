@@ -1,13 +1,13 @@
-"""Optional extras (cablewec.extras): a missing one is the library's one-line error naming the
+"""Optional extras (cablewec._base.extras): a missing one is the library's one-line error naming the
 extra to install (exit status 2 on the command line), never an ImportError."""
 
 import sys
 
 import pytest
 
+from cablewec._base.errors import CablewecError
+from cablewec._base.extras import EXTRA_OF, require
 from cablewec.cli import main
-from cablewec.errors import CablewecError
-from cablewec.extras import EXTRA_OF, require
 from tests.conftest import EXAMPLES
 
 

@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 
 from cablewec import evaluate, load_robot, make_query
-from cablewec.errors import CablewecError
-from cablewec.result import INFEASIBLE, INVALID_POSE, OPTIMAL
-from cablewec.robot import Robot
+from cablewec._base.errors import CablewecError
+from cablewec.evaluation.result import INFEASIBLE, INVALID_POSE, OPTIMAL
+from cablewec.model.robot import Robot
+from cablewec.model.wrench_matrix import wrench_matrix
 from cablewec.solvers.extremes import ExtremeWec, max_wec, min_wec, sphere_samples
 from cablewec.solvers.highs import reference_batch
-from cablewec.wrench_matrix import wrench_matrix
 from tests.cases import EXAMPLES, cross_robot, random_poses
 from tests.oracles import statically_feasible
 
@@ -31,7 +31,7 @@ def highs_along(robot, poses, directions, objective="force"):
 
 
 def _frame(robot, d, objective):
-    from cablewec.direction import complete_frame, planar_frames, spatial_frames
+    from cablewec.model.direction import complete_frame, planar_frames, spatial_frames
     if robot.planar:
         if objective == "torque":
             return planar_frames([0.0], sign=float(d[0]))[0]

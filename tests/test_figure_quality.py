@@ -438,7 +438,7 @@ def test_refined_slice_outline_lies_on_the_membership_boundary():
     from scipy.optimize import linprog
 
     from cablewec.analyses.boundary import refined_outline
-    from cablewec.wrench_matrix import external_wrench, structure_matrix
+    from cablewec.model.wrench_matrix import external_wrench, structure_matrix
 
     robot = _load("spatial_8")
     g = parse_grid(robot, ["x=-1:1:11", "y=-1:1:11", "z=-0.5:0.5:3"])

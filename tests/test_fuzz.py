@@ -28,7 +28,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from cablewec.result import OPTIMAL, STATUSES
+from cablewec.evaluation.result import OPTIMAL, STATUSES
 from tests import fuzzing
 from tests.cases import EXAMPLES, ROOT
 from tests.fuzzing import (

@@ -5,10 +5,10 @@ import math
 import numpy as np
 import pytest
 
+from cablewec._base.errors import CablewecError
 from cablewec.analyses.directions import sphere_directions, step_directions
 from cablewec.analyses.grid import MAX_GRID_POINTS, parse_grid
-from cablewec.errors import CablewecError
-from cablewec.robot import Robot
+from cablewec.model.robot import Robot
 
 
 def _planar(plane="xy"):

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 from cablewec.analyses.grid import axis_values, parse_grid
 from cablewec.cli import main
-from cablewec.robot import Robot
+from cablewec.model.robot import Robot
 
 ROBOT = Robot(model="planar", plane="xy", anchors=[[-1, -1], [1, -1], [1, 1], [-1, 1]],
               attachments=[[0, 0]] * 4, t_min=0, t_max=1)

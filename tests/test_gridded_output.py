@@ -10,10 +10,10 @@ import pytest
 import xarray as xr
 
 from cablewec import load_robot, make_query
+from cablewec._base.atomic import output_transaction
 from cablewec.analyses.grid import parse_grid
 from cablewec.analyses.wec_map import STATUS_NAMES, wec_map
 from cablewec.cli import main
-from cablewec.io.atomic import output_transaction
 from cablewec.io.gridded import decode_flags, read_dataset, write_dataset
 from cablewec.io.output import read_table
 from tests.cases import EXAMPLES

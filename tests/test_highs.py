@@ -15,11 +15,11 @@ import math
 import numpy as np
 import pytest
 
-from cablewec import tolerances as tol
-from cablewec.evaluate import wec
-from cablewec.query import Kind, make_query, rotate_rows
-from cablewec.result import INFEASIBLE, OPTIMAL, SOLVER_ERROR
-from cablewec.robot import Robot
+from cablewec._base import tolerances as tol
+from cablewec.evaluation.evaluate import wec
+from cablewec.evaluation.result import INFEASIBLE, OPTIMAL, SOLVER_ERROR
+from cablewec.model.query import Kind, make_query, rotate_rows
+from cablewec.model.robot import Robot
 from cablewec.solvers import highs as reference
 from cablewec.solvers.highs import solve_frame_lp
 from tests.cases import random_instance
@@ -90,7 +90,7 @@ def test_underactuated_spatial_eq6_against_independent_formulations():
                   attachments=rng.uniform(-0.1, 0.1, (3, 3)), t_min=0.5, t_max=10,
                   mass=rng.uniform(0, 1))
         pose = np.concatenate([rng.uniform(-0.3, 0.3, 3), rng.uniform(-0.3, 0.3, 3)])
-        from cablewec.wrench_matrix import wrench_matrix
+        from cablewec.model.wrench_matrix import wrench_matrix
 
         W = wrench_matrix(r, pose)[0]
         w0 = W @ np.append(rng.uniform(0.5, 10, 3), 1.0)

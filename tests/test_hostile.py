@@ -21,16 +21,17 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cablewec import tolerances as tol
+from cablewec._base import atomic
+from cablewec._base import tolerances as tol
 from cablewec.cli import main
-from cablewec.evaluate import evaluate, wec
-from cablewec.io import atomic, output
+from cablewec.evaluation.evaluate import evaluate, wec
+from cablewec.evaluation.runs import Checkpoint
+from cablewec.io import output
 from cablewec.io.output import read_table
-from cablewec.io.runs import Checkpoint
-from cablewec.pose import cos_sin, rot_x, rot_y, rot_z
-from cablewec.query import make_query, rotate_rows
-from cablewec.robot import Robot
-from cablewec.wrench_matrix import wrench_matrix
+from cablewec.model.pose import cos_sin, rot_x, rot_y, rot_z
+from cablewec.model.query import make_query, rotate_rows
+from cablewec.model.robot import Robot
+from cablewec.model.wrench_matrix import wrench_matrix
 from tests.cases import EXAMPLES, ROOT
 from tests.oracles import independent_W, primal_wec
 
@@ -155,7 +156,7 @@ def test_compiled_frame_rows_have_the_same_exact_zeros():
     """The engine's compiled frame rows (geometry.rotate_rows) zero the same entries as
     query.frame_rows, and the compiled W is exact at 90-degree poses as wrench_matrix is."""
     from cablewec._kernels import geometry
-    from cablewec.query import frame_noise
+    from cablewec.model.query import frame_noise
     from cablewec.solvers.engine import _Wrenches
 
     rng = np.random.default_rng(3)
@@ -377,7 +378,7 @@ def test_concurrent_resume_runs_never_mix(tmp_path):
 def test_corrupt_and_foreign_chunks_are_recomputed(tmp_path, capsys, monkeypatch):
     """A truncated chunk (BadZipFile) and a chunk stamped for other inputs are recomputed, said
     on stderr, and the file is byte for byte that of a clean run."""
-    from cablewec.io import runs
+    from cablewec.evaluation import runs
 
     out = tmp_path / "c.csv"
     args = ["map", CROSSED, "-g", "x=-1:1:30", "-g", "y=-1:1:30", "--out", out, "--chunk",
@@ -438,7 +439,7 @@ def test_many_cable_sweeps_stay_small(tmp_path):
 
 
 def test_facet_enumeration_is_refused_past_its_limit():
-    from cablewec.errors import CablewecError
+    from cablewec._base.errors import CablewecError
     from cablewec.solvers.engine import facet_count, facet_subsets
     from cablewec.solvers.extremes import min_wec
 
@@ -461,7 +462,8 @@ def test_facet_enumeration_is_refused_past_its_limit():
 
 def test_maps_without_out_stream_and_huge_written_maps_are_refused(tmp_path, capsys,
                                                                    monkeypatch):
-    from cablewec import load_robot, resources
+    from cablewec import load_robot
+    from cablewec._base import resources
     from cablewec.analyses.grid import parse_grid
     from cablewec.analyses.wec_map import wec_map
 
@@ -508,7 +510,8 @@ def test_stale_temporaries_of_killed_writes_are_cleaned(tmp_path):
 
 
 def test_a_kill_9_during_the_final_write_is_cleaned_by_the_next_run(tmp_path):
-    code = ("import os, numpy as np\nfrom cablewec.io import atomic, csv_table, output\n"
+    code = ("import os, numpy as np\nfrom cablewec._base import atomic\n"
+            "from cablewec.io import csv_table, output\n"
             "def die(target, cols):\n"
             "    with atomic.atomic_path(target) as tmp:\n"
             "        tmp.write_text('half')\n"

@@ -11,8 +11,8 @@ from cablewec.analyses.indices import (
     isotropy,
     min_guaranteed,
 )
-from cablewec.result import INFEASIBLE, OPTIMAL
-from cablewec.wrench_matrix import external_wrench, structure_matrix
+from cablewec.evaluation.result import INFEASIBLE, OPTIMAL
+from cablewec.model.wrench_matrix import external_wrench, structure_matrix
 from tests.cases import EXAMPLES
 from tests.oracles import primal_wec
 

@@ -15,8 +15,8 @@ import pytest
 import cablewec.analyses.sweep as sweep_mod
 import cablewec.analyses.wec_map as map_mod
 from cablewec.cli import main
+from cablewec.evaluation.runs import sidecar_path
 from cablewec.io import csv_table
-from cablewec.io.runs import sidecar_path
 from tests.cases import EXAMPLES, ROOT
 
 CROSSED = str(EXAMPLES / "planar_crossed.toml")
@@ -216,7 +216,7 @@ def test_no_python_code_runs_inside_numpy_for_the_query_codes():
     import numpy as np
 
     from cablewec.analyses.certify import Verdict
-    from cablewec.query import Kind
+    from cablewec.model.query import Kind
 
     def frames_during(fn):
         seen = []

@@ -1,4 +1,5 @@
-"""The interval layer (cablewec._intervals): every result encloses the exact result at points of
+"""The interval layer (cablewec._base.intervals): every result encloses the exact result at points
+of
 its operands (checked in rational arithmetic, or with mpmath for cos / sin), hand cases, and the
 rounding steps."""
 
@@ -8,8 +9,8 @@ import mpmath
 import numpy as np
 import pytest
 
-from cablewec import _intervals as iv
-from cablewec._intervals import Interval
+from cablewec._base import intervals as iv
+from cablewec._base.intervals import Interval
 from cablewec.analyses.box_enclosures import unit_vectors
 
 RNG = np.random.default_rng(20261217)

@@ -42,7 +42,8 @@ SCRIPT = textwrap.dedent("""
     import importlib, json
     import numpy as np
     from numba.core.registry import CPUDispatcher
-    from cablewec import evaluate, load_robot, make_query
+    from cablewec import load_robot, make_query
+    from cablewec import evaluate
     from cablewec.solvers.extremes import max_wec, min_wec
 
     def frozen(a):
@@ -152,7 +153,8 @@ def test_compile_lock_is_per_install(monkeypatch, tmp_path):
 CONCURRENT = textwrap.dedent("""
     import sys
     import numpy as np
-    from cablewec import evaluate, load_robot, make_query
+    from cablewec import load_robot, make_query
+    from cablewec import evaluate
     name = sys.argv[1]
     r = load_robot(f"examples/{name}.toml")
     dim = r.pose_dim
@@ -229,8 +231,8 @@ def test_compile_lock_without_a_writable_temporary_directory(monkeypatch, tmp_pa
 def test_one_mapping_of_outcome_codes_to_statuses():
     """Every kernel's outcome codes come from _kernels/codes.py and map to result statuses in one
     place: answered codes to their status, the others to UNANSWERED (or the caller's choice)."""
-    from cablewec import result
     from cablewec._kernels import codes
+    from cablewec.evaluation import result
 
     answered = {codes.OPTIMAL: result.OPTIMAL, codes.INFEASIBLE: result.INFEASIBLE,
                 codes.INVALID_POSE: result.INVALID_POSE, codes.ERROR: result.SOLVER_ERROR}

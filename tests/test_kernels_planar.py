@@ -11,10 +11,10 @@ from cablewec._kernels import codes
 from cablewec._kernels import zonotope as zk
 from cablewec._kernels.planar import all_fixed_planar
 from cablewec._kernels.tolerance_vectors import zonotope_tolerances
-from cablewec.result import OPTIMAL
-from cablewec.robot import Robot
+from cablewec.evaluation.result import OPTIMAL
+from cablewec.model.robot import Robot
+from cablewec.model.wrench_matrix import wrench_matrix
 from cablewec.solvers.engine import direction_data, facet_subsets
-from cablewec.wrench_matrix import wrench_matrix
 from tests import adversarial_cases as adv
 
 

@@ -10,13 +10,13 @@ import json
 import numpy as np
 import pytest
 
-from cablewec.cable_loss import lost_sets, query_without, without_cables
 from cablewec.cli import main
-from cablewec.evaluate import evaluate, wec
+from cablewec.evaluation.evaluate import evaluate, wec
+from cablewec.evaluation.result import INFEASIBLE, OPTIMAL
 from cablewec.io.robot_file import load_robot
-from cablewec.query import make_query
-from cablewec.result import INFEASIBLE, OPTIMAL
-from cablewec.robot import Robot
+from cablewec.model.cable_loss import lost_sets, query_without, without_cables
+from cablewec.model.query import make_query
+from cablewec.model.robot import Robot
 from tests.cases import EXAMPLES
 from tests.oracles import close, independent_W, lost_worst, primal_wec
 

@@ -10,8 +10,8 @@ import shutil
 
 import pytest
 
+from cablewec._base.errors import CablewecError
 from cablewec.cli import main
-from cablewec.errors import CablewecError
 from cablewec.io.robot_file import load_robot
 from cablewec.io.robot_toml import robot_to_toml, write_robot
 from tests.cases import EXAMPLES, ROOT

@@ -2,7 +2,7 @@
 
 Python's ``float()`` (and ``int()``, ``Fraction()``, numpy's text conversion, pydantic's) takes
 any Unicode decimal digit (``"١"``, ``"１"``), underscores (``"1_0"``) and Unicode spaces;
-cablewec's one reader (:mod:`cablewec.numbers`) takes plain ASCII decimals only: an optional
+cablewec's one reader (:mod:`cablewec._base.numbers`) takes plain ASCII decimals only: an optional
 sign, digits with an optional point (``.5`` and ``5.`` as before), an optional exponent, the
 words ``inf`` / ``nan`` where a caller allows them, ASCII blanks around it. Every text that
 becomes a number goes through it: the command line's options and specs, poses files, CASPR
@@ -19,9 +19,9 @@ import numpy as np
 import pytest
 
 import cablewec as cw
-from cablewec import numbers
+from cablewec._base import numbers
+from cablewec._base.errors import CablewecError
 from cablewec.cli import main
-from cablewec.errors import CablewecError
 from tests.cases import EXAMPLES
 
 CROSSED = EXAMPLES / "planar_crossed.toml"
@@ -228,10 +228,10 @@ def test_api_plain_texts_are_still_read():
 
 
 # -- one reader: no other module turns text into a number ----------------------------------------
-#: int()/float()/Fraction()/Decimal() of text outside cablewec.numbers, where the text is not a
-#: person's: pid files cablewec writes itself, /proc/meminfo.
-ALLOWED = {("io/atomic.py", "int(pid_text)"),
-           ("resources.py", "int(line.split()[1])")}
+#: int()/float()/Fraction()/Decimal() of text outside cablewec._base.numbers, where the text is
+#: not a person's: pid files cablewec writes itself, /proc/meminfo.
+ALLOWED = {("_base/atomic.py", "int(pid_text)"),
+           ("_base/resources.py", "int(line.split()[1])")}
 _CONVERTERS = {"float", "int", "Fraction", "Decimal", "complex", "float64", "int64", "float32"}
 _TEXT_METHODS = {"strip", "lstrip", "rstrip", "split", "rsplit", "partition", "rpartition",
                  "replace", "lower", "upper", "group", "decode", "read_text", "readline",
@@ -270,7 +270,7 @@ def test_no_module_but_the_reader_turns_text_into_numbers():
     found = []
     for path in sorted(src.rglob("*.py")):
         rel = path.relative_to(src).as_posix()
-        if rel == "numbers.py":
+        if rel == "_base/numbers.py":
             continue
         for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
             if not (isinstance(node, ast.Call) and node.args):
@@ -281,7 +281,7 @@ def test_no_module_but_the_reader_turns_text_into_numbers():
                 call = ast.unparse(node)
                 if (rel, call) not in ALLOWED:
                     found.append(f"{rel}:{node.lineno}: {call}")
-    assert found == [], "text read as a number outside cablewec.numbers:\n" + "\n".join(found)
+    assert found == [], "text read as a number outside cablewec._base.numbers:\n" + "\n".join(found)
 
 
 def test_the_reader_uses_ascii_classes_only():
@@ -302,13 +302,13 @@ def test_array_texts_go_through_the_reader():
 
 
 def test_the_command_lines_strict_options_keep_start_up_light():
-    """The options' strict parsers (cli/common.py) read with cablewec.numbers, which imports
+    """The options' strict parsers (cli/common.py) read with cablewec._base.numbers, which imports
     ``re`` only: ``cablewec --help`` still loads no numpy (docs/startup.md)."""
     import subprocess
     import sys
 
     code = ("import sys, cablewec.cli\n"
-            "print(sorted(m for m in ('numpy', 'cablewec.arguments') if m in sys.modules))\n")
+            "print(sorted(m for m in ('numpy', 'cablewec._base.arguments') if m in sys.modules))\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          timeout=120)
     assert out.returncode == 0, out.stderr

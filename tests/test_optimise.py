@@ -1,4 +1,4 @@
-"""Layout search (cablewec.design, analyses.layout_score, analyses.optimise, the CLI)."""
+"""Layout search (cablewec.model.design, analyses.layout_score, analyses.optimise, the CLI)."""
 
 from __future__ import annotations
 
@@ -10,15 +10,15 @@ import math
 import numpy as np
 import pytest
 
+from cablewec._base.errors import CablewecError
 from cablewec.analyses.check import check, region_poses
 from cablewec.analyses.layout_score import LayoutScorer
 from cablewec.analyses.optimise import optimise
 from cablewec.cli import main
-from cablewec.errors import CablewecError
+from cablewec.evaluation.result import OPTIMAL
+from cablewec.evaluation.runs import Checkpoint
 from cablewec.io.robot_file import load_robot
-from cablewec.io.runs import Checkpoint
 from cablewec.io.task_file import load_task, task_from_dict
-from cablewec.result import OPTIMAL
 from tests.cases import EXAMPLES
 from tests.oracles import close, independent_W, primal_wec
 

@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from cablewec._base.errors import CablewecError
 from cablewec.cli import main
-from cablewec.errors import CablewecError
 from cablewec.io.robot_file import load_robot
-from cablewec.orientations import AXIS_SEQUENCES, euler_matrix, quaternion_matrix
-from cablewec.pose import orientation, parse_pose
+from cablewec.model.orientations import AXIS_SEQUENCES, euler_matrix, quaternion_matrix
+from cablewec.model.pose import orientation, parse_pose
 from tests.cases import EXAMPLES
 
 SPATIAL = EXAMPLES / "spatial_8.toml"

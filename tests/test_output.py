@@ -14,9 +14,9 @@ import pytest
 import xarray as xr
 from scipy.io import loadmat
 
-from cablewec.errors import CablewecError
+from cablewec._base.atomic import atomic_open, atomic_path, atomic_write_bytes
+from cablewec._base.errors import CablewecError
 from cablewec.io import csv_table
-from cablewec.io.atomic import atomic_open, atomic_path, atomic_write_bytes
 from cablewec.io.columns import Categorical
 from cablewec.io.output import read_table, write_table
 

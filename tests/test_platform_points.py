@@ -7,15 +7,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cablewec.errors import CablewecError
-from cablewec.evaluate import evaluate, wec
+from cablewec._base.errors import CablewecError
+from cablewec.evaluation.evaluate import evaluate, wec
+from cablewec.evaluation.result import OPTIMAL
 from cablewec.io.robot_file import load_robot, robot_from_dict
-from cablewec.pose import orientation
-from cablewec.query import make_query
-from cablewec.result import OPTIMAL
-from cablewec.robot import Robot
+from cablewec.model.pose import orientation
+from cablewec.model.query import make_query
+from cablewec.model.robot import Robot
+from cablewec.model.wrench_matrix import external_wrench, wrench_matrix
 from cablewec.solvers.engine import _Wrenches
-from cablewec.wrench_matrix import external_wrench, wrench_matrix
 from tests.cases import EXAMPLES, planar_robot, platform_points, random_poses
 from tests.oracles import close
 
@@ -51,7 +51,7 @@ def _moved(robot: Robot, poses, point) -> np.ndarray:
     Q = orientation(robot, poses)
     k = robot.dim
     if robot.planar:
-        from cablewec.robot import PLANE_AXES
+        from cablewec.model.robot import PLANE_AXES
 
         idx = list(PLANE_AXES[robot.plane][:2])
         out[:, :k] += (Q[:, :, idx] @ point)[:, idx]

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from cablewec.errors import CablewecError
-from cablewec.pose import (
+from cablewec._base.errors import CablewecError
+from cablewec.model.pose import (
     as_poses,
     embed,
     orientation,
@@ -19,7 +19,7 @@ from cablewec.pose import (
     rot_y,
     rot_z,
 )
-from cablewec.robot import Robot
+from cablewec.model.robot import Robot
 
 EX, EY, EZ = np.eye(3)
 

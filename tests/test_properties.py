@@ -14,11 +14,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from cablewec.direction import spatial_frames
-from cablewec.evaluate import evaluate, wec
-from cablewec.query import Kind, make_query, rotate_rows
-from cablewec.result import INFEASIBLE, OPTIMAL
-from cablewec.robot import Robot
+from cablewec.evaluation.evaluate import evaluate, wec
+from cablewec.evaluation.result import INFEASIBLE, OPTIMAL
+from cablewec.model.direction import spatial_frames
+from cablewec.model.query import Kind, make_query, rotate_rows
+from cablewec.model.robot import Robot
 from tests.cases import planar_robot, query_around, random_pose, spatial_robot
 from tests.oracles import close, dual_wec, independent_W
 

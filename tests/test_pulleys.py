@@ -1,4 +1,5 @@
-"""Swivel pulleys (cablewec.pulleys, issue 12 item 3): hand-worked planar and spatial cases, the
+"""Swivel pulleys (cablewec.model.pulleys, issue 12 item 3): hand-worked planar and spatial cases,
+the
 leaving point found by root-finding on the wheel's circle (an independent construction), radius
 -> 0 giving the point model, WEC with pulleys equal to HiGHS on an independently built W, the
 extremes, degenerate poses as statuses, robots without pulleys on the compiled path, and bad
@@ -13,16 +14,16 @@ import math
 import numpy as np
 import pytest
 
+from cablewec._base.errors import CablewecError, InvalidPoseError
 from cablewec.cli import main
-from cablewec.errors import CablewecError, InvalidPoseError
-from cablewec.evaluate import evaluate, wec
+from cablewec.evaluation.evaluate import evaluate, wec
+from cablewec.evaluation.result import INVALID_POSE, OPTIMAL
 from cablewec.io.robot_file import load_robot
-from cablewec.query import make_query
-from cablewec.result import INVALID_POSE, OPTIMAL
-from cablewec.robot import Robot
+from cablewec.model.query import make_query
+from cablewec.model.robot import Robot
+from cablewec.model.wrench_matrix import cable_vectors, pulley_state, wrench_matrix
 from cablewec.solvers.engine import _Wrenches
 from cablewec.solvers.extremes import max_wec, min_wec
-from cablewec.wrench_matrix import cable_vectors, pulley_state, wrench_matrix
 from tests.cases import EXAMPLES, planar_robot, spatial_robot
 from tests.oracles import (
     close,
@@ -179,7 +180,7 @@ def test_leaving_point_invariants_over_random_wheels():
     circle, in the plane of the axis and b, the cable C -> b is tangent there and runs the way
     the wheel turns from the anchor, u is a unit vector, and the length is R beta + |b - C|;
     attachment points inside a wheel are flagged, never given a number."""
-    from cablewec.pulleys import INSIDE_WHEEL, OK, pulley_geometry
+    from cablewec.model.pulleys import INSIDE_WHEEL, OK, pulley_geometry
 
     rng = np.random.default_rng(17)
     m = 5000
@@ -460,7 +461,7 @@ def test_lost_cables_keep_their_pulleys_in_step(tmp_path):
     """``--lose`` on a robot with pulleys: the worst set's WEC equals an independent HiGHS LP
     on the W of the cables left (tangent construction), and the robot without cable i is the
     robot file with cable i's table cut out."""
-    from cablewec.cable_loss import without_cables
+    from cablewec.model.cable_loss import without_cables
 
     robot = load_robot(PULLEYS)
     q = make_query(robot, direction="+z", free=["t_d", "t_o1", "t_o2"])

@@ -8,11 +8,11 @@ import math
 import numpy as np
 import pytest
 
-from cablewec.direction import spatial_frames
-from cablewec.errors import CablewecError
-from cablewec.pose import rot_z
-from cablewec.query import Kind, frame_rows, make_query, query_direction
-from cablewec.robot import Robot
+from cablewec._base.errors import CablewecError
+from cablewec.model.direction import spatial_frames
+from cablewec.model.pose import rot_z
+from cablewec.model.query import Kind, frame_rows, make_query, query_direction
+from cablewec.model.robot import Robot
 
 F, B, R, O = Kind.FIXED, Kind.BOUNDED, Kind.FREE, Kind.OBJECTIVE
 

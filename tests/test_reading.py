@@ -1,5 +1,5 @@
 """Bounded input reads (issue 22 B): every input file (robot and task TOML, poses CSV, CASPR XML)
-is read through :func:`cablewec.io.reading.read_input_bytes`, never more than the limit plus one
+is read through :func:`cablewec._base.reading.read_input_bytes`, never more than the limit plus one
 byte: ``/dev/zero``, a huge sparse file and a FIFO without a writer are refused (or read as
 empty) at once with one line naming the file, exit 2 -- they used to be read until the kernel
 killed the process, or to wait forever."""
@@ -14,10 +14,10 @@ import time
 
 import pytest
 
-from cablewec import tolerances as tol
-from cablewec.errors import CablewecError
-from cablewec.io import reading
-from cablewec.io.reading import read_input_bytes
+from cablewec._base import reading
+from cablewec._base import tolerances as tol
+from cablewec._base.errors import CablewecError
+from cablewec._base.reading import read_input_bytes
 from tests.cases import EXAMPLES
 
 CROSSED = str(EXAMPLES / "planar_crossed.toml")

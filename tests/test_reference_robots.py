@@ -1,6 +1,7 @@
 """The reference robots in examples/ (issue 12 item 5): each file loads, names its source in its
 header and has a ``home`` pose; its WEC at home along +z (planar xy: +y) and +x, through
-``cablewec.evaluate.wec(..., solver="highs")``, equals an LP built here from the file's own numbers
+``cablewec.evaluation.evaluate.wec(..., solver="highs")``, equals an LP built here from the file's
+own numbers
 with scipy's linprog, and equals the table of docs/reference_robots.md to the digits printed."""
 
 from __future__ import annotations
@@ -14,9 +15,9 @@ import pytest
 from scipy.optimize import linprog
 from scipy.spatial.transform import Rotation
 
-from cablewec.evaluate import wec
+from cablewec.evaluation.evaluate import wec
 from cablewec.io.robot_file import load_robot
-from cablewec.query import make_query
+from cablewec.model.query import make_query
 from tests.cases import EXAMPLES, ROOT
 
 # file stem -> (the "vertical" direction of the table: +z, or +y for a robot in plane xy)

@@ -15,7 +15,7 @@ import pytest
 
 import cablewec as cw
 from cablewec.cli import main
-from cablewec.task import Region
+from cablewec.model.task import Region
 from tests.cases import EXAMPLES
 
 CROSSED = EXAMPLES / "planar_crossed.toml"

@@ -21,7 +21,7 @@ from cablewec.analyses.grid import parse_grid
 from cablewec.analyses.wec_map import wec_map
 from cablewec.cli import main
 from cablewec.io.robot_file import load_robot
-from cablewec.query import make_query
+from cablewec.model.query import make_query
 from tests.cases import EXAMPLES
 from tests.oracles import close, independent_W, lost_worst, orthogonal_rows, primal_wec
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cablewec.errors import CablewecError
-from cablewec.robot import Robot
+from cablewec._base.errors import CablewecError
+from cablewec.model.robot import Robot
 
 
 def planar(**kw):

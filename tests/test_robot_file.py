@@ -8,7 +8,7 @@ import tomllib
 import numpy as np
 import pytest
 
-from cablewec.errors import CablewecError
+from cablewec._base.errors import CablewecError
 from cablewec.io.robot_file import load_robot, robot_from_dict
 from tests.cases import EXAMPLES
 

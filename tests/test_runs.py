@@ -10,10 +10,10 @@ import os
 import pytest
 
 import cablewec.analyses.wec_map as map_mod
+from cablewec._base.errors import CablewecError
 from cablewec.cli import main
-from cablewec.errors import CablewecError
-from cablewec.io import runs
-from cablewec.io.runs import Checkpoint, sidecar_path
+from cablewec.evaluation import runs
+from cablewec.evaluation.runs import Checkpoint, sidecar_path
 from tests.cases import EXAMPLES
 
 CROSSED = str(EXAMPLES / "planar_crossed.toml")

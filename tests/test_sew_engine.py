@@ -4,13 +4,14 @@
 import numpy as np
 import pytest
 
-from cablewec import load_robot, tolerances
+from cablewec import load_robot
+from cablewec._base import tolerances
 from cablewec.analyses.grid import parse_grid
 from cablewec.analyses.tension_factor import tension_factor_raw
 from cablewec.analyses.workspace import membership, tf_upper_bound, workspace
-from cablewec.result import BY_ENGINE, BY_HIGHS
-from cablewec.robot import Robot
-from cablewec.wrench_matrix import structure_matrix
+from cablewec.evaluation.result import BY_ENGINE, BY_HIGHS
+from cablewec.model.robot import Robot
+from cablewec.model.wrench_matrix import structure_matrix
 from tests import cases
 from tests.cases import EXAMPLES
 from tests.oracles import positive_self_stress

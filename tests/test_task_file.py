@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from cablewec._base.errors import CablewecError
 from cablewec.cli import main
-from cablewec.errors import CablewecError
 from cablewec.io.task_file import load_task
 from tests.cases import EXAMPLES
 
@@ -139,8 +139,8 @@ def test_swapped_robot_and_task_files_are_named_as_such(command, capsys, tmp_pat
 
 
 def test_a_design_variable_named_twice_is_refused():
-    from cablewec.design import DesignSpec
     from cablewec.io.robot_file import load_robot
+    from cablewec.model.design import DesignSpec
 
     robot = load_robot(EXAMPLES / "planar_crossed.toml")
     with pytest.raises(CablewecError, match="'topology' is named twice"):

@@ -7,8 +7,8 @@ import pytest
 
 from cablewec import load_robot
 from cablewec.analyses.tension_factor import self_stress, tension_factor, tension_factor_table
-from cablewec.result import BY_ENGINE, BY_HIGHS, INFEASIBLE, INVALID_POSE, OPTIMAL
-from cablewec.wrench_matrix import external_wrench, structure_matrix
+from cablewec.evaluation.result import BY_ENGINE, BY_HIGHS, INFEASIBLE, INVALID_POSE, OPTIMAL
+from cablewec.model.wrench_matrix import external_wrench, structure_matrix
 from tests.cases import EXAMPLES
 
 
@@ -149,7 +149,7 @@ def test_spatial_tf_is_certified_and_not_beaten_by_sampling():
 
 
 def test_point_platform_and_invalid_pose():
-    from cablewec.robot import Robot
+    from cablewec.model.robot import Robot
 
     r = Robot(model="planar", plane="xy", anchors=[[-1, 0], [1, 0], [0, 1], [0, -1]],
               attachments=[[0, 0]] * 4, t_min=1, t_max=10)

@@ -6,13 +6,13 @@ import numpy as np
 import pytest
 
 from cablewec import evaluate, load_robot
-from cablewec.errors import CablewecError
-from cablewec.query import Kind, frame_rows, make_query
-from cablewec.result import INFEASIBLE, INVALID_POSE, OPTIMAL, SOLVER_ERROR
-from cablewec.robot import Robot
+from cablewec._base.errors import CablewecError
+from cablewec.evaluation.result import INFEASIBLE, INVALID_POSE, OPTIMAL, SOLVER_ERROR
+from cablewec.model.query import Kind, frame_rows, make_query
+from cablewec.model.robot import Robot
+from cablewec.model.wrench_matrix import wrench_matrix
 from cablewec.solvers.highs import solve_frame_lp
 from cablewec.solvers.tiny_lp import solve_tiny_lps
-from cablewec.wrench_matrix import wrench_matrix
 from tests.cases import EXAMPLES
 
 RTOL = ATOL = 1e-9
@@ -318,7 +318,7 @@ def test_random_cases_match_highs(seed, planar, m_range):
 
 def test_blands_rule_from_the_start_gives_the_same_answers(monkeypatch):
     # the anti-cycling rule is a different pivoting path to the same certified optimum
-    from cablewec import tolerances as tol
+    from cablewec._base import tolerances as tol
 
     monkeypatch.setattr(tol, "TINY_LP_DEGENERATE_PIVOTS_BEFORE_BLAND", -1)
     counts, worst, failures = compare_random(6, cases=60, poses_per_case=5, planar=False,
@@ -331,7 +331,7 @@ def test_blands_rule_from_the_start_gives_the_same_answers(monkeypatch):
 def test_uncertified_answers_are_handed_over_not_given(monkeypatch):
     # with an impossible condition-number limit no optimum with a basis can be certified: those
     # cases must come back as SOLVER_ERROR, certified False, value NaN -- never as a number
-    from cablewec import tolerances as tol
+    from cablewec._base import tolerances as tol
 
     robot = load_robot(EXAMPLES / "suspended_4.toml")
     q = make_query(robot, direction="+x", bound={"f_o": (0, 5)})

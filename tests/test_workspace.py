@@ -13,9 +13,9 @@ from cablewec.analyses.workspace import (
     membership,
     workspace,
 )
-from cablewec.result import BY_HIGHS
-from cablewec.robot import Robot
-from cablewec.wrench_matrix import external_wrench, structure_matrix
+from cablewec.evaluation.result import BY_HIGHS
+from cablewec.model.robot import Robot
+from cablewec.model.wrench_matrix import external_wrench, structure_matrix
 from tests.cases import EXAMPLES
 from tests.oracles import positive_self_stress, statically_feasible
 
@@ -229,7 +229,7 @@ def test_under_actuated_sfw_by_the_engine_equals_highs(seed):
     pose; it equals the HiGHS feasibility LP pose for pose (seeded robots and poses, plus the
     paper's 2-cable robot on a grid through its SFW line x = 0)."""
     from cablewec import load_robot
-    from cablewec.result import BY_ENGINE
+    from cablewec.evaluation.result import BY_ENGINE
 
     rng = np.random.default_rng(seed)
     planar = seed != 1

@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from cablewec.errors import InvalidPoseError
-from cablewec.evaluate import evaluate, wec
-from cablewec.query import make_query
-from cablewec.result import INVALID_POSE, OPTIMAL
-from cablewec.robot import Robot
-from cablewec.wrench_matrix import (
+from cablewec._base.errors import InvalidPoseError
+from cablewec.evaluation.evaluate import evaluate, wec
+from cablewec.evaluation.result import INVALID_POSE, OPTIMAL
+from cablewec.model.query import make_query
+from cablewec.model.robot import Robot
+from cablewec.model.wrench_matrix import (
     cable_vectors,
     external_wrench,
     invalid_poses,

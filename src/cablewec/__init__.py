@@ -1,9 +1,10 @@
 """cablewec: the Wrench Exertion Capability (WEC) of cable-driven parallel robots.
 
-Pipeline: robot model (:mod:`robot`, :mod:`io.robot_file`) -> poses (:mod:`pose`) -> structure and
-wrench matrices S, W (:mod:`wrench_matrix`, Eq. 1-2) -> direction frame (:mod:`direction`, Eq. 3)
--> query (:mod:`query`, Eq. 4-7) -> solvers (:mod:`solvers.highs` HiGHS, :mod:`solvers.engine`)
--> results (:mod:`result`) -> analyses, plots, io, cli.
+Pipeline, one folder per stage, imports only pointing down (an import-linter contract):
+``_base`` (errors, numbers, tolerances, status codes) -> ``model`` (robot, pulleys, poses, the
+wrench matrix of Eq. 1-2, direction frames of Eq. 3, queries of Eq. 4-7, tasks, designs) ->
+``_kernels`` (compiled) -> ``solvers`` (the engine, HiGHS) -> ``evaluation`` (results, batches,
+runners) -> ``analyses`` -> ``io`` / ``plots`` -> ``api`` -> ``cli``.
 
 The Python API (:mod:`api`) reads like the command line::
 
@@ -20,65 +21,36 @@ Boschetti, G.; Trevisani, A. Cable Robot Performance Evaluation by Wrench Exerti
 Robotics 2018, 7, 15.
 """
 
-import sys
-import types
+import lazy_loader as lazy
 
-from .errors import AngleWarning, CablewecError, CablewecWarning, InvalidPoseError
+from cablewec._base.errors import AngleWarning, CablewecError, CablewecWarning, InvalidPoseError
 
-#: Public names and the modules they live in: imported on first use (PEP 562), so that
-#: ``import cablewec`` -- and the command line's start-up -- does not load numpy, scipy,
-#: pydantic or numba before they are needed.
-_LAZY = {
-    "wec": "api", "map": "api", "sweep": "api", "workspace": "api", "compare": "api",
-    "check": "api", "load_task": "io.task_file", "CheckResult": "analyses.check",
-    "optimise": "api", "OptimiseResult": "analyses.optimise",
-    "evaluate": "evaluate",
-    "Grid": "analyses.grid", "parse_grid": "analyses.grid",
-    "WecMap": "analyses.wec_map", "WecSweep": "analyses.sweep",
-    "Workspace": "analyses.workspace", "Comparison": "analyses.compare",
-    "WorkspaceMap": "analyses.compare",
-    "load_robot": "io.robot_file", "robot_from_dict": "io.robot_file",
-    "write_robot": "io.robot_toml", "read_caspr": "io.caspr", "write_caspr": "io.caspr",
-    "parse_pose": "pose",
-    "Kind": "query", "Query": "query", "make_query": "query",
-    "Status": "result", "WecBatch": "result", "WecResult": "result",
-    "Robot": "robot",
-    "structure_matrix": "wrench_matrix", "wrench_matrix": "wrench_matrix",
-}
-
-
-def _load(name: str):
-    import importlib
-
-    return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
-
-
-def __getattr__(name: str):
-    if name not in _LAZY:
-        raise AttributeError(f"module 'cablewec' has no attribute {name!r}")
-    value = _load(name)
-    globals()[name] = value
-    return value
-
-
-def __dir__():
-    return sorted(set(globals()) | set(_LAZY))
-
-
-def _function_named_like_its_module(name: str) -> property:
-    """``cablewec.evaluate`` and ``cablewec.wrench_matrix`` are the functions, as they were when
-    this package imported them eagerly: importing the submodule of the same name sets the
-    package's attribute to the module, which this property ignores (the module stays in
-    ``sys.modules``)."""
-    return property(lambda self: _load(name), lambda self, value: None)
-
-
-class _Package(types.ModuleType):
-    evaluate = _function_named_like_its_module("evaluate")
-    wrench_matrix = _function_named_like_its_module("wrench_matrix")
-
-
-sys.modules[__name__].__class__ = _Package
+# Public names and the modules they live in, imported on first use (lazy_loader, PEP 562), so
+# that ``import cablewec`` -- and the command line's start-up -- does not load numpy, scipy,
+# pydantic or numba before they are needed. No module is named like a public function, so
+# importing a submodule never shadows one.
+__getattr__, __dir__, _ = lazy.attach(__name__, submodules=["api", "analyses", "io", "model",
+                                                            "plots", "solvers", "evaluation"],
+                                      submod_attrs={
+    "api": ["wec", "map", "sweep", "workspace", "compare", "check", "optimise"],
+    "io.task_file": ["load_task"],
+    "io.robot_file": ["load_robot", "robot_from_dict"],
+    "io.robot_toml": ["write_robot"],
+    "io.caspr": ["read_caspr", "write_caspr"],
+    "analyses.check": ["CheckResult"],
+    "analyses.optimise": ["OptimiseResult"],
+    "analyses.grid": ["Grid", "parse_grid"],
+    "analyses.wec_map": ["WecMap"],
+    "analyses.sweep": ["WecSweep"],
+    "analyses.workspace": ["Workspace"],
+    "analyses.compare": ["Comparison", "WorkspaceMap"],
+    "evaluation.evaluate": ["evaluate"],
+    "evaluation.result": ["Status", "WecBatch", "WecResult"],
+    "model.pose": ["parse_pose"],
+    "model.query": ["Kind", "Query", "make_query"],
+    "model.robot": ["Robot"],
+    "model.wrench_matrix": ["structure_matrix", "wrench_matrix"],
+})
 
 __version__ = "0.1.0"
 

@@ -2,6 +2,6 @@
 
 import sys
 
-from .cli import script
+from cablewec.cli import script
 
 sys.exit(script())

@@ -3,7 +3,7 @@
 ======================  ==========================  ===========================================
 function                command                     returns
 ======================  ==========================  ===========================================
-:func:`wec`             ``cablewec wec``            :class:`~cablewec.result.WecResult`
+:func:`wec`             ``cablewec wec``            :class:`~cablewec.evaluation.result.WecResult`
 :func:`map`             ``cablewec map`` / ``plot   :class:`~cablewec.analyses.compare.
                         map``                       WorkspaceMap`
 :func:`sweep`           ``cablewec sweep``          :class:`~cablewec.analyses.sweep.WecSweep`
@@ -17,15 +17,15 @@ function                command                     returns
                                                     OptimiseResult`
 ======================  ==========================  ===========================================
 
-One argument order everywhere: the robot (a :class:`~cablewec.robot.Robot` or the path of its
-TOML file), then the pose or the grid, then the query -- a :class:`~cablewec.query.Query`, or
+One argument order everywhere: the robot (a :class:`~cablewec.model.robot.Robot` or the path of its
+TOML file), then the pose or the grid, then the query -- a :class:`~cablewec.model.query.Query`, or
 keywords named after the command line's flags (``direction``, ``torque``, ``fix``, ``bound``,
 ``free``, ``tension``, ``external_wrench``) -- then the options (``solver`` ...).
 
 **Angles.** ``degrees=True`` (the default, as on the command line): every angle given as a
 number -- pose angles, gridded angle axes, a planar direction angle, the sweep's step -- is in
 degrees. With ``degrees=False`` they are radians, and a magnitude above 2 pi warns
-(:class:`~cablewec.errors.AngleWarning`: it looks like degrees). Text is always read as on the
+(:class:`~cablewec._base.errors.AngleWarning`: it looks like degrees). Text is always read as on the
 command line, in degrees (``pose="-0.2,0.2,30"``, ``grid=["angle=0:90:4"]``,
 ``direction="rz:-90"``). Results give angles in degrees (poses, grid coordinates, directions).
 
@@ -45,9 +45,9 @@ from numbers import Real
 
 import numpy as np
 
-from . import arguments
-from .errors import AngleWarning, CablewecError
-from .query_spec import QueryOptions
+from cablewec._base import arguments
+from cablewec._base.errors import AngleWarning, CablewecError
+from cablewec.model.query_spec import QueryOptions
 
 __all__ = ["check", "compare", "map", "optimise", "sweep", "wec", "workspace"]
 
@@ -95,7 +95,7 @@ _GRID_DOC = """\
 _DEGREES_DOC = """\
     degrees : bool
         Angles given as numbers are in degrees (default, as on the command line); False:
-        radians (a magnitude above 2 pi warns, :class:`~cablewec.errors.AngleWarning`)."""
+        radians (a magnitude above 2 pi warns, :class:`~cablewec._base.errors.AngleWarning`)."""
 
 
 def _doc(func):
@@ -107,8 +107,8 @@ def _doc(func):
 # -- inputs --------------------------------------------------------------------------------------
 def _robot(robot):
     """A Robot, or one loaded from a TOML path."""
-    from .io.robot_file import load_robot
-    from .robot import Robot
+    from cablewec.io.robot_file import load_robot
+    from cablewec.model.robot import Robot
 
     return _loaded(robot, Robot, load_robot, "robot", "robot file")
 
@@ -145,7 +145,7 @@ def check_radians(values, what: str) -> None:
 def _pose(robot, pose, degrees: bool, label: str = "pose") -> np.ndarray:
     """One pose ``(pose_dim,)`` in radians: ``--pose`` text (degrees) or numbers (missing
     trailing angles 0; angles in degrees unless ``degrees=False``)."""
-    from .pose import as_poses, parse_pose
+    from cablewec.model.pose import as_poses, parse_pose
 
     if isinstance(pose, str):
         return parse_pose(robot, pose)[0]
@@ -184,7 +184,7 @@ def _triple(value, what: str) -> tuple:
 
 def _grid_specs(robot, grid, degrees: bool) -> list[str] | None:
     """The ``--grid`` texts of a grid given as a mapping, text(s) or a Grid (None: default)."""
-    from .analyses.grid import Grid
+    from cablewec.analyses.grid import Grid
 
     if grid is None:
         return None
@@ -207,7 +207,7 @@ def _grid_specs(robot, grid, degrees: bool) -> list[str] | None:
 def _base(robot, grid, pose, degrees: bool):
     """The base pose for :func:`~cablewec.analyses.grid.parse_grid`: text as given, numbers in
     radians; a Grid given without ``pose`` keeps its own."""
-    from .analyses.grid import Grid
+    from cablewec.analyses.grid import Grid
 
     if pose is None:
         return np.array(grid.base) if isinstance(grid, Grid) else None
@@ -216,9 +216,9 @@ def _base(robot, grid, pose, degrees: bool):
 
 def _grid(robot, grid, pose, *, count: int, slices: int, degrees: bool, poses=None,
           euler: str | None = None):
-    from .analyses.grid import base_pose_of, parse_grid
-    from .analyses.pose_list import check_pose_source, read_pose_list
-    from .analyses.workspace import default_grid
+    from cablewec.analyses.grid import base_pose_of, parse_grid
+    from cablewec.analyses.pose_list import check_pose_source, read_pose_list
+    from cablewec.analyses.workspace import default_grid
 
     check_pose_source(grid_given=grid is not None, poses=poses, euler=euler)
     if poses is not None:
@@ -260,7 +260,7 @@ def _options(robot, direction=None, *, degrees: bool, **opts) -> QueryOptions:
     """The query keywords; a planar direction given as a number is an angle (per ``degrees``)
     and becomes its frame."""
     if isinstance(direction, Real) and not isinstance(direction, bool) and robot.planar:
-        from .direction import planar_frames
+        from cablewec.model.direction import planar_frames
 
         angle = float(direction)
         if degrees:
@@ -273,7 +273,7 @@ def _options(robot, direction=None, *, degrees: bool, **opts) -> QueryOptions:
 
 def _query(robot, query, degrees: bool, **opts):
     """A :class:`Query` for ``robot``: the one given, or one built from the keywords."""
-    from .query import Query
+    from cablewec.model.query import Query
 
     given = [k for k, v in opts.items()
              if not (v is None or v is False or (isinstance(v, str | list | tuple | dict)
@@ -300,7 +300,7 @@ def wec(robot, pose, query=None, *, direction=None, torque: bool = False, fix=No
     Parameters
     ----------
     robot : Robot or path
-        A :class:`~cablewec.robot.Robot` or the path of its TOML file.
+        A :class:`~cablewec.model.robot.Robot` or the path of its TOML file.
     pose : str or array_like, shape (pose_dim,), (dim,) or (1, pose_dim)
         ``--pose`` text or numbers: planar ``p, q[, angle]``, spatial ``x, y, z[, rx, ry, rz]``
         (m; angles in degrees unless ``degrees=False``; missing angles 0).
@@ -313,7 +313,7 @@ def wec(robot, pose, query=None, *, direction=None, torque: bool = False, fix=No
 {degrees}
     lose : int
         Cable failure (``--lose``): 1 or 2, the smallest WEC over every set of that many cables
-        lost, the set in ``lost`` (:mod:`cablewec.cable_loss`); 0 (default) the intact robot.
+        lost, the set in ``lost`` (:mod:`cablewec.model.cable_loss`); 0 (default) the intact robot.
 
     Returns
     -------
@@ -328,7 +328,7 @@ def wec(robot, pose, query=None, *, direction=None, torque: bool = False, fix=No
     >>> res.status.value, round(res.value, 3)
     ('optimal', 137.0)
     """
-    from .evaluate import wec as wec_at
+    from cablewec.evaluation.evaluate import wec as wec_at
 
     _common(solver=solver, degrees=degrees, lose=lose)
     r = _robot(robot)
@@ -382,7 +382,7 @@ def map(robot, grid=None, query=None, *, pose=None, poses=None, euler: str | Non
     >>> m.values.shape, str(m.status_labels[1, 1])
     ((3, 3), 'optimal')
     """
-    from .analyses.compare import pick_workspace, workspace_map
+    from cablewec.analyses.compare import pick_workspace, workspace_map
 
     _common(solver=solver, degrees=degrees, lose=lose, progress=progress, count=count,
             slices=slices, euler=euler)
@@ -396,7 +396,7 @@ def map(robot, grid=None, query=None, *, pose=None, poses=None, euler: str | Non
         if workspace != "grid":
             raise CablewecError("with lose, the map is over the whole grid (workspace='grid')",
                                 field="workspace")
-        from .analyses.wec_map import wec_map
+        from cablewec.analyses.wec_map import wec_map
 
         return wec_map(r, g, q, solver=solver, progress=progress, lose=lose)
     ws = pick_workspace(r, g, workspace, tension=(q.t_min, q.t_max),
@@ -438,7 +438,7 @@ def sweep(robot, pose, query=None, *, step: float | None = None, directions: int
         ``values`` and ``status`` ``(D,)``, ``directions`` (planar: degrees ``(D,)``; spatial:
         unit vectors ``(D, 3)``), ``exact_min``; ``to_xarray()``, ``to_pandas()``, ``plot()``.
     """
-    from .analyses.sweep import wec_sweep
+    from cablewec.analyses.sweep import wec_sweep
 
     _common(solver=solver, degrees=degrees, lose=lose, progress=progress)
     step = arguments.real(step, "step", optional=True)
@@ -487,14 +487,14 @@ def workspace(robot, grid=None, *, kind: str = "sew", pose=None, poses=None,
         ``mask`` of shape ``grid.shape``, ``size`` and ``unit``, ``outline()``;
         ``to_xarray()``, ``to_pandas()``, ``plot()``.
     """
-    from .analyses.workspace import workspace as workspace_of
+    from cablewec.analyses.workspace import workspace as workspace_of
 
     _common(solver=solver, degrees=degrees, progress=progress, count=count, slices=slices,
             euler=euler)
     arguments.text(kind, "kind")
     r = _robot(robot)
     opts = QueryOptions(tension=tension, external_wrench=external_wrench)
-    from .query import tension_bounds
+    from cablewec.model.query import tension_bounds
 
     tension_bounds(r, opts.tension_bounds())
     g = _grid(r, grid, pose, count=count, slices=slices, degrees=degrees, poses=poses,
@@ -550,7 +550,7 @@ def compare(robots, grid=None, *, pose=None, poses=None, euler: str | None = Non
         ``to_xarray()`` (dimensions ``robot`` and the grid axes), ``to_pandas(table=...)``,
         ``plot()``.
     """
-    from .analyses.compare import compare as compare_robots
+    from cablewec.analyses.compare import compare as compare_robots
 
     _common(solver=solver, degrees=degrees, progress=progress, count=count, euler=euler)
     arguments.text(workspace, "workspace")
@@ -578,10 +578,10 @@ def check(robot, task, *, lose: int = 0, solver: str = "auto",
     ----------
     robot : Robot or path
     task : Task or path
-        A :class:`~cablewec.task.Task` or the path of its TOML file (``docs/tasks.md``).
+        A :class:`~cablewec.model.task.Task` or the path of its TOML file (``docs/tasks.md``).
     lose : int
         Cable failure: 1 or 2, every value is the worst case over every set of that many cables
-        lost (:mod:`cablewec.cable_loss`); 0 (default) the intact robot.
+        lost (:mod:`cablewec.model.cable_loss`); 0 (default) the intact robot.
     solver : {"auto", "engine", "highs"}
         For requirements with listed directions (``all`` / ``plane`` are exact facet methods).
     progress : callable(done, total), optional
@@ -600,16 +600,16 @@ def check(robot, task, *, lose: int = 0, solver: str = "auto",
     >>> res.verdict, round(res.capable_fraction, 3)
     ('fail', 0.692)
     """
-    from .analyses.check import check as check_task
+    from cablewec.analyses.check import check as check_task
 
     _common(solver=solver, lose=lose, progress=progress)
     return check_task(_robot(robot), _task(task), lose=lose, solver=solver, progress=progress)
 
 
 def _task(task):
-    """A :class:`~cablewec.task.Task`, or one read from the path of its file."""
-    from .io.task_file import load_task
-    from .task import Task
+    """A :class:`~cablewec.model.task.Task`, or one read from the path of its file."""
+    from cablewec.io.task_file import load_task
+    from cablewec.model.task import Task
 
     return _loaded(task, Task, load_task, "task", "task file")
 
@@ -630,10 +630,11 @@ def optimise(robot, task, *, vary: Sequence[str] | None = None, objective: str |
     task : Task or path
         With a ``[design]`` table, or ``vary`` given.
     vary, objective, lose, method, budget, seed
-        Override the task file's ``[design]`` entries (:mod:`cablewec.design`); ``vary`` is one
+        Override the task file's ``[design]`` entries (:mod:`cablewec.model.design`); ``vary`` is
+        one
         name (``"topology"``) or a list of them.
     solver : {"auto", "engine", "highs"}
-    runner : cablewec.distribute.Runner, optional
+    runner : cablewec.evaluation.distribute.Runner, optional
         Where the batches of candidates run (default: this process).
     progress : callable(done, total), optional
 
@@ -651,8 +652,8 @@ def optimise(robot, task, *, vary: Sequence[str] | None = None, objective: str |
     >>> res.status.value, [i + 1 for i in res.best_candidate.order]
     ('improved', [2, 1, 4, 3])
     """
-    from .analyses.optimise import optimise as run
-    from .design import task_design
+    from cablewec.analyses.optimise import optimise as run
+    from cablewec.model.design import task_design
 
     arguments.text(solver, "solver")
     arguments.callback(progress)
@@ -663,11 +664,11 @@ def optimise(robot, task, *, vary: Sequence[str] | None = None, objective: str |
     arguments.integer(budget, "budget", minimum=1, optional=True)
     arguments.integer(seed, "seed", minimum=0, optional=True)
     if runner is not None:
-        from .distribute import Runner
+        from cablewec.evaluation.distribute import Runner
 
         if not isinstance(runner, Runner):
-            raise CablewecError(f"runner must be a cablewec.distribute.Runner or None, got "
-                                f"{arguments.describe(runner)}", field="runner")
+            raise CablewecError(f"runner must be a cablewec.evaluation.distribute.Runner or None, "
+                                f"got {arguments.describe(runner)}", field="runner")
     r, t = _robot(robot), _task(task)
     space = task_design(t).with_overrides(vary=vary, objective=objective, lose=lose,
                                           method=method, budget=budget, seed=seed).resolve(r)

@@ -26,25 +26,25 @@ from pathlib import Path
 
 import numpy as np
 
-from .analyses.compare import compare, point_columns, workspace_map
-from .analyses.indices import index_maps
-from .analyses.sweep import wec_sweep
-from .analyses.workspace import default_grid, workspace
-from .errors import CablewecError
-from .evaluate import wec
-from .io.atomic import atomic_write_bytes, output_transaction, write_failed
-from .io.output import write_table
-from .io.robot_file import load_robot
-from .plots import save_figure
-from .plots.figures import finish
-from .plots.indices import plot_index_map
-from .plots.labels import query_text, wec_label, wec_symbol
-from .plots.maps import nice_levels, plot_comparison, plot_map
-from .plots.point import force_scale, plot_point
-from .plots.polar import plot_polar
-from .query import make_query
-from .robot import Robot
-from .wrench_matrix import structure_matrix
+from cablewec._base.atomic import atomic_write_bytes, output_transaction, write_failed
+from cablewec._base.errors import CablewecError
+from cablewec.analyses.compare import compare, point_columns, workspace_map
+from cablewec.analyses.indices import index_maps
+from cablewec.analyses.sweep import wec_sweep
+from cablewec.analyses.workspace import default_grid, workspace
+from cablewec.evaluation.evaluate import wec
+from cablewec.io.output import write_table
+from cablewec.io.robot_file import load_robot
+from cablewec.model.query import make_query
+from cablewec.model.robot import Robot
+from cablewec.model.wrench_matrix import structure_matrix
+from cablewec.plots import save_figure
+from cablewec.plots.figures import finish
+from cablewec.plots.indices import plot_index_map
+from cablewec.plots.labels import query_text, wec_label, wec_symbol
+from cablewec.plots.maps import nice_levels, plot_comparison, plot_map
+from cablewec.plots.point import force_scale, plot_point
+from cablewec.plots.polar import plot_polar
 
 CAPTIONS = {
     "3": ("Wrench Exertion Capability (WEC) comparison for the two redundant cable robots "

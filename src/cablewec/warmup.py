@@ -33,7 +33,7 @@ def _robots():
     """A planar 4-cable robot, planar suspended ones with 2 cables (m < n) and 4 cables under
     gravity, and a spatial 8-cable robot, shaped like the paper's and written here so that the
     warm-up does not depend on the examples folder (absent from a wheel install)."""
-    from .robot import Robot
+    from cablewec.model.robot import Robot
 
     crossed = Robot(model="planar", plane="xy", anchors=[[-1, -1], [1, -1], [1, 1], [-1, 1]],
                     attachments=[[0.2, -0.1], [-0.2, -0.1], [-0.2, 0.1], [0.2, 0.1]],
@@ -52,10 +52,10 @@ def _robots():
 
 def jobs():
     """``(label, callable)`` pairs, each a small job that compiles (or loads) some kernels."""
-    from .analyses.workspace import membership
-    from .evaluate import evaluate
-    from .query import make_query
-    from .solvers.extremes import max_wec, min_wec
+    from cablewec.analyses.workspace import membership
+    from cablewec.evaluation.evaluate import evaluate
+    from cablewec.model.query import make_query
+    from cablewec.solvers.extremes import max_wec, min_wec
 
     crossed, susp2, susp4, spatial = _robots()
     rng = np.random.default_rng(0)

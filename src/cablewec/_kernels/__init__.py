@@ -2,11 +2,11 @@
 
 Nothing here validates its input: the callers in :mod:`cablewec.solvers.engine` and
 :mod:`cablewec.solvers.extremes` do. Tolerances are handed to the compiled code as arguments
-(never read as numba globals), so a change in :mod:`cablewec.tolerances` never meets a stale
+(never read as numba globals), so a change in :mod:`cablewec._base.tolerances` never meets a stale
 compiled cache.
 
 * :mod:`.geometry` -- the wrench matrix ``W = [S w_e]`` (Eq. 1-2) of a pose, built in compiled
-  code (the fast path; :func:`cablewec.wrench_matrix.wrench_matrix` stays the reference).
+  code (the fast path; :func:`cablewec.model.wrench_matrix.wrench_matrix` stays the reference).
 * :mod:`.zonotope` -- the WEC of all-else-fixed queries (Eq. 4-5) for batches of poses and
   directions, from :mod:`.facets` (the available wrench set's facets by hyperplane shifting, the
   wrench scale), :mod:`.rays` (ray shooting), :mod:`.certificates` (the supporting facet's

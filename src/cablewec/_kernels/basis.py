@@ -16,11 +16,11 @@ import math
 import numpy as np
 from numba import njit
 
-from .certificates import facet_tensions, wrench_residual
-from .codes import GENERIC, HANDOFF, INFEASIBLE, OPTIMAL
-from .facets import null_vector, swap_rows
-from .rays import tighten
-from .tolerance_vectors import Z_CERT, Z_GRAZING, Z_MARGIN, Z_TENSION
+from cablewec._kernels.certificates import facet_tensions, wrench_residual
+from cablewec._kernels.codes import GENERIC, HANDOFF, INFEASIBLE, OPTIMAL
+from cablewec._kernels.facets import null_vector, swap_rows
+from cablewec._kernels.rays import tighten
+from cablewec._kernels.tolerance_vectors import Z_CERT, Z_GRAZING, Z_MARGIN, Z_TENSION
 
 
 @njit(cache=True)

@@ -16,7 +16,7 @@ import math
 
 from numba import njit
 
-from .facets import swap_rows
+from cablewec._kernels.facets import swap_rows
 
 
 @njit(cache=True, inline="always")

@@ -2,7 +2,7 @@
 
 Each kernel (:mod:`.zonotope`, :mod:`.planar`, :mod:`.tiny_lp`, :mod:`.sections`) writes one of
 these codes per answer into an int8 array; :func:`status_of` turns them into
-:mod:`cablewec.status` codes. The compiled code reads them as module-level integers
+:mod:`cablewec._base.status` codes. The compiled code reads them as module-level integers
 (numba freezes them at compile time), so they are numbered once, here. numba keys a cached
 kernel on its own source file only: after renumbering, clear the ``__pycache__`` numba caches.
 
@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import status
+from cablewec._base import status
 
 OPTIMAL, INFEASIBLE, INVALID_POSE, HANDOFF, RETRY, GENERIC, ERROR, REDUCED = range(8)
 
@@ -46,7 +46,7 @@ _STATUS = _status_table()
 
 
 def status_of(codes, unanswered: int = UNANSWERED):
-    """:mod:`cablewec.status` codes (int8) of kernel ``codes`` (an array or one code);
+    """:mod:`cablewec._base.status` codes (int8) of kernel ``codes`` (an array or one code);
     the codes the kernel did not answer get ``unanswered``."""
     out = _STATUS[codes]
     if unanswered != UNANSWERED:

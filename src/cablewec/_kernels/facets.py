@@ -21,14 +21,15 @@ import math
 
 from numba import njit
 
-from . import entry
+from cablewec._kernels import entry
 
 
 @njit(cache=True, inline="always")
 def wrench_scale(Wp, t_lo, t_hi, vnorm):
     """The wrench scale of a pose, ``sum_i |s_i| max(|t_min_i|, |t_max_i|) + |w_e| + vnorm``
     (N or N·m), for ``Wp = [S w_e]`` ``(n, m+1)`` and ``vnorm`` the 2-norm of the query's fixed
-    values: the one definition the relative tolerances of :mod:`cablewec.tolerances` ("wscale")
+    values: the one definition the relative tolerances of :mod:`cablewec._base.tolerances`
+    ("wscale")
     are relative to (summed in this order)."""
     n = Wp.shape[0]
     m = Wp.shape[1] - 1

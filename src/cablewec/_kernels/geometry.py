@@ -1,6 +1,7 @@
 """The wrench matrix ``W = [S w_e]`` of one pose (Eq. 1-2), in compiled code.
 
-The same conventions as :mod:`cablewec.wrench_matrix` (which stays the reference): column i of S
+The same conventions as :mod:`cablewec.model.wrench_matrix` (which stays the reference): column i
+of S
 (Eq. 1) is ``[u_i; r_i x u_i]`` with ``r_i = Q (b_i - p_w)`` the attachment point relative to the
 wrench point ``p_w`` in world axes and ``u_i`` the unit vector from the attachment point
 ``p_W + r_i`` toward the anchor, ``p_W = p + Q p_w`` the wrench point's world position; w_e
@@ -17,7 +18,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from . import entry
+from cablewec._kernels import entry
 
 #: Geometry modes handed to :func:`pose_wrench`.
 MODE_XY, MODE_XZ, MODE_SPATIAL, MODE_YZ = 0, 1, 2, 3
@@ -28,10 +29,10 @@ def geometry_arrays(robot):
     rows (n,), limits)``: ``attach3`` the attachment points relative to the wrench point
     (``b_i - p_w``, platform frame), ``limits = [zero cable length (m), ANGLE_SNAP_ULPS,
     p_w (3), l (3)]`` with the wrench point ``p_w`` and the weight's lever ``l = m g (c - p_w)``
-    (platform frame, :func:`cablewec.wrench_matrix.weight_lever`)."""
-    from .. import tolerances as tol
-    from ..pose import embed
-    from ..wrench_matrix import planar_rows, weight_lever
+    (platform frame, :func:`cablewec.model.wrench_matrix.weight_lever`)."""
+    from cablewec._base import tolerances as tol
+    from cablewec.model.pose import embed
+    from cablewec.model.wrench_matrix import planar_rows, weight_lever
 
     if robot.planar:
         mode = {"xy": MODE_XY, "xz": MODE_XZ, "yz": MODE_YZ}[robot.plane]
@@ -50,7 +51,8 @@ def geometry_arrays(robot):
 
 @njit(cache=True)
 def cos_sin(a, snap_ulps):
-    """``(cos a, sin a)``, exact at multiples of 90 degrees: as :func:`cablewec.pose.cos_sin`."""
+    """``(cos a, sin a)``, exact at multiples of 90 degrees: as
+    :func:`cablewec.model.pose.cos_sin`."""
     k = math.floor(a / (math.pi / 2) + 0.5)
     if abs(a - k * (math.pi / 2)) <= snap_ulps * 2.220446049250313e-16 * abs(a):
         q = int(k % 4.0)
@@ -185,7 +187,7 @@ def wrench_batch(poses, mode, a3, b3, rows, we, limits, nchunks, W):
 @njit(cache=True)
 def rotate_rows(T, Wp, noise, Mp):
     """``Mp = T.T @ Wp`` (Eq. 3) for one pose, an entry at most ``noise * sum_j |T_ji| |Wp_jk|``
-    (its rounding bound) set to 0, as :func:`cablewec.query.frame_rows` does."""
+    (its rounding bound) set to 0, as :func:`cablewec.model.query.frame_rows` does."""
     n, m1 = Wp.shape
     for i in range(n):
         for k in range(m1):

@@ -25,13 +25,13 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from . import entry
-from .certificates import facet_tensions3, wrench_residual
-from .codes import OPTIMAL, RETRY
-from .facets import planar_facets, wrench_scale, zonotope_centre
-from .rays import parallel_slabs, settle, slab_interval, slab_projections
-from .tolerance_vectors import Z_CERT, Z_GRAZING, Z_MARGIN, Z_NORMAL, Z_TENSION
-from .zonotope import pose_invalid
+from cablewec._kernels import entry
+from cablewec._kernels.certificates import facet_tensions3, wrench_residual
+from cablewec._kernels.codes import OPTIMAL, RETRY
+from cablewec._kernels.facets import planar_facets, wrench_scale, zonotope_centre
+from cablewec._kernels.rays import parallel_slabs, settle, slab_interval, slab_projections
+from cablewec._kernels.tolerance_vectors import Z_CERT, Z_GRAZING, Z_MARGIN, Z_NORMAL, Z_TENSION
+from cablewec._kernels.zonotope import pose_invalid
 
 
 @entry(10, 11, 12)

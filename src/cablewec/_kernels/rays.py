@@ -18,9 +18,14 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .certificates import facet_tensions, facet_tensions3, facet_tensions_factored, wrench_residual
-from .codes import HANDOFF, INFEASIBLE, OPTIMAL, RETRY
-from .tolerance_vectors import Z_CERT, Z_GRAZING, Z_MARGIN, Z_TENSION
+from cablewec._kernels.certificates import (
+    facet_tensions,
+    facet_tensions3,
+    facet_tensions_factored,
+    wrench_residual,
+)
+from cablewec._kernels.codes import HANDOFF, INFEASIBLE, OPTIMAL, RETRY
+from cablewec._kernels.tolerance_vectors import Z_CERT, Z_GRAZING, Z_MARGIN, Z_TENSION
 
 
 @njit(cache=True, inline="always")

@@ -20,12 +20,12 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from . import entry
-from .codes import ERROR, INFEASIBLE, INVALID_POSE, OPTIMAL, REDUCED
-from .facets import pose_facets, wrench_scale
-from .geometry import pose_wrench
-from .scratch import new_elimination, new_facets
-from .tolerance_vectors import S_BOUNDARY, S_FLAT, S_NORMAL, S_QUALITY
+from cablewec._kernels import entry
+from cablewec._kernels.codes import ERROR, INFEASIBLE, INVALID_POSE, OPTIMAL, REDUCED
+from cablewec._kernels.facets import pose_facets, wrench_scale
+from cablewec._kernels.geometry import pose_wrench
+from cablewec._kernels.scratch import new_elimination, new_facets
+from cablewec._kernels.tolerance_vectors import S_BOUNDARY, S_FLAT, S_NORMAL, S_QUALITY
 
 #: Sampled maximum (k = 3): the faces through which this many of the best samples leave are
 #: searched for their farthest vertex.

@@ -61,10 +61,10 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from . import chunk_count, entry
-from . import tolerance_vectors as tv
-from .codes import INFEASIBLE, INVALID_POSE, OPTIMAL, RETRY
-from .scratch import new_lp_scratch
+from cablewec._kernels import chunk_count, entry
+from cablewec._kernels import tolerance_vectors as tv
+from cablewec._kernels.codes import INFEASIBLE, INVALID_POSE, OPTIMAL, RETRY
+from cablewec._kernels.scratch import new_lp_scratch
 
 # The compiled code passes few arrays between functions and makes no array views (each array
 # argument of a call that is not inlined, and each view, costs tens of ns -- as much as a pivot):
@@ -732,7 +732,7 @@ def frame_lp_codes(M, kind, lo, hi, t_min, t_max, want_tensions):
     M : ndarray of float64, shape (P, n, m + 1)
         Wrench matrices in the direction frame, ``T.T @ W`` (Eq. 3).
     kind : ndarray of int8, shape (n,)
-        :class:`cablewec.query.Kind` of each component (exactly one OBJECTIVE).
+        :class:`cablewec.model.query.Kind` of each component (exactly one OBJECTIVE).
     lo, hi : ndarray of float64, shape (n,)
         Fixed value (FIXED, ``lo == hi``) or bounds (BOUNDED, +/-inf allowed) of each component.
     t_min, t_max : ndarray of float64, shape (m,)
@@ -750,7 +750,7 @@ def frame_lp_codes(M, kind, lo, hi, t_min, t_max, want_tensions):
     tau : ndarray of float64, shape (P, m)
         Optimal tensions where optimal and ``want_tensions``; NaN elsewhere.
     """
-    from ..query import Kind
+    from cablewec.model.query import Kind
 
     M = np.ascontiguousarray(M, dtype=np.float64)
     kind = np.asarray(kind)

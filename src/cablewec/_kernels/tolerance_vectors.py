@@ -1,7 +1,7 @@
-"""The tolerances of :mod:`cablewec.tolerances` as the compiled kernels take them.
+"""The tolerances of :mod:`cablewec._base.tolerances` as the compiled kernels take them.
 
 Compiled code never reads a tolerance as a numba global (numba freezes globals into its on-disk
-cache, and a change in :mod:`cablewec.tolerances` would meet stale code): each kernel takes a
+cache, and a change in :mod:`cablewec._base.tolerances` would meet stale code): each kernel takes a
 float64 vector of them as an argument. A kernel family declares its *layout* here once -- the
 names, in order, and the index of each -- and :func:`tolerance_vector` builds the vector from it.
 """
@@ -33,7 +33,7 @@ TINY_LP = ("TINY_LP_PIVOT_TOL", "TINY_LP_PRICE_TOL", "TINY_LP_HARRIS_TOL", "TINY
 def tolerance_vector(layout: tuple[str, ...], scales: dict[str, float] | None = None):
     """The tolerances named in ``layout``, in its order, as a float64 vector; a tolerance named
     in ``scales`` is multiplied by its scale (a relative tolerance made absolute)."""
-    from .. import tolerances as tol
+    from cablewec._base import tolerances as tol
 
     scales = scales or {}
     return np.array([float(getattr(tol, name)) * scales[name] if name in scales

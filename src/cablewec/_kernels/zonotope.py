@@ -25,13 +25,13 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from . import entry
-from .basis import complements, pose_basis, pose_facets_basis, ray_wec_basis
-from .certificates import facet_factors
-from .codes import GENERIC, INVALID_POSE, OPTIMAL
-from .facets import pose_facets, wrench_scale, zonotope_centre
-from .rays import ray_wec
-from .scratch import (
+from cablewec._kernels import entry
+from cablewec._kernels.basis import complements, pose_basis, pose_facets_basis, ray_wec_basis
+from cablewec._kernels.certificates import facet_factors
+from cablewec._kernels.codes import GENERIC, INVALID_POSE, OPTIMAL
+from cablewec._kernels.facets import pose_facets, wrench_scale, zonotope_centre
+from cablewec._kernels.rays import ray_wec
+from cablewec._kernels.scratch import (
     Facets,
     Factors,
     facets_at,
@@ -41,7 +41,7 @@ from .scratch import (
     new_tensions,
     new_zonotope_scratch,
 )
-from .tolerance_vectors import Z_NORMAL
+from cablewec._kernels.tolerance_vectors import Z_NORMAL
 
 #: Up to this many directions per pose the facets are selected in basis coordinates (cheap per
 #: pose); beyond, the generic facet set (cheaper per direction) is built once per pose.

@@ -1,4 +1,4 @@
-"""Analyses of paper section 3 built on the batched WEC (:func:`cablewec.evaluate`).
+"""Analyses of paper section 3 built on the batched WEC (:func:`cablewec.evaluation.evaluate`).
 
 * :mod:`.grid` -- regular grids of poses (``AXIS=START:STOP:COUNT``);
 * :mod:`.directions` -- planar angle steps and evenly spread spatial directions;

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .workspace import Workspace, _has_full_cell, membership
+from cablewec.analyses.workspace import Workspace, _has_full_cell, membership
 
 #: Samples per edge and round, and rounds: the boundary to 1/(SAMPLES + 1)**ROUNDS of the grid
 #: step (1/256), in ROUNDS batched membership calls.

@@ -6,9 +6,9 @@ intervals that contain, at **every** pose of the box, the exact (real-number) va
 * the cable directions ``u_i`` and the columns ``[u_i; r_i x u_i]`` of S (Eq. 1),
 * the external wrench ``w_e`` (Eq. 2; its only pose-dependent part is the weight's torque about
   the wrench point),
-* the frame rows ``A = T^T S`` and ``b = T^T w_e`` (Eq. 3, :func:`cablewec.query.frame_rows`),
+* the frame rows ``A = T^T S`` and ``b = T^T w_e`` (Eq. 3, :func:`cablewec.model.query.frame_rows`),
 
-computed by the outward-rounded interval arithmetic of :mod:`cablewec._intervals`. The robot's
+computed by the outward-rounded interval arithmetic of :mod:`cablewec._base.intervals`. The robot's
 numbers (anchors, attachments, the constant part of ``w_e``, the frame ``T``) are taken as the
 exact doubles the tool holds. Used by :mod:`cablewec.analyses.certify`; the argument is in
 ``docs/certify.md``.
@@ -26,15 +26,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import _intervals as iv
-from .. import tolerances as tol
-from .._intervals import Interval
-from ..features import ALL
-from ..pose import embed
-from ..robot import PLANE_AXES, Robot
-from ..wrench_matrix import constant_wrench, planar_rows, weight_lever
+from cablewec._base import intervals as iv
+from cablewec._base import tolerances as tol
+from cablewec._base.intervals import Interval
+from cablewec.model.features import ALL
+from cablewec.model.pose import embed
+from cablewec.model.robot import PLANE_AXES, Robot
+from cablewec.model.wrench_matrix import constant_wrench, planar_rows, weight_lever
 
-#: The robot features (:mod:`cablewec.features`) these enclosures cover: all of them (point
+#: The robot features (:mod:`cablewec.model.features`) these enclosures cover: all of them (point
 #: anchors and swivel pulleys, a centre of mass and a wrench point off the origin, a constant
 #: external wrench).
 SUPPORTED = ALL
@@ -60,7 +60,8 @@ def _elementary(axis: str, deg: Interval) -> Interval:
 
 
 def orientation(robot: Robot, angles_deg: Interval) -> Interval:
-    """Enclosure of the platform rotation ``Q`` ``(B, 3, 3)`` (:func:`cablewec.pose.orientation`)
+    """Enclosure of the platform rotation ``Q`` ``(B, 3, 3)``
+    (:func:`cablewec.model.pose.orientation`)
     over angle intervals in degrees ``(B, 1)`` planar, ``(B, 3)`` spatial ``(rx, ry, rz)``."""
     if robot.planar:
         axis = {"xy": "z", "xz": "y", "yz": "x"}[robot.plane]
@@ -131,7 +132,7 @@ def pulley_cable_vectors(robot: Robot, v: Interval, min_length: float) -> Interv
     """Enclosures of the cable vectors ``C_i - b_i`` ``(B, m, 3)`` of a robot with swivel
     pulleys, from enclosures of the point-model vectors ``v_i = a_i - b_i`` (``b_i`` the
     attachment point's world position): the free part of each cable, from the point ``C_i``
-    where it leaves its wheel to the platform (:mod:`cablewec.pulleys`, Pott 2018).
+    where it leaves its wheel to the platform (:mod:`cablewec.model.pulleys`, Pott 2018).
 
     With ``w = b - a = -v``, ``z = w . k``, the radial part ``w - z k`` of length ``s`` and unit
     vector ``e_r``, ``ds = s - R``, ``|d|^2 = ds^2 + z^2``, ``l = sqrt(|d|^2 - R^2)``::

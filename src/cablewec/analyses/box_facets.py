@@ -10,8 +10,8 @@ import itertools
 
 import numpy as np
 
-from .. import _intervals as iv
-from .._intervals import Interval
+from cablewec._base import intervals as iv
+from cablewec._base.intervals import Interval
 
 #: Test hook, 0 (sound) in the library: tests/test_certify.py sets it to 0.01 to plant an error
 #: (the support of the available wrench set enclosed 1% too high, an enclosure 1% too tight) and

@@ -57,27 +57,27 @@ from fractions import Fraction
 
 import numpy as np
 
-from .. import _intervals as iv
-from .. import tolerances as tol
-from .._intervals import Interval
-from ..errors import CablewecError
-from ..evaluate import evaluate
-from ..features import covers, require_features
-from ..query import Kind, Query
-from ..result import OPTIMAL
-from ..robot import PLANE_AXES, Robot
-from ..wrench_matrix import weight_lever
-from . import box_enclosures, box_facets
-from . import tension_proof as _tension_proof
-from .box_enclosures import BoxRows, frame_matrices, row_ranges
-from .box_facets import facet_normals, facet_subsets, meet, nu_dot
-from .grid import _unknown_axis, base_pose_of, parse_grid, read_ends
-from .tension_proof import dual_refutation, frame_derivatives, tension_proof
+from cablewec._base import intervals as iv
+from cablewec._base import tolerances as tol
+from cablewec._base.errors import CablewecError
+from cablewec._base.intervals import Interval
+from cablewec.analyses import box_enclosures, box_facets
+from cablewec.analyses import tension_proof as _tension_proof
+from cablewec.analyses.box_enclosures import BoxRows, frame_matrices, row_ranges
+from cablewec.analyses.box_facets import facet_normals, facet_subsets, meet, nu_dot
+from cablewec.analyses.grid import _unknown_axis, base_pose_of, parse_grid, read_ends
+from cablewec.analyses.tension_proof import dual_refutation, frame_derivatives, tension_proof
+from cablewec.evaluation.evaluate import evaluate
+from cablewec.evaluation.result import OPTIMAL
+from cablewec.model.features import covers, require_features
+from cablewec.model.query import Kind, Query
+from cablewec.model.robot import PLANE_AXES, Robot
+from cablewec.model.wrench_matrix import weight_lever
 
 
 class Verdict:
     """What a box of poses is, for the WEC bound ``WEC >= min_value``: plain int codes (not an
-    ``IntEnum``, whose numpy lookups can swallow a Ctrl-C: :class:`cablewec.query.Kind`)."""
+    ``IntEnum``, whose numpy lookups can swallow a Ctrl-C: :class:`cablewec.model.query.Kind`)."""
 
     UNDECIDED = 0
     PROVEN = 1
@@ -145,7 +145,7 @@ def parse_region(robot: Robot, specs, base_pose=None) -> Region:
 
     Examples
     --------
-    >>> from cablewec.robot import Robot
+    >>> from cablewec.model.robot import Robot
     >>> r = Robot(model="planar", plane="xy", anchors=[[-1, 0], [1, 0], [0, 1]],
     ...           attachments=[[0, 0]] * 3, t_min=0, t_max=1)
     >>> parse_region(r, ["x=-1:1", "y=0:0.5"]).measure

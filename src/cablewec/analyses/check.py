@@ -1,6 +1,7 @@
 """Checking a robot against a task: can it exert what the task requires wherever it must work?
 
-For each requirement of a :class:`~cablewec.task.Task` (a WEC query, Eq. 7, over a direction set,
+For each requirement of a :class:`~cablewec.model.task.Task` (a WEC query, Eq. 7, over a direction
+set,
 and a required minimum) and each point of its region, the value checked is
 
 * a listed direction set: ``min over d of WEC(d)`` (each an LP of Eq. 7);
@@ -10,7 +11,7 @@ and a required minimum) and each point of its region, the value checked is
   (``min_wec(..., plane=...)``);
 
 and with several orientations the smallest over them; with cable failure (``lose``) the worst
-case over every set of ``lose`` lost cables (:mod:`cablewec.cable_loss`). A point *meets* a
+case over every set of ``lose`` lost cables (:mod:`cablewec.model.cable_loss`). A point *meets* a
 requirement when that value is a number (status optimal everywhere it was taken) and at least
 the minimum; the *capable workspace* is the set of points that meet every requirement, and the
 verdict is "pass" when its fraction of the region is at least the task's
@@ -34,12 +35,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import CablewecError
-from ..pose import as_poses, pose_to_degrees
-from ..result import BY_ENGINE, BY_HIGHS, OPTIMAL, STATUSES, worst_of
-from ..robot import Robot
-from ..task import Requirement, Task
-from ..views import provided
+from cablewec._base.errors import CablewecError
+from cablewec._base.views import provided
+from cablewec.evaluation.result import BY_ENGINE, BY_HIGHS, OPTIMAL, STATUSES, worst_of
+from cablewec.model.pose import as_poses, pose_to_degrees
+from cablewec.model.robot import Robot
+from cablewec.model.task import Requirement, Task
 
 #: Poses per chunk of a check (memory and progress go by chunk).
 DEFAULT_CHECK_CHUNK = 65536
@@ -82,8 +83,8 @@ class RegionPoses:
 def region_poses(robot: Robot, task: Task) -> RegionPoses:
     """The region of ``task`` for ``robot``: grid points and / or file poses at each
     orientation (checked against the robot's axes)."""
-    from .grid import parse_grid
-    from .pose_list import read_pose_list
+    from cablewec.analyses.grid import parse_grid
+    from cablewec.analyses.pose_list import read_pose_list
 
     reg = task.region
     src = task.source
@@ -124,7 +125,7 @@ def region_poses(robot: Robot, task: Task) -> RegionPoses:
 # -- one requirement over poses ------------------------------------------------------------------
 def check_requirement(robot: Robot, req: Requirement, *, source: str | None = None):
     """Validate ``req`` for ``robot`` before any work: its query (and each listed direction)."""
-    from .sweep import is_paper_default
+    from cablewec.analyses.sweep import is_paper_default
 
     q = req.query(robot, None if req.mode != "list" else req.directions[0], source=source)
     if req.mode == "list":
@@ -166,17 +167,17 @@ def requirement_values(robot: Robot, req: Requirement, poses, *, lose: int = 0,
     lost : ndarray of int, shape (P, lose), or None
         The worst lost set's cables (1-based).
     solver : ndarray of int8, shape (P,)
-        Who answered the worst case (``cablewec.result.SOLVERS``).
+        Who answered the worst case (``cablewec.evaluation.result.SOLVERS``).
     """
-    from ..cable_loss import check_lose, lost_sets, query_without, without_cables
+    from cablewec.model.cable_loss import check_lose, lost_sets, query_without, without_cables
 
     poses = as_poses(robot, poses)
     P = poses.shape[0]
     q = check_requirement(robot, req)
     k = check_lose(lose, robot.m)
     if req.mode == "list":
-        from ..direction import frame_direction
-        from ..evaluate import evaluate
+        from cablewec.evaluation.evaluate import evaluate
+        from cablewec.model.direction import frame_direction
 
         frames = np.stack([req.query(robot, d).frame for d in req.directions])
         b = evaluate(robot, poses, q, directions=frames, solver=solver, lose=k)
@@ -187,7 +188,7 @@ def requirement_values(robot: Robot, req: Requirement, poses, *, lose: int = 0,
         lost = None if b.lost is None else b.lost[rows, idx]
         who = b.solver[rows, idx]
     else:
-        from ..solvers.extremes import min_wec
+        from cablewec.solvers.extremes import min_wec
 
         sets = lost_sets(robot.m, k) if k else np.zeros((1, 0), dtype=np.int64)
         extra = q.extra_wrench if np.any(q.extra_wrench) else None
@@ -259,7 +260,7 @@ class RequirementCheck:
 
     def worst_point(self) -> int:
         """The point of the minimum: the first not optimal, else the smallest value (first of
-        ties, :func:`cablewec.result.worst_of`)."""
+        ties, :func:`cablewec.evaluation.result.worst_of`)."""
         _, _, idx = worst_of(self.values, self.status)
         return int(idx)
 
@@ -346,7 +347,7 @@ class CheckResult:
              "status_counts": {s: int(np.sum(r.status == j)) for j, s in enumerate(STATUS_NAMES)},
              "by_highs": int(np.sum(r.solver == BY_HIGHS))}
         if r.lost is not None:
-            from ..cable_loss import set_counts
+            from cablewec.model.cable_loss import set_counts
 
             d["lost"] = r.lost[i].tolist()
             d["worst_sets"] = set_counts(r.lost)
@@ -374,7 +375,7 @@ class CheckResult:
         names in the metadata) ``rj_value``, ``rj_status``, ``rj_margin`` (and ``rj_lost``),
         then ``worst_margin`` (relative, -inf where a requirement is not optimal) and
         ``capable``."""
-        from ..cable_loss import set_labels
+        from cablewec.model.cable_loss import set_labels
 
         pos = self.region.poses[:, 0, :self.robot.dim]
         cols: dict[str, np.ndarray] = {"point": np.arange(self.region.size)}
@@ -424,7 +425,7 @@ class CheckResult:
 # -- the check -----------------------------------------------------------------------------------
 def _check_size(robot: Robot, task: Task) -> None:
     """Refuse a grid region that would not fit in memory, before it is built."""
-    from ..resources import check_memory
+    from cablewec._base.resources import check_memory
 
     reg = task.region
     points = math.prod(n for *_, n in reg.grid) if reg.grid else 0
@@ -451,7 +452,7 @@ def check(robot: Robot, task: Task, *, lose: int = 0, solver: str = "auto",
         From :func:`cablewec.io.task_file.load_task`.
     lose : int
         Cable failure: 1 or 2, every value is the worst case over every set of that many cables
-        lost (:mod:`cablewec.cable_loss`); 0 (default) the intact robot.
+        lost (:mod:`cablewec.model.cable_loss`); 0 (default) the intact robot.
     solver : {"auto", "engine", "highs"}
         Who answers the LPs of listed directions (``"auto"`` decides once per requirement, by
         its number of LPs); ``all`` / ``plane`` requirements are answered by the exact facet
@@ -460,17 +461,18 @@ def check(robot: Robot, task: Task, *, lose: int = 0, solver: str = "auto",
         Called after each chunk of poses of each requirement.
     chunk_size : int
         Poses per chunk.
-    runner : cablewec.distribute.Runner, optional
+    runner : cablewec.evaluation.distribute.Runner, optional
         Where the chunks (of every requirement, one stream) are computed
-        (:func:`cablewec.distribute.runner`); None: in this process. The result is the same
+        (:func:`cablewec.evaluation.distribute.runner`); None: in this process. The result is the
+        same
         whichever computes it.
 
     Returns
     -------
     CheckResult
     """
-    from ..cable_loss import check_lose
-    from ..solvers.choice import check_solver, resolve
+    from cablewec.model.cable_loss import check_lose
+    from cablewec.solvers.choice import check_solver, resolve
 
     t0 = time.perf_counter()
     check_solver(solver)

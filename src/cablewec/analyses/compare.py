@@ -16,16 +16,16 @@ from typing import ClassVar
 
 import numpy as np
 
-from ..errors import CablewecError
-from ..evaluate import evaluate
-from ..query import Query, make_query
-from ..result import BY_HIGHS, OPTIMAL, STATUSES
-from ..robot import Robot
-from ..views import Labelled, provided
-from .grid import Grid, base_pose_of, parse_grid
-from .pose_list import check_pose_source, no_figure_of, read_pose_list
-from .wec_map import MapResult
-from .workspace import KIND_NAMES, Workspace, anchor_box, whole_grid, workspace
+from cablewec._base.errors import CablewecError
+from cablewec._base.views import Labelled, provided
+from cablewec.analyses.grid import Grid, base_pose_of, parse_grid
+from cablewec.analyses.pose_list import check_pose_source, no_figure_of, read_pose_list
+from cablewec.analyses.wec_map import MapResult
+from cablewec.analyses.workspace import KIND_NAMES, Workspace, anchor_box, whole_grid, workspace
+from cablewec.evaluation.evaluate import evaluate
+from cablewec.evaluation.result import BY_HIGHS, OPTIMAL, STATUSES
+from cablewec.model.query import Query, make_query
+from cablewec.model.robot import Robot
 
 #: Status text of grid poses outside the workspace (not evaluated).
 OUTSIDE = "outside"
@@ -130,7 +130,7 @@ def workspace_map(robot: Robot, query: Query, ws: Workspace, *, solver: str = "a
     ----------
     robot : Robot
     query : Query
-        Built for ``robot`` (:func:`cablewec.query.make_query`).
+        Built for ``robot`` (:func:`cablewec.model.query.make_query`).
     ws : Workspace
         From :func:`cablewec.analyses.workspace.workspace` or :func:`whole_grid`.
     solver : {"auto", "engine", "highs"}
@@ -251,7 +251,7 @@ class Comparison(Labelled):
         """The maps as one long DataFrame indexed by ``robot`` and the grid's axes (``status``
         and ``solver`` categorical), or with ``table=True`` the comparison table (one row per
         robot: workspace points and size, feasible poses, WEC min / mean / max)."""
-        from .. import arguments
+        from cablewec._base import arguments
         frame = provided("frame")
 
         table = arguments.boolean(table, "table")
@@ -302,7 +302,7 @@ def compare(robots: Sequence[Robot], *, query: Mapping | None = None,
     robots : sequence of Robot
         Of one model (and, planar, one plane): they share the grid.
     query : mapping, optional
-        Keyword arguments of :func:`cablewec.query.make_query` (``objective``, ``direction``,
+        Keyword arguments of :func:`cablewec.model.query.make_query` (``objective``, ``direction``,
         ``fix``, ``bound``, ``free``, ``tension``, ``extra_wrench``); default the paper's query
         (force along +x, every other component at 0). ``tension`` and ``extra_wrench`` also
         define the SFW.
@@ -384,7 +384,7 @@ def _spec_json(spec: Mapping) -> dict:
 def point_columns(robot: Robot, res, query: Query) -> dict[str, np.ndarray]:
     """The data of a point figure, one row per cable: ``cable``, ``anchor_*``, ``attachment_*``
     (m), the optimal ``tension`` (N), ``t_min``, ``t_max``, and the ``wec`` and ``status`` of the
-    :class:`~cablewec.result.WecResult` ``res`` repeated on every row."""
+    :class:`~cablewec.evaluation.result.WecResult` ``res`` repeated on every row."""
     m = robot.m
     names = robot.axis_names
     cols: dict[str, np.ndarray] = {"cable": np.arange(1, m + 1)}

@@ -1,7 +1,7 @@
 """Direction sets for WEC sweeps (paper Fig. 4: the WEC along every planar direction).
 
 * planar: :func:`step_directions`, the angles ``0, step, 2 step, ... < 360`` degrees, measured
-  from ``+p`` toward ``+q`` in the plane (the convention of :mod:`cablewec.direction`);
+  from ``+p`` toward ``+q`` in the plane (the convention of :mod:`cablewec.model.direction`);
 * spatial: :func:`sphere_directions`, N unit vectors spread evenly over the sphere by the
   Fibonacci (golden-angle) lattice, deterministic.
 """
@@ -12,8 +12,8 @@ import math
 
 import numpy as np
 
-from .. import tolerances as tol
-from ..errors import CablewecError
+from cablewec._base import tolerances as tol
+from cablewec._base.errors import CablewecError
 
 #: Largest number of directions of a sweep.
 MAX_DIRECTIONS = 10**7
@@ -26,7 +26,7 @@ def step_directions(step_deg: float) -> np.ndarray:
     ----------
     step_deg : float
         Angular step in degrees, ``0 < step <= 360``, dividing 360 (to within
-        :data:`cablewec.tolerances.ANGLE_STEP_RTOL`).
+        :data:`cablewec._base.tolerances.ANGLE_STEP_RTOL`).
 
     Examples
     --------

@@ -2,7 +2,8 @@
 
 A grid is given as one spec per gridded pose coordinate, ``AXIS=START:STOP:COUNT``: ``COUNT``
 evenly spaced values from ``START`` to ``STOP``, both ends included (:func:`axis_values`). ``AXIS``
-is one of the robot's pose coordinates (:attr:`cablewec.robot.Robot.pose_names`): a position axis
+is one of the robot's pose coordinates (:attr:`cablewec.model.robot.Robot.pose_names`): a position
+axis
 (``x``, ``y`` / ``x``, ``z`` / ``y``, ``z`` for a planar robot in plane ``"xy"`` / ``"xz"`` /
 ``"yz"``; ``x``, ``y``, ``z`` spatial), in m, or an angle (planar ``angle``; spatial ``rx``,
 ``ry``, ``rz``) in degrees. The coordinates not gridded keep the value of a base pose.
@@ -27,10 +28,10 @@ from fractions import Fraction
 
 import numpy as np
 
-from ..errors import CablewecError
-from ..numbers import read_float, read_fraction, read_int
-from ..pose import as_poses, parse_pose
-from ..robot import Robot
+from cablewec._base.errors import CablewecError
+from cablewec._base.numbers import read_float, read_fraction, read_int
+from cablewec.model.pose import as_poses, parse_pose
+from cablewec.model.robot import Robot
 
 #: Largest number of poses a grid may hold.
 MAX_GRID_POINTS = 10**9
@@ -244,7 +245,8 @@ def parse_grid(robot: Robot, specs: list[str], base_pose=None) -> Grid:
     specs : list of str
         One spec per gridded pose coordinate, each axis at most once; angles in degrees.
     base_pose : str, array_like or None
-        Values of the coordinates not gridded: a ``--pose`` text (:func:`cablewec.pose.parse_pose`,
+        Values of the coordinates not gridded: a ``--pose`` text
+        (:func:`cablewec.model.pose.parse_pose`,
         degrees), a pose array ``(pose_dim,)`` in radians, or None (all zero).
 
     Returns
@@ -259,14 +261,14 @@ def parse_grid(robot: Robot, specs: list[str], base_pose=None) -> Grid:
 
     Examples
     --------
-    >>> from cablewec.robot import Robot
+    >>> from cablewec.model.robot import Robot
     >>> r = Robot(model="planar", plane="xz", anchors=[[-1, 1], [1, 1]],
     ...           attachments=[[0, 0], [0, 0]], t_min=0, t_max=1)
     >>> g = parse_grid(r, ["x=-1:1:3", "z=0:1:2"], "0,0,90")
     >>> g.shape, g.poses()[1].round(4).tolist()
     ((3, 2), [-1.0, 1.0, 1.5708])
     """
-    from .. import arguments
+    from cablewec._base import arguments
 
     arguments.instance(robot, Robot, "robot", "cablewec.load_robot(path)")
     specs = arguments.names(specs, "grid", optional=False)

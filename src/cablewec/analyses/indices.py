@@ -30,22 +30,22 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import tolerances as tol
-from ..direction import frames_from_directions, planar_frames
-from ..errors import CablewecError
-from ..evaluate import evaluate
-from ..pose import as_poses
-from ..query import make_query
-from ..result import INFEASIBLE, INVALID_POSE, OPTIMAL, SOLVER_ERROR, STATUSES
-from ..robot import Robot
-from .directions import sphere_directions, step_directions
+from cablewec._base import tolerances as tol
+from cablewec._base.errors import CablewecError
+from cablewec.analyses.directions import sphere_directions, step_directions
+from cablewec.evaluation.evaluate import evaluate
+from cablewec.evaluation.result import INFEASIBLE, INVALID_POSE, OPTIMAL, SOLVER_ERROR, STATUSES
+from cablewec.model.direction import frames_from_directions, planar_frames
+from cablewec.model.pose import as_poses
+from cablewec.model.query import make_query
+from cablewec.model.robot import Robot
 
 METHODS = ("auto", "exact", "sweep")
 
 
 def exact_fits(robot: Robot, tension=None) -> bool:
     """Can the exact extremes enumerate this robot's facets (at most ``MAX_FACETS`` pairs)?"""
-    from ..solvers.engine import facet_count
+    from cablewec.solvers.engine import facet_count
 
     t_min = robot.t_min if tension is None else np.broadcast_to(tension[0], (robot.m,))
     t_max = robot.t_max if tension is None else np.broadcast_to(tension[1], (robot.m,))
@@ -156,7 +156,7 @@ def _sweep(robot, poses, query, frames, dirs, solver, progress):
 
 
 def _exact(robot, poses, objective, tension, extra):
-    from ..solvers import extremes
+    from cablewec.solvers import extremes
 
     lo = extremes.min_wec(robot, poses, objective=objective, tension=tension, extra_wrench=extra)
     hi = extremes.max_wec(robot, poses, objective=objective, tension=tension, extra_wrench=extra)
@@ -211,7 +211,7 @@ def direction_extremes(robot: Robot, poses, *, objective: str = "force", tension
     Four cables pulling along +-x, +-y on a point platform, tensions 0..10 N: one cable gives
     10 N along an axis, two give ``10 sqrt(2)`` along a diagonal.
 
-    >>> from cablewec.robot import Robot
+    >>> from cablewec.model.robot import Robot
     >>> r = Robot(model="planar", plane="xy", anchors=[[-1, 0], [1, 0], [0, 1], [0, -1]],
     ...           attachments=[[0, 0]] * 4, t_min=0, t_max=10)
     >>> e = direction_extremes(r, [[0, 0, 0]], method="sweep", step=45)
@@ -329,7 +329,7 @@ def index_maps(robot: Robot, ws, *, objective: str = "force", tension=None, extr
     -------
     IndexMaps
     """
-    from .tension_factor import tension_factor
+    from cablewec.analyses.tension_factor import tension_factor
 
     grid = ws.grid
     flat = ws.mask.ravel()

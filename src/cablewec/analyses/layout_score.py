@@ -28,9 +28,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..result import OPTIMAL, worst_of
-from ..robot import Robot
-from ..task import Task
+from cablewec.evaluation.result import OPTIMAL, worst_of
+from cablewec.model.robot import Robot
+from cablewec.model.task import Task
 
 #: Margins are clipped below at -PENALTY; an infeasible layout scores -PENALTY (1 + phi).
 PENALTY = 10.0
@@ -93,7 +93,7 @@ class LayoutScorer:
         """``mu`` ``(len(points),)`` (all points by default): the smallest relative margin over
         the requirements at each point, worst over the orientations; ``-inf`` where a
         requirement is not optimal."""
-        from .check import requirement_values
+        from cablewec.analyses.check import requirement_values
 
         idx = np.arange(self.N) if points is None else np.asarray(points, dtype=np.int64)
         flat = self.poses[idx].reshape(idx.size * self.O, -1)

@@ -1,13 +1,13 @@
 """Choosing the layout for a task: a seeded, resumable search over a design space (issue 13).
 
 A search starts from a robot and changes what its task's design space
-(:class:`~cablewec.design.DesignSpace`) names, maximising a
+(:class:`~cablewec.model.design.DesignSpace`) names, maximising a
 :class:`~cablewec.analyses.layout_score.LayoutScorer` score (the worst margin over the region,
 or the capable fraction; with ``lose`` the worst case over the lost cable sets). It runs in
 stages, each starting from the best layout so far:
 
 1. **topology** -- which anchor each cable runs to. With at most
-   :data:`~cablewec.design.MAX_EXHAUSTIVE_TOPOLOGIES` permutations (``m!``) every one is
+   :data:`~cablewec.model.design.MAX_EXHAUSTIVE_TOPOLOGIES` permutations (``m!``) every one is
    evaluated, in lexicographic order (the start's first), in blocks: a layout is first scored
    on a few *hard points* (the worst points of the layouts fully evaluated so far); if that
    upper bound of its score (:meth:`LayoutScorer.bound`) does not beat the best of the blocks
@@ -24,7 +24,7 @@ stages, each starting from the best layout so far:
    so; with geometry it is sized for the geometry found at the top of the range.
 
 Every batch is a list of candidates evaluated independently (in order, on a
-:class:`cablewec.distribute` runner if given: local processes or a Dask cluster, the same
+:class:`cablewec.evaluation.distribute` runner if given: local processes or a Dask cluster, the same
 numbers whichever way), and with a checkpoint each finished batch is saved, so an interrupted
 search resumed with the same inputs replays the same candidates and ends with the same result.
 The best layout and the start are checked in full by :func:`cablewec.analyses.check.check`: the
@@ -43,13 +43,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..design import MAX_EXHAUSTIVE_TOPOLOGIES, DesignSpace
-from ..extras import require
-from ..robot import Robot
-from ..task import Task
-from ..views import provided
-from .check import CheckResult, check, region_poses
-from .layout_score import LayoutScorer, Score
+from cablewec._base.extras import require
+from cablewec._base.views import provided
+from cablewec.analyses.check import CheckResult, check, region_poses
+from cablewec.analyses.layout_score import LayoutScorer, Score
+from cablewec.model.design import MAX_EXHAUSTIVE_TOPOLOGIES, DesignSpace
+from cablewec.model.robot import Robot
+from cablewec.model.task import Task
 
 #: Topologies per batch of the exhaustive search: the first, doubling up to the largest (a
 #: batch prunes against the best of the batches before it).
@@ -207,7 +207,7 @@ class OptimiseResult:
         """The figure ``cablewec optimise`` writes: ``"convergence"`` (``BEST.convergence.png``,
         :func:`cablewec.plots.optimise.draw_convergence`) or ``"compare"``
         (``BEST.compare.png``: the start's check figure beside the best's)."""
-        from ..errors import CablewecError
+        from cablewec._base.errors import CablewecError
         make_figure = provided("make_figure")
         draw_convergence, draw_start_vs_best = provided("draw_convergence", "draw_start_vs_best")
 
@@ -484,10 +484,10 @@ def optimise(robot: Robot, task: Task, space: DesignSpace, *, runner=None,
         The start layout.
     task : Task
     space : DesignSpace
-        From ``task.design.resolve(robot)`` (:mod:`cablewec.design`), maybe overridden.
-    runner : cablewec.distribute.Runner, optional
+        From ``task.design.resolve(robot)`` (:mod:`cablewec.model.design`), maybe overridden.
+    runner : cablewec.evaluation.distribute.Runner, optional
         Where batches run (default: in this process).
-    checkpoint : cablewec.io.runs.Checkpoint, optional
+    checkpoint : cablewec.evaluation.runs.Checkpoint, optional
         Finished batches are saved to / replayed from it.
     progress : callable(done, total), optional
     solver : {"auto", "engine", "highs"}
@@ -497,9 +497,9 @@ def optimise(robot: Robot, task: Task, space: DesignSpace, *, runner=None,
     -------
     OptimiseResult
     """
-    from ..cable_loss import check_lose
-    from ..solvers.choice import check_solver, resolve
-    from .check import check_requirement
+    from cablewec.analyses.check import check_requirement
+    from cablewec.model.cable_loss import check_lose
+    from cablewec.solvers.choice import check_solver, resolve
 
     t0 = time.perf_counter()
     check_solver(solver)

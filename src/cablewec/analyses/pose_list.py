@@ -5,7 +5,7 @@ The file's first line names its columns; each later line is one pose. Columns (a
 * the position coordinates, required: ``x, y`` / ``x, z`` / ``y, z`` (planar, by plane) or
   ``x, y, z`` (spatial), in m;
 * the orientation, optional: planar ``angle``; spatial ``rx, ry, rz`` (degrees; with an Euler
-  convention other than cablewec's, :mod:`cablewec.orientations`, the sequence's first, second
+  convention other than cablewec's, :mod:`cablewec.model.orientations`, the sequence's first, second
   and third angles, all three) or a quaternion ``qw, qx, qy, qz`` (normalised; not zero).
 
 A coordinate the file does not give takes the value of a base pose (``--pose``), as the
@@ -25,14 +25,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import tolerances as tol
-from ..errors import CablewecError
-from ..io.reading import read_text
-from ..numbers import read_float
-from ..orientations import DEFAULT_EULER, check_sequence
-from ..pose import pose_to_degrees, spatial_angles
-from ..robot import Robot
-from .grid import PoseCoordinates, is_pose_list
+from cablewec._base import tolerances as tol
+from cablewec._base.errors import CablewecError
+from cablewec._base.numbers import read_float
+from cablewec._base.reading import read_text
+from cablewec.analyses.grid import PoseCoordinates, is_pose_list
+from cablewec.model.orientations import DEFAULT_EULER, check_sequence
+from cablewec.model.pose import pose_to_degrees, spatial_angles
+from cablewec.model.robot import Robot
 
 QUATERNION_COLUMNS = ("qw", "qx", "qy", "qz")
 #: The :attr:`PoseList.source` of poses given as an array.
@@ -221,7 +221,7 @@ def read_pose_list(robot: Robot, path, *, euler: str | None = None, base=None) -
 
 def _array_columns(robot: Robot, values) -> tuple[list[str], np.ndarray]:
     """The columns and values ``(P, k)`` of poses given as an array (m, degrees)."""
-    from .. import arguments
+    from cablewec._base import arguments
 
     vals = arguments.floats(values, "poses", what="pose values")
     if vals.ndim == 0:

@@ -1,7 +1,7 @@
 """WEC sweeps: the WEC of one query along every direction at one pose (paper Fig. 4, polar plots).
 
 For each direction d of a set (:mod:`cablewec.analyses.directions`) the direction frame ``T(d)``
-is completed by the rule of :mod:`cablewec.direction` (Eq. 3) and the LP of Eq. 7 is solved::
+is completed by the rule of :mod:`cablewec.model.direction` (Eq. 3) and the LP of Eq. 7 is solved::
 
     WEC(d) = max  c_Gamma(tau)
              s.t. A [tau; 1] = w~_R,   lo <= B [tau; 1] <= hi,   tau_min <= tau <= tau_max
@@ -22,16 +22,16 @@ from typing import ClassVar
 
 import numpy as np
 
-from ..errors import CablewecError
-from ..evaluate import evaluate
-from ..io.runs import run_chunks
-from ..pose import as_poses, pose_to_degrees
-from ..query import Kind, Query
-from ..result import OPTIMAL, STATUSES, WecBatch
-from ..robot import Robot
-from ..solvers.choice import resolve
-from ..views import Labelled, provided
-from .directions import sphere_directions, step_directions
+from cablewec._base.errors import CablewecError
+from cablewec._base.views import Labelled, provided
+from cablewec.analyses.directions import sphere_directions, step_directions
+from cablewec.evaluation.evaluate import evaluate
+from cablewec.evaluation.result import OPTIMAL, STATUSES, WecBatch
+from cablewec.evaluation.runs import run_chunks
+from cablewec.model.pose import as_poses, pose_to_degrees
+from cablewec.model.query import Kind, Query
+from cablewec.model.robot import Robot
+from cablewec.solvers.choice import resolve
 
 #: Directions per chunk of a sweep (progress and interruption act per chunk).
 DEFAULT_SWEEP_CHUNK = 256
@@ -81,7 +81,7 @@ class WecSweep(Labelled):
     exact_note : str or None
         Why ``exact_min`` is None.
     lose : int
-        Cable failure (:mod:`cablewec.cable_loss`): along each direction the worst case over
+        Cable failure (:mod:`cablewec.model.cable_loss`): along each direction the worst case over
         every set of ``lose`` cables lost (``batch.lost``), and the exact minimum over all
         directions and sets (``exact_min["lost"]``); 0: the intact robot.
     """
@@ -197,9 +197,9 @@ class WecSweep(Labelled):
 def _exact_min_lost(robot: Robot, pose: np.ndarray, query: Query,
                     lose: int) -> tuple[dict | None, str | None]:
     """The exact minimum over all directions and every set of ``lose`` cables lost: the worst
-    of the sets' exact minima (:func:`cablewec.result.worst_of`), its set in ``lost``."""
-    from ..cable_loss import lost_sets, query_without, without_cables
-    from ..result import worst_of
+    of the sets' exact minima (:func:`cablewec.evaluation.result.worst_of`), its set in ``lost``."""
+    from cablewec.evaluation.result import worst_of
+    from cablewec.model.cable_loss import lost_sets, query_without, without_cables
 
     found = []
     for lost in lost_sets(robot.m, lose):
@@ -219,7 +219,7 @@ def _exact_min(robot: Robot, pose: np.ndarray, query: Query) -> tuple[dict | Non
     if not is_paper_default(query):
         return None, ("the exact minimum applies only to the paper-default query (every "
                       "component but the objective fixed at 0)")
-    from ..solvers.extremes import min_wec
+    from cablewec.solvers.extremes import min_wec
 
     same_t = (np.array_equal(query.t_min, robot.t_min)
               and np.array_equal(query.t_max, robot.t_max))
@@ -273,7 +273,7 @@ def wec_sweep(robot: Robot, pose, query: Query, *, step_deg: float | None = None
         Also compute the exact minimum over all directions (paper-default query only).
     lose : int
         Cable failure: 1 or 2, the worst case over every set of that many cables lost
-        (:mod:`cablewec.cable_loss`); 0 (default) the intact robot.
+        (:mod:`cablewec.model.cable_loss`); 0 (default) the intact robot.
 
     Returns
     -------
@@ -295,7 +295,7 @@ def wec_sweep(robot: Robot, pose, query: Query, *, step_deg: float | None = None
         dirs = sphere_directions(DEFAULT_SPHERE_COUNT if count is None else count)
         lp_dirs = dirs
     # once for the whole sweep, not per chunk; the exact minimum loads the compiled code anyway
-    from ..cable_loss import check_lose
+    from cablewec.model.cable_loss import check_lose
 
     sets = math.comb(robot.m, check_lose(lose, robot.m))
     solver = resolve(solver, len(dirs) * sets,

@@ -38,10 +38,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import tolerances as tol
-from ..errors import CablewecError
-from ..pose import as_poses, pose_to_degrees
-from ..result import (
+from cablewec._base import tolerances as tol
+from cablewec._base.errors import CablewecError
+from cablewec.evaluation.result import (
     BY_ENGINE,
     BY_HIGHS,
     INFEASIBLE,
@@ -51,10 +50,11 @@ from ..result import (
     SOLVERS,
     STATUSES,
 )
-from ..robot import Robot
-from ..solvers import highs
-from ..solvers.choice import check_solver
-from ..wrench_matrix import external_wrench, structure_matrix, structure_rank
+from cablewec.model.pose import as_poses, pose_to_degrees
+from cablewec.model.robot import Robot
+from cablewec.model.wrench_matrix import external_wrench, structure_matrix, structure_rank
+from cablewec.solvers import highs
+from cablewec.solvers.choice import check_solver
 
 
 @dataclass(frozen=True)
@@ -206,7 +206,7 @@ def tension_factor(robot: Robot, poses, *, tension=None, extra_wrench=None,
 
     Examples
     --------
-    >>> from cablewec.robot import Robot
+    >>> from cablewec.model.robot import Robot
     >>> r = Robot(model="planar", plane="xy", anchors=[[-1, 0], [1, 0], [0, 1], [0, -1]],
     ...           attachments=[[0, 0]] * 4, t_min=1, t_max=10)
     >>> round(float(tension_factor(r, [[0.0, 0.0, 0.0]]).value[0]), 12)

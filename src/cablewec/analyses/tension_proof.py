@@ -24,16 +24,16 @@ import itertools
 
 import numpy as np
 
-from .. import _intervals as iv
-from .._intervals import Interval
-from ..features import ALL
-from ..robot import Robot
-from ..wrench_matrix import planar_rows
-from . import box_facets
-from .box_enclosures import BoxRows, cross, row_ranges
-from .box_facets import facet_normals, facet_subsets, meet, nu_dot
+from cablewec._base import intervals as iv
+from cablewec._base.intervals import Interval
+from cablewec.analyses import box_facets
+from cablewec.analyses.box_enclosures import BoxRows, cross, row_ranges
+from cablewec.analyses.box_facets import facet_normals, facet_subsets, meet, nu_dot
+from cablewec.model.features import ALL
+from cablewec.model.robot import Robot
+from cablewec.model.wrench_matrix import planar_rows
 
-#: The robot features (:mod:`cablewec.features`) whose derivatives :func:`frame_derivatives`
+#: The robot features (:mod:`cablewec.model.features`) whose derivatives :func:`frame_derivatives`
 #: writes: all but swivel pulleys (whose cable direction moves with the leaving point; certify
 #: then uses its facet tests alone).
 SUPPORTED = ALL - {"pulleys"}

@@ -20,18 +20,18 @@ from typing import ClassVar
 
 import numpy as np
 
-from ..errors import CablewecError
-from ..evaluate import evaluate
-from ..io.runs import Checkpoint, run_chunks
-from ..query import Query
-from ..resources import MAP_CHUNK, check_memory
-from ..result import SOLVERS, STATUSES, BatchSummary, WecBatch
-from ..robot import Robot
-from ..solvers.choice import resolve
-from ..views import Labelled, provided
-from .grid import Grid
+from cablewec._base.errors import CablewecError
+from cablewec._base.resources import MAP_CHUNK, check_memory
+from cablewec._base.views import Labelled, provided
+from cablewec.analyses.grid import Grid
+from cablewec.evaluation.evaluate import evaluate
+from cablewec.evaluation.result import SOLVERS, STATUSES, BatchSummary, WecBatch
+from cablewec.evaluation.runs import Checkpoint, run_chunks
+from cablewec.model.query import Query
+from cablewec.model.robot import Robot
+from cablewec.solvers.choice import resolve
 
-#: Poses per chunk of a map (:data:`cablewec.resources.MAP_CHUNK`).
+#: Poses per chunk of a map (:data:`cablewec._base.resources.MAP_CHUNK`).
 DEFAULT_MAP_CHUNK = MAP_CHUNK
 STATUS_NAMES = tuple(s.value for s in STATUSES)
 #: Memory a kept map takes per pose: values, codes, poses and the chunks' concatenation (B).
@@ -99,9 +99,9 @@ class MapResult(Labelled):
         -------
         matplotlib.figure.Figure
         """
-        from .. import arguments
+        from cablewec._base import arguments
         draw_map, make_figure = provided("draw_map", "make_figure")
-        from .pose_list import no_figure_of
+        from cablewec.analyses.pose_list import no_figure_of
 
         arguments.text(style, "style", choices=("3d", "panels"))
         no_figure_of(self.grid, "a map")
@@ -123,7 +123,7 @@ class WecMap(MapResult):
     resumed_chunks : int
         Chunks loaded from a checkpoint rather than computed.
     lose : int
-        Cable failure (:mod:`cablewec.cable_loss`): the worst case over every set of ``lose``
+        Cable failure (:mod:`cablewec.model.cable_loss`): the worst case over every set of ``lose``
         cables lost at each pose (0: the intact robot); the sets in ``batch.lost``.
     worst_sets : list of dict or None
         With ``lose``: how often each set is the worst (``{"lost", "count"}``, most frequent
@@ -155,13 +155,14 @@ class WecMap(MapResult):
 
     @property
     def status(self) -> np.ndarray:
-        """Status codes shaped like the grid (``cablewec.result.STATUSES[code]``; as text:
+        """Status codes shaped like the grid (``cablewec.evaluation.result.STATUSES[code]``; as
+        text:
         :attr:`status_labels`)."""
         return self._kept().status[:, 0].reshape(self.grid.shape)
 
     @property
     def solver_codes(self) -> np.ndarray:
-        """Who answered, ``cablewec.result.SOLVERS[code]``, shaped like the grid."""
+        """Who answered, ``cablewec.evaluation.result.SOLVERS[code]``, shaped like the grid."""
         return self._kept().solver[:, 0].reshape(self.grid.shape)
 
     @property
@@ -177,7 +178,7 @@ class WecMap(MapResult):
     def workspace(self):
         """The whole grid (:func:`cablewec.analyses.workspace.whole_grid`): a map evaluates
         every pose."""
-        from .workspace import whole_grid
+        from cablewec.analyses.workspace import whole_grid
 
         return whole_grid(self.robot, self.grid)
 
@@ -230,15 +231,16 @@ def wec_map(robot: Robot, grid: Grid, query: Query, *, solver: str = "auto",
     chunk_size : int
         Poses per chunk; memory of the LP work, progress and checkpoints go by chunk.
     checkpoint : Checkpoint, optional
-        Resume from / save finished chunks to it (:mod:`cablewec.io.runs`).
+        Resume from / save finished chunks to it (:mod:`cablewec.evaluation.runs`).
     keep : bool
         Keep the per-pose values (default). With False only the summary is kept (count,
         statuses, min, max, mean): memory stays that of one chunk whatever the grid's size.
     lose : int
         Cable failure: 1 or 2, the worst case over every set of that many cables lost at each
-        pose (:mod:`cablewec.cable_loss`); 0 (default) the intact robot.
-    runner : cablewec.distribute.Runner, optional
-        Where the chunks are computed (:func:`cablewec.distribute.runner`: a local pool of
+        pose (:mod:`cablewec.model.cable_loss`); 0 (default) the intact robot.
+    runner : cablewec.evaluation.distribute.Runner, optional
+        Where the chunks are computed (:func:`cablewec.evaluation.distribute.runner`: a local pool
+        of
         processes, a Dask cluster); None: in this process, whose kernels already use every
         core. The values are the same bytes whichever computes them.
 
@@ -255,7 +257,7 @@ def wec_map(robot: Robot, grid: Grid, query: Query, *, solver: str = "auto",
         check_memory(grid.size * KEPT_BYTES_PER_POSE, f"keeping the values of {grid.size} poses",
                      field="grid", hint="use a coarser grid, split it, or keep=False (summary "
                      "only)")
-    from ..cable_loss import check_lose
+    from cablewec.model.cable_loss import check_lose
 
     sets = math.comb(robot.m, check_lose(lose, robot.m))
     solver = resolve(solver, grid.size * sets)  # once for the whole map, not per chunk
@@ -275,7 +277,7 @@ def wec_map(robot: Robot, grid: Grid, query: Query, *, solver: str = "auto",
     def on_chunk(a):
         summary.add(a["values"], a["status"], a["solver"])
         if lose:
-            from ..cable_loss import merge_counts, set_counts
+            from cablewec.model.cable_loss import merge_counts, set_counts
 
             worst[:] = merge_counts(worst, set_counts(a["lost"]))
 

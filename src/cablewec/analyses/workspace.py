@@ -43,19 +43,19 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .. import tolerances as tol
-from ..errors import CablewecError
-from ..evaluate import evaluate
-from ..pose import as_poses
-from ..query import equilibrium_query
-from ..result import BY_ENGINE, BY_HIGHS, INFEASIBLE, OPTIMAL, SOLVERS
-from ..robot import Robot
-from ..solvers import highs
-from ..solvers.choice import check_solver, resolve
-from ..views import Labelled, provided
-from ..wrench_matrix import external_wrench, structure_matrix, structure_rank
-from .grid import Grid, is_pose_list, parse_grid
-from .tension_factor import _tension_bounds, tension_factor_raw
+from cablewec._base import tolerances as tol
+from cablewec._base.errors import CablewecError
+from cablewec._base.views import Labelled, provided
+from cablewec.analyses.grid import Grid, is_pose_list, parse_grid
+from cablewec.analyses.tension_factor import _tension_bounds, tension_factor_raw
+from cablewec.evaluation.evaluate import evaluate
+from cablewec.evaluation.result import BY_ENGINE, BY_HIGHS, INFEASIBLE, OPTIMAL, SOLVERS
+from cablewec.model.pose import as_poses
+from cablewec.model.query import equilibrium_query
+from cablewec.model.robot import Robot
+from cablewec.model.wrench_matrix import external_wrench, structure_matrix, structure_rank
+from cablewec.solvers import highs
+from cablewec.solvers.choice import check_solver, resolve
 
 KINDS = ("sew", "sfw")
 #: Poses per engine batch of the SEW (m > n + 2): bounds the memory of W and of the facet normals.
@@ -228,7 +228,7 @@ def _sew_engine(robot: Robot, S: np.ndarray):
     tensions). ``solver`` is HiGHS wherever HiGHS solved an LP for the pose (a case the engine
     handed over, or the TF LP).
     """
-    from ..solvers.engine import solve_batch
+    from cablewec.solvers.engine import solve_batch
 
     F, n, m = S.shape
     q = equilibrium_query(robot, tension=(tol.SEW_TF_INSIDE, 1.0))
@@ -424,7 +424,7 @@ class Workspace(Labelled):
         matplotlib.figure.Figure
         """
         draw_workspace, make_figure = provided("draw_workspace", "make_figure")
-        from .pose_list import no_figure_of
+        from cablewec.analyses.pose_list import no_figure_of
 
         if self.robot is None:
             raise CablewecError("this workspace carries no robot to draw (compute it with "
@@ -517,7 +517,7 @@ class Workspace(Labelled):
             if index is None:
                 raise CablewecError("give the slice index of the outline of a 3-axis grid",
                                     field="index")
-            from .. import arguments
+            from cablewec._base import arguments
 
             k = arguments.integer(index, "index")
             slices = mask.reshape(mask.shape[0], mask.shape[1], -1)

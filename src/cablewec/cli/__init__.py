@@ -8,7 +8,7 @@ import sys
 import typer
 import typer.main
 
-from . import (  # noqa: F401  (each module registers its command)
+from cablewec.cli import (  # noqa: F401  (each module registers its command)
     caspr_cmd,
     certify_cmd,
     check_cmd,
@@ -21,8 +21,8 @@ from . import (  # noqa: F401  (each module registers its command)
     wec_cmd,
     workspace_cmd,
 )
-from .app import app
-from .flags import flag_for
+from cablewec.cli.app import app
+from cablewec.cli.flags import flag_for
 
 __all__ = ["app", "main", "script"]
 
@@ -56,7 +56,7 @@ def click_command():
 
 def main(argv: list[str] | None = None) -> int:
     """Run the CLI; bad input is one line on stderr and exit status 2, never a traceback."""
-    from ..errors import CablewecError
+    from cablewec._base.errors import CablewecError
 
     try:
         rv = click_command().main(args=argv, prog_name="cablewec", standalone_mode=False)

@@ -7,8 +7,8 @@ from typing import Annotated
 
 import typer
 
-from .app import export_app, import_app
-from .common import RobotArg, robot_from
+from cablewec.cli.app import export_app, import_app
+from cablewec.cli.common import RobotArg, robot_from
 
 BodiesArg = Annotated[Path, typer.Argument(
     help="CASPR bodies file, e.g. CoGiRo_bodies.xml", show_default=False, metavar="BODIES_XML")]
@@ -49,9 +49,9 @@ def import_caspr(
           --cable-set original --out caroca.toml
       cablewec wec cogiro.toml --pose home --direction +z
     """
-    from ..io.caspr import read_caspr
-    from ..io.output import check_outputs
-    from ..io.robot_toml import write_robot
+    from cablewec.io.caspr import read_caspr
+    from cablewec.io.output import check_outputs
+    from cablewec.io.robot_toml import write_robot
 
     (target,) = check_outputs([out], inputs=[bodies, cables], suffixes=(".toml",),
                               what="robot file")
@@ -84,7 +84,7 @@ def export_caspr(
       cablewec export caspr examples/cogiro.toml --out cogiro_caspr
       cablewec export caspr examples/kntu_planar.toml --out kntu --name KNTU_copy
     """
-    from ..io.caspr import write_caspr
+    from cablewec.io.caspr import write_caspr
 
     robot = robot_from(robot_file)
     res = write_caspr(robot, out, name=name, pose=pose)

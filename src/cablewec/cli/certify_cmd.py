@@ -8,8 +8,8 @@ from typing import Annotated
 
 import typer
 
-from .app import app
-from .common import (
+from cablewec.cli.app import app
+from cablewec.cli.common import (
     QUERY_DEFAULTS,
     BasePoseOpt,
     JsonOpt,
@@ -21,8 +21,8 @@ from .common import (
     robot_from,
     whole_number,
 )
-from .outputs import emit, figure_from, write_outputs
-from .progress import ProgressOpt, interruptible, progress_bar
+from cablewec.cli.outputs import emit, figure_from, write_outputs
+from cablewec.cli.progress import ProgressOpt, interruptible, progress_bar
 
 RegionOpt = Annotated[list[str] | None, typer.Option(
     "--grid", "-g", help="A pose coordinate's range AXIS=LO:HI (m; angles angle/rx/ry/rz in "
@@ -110,12 +110,12 @@ def certify_command(
       cablewec certify examples/spatial_8.toml -g x=-0.8:0.8 -g y=-0.8:0.8 -g z=-0.8:0.8 \\
           --direction +z --min 5 --json
     """
-    from ..analyses.certify import certify, parse_region
-    from ..errors import CablewecError
-    from ..io.atomic import atomic_write_bytes
-    from ..io.output import check_outputs
-    from ..plots import FIGURE_SUFFIXES
-    from ..plots.certify import draw_certify
+    from cablewec._base.atomic import atomic_write_bytes
+    from cablewec._base.errors import CablewecError
+    from cablewec.analyses.certify import certify, parse_region
+    from cablewec.io.output import check_outputs
+    from cablewec.plots import FIGURE_SUFFIXES
+    from cablewec.plots.certify import draw_certify
 
     paths = check_outputs(out or [], inputs=[robot_file],
                           suffixes=FIGURE_SUFFIXES + BOX_SUFFIXES)
@@ -133,7 +133,7 @@ def certify_command(
             res = certify(robot, region=region, query=query, min_value=min_value, depth=depth,
                           tolerance=tolerance, samples=n_samples or None, solver=solver,
                           time_limit=time_limit, progress=cb)
-        from ..io.atomic import output_transaction
+        from cablewec._base.atomic import output_transaction
 
         d = res.to_dict()
         with output_transaction():

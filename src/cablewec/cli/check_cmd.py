@@ -8,8 +8,8 @@ from typing import Annotated
 
 import typer
 
-from .app import app
-from .common import (
+from cablewec.cli.app import app
+from cablewec.cli.common import (
     JsonOpt,
     LoseOpt,
     OutsOpt,
@@ -21,8 +21,8 @@ from .common import (
     robot_from,
     sets_text,
 )
-from .outputs import emit, figure_from, split_outs, write_outputs
-from .progress import ProgressOpt, interruptible, progress_bar
+from cablewec.cli.outputs import emit, figure_from, split_outs, write_outputs
+from cablewec.cli.progress import ProgressOpt, interruptible, progress_bar
 
 TaskArg = Annotated[Path, typer.Argument(
     help="Task file (TOML): region, orientations, requirements; see docs/tasks.md.",
@@ -92,9 +92,9 @@ def check_command(
           examples/tasks/suspended_push.toml \\
           --lose 1 -o capable.png -o capable.csv --json
     """
-    from ..analyses.check import check
-    from ..distribute import runner
-    from ..io.task_file import load_task
+    from cablewec.analyses.check import check
+    from cablewec.evaluation.distribute import runner
+    from cablewec.io.task_file import load_task
 
     robot = robot_from(robot_file)
     task = load_task(task_file)
@@ -102,7 +102,7 @@ def check_command(
     figs, tables = split_outs(out, inputs=inputs)
     for t in tables:
         if t.suffix.lower() in (".nc", ".zarr"):
-            from ..errors import CablewecError
+            from cablewec._base.errors import CablewecError
 
             raise CablewecError(f"{t}: a check writes .csv, .npz or .mat data (one row per "
                                 f"point), not a gridded data set", field="--out")
@@ -116,6 +116,6 @@ def check_command(
 
 
 def _draw(fig, res) -> None:
-    from ..plots.check import draw_check
+    from cablewec.plots.check import draw_check
 
     draw_check(fig, res)

@@ -13,11 +13,11 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 
 if TYPE_CHECKING:  # the library loads when a command runs, not for --help
-    from ..robot import Robot
+    from cablewec.model.robot import Robot
 
-from ..numbers import read_float, read_int
-from ..query_spec import QueryOptions
-from ..solvers.choice import SMALL_JOB_LPS
+from cablewec._base.numbers import read_float, read_int
+from cablewec.model.query_spec import QueryOptions
+from cablewec.solvers.choice import SMALL_JOB_LPS
 
 
 def whole_number(flag: str, *, minimum: int | None = None):
@@ -145,21 +145,21 @@ WorkspaceOpt = Annotated[str, typer.Option(
 
 def pose_from(robot: Robot, pose: str, euler: str | None = None, quat: str | None = None):
     """``--pose`` (with ``--euler`` / ``--quat``) as a pose ``(pose_dim,)`` in radians."""
-    from ..pose import parse_pose
+    from cablewec.model.pose import parse_pose
 
     return parse_pose(robot, pose, euler=euler, quat=quat)[0]
 
 
 def robot_from(path: Path) -> Robot:
-    from ..io.robot_file import load_robot
+    from cablewec.io.robot_file import load_robot
 
     return load_robot(path)
 
 
 def grid_for(robot, grid: list[str] | None, count: int, slices: int, pose: str | None):
     """The grid of a command: the ``--grid`` specs, or the default over the anchors' box."""
-    from ..analyses.grid import parse_grid
-    from ..analyses.workspace import default_grid
+    from cablewec.analyses.grid import parse_grid
+    from cablewec.analyses.workspace import default_grid
 
     if grid:
         return parse_grid(robot, grid, pose)
@@ -171,7 +171,7 @@ def poses_for(robot, grid: list[str] | None, poses: Path | None, count: int, sli
     """The poses of a command that takes a grid or a poses file: ``--poses FILE.csv`` (a
     :class:`~cablewec.analyses.pose_list.PoseList`, angles in the ``--euler`` convention, the
     coordinates it does not give from ``--pose``), else :func:`grid_for`."""
-    from ..analyses.pose_list import check_pose_source, read_pose_list
+    from cablewec.analyses.pose_list import check_pose_source, read_pose_list
 
     check_pose_source(grid_given=bool(grid), poses=poses, euler=euler)
     if poses is None:
@@ -183,7 +183,7 @@ def poses_for(robot, grid: list[str] | None, poses: Path | None, count: int, sli
 def no_figures_of_pose_lists(figs: list[Path], poses: Path | None) -> None:
     """Refuse figure outputs of a command over a poses file (they draw grids), before work."""
     if poses is not None and figs:
-        from ..errors import CablewecError
+        from cablewec._base.errors import CablewecError
 
         raise CablewecError(f"{figs[0]}: a figure is drawn over a grid; with --poses write the "
                             f"data (.csv, .npz, .mat, .nc, .zarr)", field="--out")

@@ -7,8 +7,8 @@ from typing import Annotated
 
 import typer
 
-from .app import app
-from .common import (
+from cablewec.cli.app import app
+from cablewec.cli.common import (
     QUERY_DEFAULTS,
     BasePoseOpt,
     CountOpt,
@@ -26,8 +26,8 @@ from .common import (
     query_options,
     robot_from,
 )
-from .outputs import figure_from, split_outs, write_outputs
-from .progress import ProgressOpt, interruptible, progress_bar
+from cablewec.cli.outputs import figure_from, split_outs, write_outputs
+from cablewec.cli.progress import ProgressOpt, interruptible, progress_bar
 
 RobotsArg = Annotated[list[Path], typer.Argument(
     help="Robot files (TOML) of one model (and plane), e.g. examples/planar_straight.toml "
@@ -88,10 +88,10 @@ def compare_command(
       cablewec compare examples/spatial_8.toml examples/spatial_8_pulleys.toml \\
           -w sfw --poses traj.csv -d +z --table along.csv
     """
-    from ..analyses.compare import MAP_STATUS_NAMES, compare
-    from ..io.atomic import output_transaction
-    from ..io.output import check_outputs, write_table
-    from ..plots.figures import comparison_size, draw_comparison
+    from cablewec._base.atomic import output_transaction
+    from cablewec.analyses.compare import MAP_STATUS_NAMES, compare
+    from cablewec.io.output import check_outputs, write_table
+    from cablewec.plots.figures import comparison_size, draw_comparison
 
     robots = [robot_from(p) for p in robot_files]
     spec = query_opts.spec()

@@ -8,9 +8,9 @@ from typing import Annotated
 
 import typer
 
-from ..resources import MAP_CHUNK as DEFAULT_MAP_CHUNK
-from .app import app
-from .common import (
+from cablewec._base.resources import MAP_CHUNK as DEFAULT_MAP_CHUNK
+from cablewec.cli.app import app
+from cablewec.cli.common import (
     QUERY_DEFAULTS,
     EulerOpt,
     JsonOpt,
@@ -29,8 +29,8 @@ from .common import (
     sets_text,
     whole_number,
 )
-from .outputs import report, write_outputs
-from .progress import ProgressOpt, interruptible, progress_bar
+from cablewec.cli.outputs import report, write_outputs
+from cablewec.cli.progress import ProgressOpt, interruptible, progress_bar
 
 GridOpt = Annotated[list[str] | None, typer.Option(
     "--grid", "-g", help="A gridded pose coordinate AXIS=START:STOP:COUNT (ends included; "
@@ -123,14 +123,14 @@ def map_command(
       cablewec map examples/spatial_8.toml -g x=-0.5:0.5:21 -g y=-0.5:0.5:21 \\
           --direction +z --lose 1 --out lose1.csv
     """
-    from ..analyses.grid import parse_grid
-    from ..analyses.wec_map import STATUS_NAMES, WRITTEN_BYTES_PER_POSE, wec_map
-    from ..distribute import runner
-    from ..errors import CablewecError
-    from ..io.output import check_outputs
-    from ..io.runs import Checkpoint, file_digest, is_checkpoint, sidecar_path
-    from ..resources import check_memory
-    from ..result import SOLVERS
+    from cablewec._base.errors import CablewecError
+    from cablewec._base.resources import check_memory
+    from cablewec.analyses.grid import parse_grid
+    from cablewec.analyses.wec_map import STATUS_NAMES, WRITTEN_BYTES_PER_POSE, wec_map
+    from cablewec.evaluation.distribute import runner
+    from cablewec.evaluation.result import SOLVERS
+    from cablewec.evaluation.runs import Checkpoint, file_digest, is_checkpoint, sidecar_path
+    from cablewec.io.output import check_outputs
 
     robot = robot_from(robot_file)
     q = query_opts.query(robot)
@@ -139,7 +139,7 @@ def map_command(
                             "a file (--poses FILE.csv)", field="--grid")
     base = None if pose is None else pose_from(robot, pose, None if poses else euler, quat)
     if poses is not None:
-        from ..analyses.pose_list import read_pose_list
+        from cablewec.analyses.pose_list import read_pose_list
 
         g = read_pose_list(robot, poses, euler=euler, base=base)
     else:

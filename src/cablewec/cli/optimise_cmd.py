@@ -9,9 +9,9 @@ from typing import Annotated
 
 import typer
 
-from .app import app
-from .check_cmd import TaskArg
-from .common import (
+from cablewec.cli.app import app
+from cablewec.cli.check_cmd import TaskArg
+from cablewec.cli.common import (
     JsonOpt,
     RobotArg,
     SchedulerOpt,
@@ -20,8 +20,8 @@ from .common import (
     robot_from,
     whole_number,
 )
-from .outputs import emit
-from .progress import ProgressOpt, interruptible, progress_bar
+from cablewec.cli.outputs import emit
+from cablewec.cli.progress import ProgressOpt, interruptible, progress_bar
 
 BestOpt = Annotated[Path, typer.Option(
     "--out", "-o", help="The best layout's robot file (.toml). Beside it, unless named: "
@@ -104,8 +104,8 @@ def summary_text(d: dict) -> str:
 
 
 def _design(task, vary, objective, method, budget, seed, lose):
-    from ..design import METHODS, OBJECTIVES, VARIABLES, task_design
-    from ..errors import CablewecError
+    from cablewec._base.errors import CablewecError
+    from cablewec.model.design import METHODS, OBJECTIVES, VARIABLES, task_design
 
     names = None if vary is None else [v.strip() for v in vary.split(",") if v.strip()]
     for flag, given, allowed in (("--vary", names or (), VARIABLES),
@@ -156,15 +156,15 @@ def optimise_command(
       cablewec optimise examples/suspended_3a.toml \\
           examples/tasks/suspended_anchors.toml --out best_s3.toml --json
     """
-    from ..analyses.optimise import default_workers, expected_evaluations, optimise
-    from ..distribute import runner
-    from ..errors import CablewecError
-    from ..io.atomic import output_transaction
-    from ..io.output import SUFFIXES, check_outputs
-    from ..io.robot_toml import write_robot
-    from ..io.runs import Checkpoint, file_digest, is_checkpoint, sidecar_path
-    from ..io.task_file import load_task
-    from ..plots import FIGURE_SUFFIXES
+    from cablewec._base.atomic import output_transaction
+    from cablewec._base.errors import CablewecError
+    from cablewec.analyses.optimise import default_workers, expected_evaluations, optimise
+    from cablewec.evaluation.distribute import runner
+    from cablewec.evaluation.runs import Checkpoint, file_digest, is_checkpoint, sidecar_path
+    from cablewec.io.output import SUFFIXES, check_outputs
+    from cablewec.io.robot_toml import write_robot
+    from cablewec.io.task_file import load_task
+    from cablewec.plots import FIGURE_SUFFIXES
 
     robot = robot_from(robot_file)
     task = load_task(task_file)
@@ -219,8 +219,8 @@ def optimise_command(
 
 
 def _write(res, out, table, figs, write_robot, output_transaction) -> list[str]:
-    from ..io.output import write_table
-    from ..plots import save_figure
+    from cablewec.io.output import write_table
+    from cablewec.plots import save_figure
 
     header = [f"The best layout cablewec optimise found for {res.task.name!r}",
               f"(start: {res.start.name or 'robot'}; vary {', '.join(res.space.vary)}; "

@@ -7,14 +7,14 @@ import sys
 from collections.abc import Callable
 from pathlib import Path
 
-from .common import print_json
+from cablewec.cli.common import print_json
 
 
 def split_outs(outs: list[Path] | None, inputs=()) -> tuple[list[Path], list[Path]]:
     """Figures and data files among ``--out`` paths, validated before any work (distinct, none
     an input of the command)."""
-    from ..io.output import SUFFIXES, check_outputs
-    from ..plots import FIGURE_SUFFIXES
+    from cablewec.io.output import SUFFIXES, check_outputs
+    from cablewec.plots import FIGURE_SUFFIXES
 
     paths = check_outputs(outs or [], inputs=inputs, suffixes=FIGURE_SUFFIXES + SUFFIXES)
     figs = [p for p in paths if p.suffix.lower() in FIGURE_SUFFIXES]
@@ -26,7 +26,7 @@ def figure_from(draw: Callable[[object], None], size: tuple[float, float] | None
     :data:`cablewec.plots.figures.FIGURE_SIZE`) that ``draw(fig)`` fills (tight layout)."""
 
     def make():
-        from ..plots.figures import FIGURE_SIZE, make_figure
+        from cablewec.plots.figures import FIGURE_SIZE, make_figure
 
         return make_figure(draw, FIGURE_SIZE if size is None else size)
 
@@ -40,7 +40,7 @@ def write_outputs(figs: list[Path], tables: list[Path], figure: Callable[[], obj
     """Draw (once) and save the figures, write the tables, all or none; returns the paths
     written. ``dataset``: makes the gridded data set that ``.nc`` and ``.zarr`` tables hold
     (called once, if one is asked for)."""
-    from ..io.atomic import output_transaction
+    from cablewec._base.atomic import output_transaction
 
     with output_transaction():
         return _write_outputs(figs, tables, figure, columns, meta, categories, dataset)
@@ -61,8 +61,8 @@ def once(make: Callable[[], object] | None) -> Callable[[], object] | None:
 
 
 def _write_outputs(figs, tables, figure, columns, meta, categories, dataset) -> list[str]:
-    from ..io.output import write_table
-    from ..plots import save_figure
+    from cablewec.io.output import write_table
+    from cablewec.plots import save_figure
 
     written = []
     if tables:

@@ -8,9 +8,9 @@ from typing import Annotated
 
 import typer
 
-from .app import app
-from .common import JsonOpt, SolverOpt, print_json, whole_number
-from .progress import ProgressOpt, interruptible, progress_bar
+from cablewec.cli.app import app
+from cablewec.cli.common import JsonOpt, SolverOpt, print_json, whole_number
+from cablewec.cli.progress import ProgressOpt, interruptible, progress_bar
 
 
 @app.command("paper")
@@ -48,7 +48,7 @@ def paper_command(
       cablewec paper --out paper_figures
       cablewec paper --out /tmp/coarse --grid 21 --json
     """
-    from ..paper import regenerate
+    from cablewec.paper import regenerate
 
     with interruptible():
         with progress_bar("paper figures", progress) as cb:

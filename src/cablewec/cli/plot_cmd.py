@@ -11,8 +11,8 @@ from typing import Annotated
 
 import typer
 
-from .app import app
-from .common import (
+from cablewec.cli.app import app
+from cablewec.cli.common import (
     QUERY_DEFAULTS,
     BasePoseOpt,
     CountOpt,
@@ -38,8 +38,15 @@ from .common import (
     robot_from,
     whole_number,
 )
-from .outputs import emit, empty_note, figure_from, show_or_note, split_outs, write_outputs
-from .progress import ProgressOpt, interruptible, progress_bar
+from cablewec.cli.outputs import (
+    emit,
+    empty_note,
+    figure_from,
+    show_or_note,
+    split_outs,
+    write_outputs,
+)
+from cablewec.cli.progress import ProgressOpt, interruptible, progress_bar
 
 plot_app = typer.Typer(
     name="plot", help="Figures of paper section 3: point, map, polar, index (PNG/SVG/PDF, plus "
@@ -78,12 +85,12 @@ def point_command(
       cablewec plot point examples/suspended_4.toml --pose -0.2,0.2 --bound f_o=0:5 -o p.svg
       cablewec plot point examples/spatial_8.toml --pose 0.2,0.4,0 -d rz:-90 -o p.png
     """
-    from ..analyses.compare import point_columns
-    from ..analyses.workspace import default_grid
-    from ..analyses.workspace import workspace as ws_fn
-    from ..errors import CablewecError
-    from ..evaluate import wec
-    from ..plots.figures import draw_point
+    from cablewec._base.errors import CablewecError
+    from cablewec.analyses.compare import point_columns
+    from cablewec.analyses.workspace import default_grid
+    from cablewec.analyses.workspace import workspace as ws_fn
+    from cablewec.evaluation.evaluate import wec
+    from cablewec.plots.figures import draw_point
 
     robot = robot_from(robot_file)
     p = pose_from(robot, pose, euler, quat)
@@ -154,9 +161,9 @@ def plot_map_command(
           -g x=-1:1:81 -g z=-1:1:81 -o s4.png -o s4.csv
       cablewec plot map examples/spatial_8.toml -d rz:-90 --count 41 -o s8.png
     """
-    from ..analyses.compare import MAP_STATUS_NAMES, pick_workspace, workspace_map
-    from ..errors import CablewecError
-    from ..plots.figures import STYLES, draw_map
+    from cablewec._base.errors import CablewecError
+    from cablewec.analyses.compare import MAP_STATUS_NAMES, pick_workspace, workspace_map
+    from cablewec.plots.figures import STYLES, draw_map
 
     robot = robot_from(robot_file)
     q = query_opts.query(robot)
@@ -214,8 +221,8 @@ def polar_command(
       cablewec plot polar examples/planar_crossed.toml --pose -0.3,-0.3 -o polar.png
       cablewec plot polar examples/spatial_8.toml --pose 0.2,0.4,0 -n 800 -o polar3d.png
     """
-    from ..analyses.sweep import STATUS_NAMES, wec_sweep
-    from ..plots.figures import draw_polar
+    from cablewec.analyses.sweep import STATUS_NAMES, wec_sweep
+    from cablewec.plots.figures import draw_polar
 
     robot = robot_from(robot_file)
     p = pose_from(robot, pose, euler, quat)
@@ -284,10 +291,10 @@ def index_command(
       cablewec plot index examples/planar_crossed.toml -o fig4.png -o fig4.csv
       cablewec plot index examples/planar_crossed.toml -i tf --count 61 -o tf.svg
     """
-    from ..analyses.compare import pick_workspace
-    from ..analyses.indices import index_maps
-    from ..errors import CablewecError
-    from ..plots.indices import INDICES, plot_index_map
+    from cablewec._base.errors import CablewecError
+    from cablewec.analyses.compare import pick_workspace
+    from cablewec.analyses.indices import index_maps
+    from cablewec.plots.indices import INDICES, plot_index_map
 
     robot = robot_from(robot_file)
     if not robot.planar:

@@ -69,7 +69,8 @@ class _Bar:
 @contextlib.contextmanager
 def progress_bar(description: str, flag: bool | None) -> Iterator[Callable[[int, int], None]
                                                                    | None]:
-    """A callback ``progress(done, total)`` for :func:`cablewec.evaluate` and the analyses.
+    """A callback ``progress(done, total)`` for :func:`cablewec.evaluation.evaluate` and the
+    analyses.
 
     Yields None when no bar is wanted (:func:`progress_wanted`), so the callback can be handed
     on unchanged.

@@ -7,8 +7,8 @@ from typing import Annotated
 
 import typer
 
-from .app import app
-from .common import (
+from cablewec.cli.app import app
+from cablewec.cli.common import (
     QUERY_DEFAULTS,
     EulerOpt,
     JsonOpt,
@@ -25,8 +25,8 @@ from .common import (
     robot_from,
     whole_number,
 )
-from .outputs import once, report
-from .progress import ProgressOpt, interruptible, progress_bar
+from cablewec.cli.outputs import once, report
+from cablewec.cli.progress import ProgressOpt, interruptible, progress_bar
 
 StepOpt = Annotated[float | None, typer.Option(
     "--step", parser=decimal_number("--step"), help="Planar: angle step in degrees, dividing "
@@ -108,9 +108,9 @@ def sweep_command(
       cablewec sweep examples/spatial_8.toml --pose 0.2,0.4,0 --directions 2000 --json
       cablewec sweep examples/planar_crossed.toml --pose 0,0 --step 5 --lose 1
     """
-    from ..analyses.sweep import STATUS_NAMES, wec_sweep
-    from ..io.atomic import output_transaction
-    from ..io.output import check_outputs, write_table
+    from cablewec._base.atomic import output_transaction
+    from cablewec.analyses.sweep import STATUS_NAMES, wec_sweep
+    from cablewec.io.output import check_outputs, write_table
     robot = robot_from(robot_file)
     p = pose_from(robot, pose, euler, quat)[None]
     q = query_opts.query(robot)

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from .app import app
-from .common import (
+from cablewec.cli.app import app
+from cablewec.cli.common import (
     QUERY_DEFAULTS,
     EulerOpt,
     JsonOpt,
@@ -56,8 +56,8 @@ def wec_command(
       cablewec wec examples/spatial_8.toml --pose 0.2,0.4,0 --direction +z \\
           --lose 1 --json
     """
-    from ..evaluate import wec
-    from ..robot import PLANE_AXES
+    from cablewec.evaluation.evaluate import wec
+    from cablewec.model.robot import PLANE_AXES
 
     robot = robot_from(robot_file)
     p = pose_from(robot, pose, euler, quat)

@@ -6,8 +6,8 @@ from typing import Annotated
 
 import typer
 
-from .app import app
-from .common import (
+from cablewec.cli.app import app
+from cablewec.cli.common import (
     QUERY_DEFAULTS,
     BasePoseOpt,
     CountOpt,
@@ -25,8 +25,8 @@ from .common import (
     query_options,
     robot_from,
 )
-from .outputs import emit, empty_note, figure_from, split_outs, write_outputs
-from .progress import ProgressOpt, interruptible, progress_bar
+from cablewec.cli.outputs import emit, empty_note, figure_from, split_outs, write_outputs
+from cablewec.cli.progress import ProgressOpt, interruptible, progress_bar
 
 KindOpt = Annotated[str, typer.Option(
     "--kind", "-k", help="sew: Static Equilibrium Workspace (wrench closure: S tau = 0 with "
@@ -87,8 +87,8 @@ def workspace_command(
       cablewec workspace examples/spatial_8.toml -k sfw --poses traj.csv \\
           -o inside.csv
     """
-    from ..analyses.workspace import workspace
-    from ..plots.figures import draw_workspace
+    from cablewec.analyses.workspace import workspace
+    from cablewec.plots.figures import draw_workspace
 
     robot = robot_from(robot_file)
     g = poses_for(robot, grid, poses, count, slices, pose, euler)

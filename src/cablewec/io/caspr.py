@@ -1,6 +1,6 @@
 """CASPR model files in and out: ``*_bodies.xml`` and ``*_cables.xml`` of CASPR (the MATLAB
 Cable-robot Analysis and Simulation Platform for Research, github.com/darwinlau/CASPR,
-``data/model_config/models/``) as a :class:`~cablewec.robot.Robot`, and back.
+``data/model_config/models/``) as a :class:`~cablewec.model.robot.Robot`, and back.
 
 The schema, as CASPR's model files and its loaders use it:
 
@@ -36,7 +36,7 @@ cables not running from the frame to the platform, planar robots with points off
 and malformed XML, missing elements, non-numbers, NaN and infinities, as everywhere in cablewec.
 XML is parsed by ``defusedxml``: documents that declare entities are refused (they can expand
 without bound), as are external references; a ``<!DOCTYPE>`` naming CASPR's DTD is read without
-opening it; files are read with the input size cap of :mod:`cablewec.io.reading`.
+opening it; files are read with the input size cap of :mod:`cablewec._base.reading`.
 
 :func:`caspr_documents` / :func:`write_caspr` write a robot in the same schema: the bodies and
 cables files, and the (empty) trajectories file CASPR's model loader requires; CASPR finds a model
@@ -56,14 +56,14 @@ from xml.parsers import expat
 
 import numpy as np
 
-from .. import arguments
-from ..errors import CablewecError
-from ..numbers import read_float, read_int
-from ..orientations import default_angles, euler_matrix
-from ..pose import embed, orientation
-from ..robot import PLANE_AXES, Robot
-from .atomic import atomic_write_bytes, output_transaction, write_failed
-from .robot_file import _finite, _short, read_text
+from cablewec._base import arguments
+from cablewec._base.atomic import atomic_write_bytes, output_transaction, write_failed
+from cablewec._base.errors import CablewecError
+from cablewec._base.numbers import read_float, read_int
+from cablewec.io.robot_file import _finite, _short, read_text
+from cablewec.model.orientations import default_angles, euler_matrix
+from cablewec.model.pose import embed, orientation
+from cablewec.model.robot import PLANE_AXES, Robot
 
 __all__ = ["CasprModel", "CasprExport", "read_caspr", "caspr_documents", "write_caspr",
            "JOINT_TYPES"]
@@ -669,7 +669,7 @@ def _xml_comment(text: str) -> str:
 def write_caspr(robot: Robot, out_dir, *, name: str | None = None,
                 pose: str = "home") -> CasprExport:
     """Write ``robot`` as CASPR model files into the directory ``out_dir`` (created if
-    missing; its parent must exist), all or none (:func:`cablewec.io.atomic.output_transaction`).
+    missing; its parent must exist), all or none (:func:`cablewec._base.atomic.output_transaction`).
 
     Parameters are those of :func:`caspr_documents`. Returns what was written and the line CASPR's
     ``models_list.csv`` needs (:class:`CasprExport`).

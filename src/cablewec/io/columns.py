@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import CablewecError
+from cablewec._base.errors import CablewecError
 
 #: Name of the metadata entry in ``.npz`` and ``.mat`` files.
 META_NAME = "cablewec_meta"

@@ -14,10 +14,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import CablewecError
-from .atomic import atomic_open
-from .columns import Categorical
-from .float_text import float_cells
+from cablewec._base.atomic import atomic_open
+from cablewec._base.errors import CablewecError
+from cablewec.io.columns import Categorical
+from cablewec.io.float_text import float_cells
 
 _CSV_CHUNK = 65536
 _UNIQUE_SAMPLE = 256
@@ -122,7 +122,7 @@ def read_csv(target: Path) -> dict[str, np.ndarray]:
     NaN), else text."""
     import csv
 
-    from ..numbers import read_float
+    from cablewec._base.numbers import read_float
 
     with open(target, newline="", encoding="utf-8") as f:
         rows = list(csv.reader(f))

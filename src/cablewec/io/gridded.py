@@ -22,9 +22,9 @@ readers open: zarr-python 2 and 3, MATLAB's ``zarrread`` -- with consolidated me
 chunks are separate files, for maps too large to handle as one file; its content is the same
 for the same input (compressed chunks and JSON metadata, no time).
 
-Both are atomic as every output (:mod:`cablewec.io.atomic`): a ``.nc`` through
-:func:`~cablewec.io.atomic.atomic_path`, a ``.zarr`` written into a temporary directory beside
-the target and renamed over it when complete (:func:`~cablewec.io.atomic.atomic_directory`; an
+Both are atomic as every output (:mod:`cablewec._base.atomic`): a ``.nc`` through
+:func:`~cablewec._base.atomic.atomic_path`, a ``.zarr`` written into a temporary directory beside
+the target and renamed over it when complete (:func:`~cablewec._base.atomic.atomic_directory`; an
 existing store is replaced; a path that exists but is not a Zarr store is refused before any
 work, :func:`check_store`).
 """
@@ -35,8 +35,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import CablewecError
-from .atomic import atomic_directory, atomic_path
+from cablewec._base.atomic import atomic_directory, atomic_path
+from cablewec._base.errors import CablewecError
 
 #: Suffixes of the files written as data sets.
 DATASET_SUFFIXES = (".nc", ".zarr")
@@ -141,7 +141,7 @@ def table_columns(ds) -> dict[str, np.ndarray]:
     (whatever the variables' order in the file)."""
     import xarray as xr
 
-    from .labelled import LOST_DIM
+    from cablewec.io.labelled import LOST_DIM
 
     names = list(ds.data_vars)
     if not names:
@@ -159,7 +159,7 @@ def table_columns(ds) -> dict[str, np.ndarray]:
         if set(var.dims) - set(dims) - {LOST_DIM}:
             continue
         if LOST_DIM in var.dims:
-            from ..cable_loss import set_labels
+            from cablewec.model.cable_loss import set_labels
 
             full = xr.broadcast(var, ref)[0].transpose(*dims, LOST_DIM)
             out[name] = set_labels(np.asarray(full.values)).ravel()

@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..analyses.grid import is_pose_list
+from cablewec.analyses.grid import is_pose_list
 
 
 def _json(obj) -> str:
@@ -50,8 +50,8 @@ def _categorical(names) -> dict:
 def flag_variable(dims, codes, names, labels: bool, long_name: str) -> tuple:
     """A coded variable: text labels with a ``categories`` attribute (``labels``), or ``int8``
     codes ``names[code]`` with the CF ``flag_values`` / ``flag_meanings``."""
-    from .. import arguments
-    from .columns import code_dtype, flag_attrs
+    from cablewec._base import arguments
+    from cablewec.io.columns import code_dtype, flag_attrs
 
     if arguments.boolean(labels, "labels"):
         return (dims, _labels(names, codes), {**_categorical(names), "long_name": long_name})
@@ -61,7 +61,7 @@ def flag_variable(dims, codes, names, labels: bool, long_name: str) -> tuple:
 
 
 #: The trailing dimension of a set-valued variable: the cables of the worst lost set
-#: (:mod:`cablewec.cable_loss`, ``--lose``), 1-based cable numbers.
+#: (:mod:`cablewec.model.cable_loss`, ``--lose``), 1-based cable numbers.
 LOST_DIM = "lost_cable"
 
 
@@ -143,12 +143,12 @@ class Table:
         then every data column; coded columns as text (``categorical``: as
         :class:`cablewec.io.columns.Categorical`, written the same and faster), set-valued
         ones as text ``"2 5"``."""
-        from .columns import Categorical
+        from cablewec.io.columns import Categorical
 
         cols = {name: self._coordinate(name) for name in self.row_coords}
         for name, c in self.data.items():
             if c.cells is not None:
-                from ..cable_loss import set_labels
+                from cablewec.model.cable_loss import set_labels
 
                 cols[name] = set_labels(c.values)
             elif c.flags is not None:
@@ -230,7 +230,7 @@ REFERENCE = ("Boschetti G., Trevisani A. (2018), Cable robot performance evaluat
 def cf_attrs(title: str) -> dict:
     """The global attributes every data set starts with: ``Conventions``, ``title``,
     ``source`` (cablewec and its version), ``references``."""
-    from .. import __version__
+    from cablewec import __version__
 
     return {"Conventions": CONVENTIONS, "title": title, "source": f"cablewec {__version__}",
             "references": REFERENCE}
@@ -305,7 +305,7 @@ def map_dataset(wmap, *, labels: bool = True):
 
 
 def _solver_names():
-    from ..result import SOLVERS
+    from cablewec.evaluation.result import SOLVERS
 
     return SOLVERS
 
@@ -321,7 +321,7 @@ def workspace_table(ws) -> Table:
     """The table of a :class:`~cablewec.analyses.workspace.Workspace`, one row per pose of its
     grid: the gridded coordinates, ``inside``, ``solver``; its size, unit and kind in the
     attributes."""
-    from ..analyses.workspace import KIND_NAMES
+    from cablewec.analyses.workspace import KIND_NAMES
 
     g = ws.grid
     coords = grid_coords(g)
@@ -357,7 +357,7 @@ def sweep_table(sw) -> Table:
     dimension ``direction``), then ``wec``, (with cable failure) ``lost`` (the worst set's
     cables, 1-based), ``status``, ``solver``; the pose and the exact minimum in the
     attributes."""
-    from ..pose import pose_to_degrees
+    from cablewec.model.pose import pose_to_degrees
 
     robot = sw.robot
     d = np.asarray(sw.directions, float)
@@ -399,13 +399,14 @@ def _wrench_axes(robot, n: int) -> tuple[str, ...]:
 
 
 def point_dataset(res):
-    """A :class:`~cablewec.result.WecResult` as a Dataset: ``wec`` and ``status`` (scalars),
+    """A :class:`~cablewec.evaluation.result.WecResult` as a Dataset: ``wec`` and ``status``
+    (scalars),
     ``tensions``, ``t_min``, ``t_max`` over ``cable`` (1..m), ``components`` over
     ``component`` (the direction frame's names), ``wrench`` over ``wrench_axis`` (world);
     with cable failure ``lost`` over :data:`LOST_DIM` (the worst set's cables, 1-based)."""
     import xarray as xr
 
-    from ..result import STATUSES
+    from cablewec.evaluation.result import STATUSES
 
     m, n = res.m, res.n
     nan_m, nan_n = np.full(m, np.nan), np.full(n, np.nan)
@@ -501,8 +502,8 @@ def check_dataset(chk, *, labels: bool = True):
     FILE.csv`` reshaped."""
     import xarray as xr
 
-    from ..analyses.check import STATUS_NAMES
-    from ..cable_loss import set_labels
+    from cablewec.analyses.check import STATUS_NAMES
+    from cablewec.model.cable_loss import set_labels
 
     dims, shape, coords = _check_layout(chk)
     reqs = chk.requirements
@@ -591,7 +592,7 @@ def history_dataset(res, *, labels: bool = True):
     flag codes with ``labels=False``)."""
     import xarray as xr
 
-    from ..analyses.optimise import STAGES
+    from cablewec.analyses.optimise import STAGES
 
     h = res.history
     dims = ("evaluation",)
@@ -633,7 +634,9 @@ def frame(ds, variables=None, *, keep=()):
     sub = ds if variables is None else ds[list(variables)]
     sub = sub.drop_vars([c for c in sub.coords if sub[c].ndim == 0 and c not in keep])
     for name in [n for n in sub.data_vars if LOST_DIM in sub[n].dims]:
-        from ..cable_loss import set_labels  # a row's lost set as the flat tables' "2 5"
+        from cablewec.model.cable_loss import (
+            set_labels,  # a row's lost set as the flat tables' "2 5"
+        )
 
         var = sub[name].transpose(..., LOST_DIM)
         sub[name] = (var.dims[:-1], set_labels(var.values), var.attrs)

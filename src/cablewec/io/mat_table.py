@@ -22,8 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .atomic import atomic_open
-from .columns import LABELS_SUFFIX, META_NAME, coded_entries, decoded, worth_compressing
+from cablewec._base.atomic import atomic_open
+from cablewec.io.columns import LABELS_SUFFIX, META_NAME, coded_entries, decoded, worth_compressing
 
 #: Fixed text of the 116-byte MATLAB 5 file header (the default carries the current date).
 MAT_HEADER = b"MATLAB 5.0 MAT-file, written by cablewec"

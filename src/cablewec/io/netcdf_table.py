@@ -17,8 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import CablewecError
-from .columns import categorical, flag_attrs
+from cablewec._base.errors import CablewecError
+from cablewec.io.columns import categorical, flag_attrs
 
 
 def _attr(v):
@@ -66,6 +66,6 @@ def write_flat(target: Path, cols: dict[str, np.ndarray], meta: dict | None,
                categories: Mapping[str, Sequence[str]]) -> None:
     """Write the flat table ``cols`` (and ``meta``) to ``target`` (``.nc`` or ``.zarr``)
     atomically."""
-    from .gridded import write_dataset
+    from cablewec.io.gridded import write_dataset
 
     write_dataset(target, table_dataset(cols, meta, categories, target))

@@ -21,8 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .atomic import atomic_open
-from .columns import META_NAME, coded_entries, decoded, worth_compressing
+from cablewec._base.atomic import atomic_open
+from cablewec.io.columns import META_NAME, coded_entries, decoded, worth_compressing
 
 #: The one date of every member (zip's earliest): no write time in the file.
 ZIP_DATE = (1980, 1, 1, 0, 0, 0)

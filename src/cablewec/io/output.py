@@ -13,7 +13,7 @@ the format chosen by the file's suffix, one module per format.
   (:mod:`cablewec.io.netcdf_table`); text as CF flag codes (``flag_values`` /
   ``flag_meanings``), ``meta`` as global attributes.
 
-Every file is written through :mod:`cablewec.io.atomic` (a temporary beside the target, moved
+Every file is written through :mod:`cablewec._base.atomic` (a temporary beside the target, moved
 over it when complete; all or none inside an ``output_transaction``), and the same input gives
 the same bytes: no format records a time. The columns are checked and text coded once, for
 every format, by :mod:`cablewec.io.columns`; :func:`read_table` reads any of them back, coded
@@ -29,10 +29,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import CablewecError
-from . import csv_table, mat_table, netcdf_table, npz_table
-from .atomic import check_directory, new_temporary
-from .columns import check_columns, jsonable
+from cablewec._base.atomic import check_directory, new_temporary
+from cablewec._base.errors import CablewecError
+from cablewec.io import csv_table, mat_table, netcdf_table, npz_table
+from cablewec.io.columns import check_columns, jsonable
 
 SUFFIXES = (".csv", ".npz", ".nc", ".mat", ".zarr")
 
@@ -68,7 +68,7 @@ def check_outputs(paths: Iterable, *, inputs: Iterable = (),
             raise CablewecError(f"unknown {what} format {target.suffix or '(no suffix)'!r}; use "
                                 f"one of {', '.join(suffixes)}", source=str(target))
         if target.suffix.lower() == ".zarr":
-            from .gridded import check_store
+            from cablewec.io.gridded import check_store
 
             if not target.parent.is_dir():
                 check_directory(target)
@@ -143,7 +143,7 @@ def write_table(path, columns: Mapping[str, np.ndarray], *, meta: Mapping | None
     (target,) = check_outputs([path])
     suffix = target.suffix.lower()
     if dataset is not None and suffix in (".nc", ".zarr"):
-        from .gridded import write_dataset
+        from cablewec.io.gridded import write_dataset
 
         return write_dataset(target, dataset() if callable(dataset) else dataset)
     cols = check_columns(columns, target)
@@ -176,7 +176,7 @@ def read_table(path) -> dict[str, np.ndarray]:
     if suffix == ".mat":
         return mat_table.read_mat(target)
     if suffix in (".nc", ".zarr"):
-        from .gridded import read_dataset, table_columns
+        from cablewec.io.gridded import read_dataset, table_columns
 
         return table_columns(read_dataset(target, labels=True))
     raise CablewecError(f"unknown output format {target.suffix!r}; use one of "

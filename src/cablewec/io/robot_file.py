@@ -32,9 +32,9 @@ Format (see ``examples/``)::
 
 Planar files give 2-vectors in the plane's coordinates, spatial files 3-vectors. Without ``com`` and
 ``wrench_point`` the platform frame's origin is the centre of mass and the reference point of every
-wrench, as in the paper (see :mod:`cablewec.wrench_matrix` for the math of the offsets). With
+wrench, as in the paper (see :mod:`cablewec.model.wrench_matrix` for the math of the offsets). With
 a ``pulley`` the anchor is the point of the swivel axis where the cable meets the wheel
-(:mod:`cablewec.pulleys`).
+(:mod:`cablewec.model.pulleys`).
 """
 
 from __future__ import annotations
@@ -47,12 +47,12 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, ValidationError, field_validator
 
-from .. import arguments
-from .. import tolerances as tol
-from ..errors import CablewecError
-from ..pulleys import unit_axis
-from ..robot import Robot
-from .reading import read_text
+from cablewec._base import arguments
+from cablewec._base import tolerances as tol
+from cablewec._base.errors import CablewecError
+from cablewec._base.reading import read_text
+from cablewec.model.pulleys import unit_axis
+from cablewec.model.robot import Robot
 
 
 class _Strict(BaseModel):
@@ -319,7 +319,7 @@ def load_robot(path) -> Robot:
 
     Examples
     --------
-    >>> r = load_robot("examples/planar_crossed.toml")  # doctest: +SKIP
+    >>> r = load_robot("examples/planar_crossed.toml")
     >>> r.m, r.plane
     (4, 'xy')
     """

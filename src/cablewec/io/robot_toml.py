@@ -1,4 +1,4 @@
-"""Writing a :class:`~cablewec.robot.Robot` as a robot file (TOML), the format
+"""Writing a :class:`~cablewec.model.robot.Robot` as a robot file (TOML), the format
 :mod:`cablewec.io.robot_file` reads.
 
 Every number is written as Python's ``repr`` of the double: the shortest decimal text that reads
@@ -24,10 +24,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import arguments
-from ..errors import CablewecError
-from ..robot import Robot
-from .atomic import atomic_write_bytes
+from cablewec._base import arguments
+from cablewec._base.atomic import atomic_write_bytes
+from cablewec._base.errors import CablewecError
+from cablewec.model.robot import Robot
 
 __all__ = ["degrees_exact", "robot_to_toml", "write_robot"]
 
@@ -152,7 +152,7 @@ def robot_to_toml(robot: Robot, *, header: Iterable[str] = ()) -> str:
 
 
 def write_robot(robot: Robot, path, *, header: Iterable[str] = ()) -> Path:
-    """Write ``robot`` as a robot file at ``path``, atomically (:mod:`cablewec.io.atomic`).
+    """Write ``robot`` as a robot file at ``path``, atomically (:mod:`cablewec._base.atomic`).
 
     Returns the path. An existing file is replaced only once the new one is complete.
     """

@@ -1,5 +1,5 @@
 """Task files (TOML): schema, validation with one-line messages naming the file and the field,
-loading into a :class:`~cablewec.task.Task` (issue 13; the format is in ``docs/tasks.md``)::
+loading into a :class:`~cablewec.model.task.Task` (issue 13; the format is in ``docs/tasks.md``)::
 
     name = "pick and place, level platform"
     robot_kind = "spatial"                  # "planar" or "spatial"
@@ -35,12 +35,12 @@ from typing import Any, Literal
 
 from pydantic import ValidationError
 
-from .. import arguments
-from .. import tolerances as tol
-from ..errors import CablewecError
-from ..query_spec import QueryOptions
-from ..task import ALL, PLANE_PREFIX, Region, Requirement, Task
-from .robot_file import _message, _short, _Strict, read_toml
+from cablewec._base import arguments
+from cablewec._base import tolerances as tol
+from cablewec._base.errors import CablewecError
+from cablewec.io.robot_file import _message, _short, _Strict, read_toml
+from cablewec.model.query_spec import QueryOptions
+from cablewec.model.task import ALL, PLANE_PREFIX, Region, Requirement, Task
 
 PLANES = ("xy", "xz", "yz")
 POSITION_AXES = ("x", "y", "z")
@@ -252,7 +252,7 @@ class _Reader:
         return out
 
     def point_boxes(self, d, which: str):
-        from ..design import PointBoxes
+        from cablewec.model.design import PointBoxes
 
         offset, box = getattr(d, f"{which}_offset"), getattr(d, f"{which}_box")
         if offset is not None and box is not None:
@@ -270,7 +270,7 @@ class _Reader:
         return None
 
     def design(self, d: _Design):
-        from ..design import DesignSpec
+        from cablewec.model.design import DesignSpec
 
         t_max = None
         if d.t_max is not None:
@@ -319,7 +319,7 @@ def task_from_dict(data: dict, *, source: str = "<task>") -> Task:
     if reg.euler is not None and reg.poses is None:
         rd.fail("region.euler", "euler is the angle convention of a poses file: give poses too")
     if reg.euler is not None:  # checked here, so that the message names this file's field
-        from ..orientations import DEFAULT_EULER, check_sequence
+        from cablewec.model.orientations import DEFAULT_EULER, check_sequence
 
         try:
             check_sequence(reg.euler)

@@ -20,7 +20,7 @@ FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
 def check_figure_path(path) -> Path:
     """Validate a figure path before long work: a known suffix and an existing directory
     (:func:`cablewec.io.output.check_outputs`)."""
-    from ..io.output import check_outputs
+    from cablewec.io.output import check_outputs
 
     (target,) = check_outputs([path], suffixes=FIGURE_SUFFIXES, what="figure")
     return target
@@ -32,7 +32,7 @@ def save_figure(fig, path, *, dpi: int = 120) -> Path:
     The image goes to a temporary file beside the target and replaces it only when complete
     (:func:`cablewec.io.output.atomic_path`). PNG and SVG carry no timestamp (deterministic).
     """
-    from ..io.atomic import atomic_path
+    from cablewec._base.atomic import atomic_path
 
     target = check_figure_path(path)
     suffix = target.suffix.lower()

@@ -44,7 +44,7 @@ def _sample_slice(res, fixed: dict):
 
 def _title(res) -> str:
     """``robot: WEC >= v N, proven / refuted / undecided boxes`` (mathtext)."""
-    from .labels import unit_tex
+    from cablewec.plots.labels import unit_tex
 
     return (rf"{res.robot}: WEC $\geq$ {res.min_value:g} {unit_tex(res.unit)}: proven, refuted "
             "and undecided boxes")

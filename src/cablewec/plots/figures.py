@@ -31,7 +31,7 @@ def finish(fig) -> None:
     removed."""
     import warnings
 
-    from .keys import declutter
+    from cablewec.plots.keys import declutter
 
     with warnings.catch_warnings():
         # colour bars and 3-D axes: tight_layout may not fit them exactly; it still helps
@@ -47,7 +47,7 @@ def _axes(fig, spatial: bool):
 def draw_point(fig, robot, pose, query, result, outlines=None) -> None:
     """The point figure (``plot point``): :func:`cablewec.plots.point.plot_point`; ``pose``
     ``(pose_dim,)`` in radians; ``outlines``: a workspace (or its outline polylines)."""
-    from .point import plot_point
+    from cablewec.plots.point import plot_point
 
     plot_point(robot, pose, query, result=result, ax=_axes(fig, not robot.planar),
                outlines=outlines)
@@ -56,8 +56,8 @@ def draw_point(fig, robot, pose, query, result, outlines=None) -> None:
 def draw_map(fig, wmap, style: str = "3d") -> None:
     """A WEC map (``plot map``): :func:`cablewec.plots.maps.plot_map`; a spatial map's slices
     stacked in 3-D (``"3d"``) or side by side (``"panels"``)."""
-    from ..errors import CablewecError
-    from .maps import plot_map
+    from cablewec._base.errors import CablewecError
+    from cablewec.plots.maps import plot_map
 
     if style not in STYLES:
         raise CablewecError(f"style must be 3d or panels, got {style!r}", field="style")
@@ -72,7 +72,7 @@ def draw_map(fig, wmap, style: str = "3d") -> None:
 
 def draw_polar(fig, sweep) -> None:
     """A sweep (``plot polar``): :func:`cablewec.plots.polar.plot_polar`."""
-    from .polar import plot_polar
+    from cablewec.plots.polar import plot_polar
 
     plot_polar(sweep, ax=_axes(fig, not sweep.robot.planar))
 
@@ -80,7 +80,7 @@ def draw_polar(fig, sweep) -> None:
 def draw_workspace(fig, ws, robot, extra_wrench=None) -> None:
     """A workspace (``workspace --out``): :func:`cablewec.plots.maps.plot_workspace` (an SFW
     with the ``extra_wrench`` it was computed with)."""
-    from .maps import plot_workspace
+    from cablewec.plots.maps import plot_workspace
 
     plot_workspace(ws, robot, ax=_axes(fig, ws.mask.ndim == 3), extra_wrench=extra_wrench)
 
@@ -92,7 +92,7 @@ def comparison_size(comp) -> tuple[float, float]:
 
 def draw_comparison(fig, comp) -> None:
     """A comparison (``compare --out``): :func:`cablewec.plots.maps.plot_comparison`."""
-    from .maps import plot_comparison
+    from cablewec.plots.maps import plot_comparison
 
     k = len(comp.maps)
     spatial = not comp.maps[0].robot.planar

@@ -6,11 +6,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..analyses.indices import IndexMaps
-from ..errors import CablewecError
-from .keys import boundary_handles, colorbar, legend_below
-from .labels import unit_tex
-from .maps import (
+from cablewec._base.errors import CablewecError
+from cablewec.analyses.indices import IndexMaps
+from cablewec.plots.keys import boundary_handles, colorbar, legend_below
+from cablewec.plots.labels import unit_tex
+from cablewec.plots.maps import (
     DEFAULT_CMAP,
     contour_field,
     nice_levels,
@@ -18,8 +18,8 @@ from .maps import (
     shade_status,
     where_text,
 )
-from .point import draw_outlines
-from .robot_sketch import draw_frame, draw_robot, frame_limits
+from cablewec.plots.point import draw_outlines
+from cablewec.plots.robot_sketch import draw_frame, draw_robot, frame_limits
 
 INDEX_NAMES = {
     "min": r"minimum guaranteed {what}: $\mathrm{{min}}_d\,\mathrm{{WEC}}_d$ ({unit})",

@@ -49,7 +49,7 @@ def region(ax, x, y, member: np.ndarray, style: dict, label: str | None = None) 
     m = np.asarray(member, bool)
     if not m.any() or x.size < 2 or y.size < 2:
         return False
-    from ..analyses.workspace import padded_mask
+    from cablewec.analyses.workspace import padded_mask
 
     xp, yp, z = padded_mask(x, y, m)
     cs = ax.contourf(xp, yp, z.T, levels=[0.5, 1.5], colors=[style["facecolor"]],

@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..query import Kind, Query
-from ..robot import Robot
+from cablewec.model.query import Kind, Query
+from cablewec.model.robot import Robot
 
 #: Unit strings as mathtext.
 UNITS_TEX = {"m^2": r"m$^2$", "m^3": r"m$^3$", "N·m": r"N$\cdot$m"}

@@ -15,9 +15,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..analyses.compare import Comparison, WorkspaceMap
-from ..errors import CablewecError
-from .keys import (
+from cablewec._base.errors import CablewecError
+from cablewec.analyses.compare import Comparison, WorkspaceMap
+from cablewec.plots.keys import (
     INFEASIBLE_STYLE,
     NONPOSITIVE_STYLE,
     boundary_handles,
@@ -26,9 +26,15 @@ from .keys import (
     patch_handle,
     region,
 )
-from .labels import map_title, unit_tex, wec_label
-from .point import draw_outlines
-from .robot_sketch import draw_frame, draw_robot, frame_limits, label_axes, set_equal_3d
+from cablewec.plots.labels import map_title, unit_tex, wec_label
+from cablewec.plots.point import draw_outlines
+from cablewec.plots.robot_sketch import (
+    draw_frame,
+    draw_robot,
+    frame_limits,
+    label_axes,
+    set_equal_3d,
+)
 
 DEFAULT_CMAP = "jet"
 
@@ -221,7 +227,7 @@ def plot_map(wmap: WorkspaceMap, *, ax=None, levels=None, vmin=None, vmax=None,
         if values is wmap.values:
             draw_outlines(ax, wmap.workspace, extra_wrench=wmap.query.extra_wrench)
         else:  # a slice of a spatial map: its boundary between grid points too
-            from ..analyses.boundary import refined_outline
+            from cablewec.analyses.boundary import refined_outline
 
             draw_outlines(ax, refined_outline(wmap.workspace, index=int(slice_index),
                                               extra_wrench=wmap.query.extra_wrench),
@@ -285,7 +291,7 @@ def plot_slices(wmap: WorkspaceMap, *, ax=None, levels=None, vmin=None, vmax=Non
         ax = fig.add_subplot(1, 1, 1, projection="3d")
     from matplotlib.lines import Line2D
 
-    from ..analyses.boundary import refined_outline
+    from cablewec.analyses.boundary import refined_outline
 
     X, Y = np.meshgrid(x, y, indexing="ij")
     for k, z in enumerate(zs):
@@ -354,8 +360,8 @@ def plot_workspace(ws, robot, *, ax=None, pose=None, title: str | None = None,
     import matplotlib.pyplot as plt
     from matplotlib.lines import Line2D
 
-    from ..analyses.boundary import refined_outline
-    from ..analyses.workspace import KIND_NAMES
+    from cablewec.analyses.boundary import refined_outline
+    from cablewec.analyses.workspace import KIND_NAMES
 
     g = ws.grid
     if ws.mask.ndim == 3:

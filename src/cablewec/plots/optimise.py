@@ -79,7 +79,7 @@ def _map_slice(res):
     """The worst margin and capability on two position axes of a check's grid (a 3-axis grid:
     its slice of the lowest worst margin along the last axis): (names, x, y, margin, capable,
     title) or None without a 2-axis grid."""
-    from .check import grid_arrays
+    from cablewec.plots.check import grid_arrays
 
     names, values, m, c = grid_arrays(res)
     if len(names) < 2:
@@ -100,8 +100,8 @@ def draw_start_vs_best(fig, result) -> None:
     import matplotlib
     from matplotlib.colors import TwoSlopeNorm
 
-    from .check import margin_colorbar
-    from .robot_sketch import draw_robot
+    from cablewec.plots.check import margin_colorbar
+    from cablewec.plots.robot_sketch import draw_robot
 
     checks = [result.start_check, result.best_check]
     slices = [_map_slice(c) for c in checks]

@@ -12,14 +12,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..evaluate import wec
-from ..query import Query
-from ..result import WecResult
-from ..robot import PLANE_AXES, Robot
-from ..wrench_matrix import cable_vectors, external_wrench
-from .keys import boundary_handles, legend_below, nice_length, scale_bar
-from .labels import unit_tex, wec_symbol
-from .robot_sketch import CABLE_COLOR, draw_robot, frame_size, new_axes, world_points
+from cablewec.evaluation.evaluate import wec
+from cablewec.evaluation.result import WecResult
+from cablewec.model.query import Query
+from cablewec.model.robot import PLANE_AXES, Robot
+from cablewec.model.wrench_matrix import cable_vectors, external_wrench
+from cablewec.plots.keys import boundary_handles, legend_below, nice_length, scale_bar
+from cablewec.plots.labels import unit_tex, wec_symbol
+from cablewec.plots.robot_sketch import CABLE_COLOR, draw_robot, frame_size, new_axes, world_points
 
 WEC_FORCE_COLOR = "red"
 WEC_TORQUE_COLOR = "green"
@@ -99,7 +99,7 @@ def outline_lines(workspace, *, extra_wrench=None, refine: bool = True) -> list[
                 out.append(np.array([[x[r[0]], y[rows[0]]], [x[r[-1]], y[rows[0]]]]))
         return out
     if refine and getattr(workspace, "robot", None) is not None:
-        from ..analyses.boundary import refined_outline
+        from cablewec.analyses.boundary import refined_outline
 
         return refined_outline(workspace, extra_wrench=extra_wrench)
     return workspace.outline()
@@ -286,7 +286,7 @@ def plot_point(robot: Robot, pose, query: Query, *, result: WecResult | None = N
 
 
 def _default_title(robot: Robot, query: Query, res: WecResult) -> str:
-    from .labels import query_text
+    from cablewec.plots.labels import query_text
 
     pose = ", ".join(f"{v:g}" for v in res.pose[: robot.dim])
     return f"{robot.name}: {wec_symbol(robot, query)} at P({pose})\n{query_text(query)}"

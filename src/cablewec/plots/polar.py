@@ -11,11 +11,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..analyses.sweep import WecSweep
-from ..result import OPTIMAL
-from .keys import colorbar, legend_below, scale_bar
-from .labels import unit_tex
-from .robot_sketch import draw_robot, frame_size, label_axes, new_axes, set_equal_3d
+from cablewec.analyses.sweep import WecSweep
+from cablewec.evaluation.result import OPTIMAL
+from cablewec.plots.keys import colorbar, legend_below, scale_bar
+from cablewec.plots.labels import unit_tex
+from cablewec.plots.robot_sketch import draw_robot, frame_size, label_axes, new_axes, set_equal_3d
 
 POLYGON_COLOR = "red"
 EXTREME_COLOR = "green"
@@ -67,7 +67,7 @@ def plot_polar(sweep: WecSweep, *, ax=None, scale: float | None = None, sketch: 
         j_min = int(np.flatnonzero(ok)[np.argmin(v[ok])])
         extremes = {"max": (float(v[j_max]), dirs[j_max]), "min": (float(v[j_min]), dirs[j_min])}
     unit = sweep.batch.unit
-    from .point import LABEL_BOX, label_beyond
+    from cablewec.plots.point import LABEL_BOX, label_beyond
 
     if robot.planar:
         pts = centre + (np.where(pos, v, np.nan) * s)[:, None] * dirs

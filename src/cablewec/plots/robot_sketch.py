@@ -12,8 +12,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
-from ..pose import as_poses, orientation
-from ..robot import PLANE_AXES, Robot
+from cablewec.model.pose import as_poses, orientation
+from cablewec.model.robot import PLANE_AXES, Robot
 
 FRAME_STYLE = {"color": "0.35", "linestyle": "-.", "linewidth": 1.0}
 CABLE_COLOR = "tab:blue"
@@ -24,7 +24,7 @@ PLATFORM_STYLE = {"color": "black", "linewidth": 1.6}
 def world_points(robot: Robot, pose) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Centre ``(dim,)``, attachment points ``(m, dim)`` and the points the cables leave the
     frame from ``(m, dim)`` at ``pose``: the anchors, or for a cable over a swivel pulley the
-    point where it leaves the wheel (:func:`cablewec.wrench_matrix.cable_exits`; NaN, so not
+    point where it leaves the wheel (:func:`cablewec.model.wrench_matrix.cable_exits`; NaN, so not
     drawn, where the pulley is degenerate).
 
     Coordinates are the robot's own: planar ``(p, q)``, spatial ``(x, y, z)``.
@@ -32,7 +32,7 @@ def world_points(robot: Robot, pose) -> tuple[np.ndarray, np.ndarray, np.ndarray
     p = as_poses(robot, pose)[0]
     ends = np.asarray(robot.anchors, float)
     if robot.has_pulleys:
-        from ..wrench_matrix import cable_exits
+        from cablewec.model.wrench_matrix import cable_exits
 
         ends = cable_exits(robot, p[None])[0]
         if robot.planar:

@@ -1,10 +1,10 @@
-"""The figures of results (:mod:`cablewec.views`): what a result's ``plot()`` draws."""
+"""The figures of results (:mod:`cablewec._base.views`): what a result's ``plot()`` draws."""
 
 from __future__ import annotations
 
-from . import check, figures, optimise
+from cablewec.plots import check, figures, optimise
 
-#: The views this module provides, by name (:func:`cablewec.views.provided`).
+#: The views this module provides, by name (:func:`cablewec._base.views.provided`).
 PROVIDED = {
     "draw_check": check.draw_check,
     "comparison_size": figures.comparison_size,

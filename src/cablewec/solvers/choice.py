@@ -21,7 +21,7 @@ same command gives the same bytes on every run. A job decides once, for all its 
 
 from __future__ import annotations
 
-from ..errors import CablewecError
+from cablewec._base.errors import CablewecError
 
 SOLVER_NAMES = ("auto", "engine", "highs")
 

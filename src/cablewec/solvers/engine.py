@@ -31,15 +31,15 @@ from contextlib import contextmanager
 import numpy as np
 from numba import get_num_threads, set_num_threads
 
-from .. import _kernels  # noqa: F401  (sets the OpenMP wait policy before threads start)
-from .. import tolerances as tol
-from .._kernels import chunk_count
-from .._kernels.codes import RETRY, status_of
-from .._kernels.facets import wrench_scale_from_python
-from ..errors import CablewecError
-from ..query import Kind, Query, frame_noise
-from ..status import BY_ENGINE, BY_HIGHS, OPTIMAL
-from .highs import solve_pairs
+from cablewec import _kernels  # noqa: F401  (sets the OpenMP wait policy before threads start)
+from cablewec._base import tolerances as tol
+from cablewec._base.errors import CablewecError
+from cablewec._base.status import BY_ENGINE, BY_HIGHS, OPTIMAL
+from cablewec._kernels import chunk_count
+from cablewec._kernels.codes import RETRY, status_of
+from cablewec._kernels.facets import wrench_scale_from_python
+from cablewec.model.query import Kind, Query, frame_noise
+from cablewec.solvers.highs import solve_pairs
 
 #: All-fixed queries go to the tiny-LP simplex first when the zonotope has more than this many
 #: facet pairs per direction asked (see :func:`tiny_lp_first`); 0: always, None: never.
@@ -97,7 +97,8 @@ def direction_data(frames: np.ndarray, query: Query) -> tuple[np.ndarray, np.nda
 
 
 def wrench_scale(W: np.ndarray, query: Query) -> float:
-    """The wrench scale ("wscale" of :mod:`cablewec.tolerances`) of the pose ``W`` ``(n, m+1)``
+    """The wrench scale ("wscale" of :mod:`cablewec._base.tolerances`) of the pose ``W`` ``(n,
+    m+1)``
     for ``query``: its one definition, :func:`cablewec._kernels.facets.wrench_scale`, with the
     2-norm of :func:`fixed_values`."""
     vnorm = float(np.linalg.norm(fixed_values(query)))
@@ -135,12 +136,12 @@ class _Wrenches:
     when and where a path needs them (the tiny-LP path takes ``T.T @ W`` built in one pass).
 
     The compiled geometry knows point anchors only: a robot with swivel pulleys
-    (:mod:`cablewec.pulleys`) has its W built at once by the reference,
-    :func:`cablewec.wrench_matrix.wrench_matrix`, and the batch is one of given W."""
+    (:mod:`cablewec.model.pulleys`) has its W built at once by the reference,
+    :func:`cablewec.model.wrench_matrix.wrench_matrix`, and the batch is one of given W."""
 
     def __init__(self, *, W=None, robot=None, poses=None, query=None):
         if W is None and robot.has_pulleys:
-            from ..wrench_matrix import wrench_matrix
+            from cablewec.model.wrench_matrix import wrench_matrix
 
             W = wrench_matrix(robot, poses, extra_wrench=query.extra_wrench, strict=False)
             robot = poses = None
@@ -149,8 +150,8 @@ class _Wrenches:
         if W is not None:
             self.P, self.n, m1 = W.shape
         else:
-            from .._kernels import geometry
-            from ..wrench_matrix import constant_wrench
+            from cablewec._kernels import geometry
+            from cablewec.model.wrench_matrix import constant_wrench
 
             self.P, self.n, m1 = poses.shape[0], robot.n, robot.m + 1
             self._we = np.ascontiguousarray(constant_wrench(robot, query.extra_wrench))
@@ -160,7 +161,7 @@ class _Wrenches:
     def full(self) -> np.ndarray:
         """W ``(P, n, m + 1)``."""
         if self._W is None:
-            from .._kernels import geometry
+            from cablewec._kernels import geometry
 
             self._W = np.empty((self.P, self.n, self.m + 1))
             if self.P:
@@ -178,7 +179,7 @@ class _Wrenches:
 
     def frame_rows(self, T: np.ndarray, out: np.ndarray) -> None:
         """``out[p] = T.T @ W[p]`` (Eq. 3)."""
-        from .._kernels import geometry
+        from cablewec._kernels import geometry
 
         if self._W is not None or self.P == 0:
             geometry.frame_rows_batch(self.full(), T, frame_noise(), chunk_count(self.P), out)
@@ -188,11 +189,11 @@ class _Wrenches:
                                         frame_noise(), chunk_count(self.P), out)
 
     def reference(self, p: int) -> np.ndarray:
-        """Pose p's W for HiGHS: from :func:`cablewec.wrench_matrix.wrench_matrix` when the
+        """Pose p's W for HiGHS: from :func:`cablewec.model.wrench_matrix.wrench_matrix` when the
         batch was given as poses."""
         if self.poses is None:
             return self._W[p]
-        from ..wrench_matrix import wrench_matrix
+        from cablewec.model.wrench_matrix import wrench_matrix
 
         return wrench_matrix(self.robot, self.poses[p:p + 1],
                              extra_wrench=self.query.extra_wrench, strict=False)[0]
@@ -204,8 +205,8 @@ class _Wrenches:
 
 def _zonotope(src, frames, query, want):
     """All-else-fixed queries by ray shooting in the zonotope: kernel codes ``(P, D)``."""
-    from .._kernels import zonotope as zk
-    from .._kernels.tolerance_vectors import zonotope_tolerances
+    from cablewec._kernels import zonotope as zk
+    from cablewec._kernels.tolerance_vectors import zonotope_tolerances
 
     W = src.full() if isinstance(src, _Wrenches) else src
     P, n, m1 = W.shape
@@ -224,7 +225,7 @@ def _zonotope(src, frames, query, want):
             zk.all_fixed_few_poses(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want,
                                    chunk_count(P * D), values, codes, taus)
         elif n == 3:
-            from .._kernels.planar import all_fixed_planar
+            from cablewec._kernels.planar import all_fixed_planar
 
             all_fixed_planar(W, subsets, t_lo, t_hi, E, W0, vnorm, tols, want, chunk_count(P),
                              values, codes, taus)
@@ -237,7 +238,7 @@ def _zonotope(src, frames, query, want):
 def _tiny_lp(src, frames, query, want):
     """Any query by the certified tiny-LP simplex, one batch of poses per direction; kernel
     codes ``(P, D)`` (uncertified cases RETRY)."""
-    from .._kernels.tiny_lp import frame_lp_codes
+    from cablewec._kernels.tiny_lp import frame_lp_codes
 
     src = src if isinstance(src, _Wrenches) else _Wrenches(W=src)
     P, n, m = src.P, src.n, src.m
@@ -340,7 +341,7 @@ def solve_batch(W, frames, query: Query, *, want_tensions: bool = False):
     values : ndarray, shape (P, D)
         The WEC (NaN unless optimal).
     status : ndarray of int8, shape (P, D)
-        :mod:`cablewec.result` status codes.
+        :mod:`cablewec.evaluation.result` status codes.
     solver : ndarray of int8, shape (P, D)
         ``BY_ENGINE`` or, where the engine handed the case over, ``BY_HIGHS``.
     tensions : ndarray, shape (P, D, m), or None
@@ -358,8 +359,8 @@ def solve_batch(W, frames, query: Query, *, want_tensions: bool = False):
 def solve_poses(robot, poses, frames, query: Query, *, want_tensions: bool = False):
     """As :func:`solve_batch` for poses ``(P, pose_dim)`` (radians), W built in compiled code.
 
-    The fast path of :func:`cablewec.evaluate`; a case handed to HiGHS gets its W from
-    :func:`cablewec.wrench_matrix.wrench_matrix`, the reference.
+    The fast path of :func:`cablewec.evaluation.evaluate`; a case handed to HiGHS gets its W from
+    :func:`cablewec.model.wrench_matrix.wrench_matrix`, the reference.
     """
     poses = np.ascontiguousarray(poses, dtype=np.float64)
     frames = _validate(frames, robot.n)

@@ -31,12 +31,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .. import tolerances as tol
-from ..errors import CablewecError
-from ..pose import as_poses
-from ..query import make_query
-from ..robot import Robot
-from ..status import INFEASIBLE, INVALID_POSE, OPTIMAL, SOLVER_ERROR, STATUSES
+from cablewec._base import tolerances as tol
+from cablewec._base.errors import CablewecError
+from cablewec._base.status import INFEASIBLE, INVALID_POSE, OPTIMAL, SOLVER_ERROR, STATUSES
+from cablewec.model.pose import as_poses
+from cablewec.model.query import make_query
+from cablewec.model.robot import Robot
 
 #: Directions sampled on the sphere by :func:`max_wec` for spatial robots (Fibonacci lattice).
 DEFAULT_SAMPLES = 1024
@@ -57,7 +57,7 @@ class ExtremeWec:
         plane's coordinates (planar) or world axes (spatial); for a spatial torque ``(P, 3)``
         world axes; for a planar torque ``(P, 1)``, +1 or -1 about the plane's normal.
     status : ndarray of int8, shape (P,)
-        :mod:`cablewec.result` codes: optimal, infeasible (0 is outside the section: some
+        :mod:`cablewec.evaluation.result` codes: optimal, infeasible (0 is outside the section: some
         directions are infeasible), invalid_pose, solver_error (ill-conditioned pose).
     poses : ndarray, shape (P, pose_dim)
         Poses, angles in radians.
@@ -132,11 +132,11 @@ def _section_indices(robot: Robot, objective: str, plane: str | None = None) -> 
 
 
 def _extreme(robot, poses, which, objective, tension, extra_wrench, samples, plane=None):
-    from .._kernels import chunk_count, geometry, sections
-    from .._kernels.codes import REDUCED, status_of
-    from .._kernels.tolerance_vectors import SECTIONS, tolerance_vector
-    from ..wrench_matrix import cable_exits, constant_wrench, wrench_matrix
-    from .engine import facet_subsets
+    from cablewec._kernels import chunk_count, geometry, sections
+    from cablewec._kernels.codes import REDUCED, status_of
+    from cablewec._kernels.tolerance_vectors import SECTIONS, tolerance_vector
+    from cablewec.model.wrench_matrix import cable_exits, constant_wrench, wrench_matrix
+    from cablewec.solvers.engine import facet_subsets
 
     if not isinstance(robot, Robot):
         raise CablewecError(f"robot must be a Robot, got {type(robot).__name__}", field="robot")
@@ -146,7 +146,7 @@ def _extreme(robot, poses, which, objective, tension, extra_wrench, samples, pla
     # validates tension bounds and the extra wrench exactly as a query does (every other
     # component free: the k-rule of Eq. 7 is not this function's -- a robot with fewer cables
     # than dofs, e.g. one that lost cables, has a flat Z and is answered in the range of S)
-    from ..direction import component_names
+    from cablewec.model.direction import component_names
 
     obj = 0 if objective == "force" else (2 if robot.planar else 3)
     others = [c for j, c in enumerate(component_names(robot)) if j != obj]
@@ -209,9 +209,9 @@ def _reduced(W, t_lo, t_hi, xi, which, sph):
     ``U^T ([x; 0] - z0)`` lies in the full-dimensional zonotope ``{U^T S_a D u : |u| <= 1}`` of
     R^r, whose facets come from (r-1)-subsets of the columns ``U^T s_i``.
     """
-    from .._kernels import sections
-    from .._kernels.codes import status_of
-    from .._kernels.facets import wrench_scale_from_python
+    from cablewec._kernels import sections
+    from cablewec._kernels.codes import status_of
+    from cablewec._kernels.facets import wrench_scale_from_python
 
     n, m = W.shape[0], W.shape[1] - 1
     k = xi.size
@@ -320,7 +320,7 @@ def min_wec(robot: Robot, poses, *, objective: str = "force", tension=None,
     A point platform pulled along +-x and +-y with tensions in [0, 10]: the force section is the
     square |f_x|, |f_y| <= 10, so the minimum is 10 (along an axis).
 
-    >>> from cablewec.robot import Robot
+    >>> from cablewec.model.robot import Robot
     >>> r = Robot(model="planar", plane="xy", anchors=[[1, 0], [-1, 0], [0, 1], [0, -1]],
     ...           attachments=[[0, 0]] * 4, t_min=0, t_max=10)
     >>> float(round(min_wec(r, [0, 0, 0]).value[0], 9))
@@ -341,7 +341,7 @@ def max_wec(robot: Robot, poses, *, objective: str = "force", tension=None, extr
 
     Examples
     --------
-    >>> from cablewec.robot import Robot
+    >>> from cablewec.model.robot import Robot
     >>> r = Robot(model="planar", plane="xy", anchors=[[1, 0], [-1, 0], [0, 1], [0, -1]],
     ...           attachments=[[0, 0]] * 4, t_min=0, t_max=10)
     >>> res = max_wec(r, [0, 0, 0])

@@ -40,10 +40,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import tolerances as tol
-from ..exact import exact_matvec
-from ..query import Kind, rotate_rows
-from ..status import INFEASIBLE, INVALID_POSE, OPTIMAL, SOLVER_ERROR
+from cablewec._base import tolerances as tol
+from cablewec._base.exact import exact_matvec
+from cablewec._base.status import INFEASIBLE, INVALID_POSE, OPTIMAL, SOLVER_ERROR
+from cablewec.model.query import Kind, rotate_rows
 
 
 class _Outcome:
@@ -244,13 +244,14 @@ def solve_frame_lp(M: np.ndarray, kind: np.ndarray, lo: np.ndarray, hi: np.ndarr
     M : ndarray, shape (n, m + 1)
         Wrench matrix in the direction frame.
     kind, lo, hi : ndarray, shape (n,)
-        Component roles and values (see :class:`cablewec.query.Query`).
+        Component roles and values (see :class:`cablewec.model.query.Query`).
     t_min, t_max : ndarray, shape (m,)
 
     Returns
     -------
     status : int
-        ``OPTIMAL``, ``INFEASIBLE`` or ``SOLVER_ERROR`` (codes of :mod:`cablewec.result`).
+        ``OPTIMAL``, ``INFEASIBLE`` or ``SOLVER_ERROR`` (codes of
+        :mod:`cablewec.evaluation.result`).
     value : float
         The maximum of the objective component (NaN unless optimal).
     tau : ndarray (m,) or None

@@ -19,11 +19,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._kernels.codes import RETRY, status_of
-from .._kernels.tiny_lp import frame_lp_codes
-from ..errors import CablewecError
-from ..query import Kind, Query
-from ..status import SOLVER_ERROR, STATUSES
+from cablewec._base.errors import CablewecError
+from cablewec._base.status import SOLVER_ERROR, STATUSES
+from cablewec._kernels.codes import RETRY, status_of
+from cablewec._kernels.tiny_lp import frame_lp_codes
+from cablewec.model.query import Kind, Query
 
 
 @dataclass(frozen=True)
@@ -33,7 +33,7 @@ class TinyLpBatch:
     Attributes
     ----------
     status : ndarray of int8, shape (P,)
-        :mod:`cablewec.result` codes: OPTIMAL, INFEASIBLE, INVALID_POSE (M not finite) or
+        :mod:`cablewec.evaluation.result` codes: OPTIMAL, INFEASIBLE, INVALID_POSE (M not finite) or
         SOLVER_ERROR where not certified.
     values : ndarray, shape (P,)
         The maximum of the objective component; NaN unless optimal.
@@ -66,7 +66,7 @@ def solve_tiny_lps(M, query: Query, *, want_tensions: bool = False) -> TinyLpBat
     Parameters
     ----------
     M : array_like, shape (P, n, m + 1)
-        Wrench matrices in the query's direction frame (:func:`cablewec.query.frame_rows`).
+        Wrench matrices in the query's direction frame (:func:`cablewec.model.query.frame_rows`).
         Poses whose M is not finite get status INVALID_POSE.
     query : Query
         Its component kinds, values and bounds, and tension bounds, are used (not its frame: M is

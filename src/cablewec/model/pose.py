@@ -11,8 +11,8 @@ Poses are batch-first arrays:
   ``"xyz"``, the intrinsic ``"ZYX"``).
 
 The platform frame's origin is the centre of mass unless the robot says otherwise
-(:attr:`cablewec.robot.Robot.com`). People give angles in degrees (files, CLI), and other
-orientation conventions (:mod:`cablewec.orientations`); :func:`parse_pose` converts them.
+(:attr:`cablewec.model.robot.Robot.com`). People give angles in degrees (files, CLI), and other
+orientation conventions (:mod:`cablewec.model.orientations`); :func:`parse_pose` converts them.
 """
 
 from __future__ import annotations
@@ -21,11 +21,11 @@ import math
 
 import numpy as np
 
-from . import arguments
-from . import tolerances as tol
-from .errors import CablewecError
-from .numbers import read_float
-from .orientations import (
+from cablewec._base import arguments
+from cablewec._base import tolerances as tol
+from cablewec._base.errors import CablewecError
+from cablewec._base.numbers import read_float
+from cablewec.model.orientations import (
     DEFAULT_EULER,
     check_sequence,
     cos_sin,
@@ -36,7 +36,7 @@ from .orientations import (
     rot_y,
     rot_z,
 )
-from .robot import PLANE_AXES, Robot
+from cablewec.model.robot import PLANE_AXES, Robot
 
 __all__ = ["cos_sin", "rot_x", "rot_y", "rot_z", "orientation", "embed", "position",
            "wrench_point_position", "as_poses", "parse_pose", "pose_to_degrees", "spatial_angles"]
@@ -127,7 +127,7 @@ def _check_values(vals, field: str, unit: str) -> None:
 def spatial_angles(angles_deg=None, *, euler: str | None = None, quats=None) -> np.ndarray:
     """The angles ``(rx, ry, rz)`` ``(P, 3)`` in **radians** of cablewec's convention (``Rz Ry Rx``)
     of orientations people give: Euler angles ``(P, 3)`` in **degrees** in the convention
-    ``euler`` (:mod:`cablewec.orientations`; None: cablewec's own, returned as they are), or
+    ``euler`` (:mod:`cablewec.model.orientations`; None: cablewec's own, returned as they are), or
     quaternions ``(P, 4)`` ``(w, x, y, z)``.
 
     Examples
@@ -154,9 +154,10 @@ def parse_pose(robot: Robot, text: str, *, euler: str | None = None,
     text : str
         Comma-separated numbers, angles in degrees: planar ``"p,q[,angle]"``, spatial
         ``"x,y,z[,rx,ry,rz]"``; or the name of one of the robot's named poses
-        (:attr:`cablewec.robot.Robot.named_poses`, e.g. ``"home"``).
+        (:attr:`cablewec.model.robot.Robot.named_poses`, e.g. ``"home"``).
     euler : str, optional
-        Spatial robots: the Euler convention of the three angles (:mod:`cablewec.orientations`,
+        Spatial robots: the Euler convention of the three angles
+        (:mod:`cablewec.model.orientations`,
         e.g. ``"XYZ"``, intrinsic ``Rx Ry Rz``); default cablewec's ``"xyz"`` (``Rz Ry Rx``).
     quat : str, optional
         Spatial robots: the orientation as a quaternion ``"w,x,y,z"`` (normalised); ``text`` then
@@ -164,7 +165,7 @@ def parse_pose(robot: Robot, text: str, *, euler: str | None = None,
 
     Examples
     --------
-    >>> from cablewec.robot import Robot
+    >>> from cablewec.model.robot import Robot
     >>> r = Robot(model="spatial", anchors=[[1, 0, 0], [0, 1, 0]], attachments=[[0, 0, 0]] * 2,
     ...           t_min=0, t_max=1)
     >>> np.degrees(parse_pose(r, "0,0,0", quat="0,0,0,1")[0, 3:]).round(9).tolist()

@@ -22,7 +22,7 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..errors import CablewecError, WriteError
+from cablewec._base.errors import CablewecError, WriteError
 
 
 # -- files -----------------------------------------------------------------------------------------

@@ -6,7 +6,7 @@ objective force or torque, fixed / bounded / free components as on the command l
 set of directions, with a required minimum:
 
 * ``"+x"``, ``"rz:-90"``, ``"1,0,0"`` ... or a list of them: the smallest WEC over those
-  directions, each direction's frame completed by the rule of :mod:`cablewec.direction`;
+  directions, each direction's frame completed by the rule of :mod:`cablewec.model.direction`;
 * ``"all"``: the exact minimum over every direction (:func:`cablewec.solvers.extremes.min_wec`,
   the distance from 0 to the nearest facet of the available wrench set's section -- the
   minimum guaranteed force of the paper's Fig. 4b), no sampling;
@@ -32,9 +32,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import CablewecError
-from .query_spec import QueryOptions
-from .robot import Robot
+from cablewec._base.errors import CablewecError
+from cablewec.model.query_spec import QueryOptions
+from cablewec.model.robot import Robot
 
 #: The direction sets a requirement may name besides explicit directions.
 ALL = "all"
@@ -85,7 +85,7 @@ class Requirement:
         return "N" if self.objective == "force" else "N·m"
 
     def query(self, robot: Robot, direction=None, *, source: str | None = None):
-        """The :class:`~cablewec.query.Query` for ``robot`` along ``direction`` (default: the
+        """The :class:`~cablewec.model.query.Query` for ``robot`` along ``direction`` (default: the
         first listed, or +x for ``all`` / ``plane``); errors name this requirement's field."""
         opts = QueryOptions(direction=direction, torque=self.objective == "torque",
                             fix=self.options.fix, bound=self.options.bound,
@@ -173,7 +173,7 @@ class Task:
         everywhere).
     source : str
     design : DesignSpec or None
-        The file's ``[design]`` table (:mod:`cablewec.design`): what ``cablewec optimise`` may
+        The file's ``[design]`` table (:mod:`cablewec.model.design`): what ``cablewec optimise`` may
         change; unused by ``check``.
     """
 

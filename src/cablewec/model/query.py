@@ -25,17 +25,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import arguments
-from . import tolerances as tol
-from .direction import (
+from cablewec._base import arguments
+from cablewec._base import tolerances as tol
+from cablewec._base.errors import CablewecError
+from cablewec.model.direction import (
     check_frame,
     component_names,
     frame_direction,
     parse_direction,
     spatial_frames,
 )
-from .errors import CablewecError
-from .robot import Robot
+from cablewec.model.robot import Robot
 
 
 class Kind:
@@ -140,7 +140,8 @@ def _num(x: float):
 
 
 def _as_float(val, what: str, label: str) -> float:
-    """A number, or text in plain decimal notation (:mod:`cablewec.numbers`); +-inf allowed."""
+    """A number, or text in plain decimal notation (:mod:`cablewec._base.numbers`); +-inf
+    allowed."""
     return arguments.real(val, label, finite=None, what=what)
 
 
@@ -203,7 +204,7 @@ def make_query(robot: Robot, *, objective: str = "force", direction=None,
     objective : {"force", "torque"}
         Maximise the force along d (``f_d``) or the torque about d (``t_d``; planar ``t``).
     direction : str, ndarray or None
-        A direction as :func:`cablewec.direction.parse_direction` reads it, a direction vector
+        A direction as :func:`cablewec.model.direction.parse_direction` reads it, a direction vector
         ``(dim,)``, a frame ``(n, n)`` or (spatial) a rotation ``R = [d o1 o2]`` ``(3, 3)``.
         Default ``+x`` (planar torque: positive normal).
     fix : mapping name -> value
@@ -221,7 +222,7 @@ def make_query(robot: Robot, *, objective: str = "force", direction=None,
     --------
     The paper's Eq. 9 (suspended planar robot): maximise f_x, torque fixed at 0, 0 <= f_z <= 5.
 
-    >>> from cablewec.robot import Robot
+    >>> from cablewec.model.robot import Robot
     >>> r = Robot(model="planar", plane="xz", anchors=[[-1, 1], [1, 1]],
     ...           attachments=[[-0.2, 0.1], [0.2, 0.1]], t_min=5, t_max=100, mass=5)
     >>> q = make_query(r, direction="+x", bound={"f_o": (0, 5)})
@@ -250,7 +251,7 @@ def make_query(robot: Robot, *, objective: str = "force", direction=None,
         elif not robot.planar and arr.shape == (3, 3):  # a rotation R = [d o1 o2]
             T = check_frame(robot, spatial_frames(arr)[0])
         else:
-            from .direction import frames_from_directions
+            from cablewec.model.direction import frames_from_directions
             T = frames_from_directions(robot, arr.reshape(1, -1))[0]
     obj = 0 if objective == "force" else (2 if robot.planar else 3)
     kind = np.full(n, Kind.FIXED, dtype=np.int8)
@@ -367,8 +368,8 @@ def frame_rows(W: np.ndarray, query: Query) -> np.ndarray:
     Two collinear cables along y, d = +y (the torque left free: two cables allow one fixed
     component): the ``f_o`` row is exactly zero.
 
-    >>> from cablewec.robot import Robot
-    >>> from cablewec.wrench_matrix import wrench_matrix
+    >>> from cablewec.model.robot import Robot
+    >>> from cablewec.model.wrench_matrix import wrench_matrix
     >>> r = Robot(model="planar", plane="xy", anchors=[[0, -1], [0, 1]],
     ...           attachments=[[0, 0], [0, 0]], t_min=1, t_max=10)
     >>> q = make_query(r, direction="+y", free=["t"])

@@ -1,7 +1,8 @@
 """Orientations as people have them: Euler angles in any of 24 conventions, and quaternions.
 
 Inside cablewec a spatial pose carries the angles ``(rx, ry, rz)`` of ``Q = Rz(rz) Ry(ry) Rx(rx)``
-(:mod:`cablewec.pose`). Other tools use other conventions; this module turns theirs into that one.
+(:mod:`cablewec.model.pose`). Other tools use other conventions; this module turns theirs into that
+one.
 
 Euler sequences follow scipy's naming (:meth:`scipy.spatial.transform.Rotation.from_euler`): three
 axis letters, upper case for *intrinsic* rotations (about the body's axes as they turn), lower
@@ -25,8 +26,8 @@ import math
 
 import numpy as np
 
-from . import tolerances as tol
-from .errors import CablewecError
+from cablewec._base import tolerances as tol
+from cablewec._base.errors import CablewecError
 
 #: The axis sequences: six Tait-Bryan (three distinct axes), six proper Euler (first = last).
 AXIS_SEQUENCES = ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX",

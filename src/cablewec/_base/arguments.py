@@ -1,5 +1,5 @@
 """The checks of the Python API's arguments: each refuses a value of the wrong kind with one
-:class:`~cablewec.errors.CablewecError` line naming the parameter and what it expects.
+:class:`~cablewec._base.errors.CablewecError` line naming the parameter and what it expects.
 
 Every public function (``cw.wec``, ``cw.map`` ... ``cw.evaluate``, ``cw.make_query``, the readers
 and writers, the results' ``plot``) checks its arguments with these, so that a wrong type is
@@ -7,7 +7,7 @@ never a ``TypeError`` from deep inside (pathlib, numpy, a comparison). The rules
 
 * a whole number is an ``int`` (or a numpy integer), never a ``bool`` nor a ``float``;
 * a number is a real number (not a ``bool``), or text in plain decimal notation
-  (:mod:`cablewec.numbers`: ``"1_0"``, ``"１"`` are refused);
+  (:mod:`cablewec._base.numbers`: ``"1_0"``, ``"１"`` are refused);
 * a flag is a ``bool`` (or a numpy bool);
 * names are one ``str`` (one name: ``"topology"``, never its letters) or a sequence of them;
 * an array of numbers has numbers (or plain decimal texts) for elements, not ``bool``, ``None``
@@ -23,8 +23,8 @@ from numbers import Integral, Real
 
 import numpy as np
 
-from .errors import CablewecError
-from .numbers import read_float
+from cablewec._base.errors import CablewecError
+from cablewec._base.numbers import read_float
 
 
 def describe(value) -> str:
@@ -201,7 +201,7 @@ def floats(value, name: str, *, finite: bool | None = True, what: str | None = N
 
 
 def instance(value, cls: type, name: str, how: str = ""):
-    """``value`` if it is a ``cls`` (e.g. a :class:`~cablewec.robot.Robot`), else the one-line
+    """``value`` if it is a ``cls`` (e.g. a :class:`~cablewec.model.robot.Robot`), else the one-line
     error naming ``name`` and, in ``how``, how one is made (``"cablewec.load_robot(path)"``).
     The class comes from the caller, so this module imports nothing above the base."""
     if not isinstance(value, cls):

@@ -9,14 +9,16 @@ rule ``k <= min(n - 1, m - 1)`` (after Eq. 7) is checked for the intact robot on
 (``infeasible``), which is the answer a fault-tolerance study wants.
 
 The **worst case** over every set of K cables (``C(m, K)`` sets, in lexicographic order
-``(1, 2), (1, 3), ...``) is, at each pose and direction (:func:`cablewec.result.worst_of`):
+``(1, 2), (1, 3), ...``) is, at each pose and direction
+(:func:`cablewec.evaluation.result.worst_of`):
 
 * the first set, in that order, that makes the query infeasible (then invalid_pose, then
   solver_error), if any: its status, no value;
 * else the smallest WEC over the sets, with the first set whose WEC is within
   ``WORST_TIE_RTOL`` / ``WORST_TIE_ATOL`` of it (ties go to the lowest set, whoever answered).
 
-The robot with its cables removed is an ordinary :class:`~cablewec.robot.Robot` (the engine and
+The robot with its cables removed is an ordinary :class:`~cablewec.model.robot.Robot` (the engine
+and
 HiGHS treat its cable count as any other: fewer cables than dofs, or a rank-deficient S, are
 handed to the simplex and HiGHS as for any robot), built by :func:`without_cables`.
 """
@@ -29,10 +31,10 @@ import math
 
 import numpy as np
 
-from . import tolerances as tol
-from .errors import CablewecError
-from .query import Query
-from .robot import Robot
+from cablewec._base import tolerances as tol
+from cablewec._base.errors import CablewecError
+from cablewec.model.query import Query
+from cablewec.model.robot import Robot
 
 #: The largest number of cables a study may lose (``--lose``).
 MAX_LOSE = 2
@@ -80,7 +82,7 @@ def without_cables(robot: Robot, lost) -> Robot:
 def query_without(query: Query, lost) -> Query:
     """The same query over the cables left: the tension bounds of ``lost`` (0-based) removed.
 
-    Built directly, not by :func:`cablewec.query.make_query`: the k-rule of Eq. 7 was checked
+    Built directly, not by :func:`cablewec.model.query.make_query`: the k-rule of Eq. 7 was checked
     for the intact robot (see the module docstring).
     """
     keep = np.setdiff1d(np.arange(query.t_min.size), np.asarray(lost, dtype=np.int64))

@@ -13,8 +13,8 @@ import os
 import select
 import stat
 
-from .. import tolerances as tol
-from ..errors import CablewecError
+from cablewec._base import tolerances as tol
+from cablewec._base.errors import CablewecError
 
 #: Bytes read at a time from a file that is not a regular file.
 PIECE = 2**20
@@ -28,7 +28,7 @@ def _size_text(n: int) -> str:
 
 def read_input_bytes(path, what: str, *, limit: int | None = None) -> bytes:
     """The bytes of input file ``path`` (``what`` it should be, e.g. "a robot file"), at most
-    ``limit`` of them (default :data:`cablewec.tolerances.MAX_INPUT_BYTES`).
+    ``limit`` of them (default :data:`cablewec._base.tolerances.MAX_INPUT_BYTES`).
 
     Raises
     ------

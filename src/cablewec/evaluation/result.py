@@ -8,14 +8,14 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .views import Labelled, provided
+from cablewec._base.views import Labelled, provided
 
 if TYPE_CHECKING:
-    from .query import Query
-    from .robot import Robot
+    from cablewec.model.query import Query
+    from cablewec.model.robot import Robot
 
 
-from .status import (  # noqa: E402,F401 (the codes live at the bottom; re-exported here)
+from cablewec._base.status import (  # noqa: E402,F401 (the codes live at the bottom; re-exported here)
     BY_ENGINE,
     BY_HIGHS,
     INFEASIBLE,
@@ -62,7 +62,7 @@ def worst_of(values: np.ndarray, status: np.ndarray):
     >>> val.tolist(), st.tolist(), idx.tolist()
     ([2.0, nan], [0, 1], [1, 1])
     """
-    from . import tolerances as tol
+    from cablewec._base import tolerances as tol
 
     values = np.asarray(values, float)
     status = np.asarray(status, np.int8)
@@ -116,7 +116,7 @@ class WecResult(Labelled):
         The query itself (for :meth:`plot`).
     lost : tuple of int or None
         With cable failure (``wec(..., lose=K)``): the lost cables (1-based) of the worst case
-        over every set of K (:mod:`cablewec.cable_loss`); ``to_dict()`` then has ``lost``.
+        over every set of K (:mod:`cablewec.model.cable_loss`); ``to_dict()`` then has ``lost``.
     """
 
     status: Status
@@ -203,7 +203,7 @@ class WecResult(Labelled):
         -------
         matplotlib.figure.Figure
         """
-        from .errors import CablewecError
+        from cablewec._base.errors import CablewecError
         draw_point, make_figure = provided("draw_point", "make_figure")
 
         if self.robot is None or self.query_object is None:
@@ -211,7 +211,7 @@ class WecResult(Labelled):
                                 "with cablewec.wec)", field="result")
         if workspace is not None:
             # a Workspace (cablewec.analyses.workspace, a layer above this one): by its kind
-            if type(workspace).__name__ != "Workspace" or not hasattr(workspace, "inside"):
+            if type(workspace).__name__ != "Workspace" or not hasattr(workspace, "grid"):
                 raise CablewecError(f"workspace must be a Workspace (cablewec.workspace) or "
                                     f"None, got {type(workspace).__name__}", field="workspace")
         r = self.robot
@@ -244,7 +244,7 @@ class WecBatch:
         Wall time of the evaluation.
     lost : ndarray of int, shape (P, D, K), optional
         With cable failure (``evaluate(..., lose=K)``): the lost cables (1-based) of the worst
-        set at each pose and direction (:mod:`cablewec.cable_loss`).
+        set at each pose and direction (:mod:`cablewec.model.cable_loss`).
     """
 
     values: np.ndarray

@@ -13,14 +13,16 @@ clockwise on the page, in ``"xy"`` and ``"yz"`` counter-clockwise.
 Spatial robots have 6 dofs and the wrench ``[f_x, f_y, f_z, t_x, t_y, t_z]``.
 
 Points on the platform are given in the platform frame: its origin is the point a pose places
-(:mod:`cablewec.pose`), the attachment points ``b_i``, the centre of mass ``c`` (``com``, default
+(:mod:`cablewec.model.pose`), the attachment points ``b_i``, the centre of mass ``c`` (``com``,
+default
 the origin) and the *wrench point* ``p_w`` (``wrench_point``, default the centre of mass): the
-point about which every torque of the WEC is taken (Eq. 1-2, :mod:`cablewec.wrench_matrix`), e.g.
+point about which every torque of the WEC is taken (Eq. 1-2, :mod:`cablewec.model.wrench_matrix`),
+e.g.
 a tool tip. With both at the origin (the default) the origin is the centre of mass and the
 reference point, as in the paper.
 
 A cable may run over a swivel pulley at its anchor (``pulley_radius``, ``pulley_axis``): its
-direction then depends on the pose (:mod:`cablewec.pulleys`).
+direction then depends on the pose (:mod:`cablewec.model.pulleys`).
 """
 
 from __future__ import annotations
@@ -31,10 +33,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import arguments
-from . import tolerances as tol
-from .errors import CablewecError
-from .pulleys import unit_axis
+from cablewec._base import arguments
+from cablewec._base import tolerances as tol
+from cablewec._base.errors import CablewecError
+from cablewec.model.pulleys import unit_axis
 
 PLANES = ("xy", "xz", "yz")
 #: World axes (0 x, 1 y, 2 z) of a plane's coordinates ``(p, q)`` and of its normal.
@@ -106,11 +108,11 @@ class Robot:
         The point about which the WEC's torques are taken, platform frame; None: the centre of
         mass.
     named_poses : mapping of str to array_like, shape (pose_dim,) or (k,), or None
-        Named poses (``home`` ...), angles in radians as :func:`cablewec.pose.as_poses` takes
+        Named poses (``home`` ...), angles in radians as :func:`cablewec.model.pose.as_poses` takes
         them; stored with shape ``(pose_dim,)``.
     pulley_radius : array_like, shape (m,) or (), or None
         Radius (m) of a swivel pulley at each cable's anchor, 0 for none (the point anchor);
-        one number for all; None: no pulleys (:mod:`cablewec.pulleys`).
+        one number for all; None: no pulleys (:mod:`cablewec.model.pulleys`).
     pulley_axis : array_like, shape (m, k) or (k,), or None
         The pulleys' swivel axes (world directions, planar: in the plane's coordinates, pointing
         the way the cable runs as it reaches the anchor); stored as unit vectors, zero rows for
@@ -219,7 +221,7 @@ class Robot:
 
     def _pulleys(self, m: int, k: int) -> tuple[np.ndarray, np.ndarray]:
         """The swivel pulleys, validated: radii ``(m,)`` (0: none) and unit axes ``(m, k)``
-        (zero rows where the radius is 0), both read-only (:mod:`cablewec.pulleys`)."""
+        (zero rows where the radius is 0), both read-only (:mod:`cablewec.model.pulleys`)."""
         src = self.source
         if self.pulley_radius is None or self.pulley_axis is None:
             raise CablewecError("pulleys need both a radius and an axis per cable", source=src,

@@ -15,14 +15,10 @@ from collections.abc import Callable
 
 import numpy as np
 
-from . import arguments
-from .cable_loss import check_lose, lost_sets, query_without, without_cables
-from .direction import check_frames, frames_from_directions
-from .errors import CablewecError
-from .exact import exact_matvec
-from .pose import as_poses, pose_to_degrees
-from .query import Query, frame_rows
-from .result import (
+from cablewec._base import arguments
+from cablewec._base.errors import CablewecError
+from cablewec._base.exact import exact_matvec
+from cablewec.evaluation.result import (
     BY_HIGHS,
     OPTIMAL,
     SOLVERS,
@@ -31,10 +27,14 @@ from .result import (
     WecResult,
     worst_of,
 )
-from .robot import Robot
-from .solvers.choice import check_solver, resolve
-from .solvers.highs import reference_batch
-from .wrench_matrix import structure_rank, wrench_matrix
+from cablewec.model.cable_loss import check_lose, lost_sets, query_without, without_cables
+from cablewec.model.direction import check_frames, frames_from_directions
+from cablewec.model.pose import as_poses, pose_to_degrees
+from cablewec.model.query import Query, frame_rows
+from cablewec.model.robot import Robot
+from cablewec.model.wrench_matrix import structure_rank, wrench_matrix
+from cablewec.solvers.choice import check_solver, resolve
+from cablewec.solvers.highs import reference_batch
 
 #: Poses per chunk in :func:`evaluate`: bounds memory whatever the number of poses.
 DEFAULT_CHUNK = 65536
@@ -72,7 +72,7 @@ def evaluate(robot: Robot, poses, query: Query, *, directions=None, solver: str 
         The query (Eq. 7). Its own direction is used unless ``directions`` is given.
     directions : array_like, optional
         Directions ``(D, dim)`` (planar: or angles in radians ``(D,)``), or frames ``(D, n, n)``.
-        Each direction's frame is completed by the rule of :mod:`cablewec.direction`.
+        Each direction's frame is completed by the rule of :mod:`cablewec.model.direction`.
     solver : {"auto", "engine", "highs"}
         Who answers (:mod:`cablewec.solvers.choice`); ``"auto"`` decides once for the whole
         batch, by its size.
@@ -84,7 +84,7 @@ def evaluate(robot: Robot, poses, query: Query, *, directions=None, solver: str 
         Called after each chunk with the number of poses done.
     lose : int
         Cable failure: 0 (default) the intact robot; 1 or 2, the worst case over every set of
-        that many cables lost (:mod:`cablewec.cable_loss`), its cables in ``lost``.
+        that many cables lost (:mod:`cablewec.model.cable_loss`), its cables in ``lost``.
 
     Returns
     -------
@@ -113,7 +113,7 @@ def evaluate(robot: Robot, poses, query: Query, *, directions=None, solver: str 
     who = np.empty((P, D), dtype=np.int8)
     tens = np.empty((P, D, m)) if tensions else None
     if solver == "engine":
-        from .solvers.engine import solve_poses
+        from cablewec.solvers.engine import solve_poses
     for start in range(0, P, chunk_size):
         stop = min(P, start + chunk_size)
         if solver == "highs":
@@ -142,12 +142,12 @@ def wec(robot: Robot, pose, query: Query, *, solver: str = "auto", lose: int = 0
     ----------
     robot : Robot
     pose : array_like, shape (pose_dim,) or (1, pose_dim)
-        Angles in radians (use :func:`cablewec.pose.parse_pose` for degrees).
+        Angles in radians (use :func:`cablewec.model.pose.parse_pose` for degrees).
     query : Query
     solver : {"auto", "engine", "highs"}
         ``"auto"`` is HiGHS here (one LP is a small job, :mod:`cablewec.solvers.choice`).
     lose : int
-        Cable failure (:mod:`cablewec.cable_loss`): 0 (default) the intact robot; 1 or 2, the
+        Cable failure (:mod:`cablewec.model.cable_loss`): 0 (default) the intact robot; 1 or 2, the
         smallest WEC over every set of that many cables lost (or ``infeasible`` where a set
         makes the query infeasible), the set in ``lost``; a lost cable's tension is 0.
 
@@ -158,8 +158,8 @@ def wec(robot: Robot, pose, query: Query, *, solver: str = "auto", lose: int = 0
 
     Examples
     --------
-    >>> from cablewec.robot import Robot
-    >>> from cablewec.query import make_query
+    >>> from cablewec.model.robot import Robot
+    >>> from cablewec.model.query import make_query
     >>> r = Robot(model="planar", plane="xy", anchors=[[-1, 0], [1, 0], [0, 1], [0, -1]],
     ...           attachments=[[0, 0]] * 4, t_min=0, t_max=10)
     >>> q = make_query(r, direction="+x", free=["t"])
@@ -201,7 +201,8 @@ def evaluate_lost(robot: Robot, poses, query: Query, *, lose: int, directions=No
     """:func:`evaluate` with any ``lose`` cables lost: the worst case over every lost
     set at each pose and direction.
 
-    Parameters are those of :func:`cablewec.evaluate` (poses ``(P, pose_dim)`` in radians);
+    Parameters are those of :func:`cablewec.evaluation.evaluate` (poses ``(P, pose_dim)`` in
+    radians);
     ``solver="auto"`` decides once for all the sets' LPs (``P * D * C(m, lose)``).
 
     Returns

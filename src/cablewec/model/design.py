@@ -24,9 +24,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .cable_loss import check_lose
-from .errors import CablewecError
-from .robot import Robot
+from cablewec._base.errors import CablewecError
+from cablewec.model.cable_loss import check_lose
+from cablewec.model.robot import Robot
 
 #: What a layout search may vary.
 VARIABLES = ("anchors", "attachments", "topology", "t_max")

@@ -60,7 +60,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import CablewecError
+from cablewec._base.errors import CablewecError
 
 #: Degeneracy codes of :class:`PulleyGeometry`: none, the attachment point on or inside the
 #: wheel's circle, on the swivel axis behind the anchor.

@@ -41,9 +41,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import CablewecError
-from .atomic import _pid_alive, atomic_write_bytes, write_failed
-from .reading import read_input_bytes
+from cablewec._base.atomic import _pid_alive, atomic_write_bytes, write_failed
+from cablewec._base.errors import CablewecError
+from cablewec._base.reading import read_input_bytes
 
 try:  # POSIX
     import fcntl
@@ -80,7 +80,7 @@ def fingerprint(inputs: Mapping) -> str:
 
 def file_digest(path) -> str:
     """SHA-256 (hex) of an input file's bytes (read as every input is, bounded:
-    :func:`cablewec.io.reading.read_input_bytes`)."""
+    :func:`cablewec._base.reading.read_input_bytes`)."""
     return hashlib.sha256(read_input_bytes(path, "an input file")).hexdigest()
 
 
@@ -258,7 +258,7 @@ def _chunk_name(i: int) -> str:
 
 
 #: What a checkpoint directory holds, all written by cablewec: the manifest, the chunks, the lock,
-#: and the temporaries of their atomic writes (:func:`cablewec.io.atomic.atomic_path`).
+#: and the temporaries of their atomic writes (:func:`cablewec._base.atomic.atomic_path`).
 _OWN_FILE = re.compile(r"manifest\.json|lock|chunk_\d{6,}\.npz"
                        r"|\.(?:manifest\.json|chunk_\d{6,}\.npz)\.\d+\.[^/]*\.tmp\.(?:json|npz)")
 _WHAT_TO_DO = ("move it away or remove it (cablewec never deletes what it did not write), or "
@@ -421,7 +421,7 @@ def run_chunks(total: int, compute: Callable[[int, int], Mapping[str, np.ndarray
     keep : bool
         Keep and concatenate the chunks' arrays; with False the result holds no arrays and
         memory stays that of one chunk whatever ``total`` is.
-    runner : cablewec.distribute.Runner, optional
+    runner : cablewec.evaluation.distribute.Runner, optional
         Where the chunks not in the checkpoint are computed (:meth:`Runner.imap`: a local pool
         of processes, a Dask cluster); ``compute`` must then pickle with cloudpickle. Saving,
         ``on_chunk``, ``progress`` and the concatenation stay here, in chunk order, so the

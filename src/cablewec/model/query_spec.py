@@ -1,5 +1,5 @@
 """The query as people write it -- command-line texts or Python values -- turned into the keyword
-arguments of :func:`cablewec.query.make_query`.
+arguments of :func:`cablewec.model.query.make_query`.
 
 One reader for both front ends: the command line passes its option texts (``--fix f_o=0``,
 ``--bound f_o=0:5``, ``--tension 5:100``, ``--external-wrench 0,-49,0``); the Python API
@@ -16,16 +16,16 @@ import math
 from collections.abc import Mapping
 from typing import TYPE_CHECKING
 
-from .errors import CablewecError
-from .numbers import BLANKS
+from cablewec._base.errors import CablewecError
+from cablewec._base.numbers import BLANKS
 
 if TYPE_CHECKING:
-    from .query import Query
-    from .robot import Robot
+    from cablewec.model.query import Query
+    from cablewec.model.robot import Robot
 
 
 def _float(text: str, label: str, allow_inf: bool = False) -> float:
-    from .numbers import read_float
+    from cablewec._base.numbers import read_float
 
     try:
         v = read_float(text)
@@ -69,7 +69,7 @@ def parse_vector(text: str, label: str) -> list[float]:
 def tension_pair(value) -> tuple:
     """Tension bounds given as numbers: the pair ``(t_min, t_max)``, each a number or one per
     cable."""
-    from . import arguments  # numpy: not at the command line's start-up
+    from cablewec._base import arguments  # numpy: not at the command line's start-up
 
     return arguments.pair(value, "tension", "tension bounds are (t_min, t_max), each a number "
                                             "or one per cable, or 'LO:HI'")
@@ -87,7 +87,7 @@ class QueryOptions:
     Attributes
     ----------
     direction : str, array_like or None
-        As :func:`cablewec.query.make_query` (text as on the command line, degrees).
+        As :func:`cablewec.model.query.make_query` (text as on the command line, degrees).
     torque : bool
         Maximise the torque about d instead of the force along d.
     fix : list of "NAME=VALUE" texts, or mapping name -> value
@@ -107,7 +107,7 @@ class QueryOptions:
     external_wrench: object = None
 
     def _fixes(self) -> dict:
-        from . import arguments
+        from cablewec._base import arguments
 
         arguments.mapping(self.fix, "fix", texts=True)
         if isinstance(self.fix, Mapping):
@@ -115,7 +115,7 @@ class QueryOptions:
         return {k: _float(v, "fix") for k, v in self._pairs(self.fix, "fix", "--fix")}
 
     def _bounds(self) -> dict:
-        from . import arguments
+        from cablewec._base import arguments
 
         arguments.mapping(self.bound, "bound", texts=True)
         if isinstance(self.bound, Mapping):
@@ -137,9 +137,9 @@ class QueryOptions:
         return pairs
 
     def spec(self) -> dict:
-        """The keyword arguments of :func:`cablewec.query.make_query` (``tension`` and
+        """The keyword arguments of :func:`cablewec.model.query.make_query` (``tension`` and
         ``extra_wrench`` only when given), validated as far as they go without a robot."""
-        from . import arguments
+        from cablewec._base import arguments
 
         torque = arguments.boolean(self.torque, "torque")
         fixes = self._fixes()
@@ -157,7 +157,7 @@ class QueryOptions:
 
     def query(self, robot: Robot) -> Query:
         """The query for ``robot``."""
-        from .query import make_query
+        from cablewec.model.query import make_query
 
         return make_query(robot, **self.spec())
 

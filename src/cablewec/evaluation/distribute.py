@@ -25,7 +25,7 @@ only on its item, so a task computed twice (a lost Dask worker's tasks are resch
 pool whose process died is restarted and its unfinished tasks resubmitted) gives the same
 result: results are the same bytes whichever way they were computed.
 
-A :class:`~cablewec.errors.CablewecError` raised by a task comes back as the same error (type,
+A :class:`~cablewec._base.errors.CablewecError` raised by a task comes back as the same error (type,
 message, source and field). ``distributed`` is imported only when a scheduler is given, so the
 command line starts as fast without it.
 """
@@ -39,7 +39,7 @@ import uuid
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator
 
-from .errors import CablewecError
+from cablewec._base.errors import CablewecError
 
 #: Seconds to wait for a Dask scheduler to answer before giving up.
 CONNECT_TIMEOUT = 10.0
@@ -306,7 +306,7 @@ class DaskRunner(Runner):
     kind = "dask"
 
     def __init__(self, address: str, *, workers: int | None = None) -> None:
-        from .extras import require
+        from cablewec._base.extras import require
 
         distributed = require("distributed", "a Dask scheduler", field="scheduler")
         self.address = address

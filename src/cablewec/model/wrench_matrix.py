@@ -1,8 +1,10 @@
 """Structure matrix S (Eq. 1) and wrench matrix W = [S w_e] (Eq. 2), batched over poses.
 
 A pose places the platform frame: its origin at ``p`` and its axes turned by ``Q``
-(:mod:`cablewec.pose`). On the platform, in the platform frame, are the attachment points ``b_i``,
-the centre of mass ``c`` and the wrench point ``p_w`` (:class:`cablewec.robot.Robot`; by default
+(:mod:`cablewec.model.pose`). On the platform, in the platform frame, are the attachment points
+``b_i``,
+the centre of mass ``c`` and the wrench point ``p_w`` (:class:`cablewec.model.robot.Robot`; by
+default
 ``c = p_w = 0``). Every wrench is taken about the wrench point, whose world position is
 ``p_W = p + Q p_w``, in world axes:
 
@@ -18,7 +20,7 @@ the centre of mass ``c`` and the wrench point ``p_w`` (:class:`cablewec.robot.Ro
   about the wrench point in world axes. ``w = S tau + w_e = W [tau; 1]`` is the total wrench on
   the platform about the wrench point.
 
-A cable over a swivel pulley (:mod:`cablewec.pulleys`) leaves the frame from the point ``C_i``
+A cable over a swivel pulley (:mod:`cablewec.model.pulleys`) leaves the frame from the point ``C_i``
 where it leaves its wheel, which moves with the pose: ``u_i`` points from the attachment point
 toward ``C_i`` instead of ``a_i`` (:func:`cable_exits`); the rest is unchanged.
 
@@ -37,12 +39,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import arguments
-from . import tolerances as tol
-from .errors import InvalidPoseError
-from .pose import as_poses, embed, orientation, wrench_point_position
-from .pulleys import DEGENERACY, OK, PulleyGeometry, pulley_geometry
-from .robot import Robot
+from cablewec._base import arguments
+from cablewec._base import tolerances as tol
+from cablewec._base.errors import InvalidPoseError
+from cablewec.model.pose import as_poses, embed, orientation, wrench_point_position
+from cablewec.model.pulleys import DEGENERACY, OK, PulleyGeometry, pulley_geometry
+from cablewec.model.robot import Robot
 
 
 def planar_rows(robot: Robot) -> list[int]:
@@ -53,7 +55,8 @@ def planar_rows(robot: Robot) -> list[int]:
 def cable_exits(robot: Robot, poses, points=None) -> np.ndarray:
     """The points the cables leave the frame from toward the platform, world coordinates:
     the anchors ``(1, m, 3)`` for a robot without pulleys, else the pulleys' leaving points
-    ``(P, m, 3)`` at poses ``(P, pose_dim)`` (:func:`cablewec.pulleys.pulley_geometry`; NaN where
+    ``(P, m, 3)`` at poses ``(P, pose_dim)`` (:func:`cablewec.model.pulleys.pulley_geometry`; NaN
+    where
     a pulley is degenerate). ``points``: the attachment points' world positions ``(P, m, 3)``
     when the caller has them."""
     a = embed(robot, robot.anchors)[None]
@@ -64,7 +67,7 @@ def cable_exits(robot: Robot, poses, points=None) -> np.ndarray:
 
 def pulley_state(robot: Robot, poses, points=None, *, full: bool = True) -> PulleyGeometry:
     """Swivel-pulley geometry of ``robot`` (which has pulleys) at poses ``(P, pose_dim)``:
-    leaving points, wheel centres, swivel and wrap angles, lengths (:mod:`cablewec.pulleys`;
+    leaving points, wheel centres, swivel and wrap angles, lengths (:mod:`cablewec.model.pulleys`;
     ``full=False``: the leaving points and degeneracy codes only)."""
     if points is None:
         poses = as_poses(robot, poses)
@@ -103,7 +106,7 @@ def cable_vectors(robot: Robot, poses) -> tuple[np.ndarray, np.ndarray, np.ndarr
     -------
     u : ndarray, shape (P, m, 3)
         Unit vectors from attachment point toward anchor (with a swivel pulley: toward the point
-        the cable leaves the pulley, :mod:`cablewec.pulleys`).
+        the cable leaves the pulley, :mod:`cablewec.model.pulleys`).
     r : ndarray, shape (P, m, 3)
         Attachment points relative to the wrench point, world axes: ``Q (b_i - p_w)``.
     length : ndarray, shape (P, m)
@@ -130,7 +133,7 @@ def structure_matrix(robot: Robot, poses, *, strict: bool = True) -> np.ndarray:
     ----------
     robot : Robot
     poses : array_like, shape (P, pose_dim) or (pose_dim,)
-        Poses, angles in radians (see :mod:`cablewec.pose`).
+        Poses, angles in radians (see :mod:`cablewec.model.pose`).
     strict : bool
         If True, a pose with a zero-length cable raises :class:`InvalidPoseError`; if False its
         matrix is NaN (batch callers mark such poses).
@@ -139,7 +142,7 @@ def structure_matrix(robot: Robot, poses, *, strict: bool = True) -> np.ndarray:
     --------
     A point platform at the origin with one cable toward (1, 0): column ``[1, 0, 0]``.
 
-    >>> from cablewec.robot import Robot
+    >>> from cablewec.model.robot import Robot
     >>> r = Robot(model="planar", plane="xy", anchors=[[1, 0], [0, 1]],
     ...           attachments=[[0, 0], [0, 0]], t_min=0, t_max=1)
     >>> structure_matrix(r, [0, 0, 0])[0].tolist()

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import importlib
 
-from .errors import CablewecError
+from cablewec._base.errors import CablewecError
 
 #: The extra each optional module comes with.
 EXTRA_OF = {"xarray": "data", "pandas": "data", "zarr": "data", "cma": "optimise",

@@ -22,11 +22,11 @@ import math
 
 import numpy as np
 
-from . import tolerances as tol
-from .errors import CablewecError
-from .numbers import BLANKS, read_float
-from .pose import cos_sin, rot_x, rot_y, rot_z
-from .robot import PLANE_AXES, Robot
+from cablewec._base import tolerances as tol
+from cablewec._base.errors import CablewecError
+from cablewec._base.numbers import BLANKS, read_float
+from cablewec.model.pose import cos_sin, rot_x, rot_y, rot_z
+from cablewec.model.robot import PLANE_AXES, Robot
 
 SPATIAL_COMPONENTS = ("f_d", "f_o1", "f_o2", "t_d", "t_o1", "t_o2")
 PLANAR_COMPONENTS = ("f_d", "f_o", "t")

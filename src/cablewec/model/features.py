@@ -1,7 +1,7 @@
 """Which features of the robot model a robot uses, and the one check of what an analysis covers.
 
 The engine, the HiGHS reference and every other computation that builds the wrench matrix
-through :mod:`cablewec.wrench_matrix` see the whole robot model. A few analyses carry a second
+through :mod:`cablewec.model.wrench_matrix` see the whole robot model. A few analyses carry a second
 description of the geometry of their own -- interval enclosures (``certify``), derivatives of the
 wrench matrix (certify's tension test), another program's file format (the CASPR export). Each
 declares the features it covers as a frozenset of the names below, and calls
@@ -9,7 +9,7 @@ declares the features it covers as a frozenset of the names below, and calls
 feature it does not cover is refused with one line naming the feature and the robot file's field,
 never answered by a model that ignores part of the robot.
 
-Every field of :class:`cablewec.robot.Robot` is either part of the base model every analysis
+Every field of :class:`cablewec.model.robot.Robot` is either part of the base model every analysis
 covers (:data:`BASE_FIELDS`) or belongs to a feature of :data:`FEATURES`;
 ``tests/test_features.py`` fails when a field is added to ``Robot`` without a decision here, so
 that a new robot feature (obstacles, inertia, elastic cables ...) cannot reach an analysis that
@@ -23,8 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import CablewecError
-from .robot import Robot
+from cablewec._base.errors import CablewecError
+from cablewec.model.robot import Robot
 
 
 @dataclass(frozen=True)

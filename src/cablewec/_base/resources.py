@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import os
 
-from .errors import CablewecError
+from cablewec._base.errors import CablewecError
 
 #: Poses per chunk of a map (progress, checkpoints, interruption and streaming act per chunk).
 MAP_CHUNK = 16384
