@@ -158,3 +158,12 @@ def test_certify_refuses_an_uncovered_feature(monkeypatch):
     region = parse_region(robot, ["x=0.45:0.55", "y=-0.65:-0.55", "z=-0.65:-0.55"])
     with pytest.raises(CablewecError, match="pulley"):
         C.certify(robot, region=region, query=query, min_value=2.0, depth=2)
+
+
+def test_caspr_export_refuses_pulleys_through_the_one_check():
+    from cablewec.io import caspr
+
+    assert caspr.EXPORT_SUPPORTED == F.ALL - {"pulleys"}
+    with pytest.raises(CablewecError, match="CASPR export") as e:
+        caspr.caspr_documents(load_robot(PULLEYS))
+    assert e.value.field == "cable.pulley"

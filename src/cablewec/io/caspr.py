@@ -61,6 +61,7 @@ from cablewec._base.atomic import atomic_write_bytes, output_transaction, write_
 from cablewec._base.errors import CablewecError
 from cablewec._base.numbers import read_float, read_int
 from cablewec.io.robot_file import _finite, _short, read_text
+from cablewec.model.features import ALL, require_features
 from cablewec.model.orientations import default_angles, euler_matrix
 from cablewec.model.pose import embed, orientation
 from cablewec.model.robot import PLANE_AXES, Robot
@@ -537,6 +538,13 @@ def _document(root: ET.Element, doctype: str | None = None) -> str:
     return head + ET.tostring(root, encoding="unicode") + "\n"
 
 
+#: The robot features (:mod:`cablewec.model.features`) CASPR's model files can hold: all but
+#: swivel pulleys (``cable_ideal`` has point anchors). A constant external wrench and a wrench
+#: point apart from the centre of mass have no CASPR field either; they are refused below with
+#: their own messages.
+EXPORT_SUPPORTED = ALL - {"pulleys"}
+
+
 def _exportable(robot: Robot) -> None:
     src = robot.source
     if np.any(robot.external_wrench != 0.0):
@@ -546,11 +554,9 @@ def _exportable(robot: Robot) -> None:
         raise CablewecError("CASPR's model files have no wrench point apart from the centre of "
                             "mass: remove it to export", source=src,
                             field="platform.wrench_point")
-    if robot.has_pulleys:
-        i = int(np.flatnonzero(robot.pulley_radius > 0)[0])
-        raise CablewecError("the export writes point anchors (cable_ideal), not swivel pulleys: "
-                            "remove the pulleys to export", source=src,
-                            field=f"cable[{i + 1}].pulley")
+    # the robot features the export writes (cablewec.model.features): point anchors only
+    require_features(robot, EXPORT_SUPPORTED, analysis="the CASPR export (point anchors, "
+                     "cable_ideal)", hint="remove them to export")
     gravity_acts = robot.mass != 0.0 and not (robot.planar and robot.plane == "xy")
     if gravity_acts and robot.gravity != CASPR_GRAVITY:
         raise CablewecError(f"CASPR's models use gravity {CASPR_GRAVITY} m/s^2; this robot's "
