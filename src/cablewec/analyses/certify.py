@@ -580,60 +580,9 @@ def _split(lo: np.ndarray, hi: np.ndarray, scale: np.ndarray):
     return np.concatenate([lo, lo2]), np.concatenate([hi1, hi2])
 
 
-def certify(robot: Robot, *, region: Region, query: Query, min_value: float,
-            depth: int | None = None, tolerance: float | None = None,
-            samples: int | None = None, solver: str = "auto",
-            undecided_target: float = 0.01, time_limit: float | None = None,
-            progress: Callable[[int, int], None] | None = None) -> CertifyResult:
-    """Split ``region`` into boxes proven / refuted / undecided for ``WEC >= min_value``.
-
-    Parameters
-    ----------
-    robot : Robot
-    region : Region
-        From :func:`parse_region` (m, degrees).
-    query : Query
-        A paper-default query (every component but the objective fixed, Eq. 7 with
-        ``k = n - 1``; fixed values other than 0 allowed).
-    min_value : float
-        The bound v (N or N m).
-    depth : int, optional
-        Bisections allowed (a box of depth d has been halved d times along some axis), at most
-        ``MAX_DEPTH``. A level never tests more than ``MAX_LEVEL_BOXES`` boxes.
-    tolerance : float, optional
-        Boxes whose every side is at most this (m, degrees) are not split further; without
-        ``depth``, the depth is the bisections this takes (:func:`bisections_for`), and a
-        tolerance that would take more than ``MAX_DEPTH`` is refused.
-    undecided_target : float
-        Without ``depth`` and ``tolerance`` (the default): refine until the undecided boxes
-        measure at most this fraction of the region, or until ``time_limit``.
-    time_limit : float, optional
-        Seconds: no level is started that the boxes-per-second rate so far says would end past
-        it (default ``DEFAULT_TIME_LIMIT`` when neither depth nor tolerance is given, else
-        none). ``CertifyResult.stopped`` says what ended the refinement.
-    samples : int, optional
-        Points per axis of the sampled estimate (the WEC on a grid over the region, ends
-        included, by ``solver``); None: no estimate.
-    solver : {"auto", "engine", "highs"}
-        For the sampled estimate only; the verdicts are computed without an LP.
-    progress : callable(done, total), optional
-
-    Returns
-    -------
-    CertifyResult
-
-    Notes
-    -----
-    The test of one box is :func:`box_verdicts`; its soundness argument is in the module
-    docstring and ``docs/certify.md``.
-    """
-    require_features(robot, box_enclosures.SUPPORTED, analysis="certify")
-    check_query(robot, query)
-    v = float(min_value)
-    if not math.isfinite(v) or abs(v) > tol.MAX_INPUT_MAGNITUDE:
-        raise CablewecError(f"the minimum value must be a finite number at most "
-                            f"{tol.MAX_INPUT_MAGNITUDE:g} in magnitude, got {min_value}",
-                            field="min_value")
+def _limits(region: Region, depth, tolerance, time_limit, undecided_target):
+    """The refinement's limits, checked: ``(depth, time_limit, adaptive)`` (see
+    :func:`certify`; ``adaptive``: neither depth nor tolerance given)."""
     if depth is not None and (int(depth) != depth or depth < 0 or depth > MAX_DEPTH):
         raise CablewecError(f"depth must be an integer from 0 to {MAX_DEPTH}, got {depth}",
                             field="depth")
@@ -665,8 +614,15 @@ def certify(robot: Robot, *, region: Region, query: Query, min_value: float,
         depth = MAX_DEPTH
         if time_limit is None:
             time_limit = DEFAULT_TIME_LIMIT
-    depth = int(depth)
-    p = _problem(robot, query, v)
+    return int(depth), time_limit, adaptive
+
+
+def _refine(p: _Problem, region: Region, *, depth: int, tolerance, time_limit,
+            undecided_target: float, adaptive: bool, progress):
+    """Branch and prune (Gouttefarde, Daney & Merlet 2011): test every box of a level, keep the
+    decided ones (and those at the tolerance), bisect the undecided, until a limit stops it.
+    Returns the final boxes ``lo, hi`` ``(B, k)``, their verdicts, the depth reached, the boxes
+    tested, whether the box limit was reached, and what stopped the refinement."""
     t0 = time.perf_counter()
     scale = region.hi - region.lo
     total = region.measure
@@ -726,12 +682,77 @@ def certify(robot: Robot, *, region: Region, query: Query, min_value: float,
         if not split.any():
             break
         lo, hi = _split(lo[split], hi[split], scale)
+    return (np.concatenate(done_lo), np.concatenate(done_hi), np.concatenate(done_v), reached,
+            tested, limited, stopped)
+
+
+def certify(robot: Robot, *, region: Region, query: Query, min_value: float,
+            depth: int | None = None, tolerance: float | None = None,
+            samples: int | None = None, solver: str = "auto",
+            undecided_target: float = 0.01, time_limit: float | None = None,
+            progress: Callable[[int, int], None] | None = None) -> CertifyResult:
+    """Split ``region`` into boxes proven / refuted / undecided for ``WEC >= min_value``.
+
+    Parameters
+    ----------
+    robot : Robot
+    region : Region
+        From :func:`parse_region` (m, degrees).
+    query : Query
+        A paper-default query (every component but the objective fixed, Eq. 7 with
+        ``k = n - 1``; fixed values other than 0 allowed).
+    min_value : float
+        The bound v (N or N m).
+    depth : int, optional
+        Bisections allowed (a box of depth d has been halved d times along some axis), at most
+        ``MAX_DEPTH``. A level never tests more than ``MAX_LEVEL_BOXES`` boxes.
+    tolerance : float, optional
+        Boxes whose every side is at most this (m, degrees) are not split further; without
+        ``depth``, the depth is the bisections this takes (:func:`bisections_for`), and a
+        tolerance that would take more than ``MAX_DEPTH`` is refused.
+    undecided_target : float
+        Without ``depth`` and ``tolerance`` (the default): refine until the undecided boxes
+        measure at most this fraction of the region, or until ``time_limit``.
+    time_limit : float, optional
+        Seconds: no level is started that the boxes-per-second rate so far says would end past
+        it (default ``DEFAULT_TIME_LIMIT`` when neither depth nor tolerance is given, else
+        none). ``CertifyResult.stopped`` says what ended the refinement.
+    samples : int, optional
+        Points per axis of the sampled estimate (the WEC on a grid over the region, ends
+        included, by ``solver``); None: no estimate.
+    solver : {"auto", "engine", "highs"}
+        For the sampled estimate only; the verdicts are computed without an LP.
+    progress : callable(done, total), optional
+
+    Returns
+    -------
+    CertifyResult
+
+    Notes
+    -----
+    The test of one box is :func:`box_verdicts`; its soundness argument is in the module
+    docstring and ``docs/certify.md``.
+    """
+    require_features(robot, box_enclosures.SUPPORTED, analysis="certify")
+    check_query(robot, query)
+    v = float(min_value)
+    if not math.isfinite(v) or abs(v) > tol.MAX_INPUT_MAGNITUDE:
+        raise CablewecError(f"the minimum value must be a finite number at most "
+                            f"{tol.MAX_INPUT_MAGNITUDE:g} in magnitude, got {min_value}",
+                            field="min_value")
+    depth, time_limit, adaptive = _limits(region, depth, tolerance, time_limit,
+                                          undecided_target)
+    p = _problem(robot, query, v)
+    t0 = time.perf_counter()
+    lo, hi, verdict, reached, tested, limited, stopped = _refine(
+        p, region, depth=depth, tolerance=tolerance, time_limit=time_limit,
+        undecided_target=undecided_target, adaptive=adaptive, progress=progress)
     seconds = time.perf_counter() - t0
     sampled = grid = values = None
     if samples is not None:
         sampled, grid, values = sample_region(robot, region, query, v, samples, solver=solver)
-    return CertifyResult(region=region, lo=np.concatenate(done_lo), hi=np.concatenate(done_hi),
-                         verdict=np.concatenate(done_v), min_value=v, unit=query.unit,
+    return CertifyResult(region=region, lo=lo, hi=hi, verdict=verdict, min_value=v,
+                         unit=query.unit,
                          depth=reached, tolerance=tolerance, boxes_tested=tested,
                          box_limit_reached=limited, seconds=seconds, stopped=stopped,
                          time_limit=time_limit,
