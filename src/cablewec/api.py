@@ -216,10 +216,15 @@ def _base(robot, grid, pose, degrees: bool):
 
 def _grid(robot, grid, pose, *, count: int, slices: int, degrees: bool, poses=None,
           euler: str | None = None):
-    from cablewec.analyses.grid import base_pose_of, parse_grid
-    from cablewec.analyses.pose_list import check_pose_source, read_pose_list
+    from cablewec.analyses.grid import Grid, base_pose_of, parse_grid
+    from cablewec.analyses.pose_list import PoseList, check_pose_source, read_pose_list
     from cablewec.analyses.workspace import default_grid
 
+    if isinstance(grid, Grid | PoseList) and pose is None and poses is None:
+        if grid.pose_names != robot.pose_names:  # a grid already built: used as it is
+            raise CablewecError(f"the grid is over {', '.join(grid.pose_names)}, not this "
+                                f"robot's pose ({', '.join(robot.pose_names)})", field="grid")
+        return grid
     check_pose_source(grid_given=grid is not None, poses=poses, euler=euler)
     if poses is not None:
         return read_pose_list(robot, _pose_source(robot, poses, degrees), euler=euler,
@@ -343,7 +348,9 @@ def map(robot, grid=None, query=None, *, pose=None, poses=None, euler: str | Non
         workspace: str = "grid", count: int = 81, slices: int = 3, direction=None,
         torque: bool = False, fix=None, bound=None, free=None, tension=None,
         external_wrench=None, solver: str = "auto", degrees: bool = True,
-        progress: Callable[[int, int], None] | None = None, lose: int = 0):
+        progress: Callable[[int, int], None] | None = None, lose: int = 0, out=None,
+        resume: bool = False, workers: int | None = None, scheduler: str | None = None,
+        chunk: int | None = None, keep: bool = True):
     """The WEC of one query at every pose of a grid (``cablewec map``; with ``workspace``, over
     a workspace as ``cablewec plot map``), paper Fig. 3, 6, 8.
 
@@ -367,10 +374,32 @@ def map(robot, grid=None, query=None, *, pose=None, poses=None, euler: str | Non
         many cables lost at each pose (``workspace="grid"`` only); the result is then a
         :class:`~cablewec.analyses.wec_map.WecMap` whose ``batch.lost`` ``(P, 1, lose)`` names
         the worst set's cables.
+    out : path or list of paths, optional
+        Write the map (``cablewec map --out``: .csv, .npz, .mat, .nc, .zarr by suffix), every
+        file or none, atomically; ``workspace="grid"`` only.
+    resume : bool
+        Keep finished chunks in ``OUT.partial/`` and continue from them (``--resume``; needs
+        ``out``).
+    workers : int, optional
+        Local processes to compute the chunks in (``--workers``); default this process.
+    scheduler : str, optional
+        A Dask scheduler's address, or ``"local"`` (``--scheduler``).
+    chunk : int, optional
+        Poses per chunk (``--chunk``).
+    keep : bool
+        Keep every pose's value (default). False: only the summary (``to_dict()``), in memory
+        that does not grow with the grid, as ``cablewec map`` without ``--out``; a map with
+        ``out`` always keeps them.
+
+    Over the whole grid (``workspace="grid"``, the default) the map is the command line's: a
+    :class:`~cablewec.analyses.wec_map.WecMap`; over a workspace, a
+    :class:`~cablewec.analyses.compare.WorkspaceMap` (``in_workspace``, ``status`` ``"outside"``
+    beyond it). ``lose``, ``out``, ``resume``, ``workers``, ``scheduler`` and ``chunk`` need the
+    whole grid.
 
     Returns
     -------
-    WorkspaceMap
+    WecMap or WorkspaceMap
         ``values`` and ``status`` codes of shape ``grid.shape`` (index ``[i, j]``: i-th value
         of the first axis, j-th of the second), ``status_labels`` (text); ``to_xarray()``
         (dimensions named after the grid axes), ``to_pandas()``, ``plot()``.
@@ -392,16 +421,83 @@ def map(robot, grid=None, query=None, *, pose=None, poses=None, euler: str | Non
                free=free, tension=tension, external_wrench=external_wrench)
     g = _grid(r, grid, pose, count=count, slices=slices, degrees=degrees, poses=poses,
               euler=euler)
-    if lose:
+    run = {"lose": lose, "out": out, "resume": resume, "workers": workers,
+           "scheduler": scheduler, "chunk": chunk}
+    given = [k for k, v in run.items() if v not in (None, 0, False, [], ())]
+    if workspace == "grid" or given:
         if workspace != "grid":
-            raise CablewecError("with lose, the map is over the whole grid (workspace='grid')",
-                                field="workspace")
-        from cablewec.analyses.wec_map import wec_map
-
-        return wec_map(r, g, q, solver=solver, progress=progress, lose=lose)
+            raise CablewecError(f"with {given[0]}, the map is over the whole grid "
+                                f"(workspace='grid')", field="workspace")
+        return _run_map(r, g, q, solver=solver, progress=progress, keep=keep, **run)
     ws = pick_workspace(r, g, workspace, tension=(q.t_min, q.t_max),
                         extra_wrench=q.extra_wrench, solver=solver, progress=progress)
     return workspace_map(r, q, ws, solver=solver, progress=progress)
+
+
+def _run_map(robot, grid, query, *, solver: str, progress, lose: int, out, resume: bool,
+             workers, scheduler, chunk, keep: bool):
+    """The map of ``cablewec map``: chunked (checkpointed with ``resume``), in a runner, its
+    outputs written all or none; a :class:`~cablewec.analyses.wec_map.WecMap`."""
+    from cablewec._base.resources import MAP_CHUNK, check_memory
+    from cablewec.analyses.pose_list import PoseList
+    from cablewec.analyses.wec_map import STATUS_NAMES, WRITTEN_BYTES_PER_POSE, wec_map
+    from cablewec.evaluation.distribute import runner
+    from cablewec.evaluation.result import SOLVERS
+    from cablewec.evaluation.runs import Checkpoint, file_digest, fingerprint
+    from cablewec.io.output import check_outputs
+    from cablewec.outputs import write_outputs
+
+    arguments.boolean(resume, "resume")
+    arguments.boolean(keep, "keep")
+    if chunk is not None:
+        chunk = arguments.integer(chunk, "chunk")
+        if chunk < 1:
+            raise CablewecError(f"chunk must be at least 1, got {chunk}", field="chunk")
+    paths = [] if out is None else [out] if isinstance(out, str | os.PathLike) else list(out)
+    poses_file = (grid.source if isinstance(grid, PoseList) and os.path.isfile(grid.source)
+                  else None)
+    inputs = [p for p in (robot.source, poses_file) if p is not None and os.path.isfile(p)]
+    outs = check_outputs(paths, inputs=inputs)
+    if outs:
+        check_memory(grid.size * WRITTEN_BYTES_PER_POSE, f"writing a map of {grid.size} poses",
+                     field="grid", hint="use a coarser grid or split it (without out a map "
+                     "of any size streams: only its summary is kept)")
+    if resume and not outs:
+        raise CablewecError("resume needs an output file (the checkpoint lives next to it)",
+                            field="resume")
+    with runner(scheduler=scheduler, workers=workers) as work:
+        checkpoint = None
+        if resume:
+            key = {"analysis": "map", "query": query.to_dict(), "grid": grid.to_dict(),
+                   "grid_base": grid.base.tolist(), "solver": solver}
+            if robot.source is not None and os.path.isfile(robot.source):
+                key["robot_file_sha256"] = file_digest(robot.source)
+            else:
+                key["robot_sha256"] = fingerprint(robot.to_dict())
+            if lose:
+                key["lose"] = lose
+            if isinstance(grid, PoseList):
+                key["poses_file_sha256"] = (file_digest(poses_file) if poses_file else
+                                            fingerprint({"poses": grid.poses_deg.tolist()}))
+            else:
+                key["grid_axes"] = {n: a.tolist() for n, a in zip(grid.names, grid.axes,
+                                                                   strict=True)}
+            checkpoint = Checkpoint.open(outs[0], inputs=key, total=grid.size, chunk_size=chunk,
+                                         default_chunk=MAP_CHUNK)
+        try:
+            m = wec_map(robot, grid, query, solver=solver, progress=progress,
+                        chunk_size=MAP_CHUNK if chunk is None else chunk,
+                        checkpoint=checkpoint, keep=keep or bool(outs), lose=lose,
+                        runner=work)
+            write_outputs([], outs, None, lambda: m.columns(categorical=True), meta=m.meta(),
+                          categories={"status": STATUS_NAMES, "solver": SOLVERS},
+                          dataset=lambda: m.to_xarray(labels=False))
+            if checkpoint is not None:
+                checkpoint.remove()
+        finally:
+            if checkpoint is not None:
+                checkpoint.release()
+    return m
 
 
 @_doc

@@ -29,7 +29,7 @@ from cablewec.cli.common import (
     sets_text,
     whole_number,
 )
-from cablewec.cli.outputs import report, write_outputs
+from cablewec.cli.outputs import report
 from cablewec.cli.progress import ProgressOpt, interruptible, progress_bar
 
 GridOpt = Annotated[list[str] | None, typer.Option(
@@ -124,12 +124,9 @@ def map_command(
           --direction +z --lose 1 --out lose1.csv
     """
     from cablewec._base.errors import CablewecError
-    from cablewec._base.resources import check_memory
     from cablewec.analyses.grid import parse_grid
-    from cablewec.analyses.wec_map import STATUS_NAMES, WRITTEN_BYTES_PER_POSE, wec_map
-    from cablewec.evaluation.distribute import runner
-    from cablewec.evaluation.result import SOLVERS
-    from cablewec.evaluation.runs import Checkpoint, file_digest, is_checkpoint, sidecar_path
+    from cablewec.api import map as cw_map
+    from cablewec.evaluation.runs import is_checkpoint, sidecar_path
     from cablewec.io.output import check_outputs
 
     robot = robot_from(robot_file)
@@ -149,46 +146,15 @@ def map_command(
                                 "angle is in the default convention (rx, ry, rz: Rz Ry Rx)",
                                 field="--euler" if euler else "--quat")
     outs = check_outputs(out or [], inputs=[robot_file] + ([poses] if poses else []))
-    out = outs[0] if outs else None
-    if outs:
-        check_memory(g.size * WRITTEN_BYTES_PER_POSE, f"writing a map of {g.size} poses",
-                     field="--grid", hint="use a coarser grid or split it (without --out a map "
-                     "of any size streams: only its summary is kept)")
-    if resume and out is None:
+    if resume and not outs:
         raise CablewecError("--resume needs --out FILE (the checkpoint lives next to it)",
                             field="--resume")
-    note = (f"finished chunks are kept in {sidecar_path(out)}/; rerun with --resume to continue"
-            if resume else None)
-    with interruptible(note), runner(scheduler=scheduler, workers=workers) as work:
-        checkpoint = None
-        if resume:
-            inputs = {"analysis": "map", "robot_file_sha256": file_digest(robot_file),
-                      "query": q.to_dict(), "grid": g.to_dict(),
-                      "grid_base": g.base.tolist(), "solver": solver}
-            if lose:
-                inputs["lose"] = lose
-            if poses is None:
-                inputs["grid_axes"] = {n: a.tolist()
-                                       for n, a in zip(g.names, g.axes, strict=True)}
-            else:
-                inputs["poses_file_sha256"] = file_digest(poses)
-            checkpoint = Checkpoint.open(out, inputs=inputs, total=g.size, chunk_size=chunk,
-                                         default_chunk=DEFAULT_MAP_CHUNK)
-        elif out is not None and is_checkpoint(out):
-            print(f"cablewec: note: {sidecar_path(out)} is left from an interrupted run; use "
-                  f"--resume to continue it", file=sys.stderr)
-        try:
-            with progress_bar("map", progress) as cb:
-                m = wec_map(robot, g, q, solver=solver, progress=cb,
-                            chunk_size=DEFAULT_MAP_CHUNK if chunk is None else chunk,
-                            checkpoint=checkpoint, keep=bool(outs), lose=lose,
-                            runner=work)
-            write_outputs([], outs, None, lambda: m.columns(categorical=True), meta=m.meta(),
-                          categories={"status": STATUS_NAMES, "solver": SOLVERS},
-                          dataset=lambda: m.to_xarray(labels=False))
-            if checkpoint is not None:
-                checkpoint.remove()
-        finally:
-            if checkpoint is not None:
-                checkpoint.release()
+    note = (f"finished chunks are kept in {sidecar_path(outs[0])}/; rerun with --resume to "
+            f"continue" if resume else None)
+    if outs and not resume and is_checkpoint(outs[0]):
+        print(f"cablewec: note: {sidecar_path(outs[0])} is left from an interrupted run; use "
+              f"--resume to continue it", file=sys.stderr)
+    with interruptible(note), progress_bar("map", progress) as cb:
+        m = cw_map(robot, g, q, solver=solver, progress=cb, lose=lose, out=outs, resume=resume,
+                   workers=workers, scheduler=scheduler, chunk=chunk, keep=bool(outs))
     report(m.to_dict(), outs, robot, json_out, summary_text)
