@@ -541,3 +541,11 @@ def test_cli_tolerance_refused_one_line(capsys):
     code, out, err = _run(capsys, ["certify", str(CROSSED), "-g", "x=-1:1", "-g", "y=-1:1",
                                    "--direction", "+x", "--min", "100", "--tolerance", "1e-300"])
     assert code == 2 and err.count("\n") == 1 and "--tolerance" in err and out == ""
+
+
+def test_a_tolerance_run_says_the_tolerance_stopped_it(crossed):
+    robot, query, region = crossed
+    res = certify(robot, region=region, query=query, min_value=100.0, tolerance=1e300)
+    assert res.depth == 0 and res.stopped.startswith("tolerance"), res.stopped
+    res = certify(robot, region=region, query=query, min_value=100.0, depth=0)
+    assert res.stopped == "depth 0"

@@ -618,7 +618,7 @@ def _limits(region: Region, depth, tolerance, time_limit, undecided_target):
 
 
 def _refine(p: _Problem, region: Region, *, depth: int, tolerance, time_limit,
-            undecided_target: float, adaptive: bool, progress):
+            undecided_target: float, adaptive: bool, progress, from_tolerance: bool = False):
     """Branch and prune (Gouttefarde, Daney & Merlet 2011): test every box of a level, keep the
     decided ones (and those at the tolerance), bisect the undecided, until a limit stops it.
     Returns the final boxes ``lo, hi`` ``(B, k)``, their verdicts, the depth reached, the boxes
@@ -651,7 +651,9 @@ def _refine(p: _Problem, region: Region, *, depth: int, tolerance, time_limit,
                 progress(level + 1, depth + 1)
         if level == depth:
             keep = np.ones(lo.shape[0], bool)
-            stopped = f"depth {depth}" if und.any() else stopped
+            if und.any():
+                stopped = (f"depth {depth}" if not from_tolerance else
+                           "tolerance (every undecided box is at most that size)")
         elif tolerance is not None:
             keep = ~und | np.all(hi - lo <= tolerance, axis=1)
         else:
@@ -740,13 +742,15 @@ def certify(robot: Robot, *, region: Region, query: Query, min_value: float,
         raise CablewecError(f"the minimum value must be a finite number at most "
                             f"{tol.MAX_INPUT_MAGNITUDE:g} in magnitude, got {min_value}",
                             field="min_value")
+    from_tolerance = depth is None and tolerance is not None
     depth, time_limit, adaptive = _limits(region, depth, tolerance, time_limit,
                                           undecided_target)
     p = _problem(robot, query, v)
     t0 = time.perf_counter()
     lo, hi, verdict, reached, tested, limited, stopped = _refine(
         p, region, depth=depth, tolerance=tolerance, time_limit=time_limit,
-        undecided_target=undecided_target, adaptive=adaptive, progress=progress)
+        undecided_target=undecided_target, adaptive=adaptive, progress=progress,
+        from_tolerance=from_tolerance)
     seconds = time.perf_counter() - t0
     sampled = grid = values = None
     if samples is not None:

@@ -54,6 +54,12 @@ def _where(e: dict | None) -> str:
     return " along (" + ", ".join(f"{x:.4g}" for x in e["direction"]) + ")"
 
 
+def _value(entry: dict | None, unit: str) -> str:
+    """A value with its unit, or "none" (no feasible direction) without one."""
+    text = fmt(entry and entry["value"])
+    return text if text == "none" else f"{text} {unit}"
+
+
 def summary_text(d: dict, robot_name: str) -> str:
     """Human-readable summary of a sweep's :meth:`WecSweep.to_dict` (plus ``out``)."""
     u = d["unit"]
@@ -62,11 +68,10 @@ def summary_text(d: dict, robot_name: str) -> str:
         f"{robot_name}: WEC sweep over {d['directions']} directions at pose "
         f"({', '.join(f'{v:g}' for v in d['pose'])})",
         f"feasible {d['feasible']} of {d['count']}",
-        f"sampled min {fmt(lo and lo['value'])} {u}{_where(lo)}, "
-        f"max {fmt(hi and hi['value'])} {u}{_where(hi)}",
+        f"sampled min {_value(lo, u)}{_where(lo)}, max {_value(hi, u)}{_where(hi)}",
     ]
     if ex is not None:
-        lines.append(f"exact min over all directions {fmt(ex['value'])} {u}{_where(ex)} "
+        lines.append(f"exact min over all directions {_value(ex, u)}{_where(ex)} "
                      f"({ex['status']})")
     else:
         lines.append(f"exact min: none ({d['exact_min_note']})")
