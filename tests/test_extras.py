@@ -32,3 +32,17 @@ def test_cli_without_the_optimise_extra_is_one_line(monkeypatch, capsys, tmp_pat
     out, err = capsys.readouterr()
     assert rc == 2 and err.count("\n") == 1 and "cablewec[optimise]" in err, err
     assert not (tmp_path / "best.toml").exists()
+
+
+def test_without_the_data_extra_csv_works_and_nc_is_one_line(monkeypatch, capsys, tmp_path):
+    monkeypatch.setitem(sys.modules, "xarray", None)
+    monkeypatch.setitem(sys.modules, "pandas", None)
+    robot = str(EXAMPLES / "planar_crossed.toml")
+    grid = ["-g", "x=-0.5:0.5:3", "-g", "y=-0.5:0.5:3"]
+    rc = main(["map", robot, *grid, "--out", str(tmp_path / "m.csv")])
+    out, err = capsys.readouterr()
+    assert rc == 0 and (tmp_path / "m.csv").exists(), err
+    rc = main(["map", robot, *grid, "--out", str(tmp_path / "m.nc")])
+    out, err = capsys.readouterr()
+    assert rc == 2 and err.count("\n") == 1 and "cablewec[data]" in err, err
+    assert not (tmp_path / "m.nc").exists()

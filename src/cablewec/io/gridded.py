@@ -37,6 +37,7 @@ import numpy as np
 
 from cablewec._base.atomic import atomic_directory, atomic_path
 from cablewec._base.errors import CablewecError
+from cablewec._base.extras import require
 
 #: Suffixes of the files written as data sets.
 DATASET_SUFFIXES = (".nc", ".zarr")
@@ -104,7 +105,7 @@ def write_dataset(path, ds) -> Path:
 def read_dataset(path, *, labels: bool = False):
     """Open a ``.nc`` or ``.zarr`` file written by cablewec as a loaded (in memory)
     :class:`xarray.Dataset`; ``labels``: flag codes as text (:func:`decode_flags`)."""
-    import xarray as xr
+    xr = require("xarray", "a .nc / .zarr output, to_xarray() or to_pandas()")
 
     target = Path(path)
     if target.suffix.lower() == ".zarr":
@@ -139,7 +140,7 @@ def table_columns(ds) -> dict[str, np.ndarray]:
     (over :data:`~cablewec.io.labelled.LOST_DIM`, the worst lost set) as the flat tables'
     text ``"2 5"``. The rows are the points of the data variable with the most dimensions
     (whatever the variables' order in the file)."""
-    import xarray as xr
+    xr = require("xarray", "a .nc / .zarr output, to_xarray() or to_pandas()")
 
     from cablewec.io.labelled import LOST_DIM
 

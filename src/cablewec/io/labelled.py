@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from cablewec._base.extras import require
 from cablewec.analyses.grid import is_pose_list
 
 
@@ -162,7 +163,7 @@ class Table:
     def dataset(self, *, labels: bool = True):
         """The table as an :class:`xarray.Dataset` over :attr:`dims` (``labels=False``:
         coded columns as CF flags, what ``.nc`` / ``.zarr`` hold)."""
-        import xarray as xr
+        xr = require("xarray", "a .nc / .zarr output, to_xarray() or to_pandas()")
 
         data = {}
         for name, c in self.data.items():
@@ -404,7 +405,7 @@ def point_dataset(res):
     ``tensions``, ``t_min``, ``t_max`` over ``cable`` (1..m), ``components`` over
     ``component`` (the direction frame's names), ``wrench`` over ``wrench_axis`` (world);
     with cable failure ``lost`` over :data:`LOST_DIM` (the worst set's cables, 1-based)."""
-    import xarray as xr
+    xr = require("xarray", "a .nc / .zarr output, to_xarray() or to_pandas()")
 
     from cablewec.evaluation.result import STATUSES
 
@@ -442,7 +443,7 @@ def comparison_dataset(comp, *, labels: bool = True):
     grid's axes: the maps' ``wec``, ``status``, ``solver``, ``in_workspace``, and per robot
     the table of ``compare --table`` (``workspace_points``, ``workspace_size``, ``feasible``,
     ``wec_min``, ``wec_mean``, ``wec_max``); ``labels=False``: CF flag codes."""
-    import xarray as xr
+    xr = require("xarray", "a .nc / .zarr output, to_xarray() or to_pandas()")
 
     maps = [map_dataset(m, labels=labels) for m in comp.maps]
     names = [m.robot.name for m in comp.maps]
@@ -500,7 +501,7 @@ def check_dataset(chk, *, labels: bool = True):
     set, 1-based, as text "2 5"). Per point: ``worst_margin`` and ``capable``. These are the
     arrays of the result (:attr:`CheckResult.margins` ...), the columns of ``cablewec check -o
     FILE.csv`` reshaped."""
-    import xarray as xr
+    xr = require("xarray", "a .nc / .zarr output, to_xarray() or to_pandas()")
 
     from cablewec.analyses.check import STATUS_NAMES
     from cablewec.model.cable_loss import set_labels
@@ -558,7 +559,7 @@ def check_frame(chk):
     -o FILE.csv`` (``r1_value``, ``r1_status``, ``r1_margin`` (``r1_lost``) ... per requirement,
     named in ``attrs["requirements"]``; ``worst_margin``, ``capable``), statuses as
     categoricals -- built from :func:`check_dataset`."""
-    import pandas as pd
+    pd = require("pandas", "to_pandas()")
 
     ds = check_dataset(chk)
     dims = ds.worst_margin.dims
@@ -590,7 +591,7 @@ def history_dataset(res, *, labels: bool = True):
     per evaluation: what ``cablewec optimise`` writes as ``BEST.history.csv``) as a Dataset over
     the dimension ``evaluation`` (its coordinate: the CSV's ``eval``); ``stage`` as text (or CF
     flag codes with ``labels=False``)."""
-    import xarray as xr
+    xr = require("xarray", "a .nc / .zarr output, to_xarray() or to_pandas()")
 
     from cablewec.analyses.optimise import STAGES
 
@@ -629,7 +630,7 @@ def frame(ds, variables=None, *, keep=()):
     such as the base pose's, left out but those in ``keep``, repeated); variables with a
     ``categories`` attribute become categoricals, set-valued ones (:data:`LOST_DIM`) the text
     ``"2 5"`` of the flat tables; ``attrs`` are the Dataset's."""
-    import pandas as pd
+    pd = require("pandas", "to_pandas()")
 
     sub = ds if variables is None else ds[list(variables)]
     sub = sub.drop_vars([c for c in sub.coords if sub[c].ndim == 0 and c not in keep])

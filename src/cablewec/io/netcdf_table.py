@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from cablewec._base.errors import CablewecError
+from cablewec._base.extras import require
 from cablewec.io.columns import categorical, flag_attrs
 
 
@@ -54,7 +55,7 @@ def table_dataset(cols: dict[str, np.ndarray], meta: dict | None,
                   categories: Mapping[str, Sequence[str]], target: Path):
     """A flat table as an :class:`xarray.Dataset` over ``row``, encoded as ``.nc`` and
     ``.zarr`` store it."""
-    import xarray as xr
+    xr = require("xarray", "a .nc / .zarr output, to_xarray() or to_pandas()")
 
     if target.suffix.lower() == ".nc" and next(iter(cols.values())).shape[0] == 0:
         raise CablewecError("a NetCDF table needs at least one row", source=str(target))
