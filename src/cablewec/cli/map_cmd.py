@@ -127,7 +127,6 @@ def map_command(
     from cablewec.analyses.grid import parse_grid
     from cablewec.api import map as cw_map
     from cablewec.evaluation.runs import is_checkpoint, sidecar_path
-    from cablewec.io.output import check_outputs
 
     robot = robot_from(robot_file)
     q = query_opts.query(robot)
@@ -145,7 +144,7 @@ def map_command(
             raise CablewecError("--euler and --quat give the orientation of --pose; a gridded "
                                 "angle is in the default convention (rx, ry, rz: Rz Ry Rx)",
                                 field="--euler" if euler else "--quat")
-    outs = check_outputs(out or [], inputs=[robot_file] + ([poses] if poses else []))
+    outs = list(out or [])  # checked by cw.map, before any work
     if resume and not outs:
         raise CablewecError("--resume needs --out FILE (the checkpoint lives next to it)",
                             field="--resume")

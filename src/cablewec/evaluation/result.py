@@ -210,10 +210,7 @@ class WecResult(Labelled):
             raise CablewecError("this result carries no robot and query to draw (compute it "
                                 "with cablewec.wec)", field="result")
         if workspace is not None:
-            # a Workspace (cablewec.analyses.workspace, a layer above this one): by its kind
-            if type(workspace).__name__ != "Workspace" or not hasattr(workspace, "grid"):
-                raise CablewecError(f"workspace must be a Workspace (cablewec.workspace) or "
-                                    f"None, got {type(workspace).__name__}", field="workspace")
+            provided("check_workspace")(workspace)  # a class above this layer: checked there
         r = self.robot
         pose = np.array(self.pose, float)
         pose[r.dim:] = np.radians(pose[r.dim:])

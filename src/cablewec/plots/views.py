@@ -2,10 +2,21 @@
 
 from __future__ import annotations
 
+from cablewec._base.errors import CablewecError
+from cablewec.analyses.workspace import Workspace
 from cablewec.plots import check, figures, optimise
+
+
+def check_workspace(workspace) -> None:
+    """Refuse a ``workspace`` (``WecResult.plot(workspace=...)``) that is not a Workspace."""
+    if not isinstance(workspace, Workspace):
+        raise CablewecError(f"workspace must be a Workspace (cablewec.workspace) or None, got "
+                            f"{type(workspace).__name__}", field="workspace")
+
 
 #: The views this module provides, by name (:func:`cablewec._base.views.provided`).
 PROVIDED = {
+    "check_workspace": check_workspace,
     "draw_check": check.draw_check,
     "comparison_size": figures.comparison_size,
     "draw_comparison": figures.draw_comparison,
